@@ -1,0 +1,299 @@
+//! The shared driver: step-size control, dense output to the caller, event location.
+
+use crate::dop853::Dop853;
+use crate::dopri5::Dopri5;
+use crate::radau5::Radau5;
+use crate::stepper::{Attempt, Stepper};
+use crate::{Method, OdeSystem, Options, SolveError, Stats};
+
+/// Why [`integrate`] returned.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Stop {
+    /// `t_end` was reached.
+    Reached,
+    /// Event function `index` crossed zero; the state is at the crossing.
+    Event { index: usize },
+}
+
+/// The dense output of one accepted step, valid on `[t0, t1]`.
+pub struct Dense<'a> {
+    t0: f64,
+    t1: f64,
+    h: f64,
+    eval: &'a dyn Fn(f64, &mut [f64]),
+}
+
+impl Dense<'_> {
+    /// Start of the interval covered, s.
+    pub fn t0(&self) -> f64 {
+        self.t0
+    }
+    /// End of the interval covered, s.
+    pub fn t1(&self) -> f64 {
+        self.t1
+    }
+    /// Writes the interpolated state at `t` (within `[t0, t1]`) into `out`.
+    pub fn eval(&self, t: f64, out: &mut [f64]) {
+        (self.eval)(t, out)
+    }
+    /// The step size of the underlying step (the interval may be a part of it).
+    pub fn step_size(&self) -> f64 {
+        self.h
+    }
+}
+
+/// Integrates `sys` from `(*t, y)` towards `t_end` with `method`, calling `on_step`
+/// with the dense output of every accepted step. On return `*t` and `y` hold the state
+/// reached (at `t_end` or at an event) and `*h` the step size to continue with (pass 0
+/// to let the solver choose the first step).
+#[allow(clippy::too_many_arguments)]
+pub fn integrate<S, F>(
+    sys: &S,
+    method: Method,
+    t: &mut f64,
+    y: &mut [f64],
+    t_end: f64,
+    opts: &Options,
+    h: &mut f64,
+    stats: &mut Stats,
+    on_step: F,
+) -> Result<Stop, SolveError>
+where
+    S: OdeSystem + ?Sized,
+    F: FnMut(&Dense),
+{
+    let n = sys.dim();
+    match method {
+        Method::Dopri5 => run(&mut Dopri5::new(n), sys, t, y, t_end, opts, h, stats, on_step),
+        Method::Dop853 => run(&mut Dop853::new(n), sys, t, y, t_end, opts, h, stats, on_step),
+        Method::Radau5 => run(&mut Radau5::new(n), sys, t, y, t_end, opts, h, stats, on_step),
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn run<M, S, F>(
+    st: &mut M,
+    sys: &S,
+    t: &mut f64,
+    y: &mut [f64],
+    t_end: f64,
+    opts: &Options,
+    h: &mut f64,
+    stats: &mut Stats,
+    mut on_step: F,
+) -> Result<Stop, SolveError>
+where
+    M: Stepper,
+    S: OdeSystem + ?Sized,
+    F: FnMut(&Dense),
+{
+    if *t >= t_end {
+        return Ok(Stop::Reached);
+    }
+    st.start(sys, *t, y, stats);
+    let n = y.len();
+    let ne = sys.n_events();
+    let mut g_old = vec![0.0; ne];
+    let mut g_new = vec![0.0; ne];
+    sys.events(*t, y, &mut g_old);
+    if *h <= 0.0 || !h.is_finite() {
+        *h = opts
+            .first_step
+            .unwrap_or_else(|| initial_step(sys, *t, y, st.f(), st.error_exponent(), opts, stats));
+    }
+    let mut attempts: u64 = 0;
+    let mut last_rejected = false;
+    loop {
+        let remaining = t_end - *t;
+        let mut step = h.min(opts.max_step);
+        // Avoid a tiny last step: stretch to the end when close.
+        let last = step >= remaining * (1.0 - 1e-12);
+        if last {
+            step = remaining;
+        }
+        if step <= f64::EPSILON * t.abs().max(1.0) * 4.0 {
+            return Err(SolveError::StepTooSmall { t: *t, h: step });
+        }
+        attempts += 1;
+        if attempts > opts.max_steps {
+            return Err(SolveError::TooManySteps {
+                t: *t,
+                max_steps: opts.max_steps,
+            });
+        }
+        match st.attempt(sys, *t, step, opts, stats) {
+            Attempt::Failed => {
+                stats.steps_rejected += 1;
+                *h = step * 0.5;
+                last_rejected = true;
+                continue;
+            }
+            Attempt::Error(err) if !(err <= 1.0) => {
+                stats.steps_rejected += 1;
+                let factor = if err.is_finite() {
+                    (0.9 * err.powf(-st.error_exponent())).clamp(0.2, 1.0)
+                } else {
+                    0.2
+                };
+                *h = step * factor;
+                last_rejected = true;
+                continue;
+            }
+            Attempt::Error(err) => {
+                let mut factor = if err == 0.0 {
+                    10.0
+                } else {
+                    (0.9 * err.powf(-st.error_exponent())).clamp(0.2, 10.0)
+                };
+                if last_rejected {
+                    factor = factor.min(1.0);
+                }
+                last_rejected = false;
+                let t_old = *t;
+                let t_new = if last { t_end } else { t_old + step };
+                st.accept(sys, stats);
+                stats.steps_accepted += 1;
+                if st.y().iter().any(|v| !v.is_finite()) {
+                    return Err(SolveError::NonFinite { t: t_new });
+                }
+                st.prepare_dense(sys, stats);
+                let stm: &M = st;
+                let eval = move |tq: f64, out: &mut [f64]| {
+                    let theta = ((tq - t_old) / step).clamp(0.0, 1.0);
+                    stm.dense(theta, out);
+                };
+                // Events.
+                let mut hit: Option<(usize, f64)> = None;
+                if ne > 0 {
+                    sys.events(t_new, stm.y(), &mut g_new);
+                    for i in 0..ne {
+                        if sys.event_direction(i).crossed(g_old[i], g_new[i]) {
+                            let te = locate(sys, i, t_old, t_new, g_old[i], g_new[i], &eval, n);
+                            if hit.is_none_or(|(_, tb)| te < tb) {
+                                hit = Some((i, te));
+                            }
+                        }
+                    }
+                }
+                if let Some((index, te)) = hit {
+                    on_step(&Dense {
+                        t0: t_old,
+                        t1: te,
+                        h: step,
+                        eval: &eval,
+                    });
+                    eval(te, y);
+                    *t = te;
+                    *h = step * factor;
+                    stats.events += 1;
+                    return Ok(Stop::Event { index });
+                }
+                on_step(&Dense {
+                    t0: t_old,
+                    t1: t_new,
+                    h: step,
+                    eval: &eval,
+                });
+                *t = t_new;
+                std::mem::swap(&mut g_old, &mut g_new);
+                if !last {
+                    *h = step * factor;
+                }
+                if last {
+                    y.copy_from_slice(st.y());
+                    return Ok(Stop::Reached);
+                }
+            }
+        }
+    }
+}
+
+/// Locates the crossing of event `i` in `[ta, tb]` on the dense output by the Illinois
+/// variant of regula falsi; returns a time at or just after the crossing.
+#[allow(clippy::too_many_arguments)]
+fn locate<S: OdeSystem + ?Sized>(
+    sys: &S,
+    i: usize,
+    mut ta: f64,
+    mut tb: f64,
+    mut ga: f64,
+    mut gb: f64,
+    eval: &dyn Fn(f64, &mut [f64]),
+    n: usize,
+) -> f64 {
+    let mut yq = vec![0.0; n];
+    let mut g = vec![0.0; sys.n_events()];
+    let tol = 4.0 * f64::EPSILON * ta.abs().max(tb.abs()).max(1e-3);
+    let mut side = 0i32;
+    for _ in 0..200 {
+        if (tb - ta).abs() <= tol {
+            break;
+        }
+        let mut tc = (ta * gb - tb * ga) / (gb - ga);
+        if !(tc > ta && tc < tb) {
+            tc = 0.5 * (ta + tb);
+        }
+        eval(tc, &mut yq);
+        sys.events(tc, &yq, &mut g);
+        let gc = g[i];
+        if gc == 0.0 {
+            return tc;
+        }
+        if (gc > 0.0) == (gb > 0.0) {
+            tb = tc;
+            gb = gc;
+            if side == 1 {
+                ga *= 0.5;
+            }
+            side = 1;
+        } else {
+            ta = tc;
+            ga = gc;
+            if side == -1 {
+                gb *= 0.5;
+            }
+            side = -1;
+        }
+    }
+    tb
+}
+
+/// Hairer's starting step heuristic (Solving ODEs I, II.4).
+fn initial_step<S: OdeSystem + ?Sized>(
+    sys: &S,
+    t: f64,
+    y: &[f64],
+    f0: &[f64],
+    error_exponent: f64,
+    opts: &Options,
+    stats: &mut Stats,
+) -> f64 {
+    let n = y.len();
+    if n == 0 {
+        return 1e-3;
+    }
+    let sc: Vec<f64> = y.iter().map(|v| opts.atol + opts.rtol * v.abs()).collect();
+    let rms = |v: &[f64]| -> f64 {
+        (v.iter().zip(&sc).map(|(a, s)| (a / s).powi(2)).sum::<f64>() / n as f64).sqrt()
+    };
+    let d0 = rms(y);
+    let d1 = rms(f0);
+    let h0 = if d0 < 1e-5 || d1 < 1e-5 {
+        1e-6
+    } else {
+        0.01 * d0 / d1
+    };
+    let h0 = h0.min(opts.max_step);
+    let y1: Vec<f64> = y.iter().zip(f0).map(|(a, b)| a + h0 * b).collect();
+    let mut f1 = vec![0.0; n];
+    sys.rhs(t + h0, &y1, &mut f1);
+    stats.rhs_evals += 1;
+    let diff: Vec<f64> = f1.iter().zip(f0).map(|(a, b)| a - b).collect();
+    let d2 = rms(&diff) / h0;
+    let h1 = if d1 <= 1e-15 && d2 <= 1e-15 {
+        (h0 * 1e-3).max(1e-6)
+    } else {
+        (0.01 / d1.max(d2)).powf(error_exponent)
+    };
+    (100.0 * h0).min(h1).min(opts.max_step)
+}

@@ -1,0 +1,56 @@
+//! What every one-step method provides to the shared step-size controller.
+
+use crate::{OdeSystem, Options, Stats};
+
+/// The outcome of one trial step.
+pub(crate) enum Attempt {
+    /// The step was computed; the weighted RMS error norm (accept when <= 1).
+    Error(f64),
+    /// The step could not be computed (Newton failure); retry with a smaller step.
+    Failed,
+}
+
+/// A one-step method. It owns the current state; [`Stepper::attempt`] computes a
+/// candidate without committing it, [`Stepper::accept`] commits it, and the dense
+/// output then covers the last accepted step.
+pub(crate) trait Stepper {
+    /// `1 / (q + 1)`, `q` the order of the local error estimate.
+    fn error_exponent(&self) -> f64;
+    /// Current state.
+    fn y(&self) -> &[f64];
+    /// Derivative at the current state.
+    fn f(&self) -> &[f64];
+    /// Resets the method at `(t, y)` (start, or restart after an event).
+    fn start<S: OdeSystem + ?Sized>(&mut self, sys: &S, t: f64, y: &[f64], stats: &mut Stats);
+    /// Tries a step of size `h` from the current `(t, y)`.
+    fn attempt<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &S,
+        t: f64,
+        h: f64,
+        opts: &Options,
+        stats: &mut Stats,
+    ) -> Attempt;
+    /// Commits the last attempt: the current state becomes its end state.
+    fn accept<S: OdeSystem + ?Sized>(&mut self, sys: &S, stats: &mut Stats);
+    /// Prepares the dense output of the last accepted step (extra stages if needed).
+    fn prepare_dense<S: OdeSystem + ?Sized>(&mut self, sys: &S, stats: &mut Stats);
+    /// Dense output at `theta = (t - t_old) / h` in `[0, 1]` of the last accepted step.
+    fn dense(&self, theta: f64, out: &mut [f64]);
+}
+
+/// Weighted RMS norm used by scipy and MATLAB: `sqrt(mean((e_i / sc_i)^2))` with
+/// `sc_i = atol + rtol * max(|y_i|, |y_new_i|)`.
+pub(crate) fn error_norm(err: &[f64], y: &[f64], y_new: &[f64], opts: &Options) -> f64 {
+    let n = err.len();
+    if n == 0 {
+        return 0.0;
+    }
+    let mut s = 0.0;
+    for i in 0..n {
+        let sc = opts.atol + opts.rtol * y[i].abs().max(y_new[i].abs());
+        let e = err[i] / sc;
+        s += e * e;
+    }
+    (s / n as f64).sqrt()
+}
