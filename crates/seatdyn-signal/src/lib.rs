@@ -1,1 +1,13 @@
+//! Signals for seatdyn: excitation generators (harmonic, sine sweeps, multisines,
+//! band-limited Gaussian random), measured records, frequency-domain integration and
+//! the interpolants that turn samples into smooth time functions.
+//!
+//! This crate knows nothing of models: it turns a description of a signal into a
+//! [`Track`], a time function with mutually consistent displacement, velocity and
+//! acceleration (or a single force channel).
 
+pub mod excitation;
+pub mod fdint;
+pub mod interp;
+
+pub use excitation::{Kinematics, Quantity, Signal, SignalError, Track};

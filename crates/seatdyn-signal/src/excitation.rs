@@ -1,0 +1,389 @@
+//! Excitation signals and the tracks they become.
+//!
+//! A [`Signal`] describes one quantity (base displacement, velocity or acceleration,
+//! or a force) as a function of time. [`Signal::track`] turns it into a [`Track`]:
+//! for base motion the displacement, velocity and acceleration it returns at any
+//! time are exact derivatives of one another (analytic for harmonics and multisines;
+//! a quintic Hermite interpolant of frequency-domain-consistent samples otherwise).
+
+use crate::fdint::{apply_power, Band};
+use crate::interp::{Hermite5, Interpolation, SampledChannel};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
+use std::f64::consts::PI;
+
+/// The physical quantity a signal defines.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Quantity {
+    /// m
+    Displacement,
+    /// m/s
+    Velocity,
+    /// m/s^2
+    Acceleration,
+    /// N
+    Force,
+}
+
+impl Quantity {
+    pub fn from_name(s: &str) -> Option<Quantity> {
+        match s {
+            "displacement" => Some(Quantity::Displacement),
+            "velocity" => Some(Quantity::Velocity),
+            "acceleration" => Some(Quantity::Acceleration),
+            "force" => Some(Quantity::Force),
+            _ => None,
+        }
+    }
+    /// Power of `i w` that turns displacement into this quantity.
+    fn order(self) -> i32 {
+        match self {
+            Quantity::Displacement | Quantity::Force => 0,
+            Quantity::Velocity => 1,
+            Quantity::Acceleration => 2,
+        }
+    }
+}
+
+/// Displacement (m), velocity (m/s) and acceleration (m/s^2) of a base at one instant.
+/// For a force track, `x` is the force (N) and `v`, `a` its first two derivatives.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Kinematics {
+    pub x: f64,
+    pub v: f64,
+    pub a: f64,
+}
+
+/// How a signal varies in time; the amplitude is in the units of its quantity.
+#[derive(Debug, Clone)]
+pub enum Signal {
+    /// `amplitude * sin(2 pi f t + phase)` plus `offset`.
+    Harmonic { amplitude: f64, frequency: f64, phase: f64, offset: f64 },
+    /// `amplitude * sin(phi(t))` with instantaneous frequency from `f0` to `f1` over
+    /// `duration`, linearly or exponentially in time.
+    Sweep { amplitude: f64, f0: f64, f1: f64, duration: f64, logarithmic: bool },
+    /// Sum of `amplitude_i * sin(2 pi f_i t + phase_i)`.
+    Multisine { components: Vec<(f64, f64, f64)> },
+    /// Band-limited Gaussian random signal with a flat PSD of this quantity between
+    /// `f_lo` and `f_hi` (Hz), scaled to `rms` exactly, periodic over `duration`.
+    Random { rms: f64, f_lo: f64, f_hi: f64, duration: f64, seed: u64 },
+    /// Samples at `t0 + k dt`.
+    Record { t0: f64, dt: f64, values: Vec<f64>, interpolation: Interpolation },
+}
+
+/// Settings for turning a sampled signal into a track.
+#[derive(Debug, Clone, Copy)]
+pub struct TrackOptions {
+    /// Sampling rate for signals generated on a grid (sweeps, random), Hz.
+    pub fs: f64,
+    /// Pass band used when integrating or differentiating samples in the frequency domain.
+    pub band: Band,
+}
+
+/// A time function: analytic, or interpolated from samples.
+#[derive(Debug, Clone)]
+pub enum Track {
+    Constant(f64),
+    /// Components `(displacement amplitude, w, phase)` plus an offset; the quantity's
+    /// own value is the `order`-th derivative.
+    Sines { comps: Vec<(f64, f64, f64)>, offset: f64 },
+    Motion(Hermite5),
+    Channel(SampledChannel),
+}
+
+impl Track {
+    /// Value and derivatives at `t`.
+    pub fn eval(&self, t: f64) -> Kinematics {
+        match self {
+            Track::Constant(c) => Kinematics { x: *c, v: 0.0, a: 0.0 },
+            Track::Sines { comps, offset } => {
+                let mut k = Kinematics { x: *offset, v: 0.0, a: 0.0 };
+                for &(amp, w, ph) in comps {
+                    let (s, c) = (w * t + ph).sin_cos();
+                    k.x += amp * s;
+                    k.v += amp * w * c;
+                    k.a -= amp * w * w * s;
+                }
+                k
+            }
+            Track::Motion(h) => {
+                let (x, v, a) = h.eval(t);
+                Kinematics { x, v, a }
+            }
+            Track::Channel(c) => Kinematics { x: c.eval(t), v: 0.0, a: 0.0 },
+        }
+    }
+}
+
+/// A signal whose description cannot be honoured.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum SignalError {
+    #[error("{0}")]
+    Invalid(String),
+}
+
+impl Signal {
+    /// Samples the signal's own quantity on `t = k / fs`, `k < n`.
+    pub fn samples(&self, fs: f64, n: usize) -> Vec<f64> {
+        match self {
+            Signal::Random { rms, f_lo, f_hi, duration, seed } => {
+                random_samples(*rms, *f_lo, *f_hi, *duration, *seed, fs)
+            }
+            _ => {
+                let tr = self.direct_track();
+                (0..n).map(|k| tr.eval(k as f64 / fs).x).collect()
+            }
+        }
+    }
+
+    /// The track of the signal's own quantity, without integration (force inputs, or
+    /// the defining channel).
+    fn direct_track(&self) -> Track {
+        match self {
+            Signal::Harmonic { amplitude, frequency, phase, offset } => Track::Sines {
+                comps: vec![(*amplitude, 2.0 * PI * frequency, *phase)],
+                offset: *offset,
+            },
+            Signal::Multisine { components } => Track::Sines {
+                comps: components.iter().map(|&(a, f, p)| (a, 2.0 * PI * f, p)).collect(),
+                offset: 0.0,
+            },
+            Signal::Sweep { .. } | Signal::Random { .. } => {
+                // Only reached through `samples` for non-random sweeps.
+                Track::Constant(0.0)
+            }
+            Signal::Record { t0, dt, values, interpolation } => {
+                Track::Channel(SampledChannel::new(*t0, *dt, values, *interpolation))
+            }
+        }
+    }
+
+    /// Value of a sweep at `t`.
+    fn sweep_value(amplitude: f64, f0: f64, f1: f64, duration: f64, log: bool, t: f64) -> f64 {
+        let phi = if log {
+            let k = (f1 / f0).ln() / duration;
+            2.0 * PI * f0 * ((k * t).exp() - 1.0) / k
+        } else {
+            2.0 * PI * (f0 * t + 0.5 * (f1 - f0) / duration * t * t)
+        };
+        amplitude * phi.sin()
+    }
+
+    /// Builds the track. `quantity` is what the signal defines; for base motion
+    /// (`Quantity::Force` excluded) the track carries consistent displacement,
+    /// velocity and acceleration.
+    pub fn track(&self, quantity: Quantity, opts: &TrackOptions) -> Result<Track, SignalError> {
+        self.validate()?;
+        let order = quantity.order();
+        match self {
+            Signal::Harmonic { amplitude, frequency, phase, offset } => {
+                if quantity == Quantity::Force {
+                    return Ok(self.direct_track());
+                }
+                let w = 2.0 * PI * frequency;
+                if *offset != 0.0 && order > 0 {
+                    return Err(SignalError::Invalid(
+                        "an offset is only allowed on a displacement or force harmonic".into(),
+                    ));
+                }
+                // amplitude * sin(wt + p) = (-1)^? w^order * D sin(...) with phase shift.
+                let (d_amp, d_phase) = to_displacement(*amplitude, w, *phase, order);
+                Ok(Track::Sines { comps: vec![(d_amp, w, d_phase)], offset: *offset })
+            }
+            Signal::Multisine { components } => {
+                if quantity == Quantity::Force {
+                    return Ok(self.direct_track());
+                }
+                let comps = components
+                    .iter()
+                    .map(|&(a, f, p)| {
+                        let w = 2.0 * PI * f;
+                        let (d, ph) = to_displacement(a, w, p, order);
+                        (d, w, ph)
+                    })
+                    .collect();
+                Ok(Track::Sines { comps, offset: 0.0 })
+            }
+            Signal::Sweep { amplitude, f0, f1, duration, logarithmic } => {
+                let n = (duration * opts.fs).round() as usize + 1;
+                let vals: Vec<f64> = (0..n)
+                    .map(|k| {
+                        let t = k as f64 / opts.fs;
+                        Self::sweep_value(*amplitude, *f0, *f1, *duration, *logarithmic, t)
+                    })
+                    .collect();
+                sampled_track(&vals, 0.0, 1.0 / opts.fs, quantity, opts.band, Interpolation::Cubic, false)
+            }
+            Signal::Random { duration, .. } => {
+                let n = (duration * opts.fs).round() as usize;
+                let vals = self.samples(opts.fs, n);
+                // Periodic by construction: integrate without padding, whole record band.
+                let band = Band { pad: false, ..opts.band };
+                let dt = 1.0 / opts.fs;
+                sampled_track(&vals, 0.0, dt, quantity, band, Interpolation::Cubic, true)
+            }
+            Signal::Record { t0, dt, values, interpolation } => {
+                sampled_track(values, *t0, *dt, quantity, opts.band, *interpolation, false)
+            }
+        }
+    }
+
+    fn validate(&self) -> Result<(), SignalError> {
+        let bad = |m: &str| Err(SignalError::Invalid(m.to_string()));
+        match self {
+            Signal::Harmonic { frequency, .. } if *frequency <= 0.0 => bad("frequency must be > 0 Hz"),
+            Signal::Sweep { f0, f1, duration, logarithmic, .. } => {
+                if *f0 <= 0.0 || *f1 <= 0.0 {
+                    bad("sweep frequencies must be > 0 Hz")
+                } else if *duration <= 0.0 {
+                    bad("sweep duration must be > 0 s")
+                } else if *logarithmic && f0 == f1 {
+                    bad("a logarithmic sweep needs f0 != f1")
+                } else {
+                    Ok(())
+                }
+            }
+            Signal::Random { rms, f_lo, f_hi, duration, .. } => {
+                if !(*f_lo >= 0.0 && f_hi > f_lo) {
+                    bad("random band needs 0 <= f_lo < f_hi")
+                } else if *rms < 0.0 {
+                    bad("rms must be >= 0")
+                } else if *duration <= 0.0 {
+                    bad("random duration must be > 0 s")
+                } else {
+                    Ok(())
+                }
+            }
+            Signal::Record { values, dt, .. } => {
+                if values.len() < 4 {
+                    bad("a record needs at least 4 samples")
+                } else if !(*dt > 0.0) {
+                    bad("record sample interval must be > 0")
+                } else {
+                    Ok(())
+                }
+            }
+            _ => Ok(()),
+        }
+    }
+}
+
+/// Amplitude and phase of the displacement whose `order`-th derivative is
+/// `a sin(w t + p)`.
+fn to_displacement(a: f64, w: f64, p: f64, order: i32) -> (f64, f64) {
+    // d/dt sin(wt+p) = w sin(wt + p + pi/2)
+    (a / w.powi(order), p - order as f64 * PI / 2.0)
+}
+
+/// Samples of one quantity to a track: force channels are interpolated as asked; base
+/// motion gets displacement, velocity and acceleration from the frequency domain and
+/// a quintic Hermite interpolant. A `periodic` record gets its first sample appended
+/// one interval after the last, so the track closes the period.
+fn sampled_track(
+    vals: &[f64],
+    t0: f64,
+    dt: f64,
+    quantity: Quantity,
+    band: Band,
+    how: Interpolation,
+    periodic: bool,
+) -> Result<Track, SignalError> {
+    if quantity == Quantity::Force {
+        return Ok(Track::Channel(SampledChannel::new(t0, dt, vals, how)));
+    }
+    let fs = 1.0 / dt;
+    let order = quantity.order();
+    let mut x = apply_power(vals, fs, -order, band);
+    let mut v = apply_power(vals, fs, 1 - order, band);
+    let mut a = apply_power(vals, fs, 2 - order, band);
+    if periodic {
+        x.push(x[0]);
+        v.push(v[0]);
+        a.push(a[0]);
+    }
+    Ok(Track::Motion(Hermite5::new(t0, dt, x, v, a)))
+}
+
+/// Band-limited Gaussian noise: complex normal amplitudes on the FFT bins inside
+/// `[f_lo, f_hi]`, zero elsewhere, scaled so the r.m.s. is exactly `rms`.
+fn random_samples(rms: f64, f_lo: f64, f_hi: f64, duration: f64, seed: u64, fs: f64) -> Vec<f64> {
+    use realfft::RealFftPlanner;
+    use rustfft::num_complex::Complex;
+    let n = (duration * fs).round() as usize;
+    let mut planner = RealFftPlanner::<f64>::new();
+    let inv = planner.plan_fft_inverse(n);
+    let mut spec = inv.make_input_vec();
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let df = fs / n as f64;
+    let last = spec.len() - 1;
+    for (k, c) in spec.iter_mut().enumerate() {
+        let f = k as f64 * df;
+        let re: f64 = StandardNormal.sample(&mut rng);
+        let im: f64 = StandardNormal.sample(&mut rng);
+        let nyq = n % 2 == 0 && k == last;
+        *c = if k > 0 && !nyq && f >= f_lo && f <= f_hi {
+            Complex::new(re, im)
+        } else {
+            Complex::new(0.0, 0.0)
+        };
+    }
+    let mut out = vec![0.0; n];
+    inv.process(&mut spec, &mut out).expect("fft length");
+    let ms = out.iter().map(|v| v * v).sum::<f64>() / n as f64;
+    if ms > 0.0 {
+        let s = rms / ms.sqrt();
+        out.iter_mut().for_each(|v| *v *= s);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn opts() -> TrackOptions {
+        TrackOptions { fs: 512.0, band: Band { f_lo: 0.0, f_hi: f64::INFINITY, pad: false } }
+    }
+
+    /// Reference: analytic derivatives of a sinusoid.
+    #[test]
+    fn harmonic_acceleration_is_consistent() {
+        let s = Signal::Harmonic { amplitude: 2.0, frequency: 5.0, phase: 0.3, offset: 0.0 };
+        let tr = s.track(Quantity::Acceleration, &opts()).unwrap();
+        let w = 2.0 * PI * 5.0;
+        for k in 0..50 {
+            let t = k as f64 * 0.0137;
+            let q = tr.eval(t);
+            assert!((q.a - 2.0 * (w * t + 0.3).sin()).abs() < 1e-12);
+            assert!((q.v + 2.0 / w * (w * t + 0.3).cos()).abs() < 1e-12);
+            assert!((q.x + 2.0 / (w * w) * (w * t + 0.3).sin()).abs() < 1e-12);
+        }
+    }
+
+    /// Reference: Parseval (exact r.m.s.), the band (no power outside it), seed
+    /// reproducibility, and velocity equal to the time derivative of displacement.
+    #[test]
+    fn random_has_target_rms_band_and_consistent_kinematics() {
+        let s = Signal::Random { rms: 1.5, f_lo: 0.5, f_hi: 20.0, duration: 16.0, seed: 7 };
+        let x = s.samples(256.0, 4096);
+        let rms = (x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64).sqrt();
+        assert!((rms - 1.5).abs() < 1e-12);
+        assert_eq!(x, s.samples(256.0, 4096));
+        let other = Signal::Random { rms: 1.5, f_lo: 0.5, f_hi: 20.0, duration: 16.0, seed: 8 };
+        assert_ne!(x, other.samples(256.0, 4096));
+        let tr = s.track(Quantity::Acceleration, &TrackOptions { fs: 256.0, ..opts() }).unwrap();
+        for k in 1..400 {
+            let t = k as f64 * 0.0371;
+            let e = 1e-6;
+            let (p, m) = (tr.eval(t + e), tr.eval(t - e));
+            let c = tr.eval(t);
+            assert!(((p.x - m.x) / (2.0 * e) - c.v).abs() < 1e-6 * (1.0 + c.v.abs()));
+            assert!(((p.v - m.v) / (2.0 * e) - c.a).abs() < 1e-5 * (1.0 + c.a.abs()));
+        }
+        // At samples, the acceleration is the generated sample.
+        for k in [0usize, 100, 4095] {
+            assert!((tr.eval(k as f64 / 256.0).a - x[k]).abs() < 1e-9);
+        }
+    }
+}
