@@ -1,1 +1,19 @@
+//! Seat–cushion–occupant models for seatdyn: the TOML model format, the element
+//! catalogue of models.md with exact Jacobians, assembly into an ODE system, and the
+//! static equilibrium every dynamic run starts from.
+//!
+//! This crate knows nothing of plots, reports or the command line.
 
+mod doc;
+pub mod elements;
+pub mod equilibrium;
+pub mod error;
+pub mod model;
+pub mod records;
+pub mod simulate;
+pub mod system;
+pub mod units;
+
+pub use error::ModelError;
+pub use model::Model;
+pub use system::System;

@@ -1,0 +1,350 @@
+//! The element catalogue (models.md): force laws of connectors and their exact partial
+//! derivatives.
+//!
+//! Conventions: a connector joins an upper node `a` and a lower node `b`;
+//! `u = x_a - x_b` (m, extension positive), `v = du/dt` (m/s). Its force `f` (N) is
+//! tension-positive: it acts as `-f` on `a` and `+f` on `b`. Internal states `z` have
+//! their own first-order laws `dz/dt = g(u, v, z)`.
+
+/// A velocity law `f = g(v)` with separate coefficients for extension and compression:
+/// `f = c sign(v) |v|^n` for `|v| >= v_eps`, linear `c v_eps^(n-1) v` inside (so the
+/// law and its inverse stay Lipschitz at rest; `v_eps` is explicit).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PowerLaw {
+    /// Coefficient in extension (v > 0), N (s/m)^n.
+    pub c_ext: f64,
+    /// Coefficient in compression (v < 0), N (s/m)^n.
+    pub c_comp: f64,
+    /// Exponent n (> 0); 1 is a linear damper.
+    pub n: f64,
+    /// Velocity of the linear zone, m/s.
+    pub v_eps: f64,
+}
+
+impl PowerLaw {
+    fn c(&self, positive: bool) -> f64 {
+        if positive {
+            self.c_ext
+        } else {
+            self.c_comp
+        }
+    }
+    /// `(f, df/dv)`.
+    pub fn force(&self, v: f64) -> (f64, f64) {
+        let c = self.c(v > 0.0);
+        let av = v.abs();
+        if av >= self.v_eps {
+            let p = av.powf(self.n - 1.0);
+            (c * v.signum() * av * p, self.n * c * p)
+        } else {
+            let s = c * self.v_eps.powf(self.n - 1.0);
+            (s * v, s)
+        }
+    }
+    /// `(v, dv/df)` with `force(v) = f`.
+    pub fn inverse(&self, f: f64) -> (f64, f64) {
+        let c = self.c(f > 0.0);
+        let f_eps = c * self.v_eps.powf(self.n);
+        let af = f.abs();
+        if af >= f_eps {
+            let r = af / c;
+            let v = r.powf(1.0 / self.n);
+            (f.signum() * v, v / (self.n * af))
+        } else {
+            let s = c * self.v_eps.powf(self.n - 1.0);
+            (f / s, 1.0 / s)
+        }
+    }
+}
+
+/// How a Coulomb friction element is resolved.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FrictionModel {
+    /// `f = F0 tanh(v / v_eps)`.
+    Regularized,
+    /// Exact stick and slip, switched by events.
+    StickSlip,
+}
+
+/// Phase of a stick/slip friction element.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FrictionPhase {
+    Stick,
+    /// Sliding with the sign of the relative velocity (+1 or -1).
+    Slip(i8),
+}
+
+/// A connector's law.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Law {
+    /// `f = k (u - l0)`; `l0` is the extension at which the spring is free (0 for a
+    /// spring free in the unloaded geometry).
+    Spring { k: f64, l0: f64 },
+    /// `f = c v`.
+    Damper { c: f64 },
+    /// `f = sum k_p u^p` over the listed powers.
+    Polynomial { terms: Vec<(i32, f64)> },
+    /// Bouc-Wen hysteresis, state `r` (N): `dr/dt = A v - kappa (gamma |v| |r|^(n-1) r +
+    /// beta v |r|^n)`, `f = r`. `kappa` (default 1) carries the benchmark's beta.
+    BoucWen { a: f64, gamma: f64, beta: f64, n: f64, kappa: f64 },
+    /// Hereditary exponential kernel, states `s_i` (m s): `ds_i/dt = -alpha_i s_i + w`,
+    /// `f = sum a_i s_i`, `w = u - u_ref` (u_ref the static deflection when the kernel
+    /// acts on the dynamic deflection, models.md's interpretation; 0 otherwise).
+    Kernel { a: Vec<f64>, alpha: Vec<f64>, on_dynamic_deflection: bool, u_ref: f64 },
+    /// Spring `k` in series with damper `c`; state `m` (m), the damper stroke:
+    /// `f = k (u - m)`, `dm/dt = f / c`.
+    Maxwell { k: f64, c: f64 },
+    /// Power-law ("index") damper `f = g(v)`.
+    PowerDamper(PowerLaw),
+    /// Damper `g` between `a` and an internal node, elastic bushing `kb` between that node
+    /// and `b`. State `q` (m), the bushing deflection: `f = kb q`, `dq/dt = v - g^-1(f)`.
+    SeriesDamper { kb: f64, damper: PowerLaw },
+    /// Coulomb friction of magnitude `f0` (N).
+    Friction { f0: f64, v_eps: f64, model: FrictionModel },
+    /// Travel limits `u_min <= u <= u_max` enforced by a stiff contact `k`, `c` beyond
+    /// them (the contact only pushes back).
+    EndStop { u_min: f64, u_max: f64, k: f64, c: f64 },
+    /// Unilateral contact: compression-only spring-damper for `u < gap`; the nodes
+    /// separate freely (lift-off) otherwise.
+    Contact { gap: f64, k: f64, c: f64 },
+}
+
+/// Partial derivatives of an element at one state: of `f` and of each `dz_i/dt`.
+#[derive(Debug, Clone, Default)]
+pub struct LocalJac {
+    pub f_u: f64,
+    pub f_v: f64,
+    pub f_z: Vec<f64>,
+    pub g_u: Vec<f64>,
+    pub g_v: Vec<f64>,
+    /// Row-major `dg_i/dz_j`.
+    pub g_z: Vec<f64>,
+}
+
+impl LocalJac {
+    pub fn new(nz: usize) -> LocalJac {
+        LocalJac { f_u: 0.0, f_v: 0.0, f_z: vec![0.0; nz], g_u: vec![0.0; nz], g_v: vec![0.0; nz], g_z: vec![0.0; nz * nz] }
+    }
+    fn clear(&mut self) {
+        self.f_u = 0.0;
+        self.f_v = 0.0;
+        for v in self.f_z.iter_mut().chain(&mut self.g_u).chain(&mut self.g_v).chain(&mut self.g_z) {
+            *v = 0.0;
+        }
+    }
+}
+
+impl Law {
+    /// Number of internal states.
+    pub fn n_states(&self) -> usize {
+        match self {
+            Law::BoucWen { .. } | Law::Maxwell { .. } | Law::SeriesDamper { .. } => 1,
+            Law::Kernel { a, .. } => a.len(),
+            _ => 0,
+        }
+    }
+
+    /// Names of the internal states (output channel suffixes) and their units.
+    pub fn state_names(&self) -> Vec<(String, &'static str)> {
+        match self {
+            Law::BoucWen { .. } => vec![("r".into(), "N")],
+            Law::Maxwell { .. } => vec![("stroke".into(), "m")],
+            Law::SeriesDamper { .. } => vec![("bushing".into(), "m")],
+            Law::Kernel { a, .. } => (1..=a.len()).map(|i| (format!("s{i}"), "m s")).collect(),
+            _ => vec![],
+        }
+    }
+
+    /// Force (N) and internal derivatives at `(u, v, z)`. For stick/slip friction the
+    /// slip force is returned; a stuck element's force is set by the system.
+    pub fn eval(&self, u: f64, v: f64, z: &[f64], dz: &mut [f64], phase: FrictionPhase) -> f64 {
+        match self {
+            Law::Spring { k, l0 } => k * (u - l0),
+            Law::Damper { c } => c * v,
+            Law::Polynomial { terms } => terms.iter().map(|&(p, k)| k * u.powi(p)).sum(),
+            Law::BoucWen { a, gamma, beta, n, kappa } => {
+                let r = z[0];
+                let ar = r.abs();
+                let pn1 = if *n == 1.0 { 1.0 } else { ar.powf(n - 1.0) };
+                dz[0] = a * v - kappa * (gamma * v.abs() * pn1 * r + beta * v * pn1 * ar);
+                r
+            }
+            Law::Kernel { a, alpha, u_ref, on_dynamic_deflection } => {
+                let w = if *on_dynamic_deflection { u - u_ref } else { u };
+                let mut f = 0.0;
+                for i in 0..a.len() {
+                    dz[i] = -alpha[i] * z[i] + w;
+                    f += a[i] * z[i];
+                }
+                f
+            }
+            Law::Maxwell { k, c } => {
+                let f = k * (u - z[0]);
+                dz[0] = f / c;
+                f
+            }
+            Law::PowerDamper(p) => p.force(v).0,
+            Law::SeriesDamper { kb, damper } => {
+                let f = kb * z[0];
+                dz[0] = v - damper.inverse(f).0;
+                f
+            }
+            Law::Friction { f0, v_eps, model } => match (model, phase) {
+                (FrictionModel::Regularized, _) => f0 * (v / v_eps).tanh(),
+                (FrictionModel::StickSlip, FrictionPhase::Slip(s)) => f0 * s as f64,
+                (FrictionModel::StickSlip, FrictionPhase::Stick) => 0.0,
+            },
+            Law::EndStop { u_min, u_max, k, c } => {
+                if u > *u_max {
+                    (k * (u - u_max) + c * v).max(0.0)
+                } else if u < *u_min {
+                    (k * (u - u_min) + c * v).min(0.0)
+                } else {
+                    0.0
+                }
+            }
+            Law::Contact { gap, k, c } => {
+                if u < *gap {
+                    (k * (u - gap) + c * v).min(0.0)
+                } else {
+                    0.0
+                }
+            }
+        }
+    }
+
+    /// Exact partial derivatives at `(u, v, z)` (one-sided where the law has a kink:
+    /// the side the state is on).
+    pub fn jacobian(&self, u: f64, v: f64, z: &[f64], j: &mut LocalJac) {
+        j.clear();
+        match self {
+            Law::Spring { k, .. } => j.f_u = *k,
+            Law::Damper { c } => j.f_v = *c,
+            Law::Polynomial { terms } => {
+                j.f_u = terms.iter().map(|&(p, k)| if p == 0 { 0.0 } else { k * p as f64 * u.powi(p - 1) }).sum()
+            }
+            Law::BoucWen { a, gamma, beta, n, kappa } => {
+                let r = z[0];
+                let ar = r.abs();
+                let pn1 = if *n == 1.0 { 1.0 } else { ar.powf(n - 1.0) };
+                let pn = pn1 * ar;
+                j.f_z[0] = 1.0;
+                // d/dv of -kappa (gamma |v| |r|^(n-1) r + beta v |r|^n)
+                j.g_v[0] = a - kappa * (gamma * v.signum() * pn1 * r + beta * pn);
+                // d/dr of |r|^(n-1) r = n |r|^(n-1); d/dr |r|^n = n |r|^(n-1) sign(r)
+                j.g_z[0] = -kappa * (gamma * v.abs() * n * pn1 + beta * v * n * pn1 * r.signum());
+            }
+            Law::Kernel { a, alpha, .. } => {
+                let m = a.len();
+                for i in 0..m {
+                    j.f_z[i] = a[i];
+                    j.g_u[i] = 1.0;
+                    j.g_z[i * m + i] = -alpha[i];
+                }
+            }
+            Law::Maxwell { k, c } => {
+                j.f_u = *k;
+                j.f_z[0] = -k;
+                j.g_u[0] = k / c;
+                j.g_z[0] = -k / c;
+            }
+            Law::PowerDamper(p) => j.f_v = p.force(v).1,
+            Law::SeriesDamper { kb, damper } => {
+                let f = kb * z[0];
+                j.f_z[0] = *kb;
+                j.g_v[0] = 1.0;
+                j.g_z[0] = -damper.inverse(f).1 * kb;
+            }
+            Law::Friction { f0, v_eps, model } => {
+                if *model == FrictionModel::Regularized {
+                    let th = (v / v_eps).tanh();
+                    j.f_v = f0 / v_eps * (1.0 - th * th);
+                }
+            }
+            Law::EndStop { u_min, u_max, k, c } => {
+                let active = (u > *u_max && k * (u - u_max) + c * v > 0.0)
+                    || (u < *u_min && k * (u - u_min) + c * v < 0.0);
+                if active {
+                    j.f_u = *k;
+                    j.f_v = *c;
+                }
+            }
+            Law::Contact { gap, k, c } => {
+                if u < *gap && k * (u - gap) + c * v < 0.0 {
+                    j.f_u = *k;
+                    j.f_v = *c;
+                }
+            }
+        }
+    }
+
+    /// Static force and stiffness `(f, df/du)` at rest (v = 0), with the internal states
+    /// at their static values ([`Law::static_states`]).
+    pub fn static_force(&self, u: f64) -> (f64, f64) {
+        match self {
+            Law::Spring { k, l0 } => (k * (u - l0), *k),
+            Law::Polynomial { .. } => {
+                let mut j = LocalJac::new(0);
+                self.jacobian(u, 0.0, &[], &mut j);
+                (self.eval(u, 0.0, &[], &mut [], FrictionPhase::Stick), j.f_u)
+            }
+            Law::Kernel { a, alpha, on_dynamic_deflection: false, .. } => {
+                let g: f64 = a.iter().zip(alpha).map(|(a, al)| a / al).sum();
+                (g * u, g)
+            }
+            Law::EndStop { .. } | Law::Contact { .. } => {
+                let mut j = LocalJac::new(0);
+                self.jacobian(u, 0.0, &[], &mut j);
+                (self.eval(u, 0.0, &[], &mut [], FrictionPhase::Stick), j.f_u)
+            }
+            // Dampers, friction, relaxed Maxwell and series dampers, held Bouc-Wen state,
+            // and a kernel on the dynamic deflection carry no static force.
+            _ => (0.0, 0.0),
+        }
+    }
+
+    /// Internal states at rest at extension `u` (models.md: hysteretic states held at
+    /// their initial values `z_held`, memory states relaxed).
+    pub fn static_states(&self, u: f64, z_held: &[f64], z: &mut [f64]) {
+        match self {
+            Law::BoucWen { .. } => z[0] = z_held[0],
+            Law::Kernel { alpha, on_dynamic_deflection, .. } => {
+                for i in 0..alpha.len() {
+                    z[i] = if *on_dynamic_deflection { 0.0 } else { u / alpha[i] };
+                }
+            }
+            Law::Maxwell { .. } => z[0] = u,
+            Law::SeriesDamper { .. } => z[0] = 0.0,
+            _ => {}
+        }
+    }
+
+    /// Event functions of this element (kinks and switches), given its extension and
+    /// velocity. Writes at most [`Law::n_events`] values.
+    pub fn n_events(&self) -> usize {
+        match self {
+            Law::EndStop { .. } => 2,
+            Law::Contact { .. } => 1,
+            Law::Friction { model: FrictionModel::StickSlip, .. } => 1,
+            _ => 0,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Reference: the inverse of the power law composes to the identity on both
+    /// branches and in the linear zone, and its derivative is the reciprocal.
+    #[test]
+    fn power_law_inverse() {
+        let p = PowerLaw { c_ext: 1200.0, c_comp: 800.0, n: 0.7, v_eps: 1e-3 };
+        for v in [-1.3, -0.2, -5e-4, 0.0, 3e-4, 0.05, 0.9] {
+            let (f, dfdv) = p.force(v);
+            let (v2, dvdf) = p.inverse(f);
+            assert!((v2 - v).abs() < 1e-12 * (1.0 + v.abs()), "{v}");
+            assert!((dvdf * dfdv - 1.0).abs() < 1e-9, "{v}");
+        }
+    }
+}

@@ -1,0 +1,801 @@
+//! The model: nodes, connectors, excitations and run settings, read from a TOML file.
+//!
+//! ```toml
+//! [model]
+//! name = "SDOF"
+//! gravity = 9.81            # m/s^2, acts downwards on every mass
+//! [nodes.base]
+//! kind = "base"             # prescribed motion (an excitation drives it)
+//! [nodes.seat]
+//! mass = 70.0               # kg
+//! [elements.cushion]
+//! type = "polynomial"
+//! a = "seat"                # upper node
+//! b = "base"                # lower node
+//! k1 = 100.04
+//! k3 = { value = -8.25513, unit = "kN/m^3" }
+//! [excitations.floor]
+//! node = "base"
+//! quantity = "acceleration"
+//! signal = "random"
+//! rms = 1.0
+//! ```
+//!
+//! Every number is addressable by a dotted path `<name>.<field>` (`cushion.k3`,
+//! `seat.mass`, `floor.rms`, `model.gravity`, `solver.rtol`).
+
+use crate::doc::{Number, Reader, Source};
+use crate::elements::{FrictionModel, Law, PowerLaw};
+use crate::error::ModelError;
+use crate::units::Dim;
+use seatdyn_signal::fdint::Band;
+use seatdyn_signal::interp::Interpolation;
+use seatdyn_signal::{Quantity, Signal};
+use seatdyn_solve::Method;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// What a node is.
+#[derive(Debug, Clone, PartialEq)]
+pub enum NodeKind {
+    /// A body of this mass, kg.
+    Mass(f64),
+    /// A moving base whose motion an excitation prescribes (at rest if none does).
+    Base,
+    /// Fixed ground.
+    Fixed,
+}
+
+#[derive(Debug, Clone)]
+pub struct Node {
+    pub name: String,
+    pub kind: NodeKind,
+    /// Constant external force, N, positive up (a preload).
+    pub preload: f64,
+}
+
+#[derive(Debug, Clone)]
+pub struct Element {
+    pub name: String,
+    pub a: usize,
+    pub b: usize,
+    pub law: Law,
+}
+
+/// Where an excitation's signal comes from.
+#[derive(Debug, Clone)]
+pub enum ExcitationSource {
+    Generated(Signal),
+    /// A CSV record, loaded when the run starts (`file` may come from `--input`).
+    Record { file: Option<PathBuf>, column: String, time_column: String, interpolation: Interpolation, scale: f64 },
+}
+
+#[derive(Debug, Clone)]
+pub struct Excitation {
+    pub name: String,
+    pub node: usize,
+    pub quantity: Quantity,
+    pub source: ExcitationSource,
+    /// Pass band for frequency-domain integration of sampled motion, Hz.
+    pub band: Band,
+    /// Sampling rate for generated sampled signals, Hz.
+    pub fs: f64,
+}
+
+#[derive(Debug, Clone)]
+pub struct SolverSettings {
+    pub method: Method,
+    pub rtol: f64,
+    pub atol: f64,
+    pub max_step: f64,
+}
+
+#[derive(Debug, Clone)]
+pub struct OutputSettings {
+    /// Output sampling rate, Hz.
+    pub fs: f64,
+    /// Run length, s (defaults to the length of the input records).
+    pub duration: Option<f64>,
+}
+
+/// A complete model.
+#[derive(Debug, Clone)]
+pub struct Model {
+    pub name: String,
+    pub description: String,
+    pub file: String,
+    pub dir: PathBuf,
+    /// m/s^2, downwards.
+    pub gravity: f64,
+    pub nodes: Vec<Node>,
+    pub elements: Vec<Element>,
+    pub excitations: Vec<Excitation>,
+    pub solver: SolverSettings,
+    pub output: OutputSettings,
+    /// Given initial values (`[initial]`): `(channel, value)`, e.g. `("seat.x", 0.01)`;
+    /// when present the run starts from them instead of the static equilibrium.
+    pub initial: Option<Vec<(String, f64)>>,
+    /// Units the file used per parameter path: `(unit, factor to SI)`.
+    pub units: BTreeMap<String, (String, f64)>,
+    /// Alternative parameter names: `cushion.beta1` -> `cushion.k3`.
+    pub aliases: BTreeMap<String, String>,
+}
+
+const ELEMENT_TYPES: &[&str] = &[
+    "spring", "damper", "polynomial", "bouc_wen", "kernel", "maxwell", "power_damper",
+    "series_damper", "friction", "end_stop", "contact",
+];
+
+fn stiffness() -> Dim {
+    Dim::FORCE.div(Dim::LENGTH)
+}
+fn damping() -> Dim {
+    Dim::FORCE.div(Dim::VELOCITY)
+}
+fn power_coefficient(n: f64) -> Dim {
+    Dim::FORCE.div(Dim::VELOCITY.pow(n))
+}
+
+struct Ctx<'a> {
+    units: &'a mut BTreeMap<String, (String, f64)>,
+}
+
+impl Ctx<'_> {
+    fn record(&mut self, path: String, n: &Number) {
+        if let Some(u) = &n.unit {
+            self.units.insert(path, u.clone());
+        }
+    }
+    fn num(&mut self, r: &Reader, key: &str, dim: Dim) -> Result<Option<f64>, ModelError> {
+        let n = r.number(key, dim)?;
+        if let Some(n) = &n {
+            self.record(r.path_of(key), n);
+        }
+        Ok(n.map(|n| n.si))
+    }
+    fn req(&mut self, r: &Reader, key: &str, dim: Dim) -> Result<f64, ModelError> {
+        let n = r.req_number(key, dim)?;
+        self.record(r.path_of(key), &n);
+        Ok(n.si)
+    }
+    fn positive(&mut self, r: &Reader, key: &str, dim: Dim) -> Result<f64, ModelError> {
+        let v = self.req(r, key, dim)?;
+        if v <= 0.0 {
+            return Err(r.err(key, format!("must be > 0, found {v}")));
+        }
+        Ok(v)
+    }
+    fn opt_positive(&mut self, r: &Reader, key: &str, dim: Dim, default: f64) -> Result<f64, ModelError> {
+        match self.num(r, key, dim)? {
+            None => Ok(default),
+            Some(v) if v > 0.0 => Ok(v),
+            Some(v) => Err(r.err(key, format!("must be > 0, found {v}"))),
+        }
+    }
+}
+
+impl Model {
+    /// Reads a model file.
+    pub fn load(path: &Path) -> Result<Model, ModelError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| ModelError::new(&file, None, None, format!("cannot read the model file: {e}")))?;
+        let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        Model::parse(&file, &text, &dir)
+    }
+
+    /// Parses model text; `file` names it in messages, `dir` resolves record paths.
+    pub fn parse(file: &str, text: &str, dir: &Path) -> Result<Model, ModelError> {
+        let src = Source::parse(file, text)?;
+        let root = src.root();
+        let mut units = BTreeMap::new();
+        let mut aliases = BTreeMap::new();
+        let mut ctx = Ctx { units: &mut units };
+
+        let (mut name, mut description, mut gravity) = (String::new(), String::new(), 9.81);
+        if let Some(m) = root.table("model")? {
+            name = m.string("name")?.unwrap_or_default();
+            description = m.string("description")?.unwrap_or_default();
+            if let Some(g) = ctx.num(&m, "gravity", Dim::ACCELERATION)? {
+                if g < 0.0 {
+                    return Err(m.err("gravity", "must be >= 0 (it acts downwards; 0 disables it)"));
+                }
+                gravity = g;
+            }
+            m.finish(&["name", "description", "gravity"])?;
+        }
+
+        // Nodes.
+        let nodes_t = root.table("nodes")?.ok_or_else(|| root.err_table("missing table [nodes]"))?;
+        let mut nodes = vec![];
+        for key in nodes_t.keys() {
+            let t = nodes_t.table(&key)?.unwrap();
+            let kind_s = t.string("kind")?;
+            let mass = ctx.num(&t, "mass", Dim::MASS)?;
+            let kind = match (kind_s.as_deref(), mass) {
+                (None | Some("mass"), Some(m)) => {
+                    if m <= 0.0 {
+                        return Err(t.err("mass", format!("mass must be > 0 kg, found {m}")));
+                    }
+                    NodeKind::Mass(m)
+                }
+                (None | Some("mass"), None) => {
+                    return Err(t.err_table("a mass node needs `mass` (kg); use kind = \"base\" or \"fixed\" for a node without mass"))
+                }
+                (Some("base"), None) => NodeKind::Base,
+                (Some("fixed"), None) => NodeKind::Fixed,
+                (Some("base" | "fixed"), Some(_)) => return Err(t.err("mass", "a base or fixed node has no mass")),
+                (Some(other), _) => {
+                    return Err(t.err("kind", format!("unknown node kind `{other}` (expected mass, base or fixed)")))
+                }
+            };
+            let preload = ctx.num(&t, "preload", Dim::FORCE)?.unwrap_or(0.0);
+            t.finish(&["mass", "kind", "preload"])?;
+            nodes.push(Node { name: key.clone(), kind, preload });
+        }
+        nodes_t.finish(&[])?;
+        if nodes.is_empty() {
+            return Err(nodes_t.err_table("a model needs at least one node"));
+        }
+        let node_index = |r: &Reader, key: &str| -> Result<usize, ModelError> {
+            let n = r.req_string(key)?;
+            nodes.iter().position(|x| x.name == n).ok_or_else(|| {
+                let known: Vec<&str> = nodes.iter().map(|x| x.name.as_str()).collect();
+                r.err(key, format!("unknown node `{n}` (nodes: {})", known.join(", ")))
+            })
+        };
+
+        // Elements.
+        let mut elements = vec![];
+        if let Some(els) = root.table("elements")? {
+            for key in els.keys() {
+                let t = els.table(&key)?.unwrap();
+                if nodes.iter().any(|n| n.name == key) {
+                    return Err(t.err_table(format!("duplicate name `{key}`: a node has it already")));
+                }
+                let a = node_index(&t, "a")?;
+                let b = node_index(&t, "b")?;
+                if a == b {
+                    return Err(t.err("b", "an element must join two different nodes"));
+                }
+                let ty = t.req_string("type")?;
+                if let Some(al) = t.table("aliases")? {
+                    for k in al.keys() {
+                        let target = al.req_string(&k)?;
+                        if !t.has(&target) {
+                            return Err(al.err(&k, format!("alias target `{target}` is not a field of this element")));
+                        }
+                        aliases.insert(format!("{key}.{k}"), format!("{key}.{target}"));
+                    }
+                    al.finish(&[])?;
+                }
+                let law = parse_law(&t, &ty, &mut ctx)?;
+                elements.push(Element { name: key, a, b, law });
+            }
+            els.finish(&[])?;
+        }
+
+        // Excitations.
+        let mut excitations = vec![];
+        if let Some(exs) = root.table("excitations")? {
+            for key in exs.keys() {
+                let t = exs.table(&key)?.unwrap();
+                if nodes.iter().any(|n| n.name == key) || elements.iter().any(|e| e.name == key) {
+                    return Err(t.err_table(format!("duplicate name `{key}`: a node or element has it already")));
+                }
+                excitations.push(parse_excitation(&t, &key, &nodes, &node_index, &mut ctx)?);
+            }
+            exs.finish(&[])?;
+        }
+        for (i, e) in excitations.iter().enumerate() {
+            if excitations[..i].iter().any(|o| o.node == e.node && (o.quantity == Quantity::Force) == (e.quantity == Quantity::Force) && e.quantity != Quantity::Force) {
+                return Err(ModelError::new(file, None, Some(&format!("excitations.{}", e.name)), format!("node `{}` already has its motion prescribed", nodes[e.node].name)));
+            }
+        }
+
+        // Solver and output.
+        let mut solver = SolverSettings { method: Method::Dopri5, rtol: 1e-6, atol: 1e-9, max_step: f64::INFINITY };
+        if let Some(s) = root.table("solver")? {
+            if let Some(m) = s.string("method")? {
+                solver.method = Method::from_name(&m)
+                    .ok_or_else(|| s.err("method", format!("unknown method `{m}` (dopri5, dop853, radau5)")))?;
+            }
+            solver.rtol = ctx.opt_positive(&s, "rtol", Dim::NONE, solver.rtol)?;
+            solver.atol = ctx.opt_positive(&s, "atol", Dim::NONE, solver.atol)?;
+            solver.max_step = ctx.opt_positive(&s, "max_step", Dim::TIME, solver.max_step)?;
+            s.finish(&["method", "rtol", "atol", "max_step"])?;
+        }
+        let mut output = OutputSettings { fs: 256.0, duration: None };
+        if let Some(o) = root.table("output")? {
+            output.fs = ctx.opt_positive(&o, "fs", Dim::FREQUENCY, 256.0)?;
+            output.duration = match ctx.num(&o, "duration", Dim::TIME)? {
+                Some(d) if d <= 0.0 => return Err(o.err("duration", format!("must be > 0 s, found {d}"))),
+                d => d,
+            };
+            o.finish(&["fs", "duration"])?;
+        }
+
+        let initial = match root.table("initial")? {
+            None => None,
+            Some(it) => {
+                let mut v = vec![];
+                for k in it.keys() {
+                    let x = it.req_number(&k, Dim::NONE).or_else(|_| {
+                        it.number(&k, Dim::NONE)?.ok_or_else(|| it.err(&k, "expected a number"))
+                    });
+                    let x = x?;
+                    v.push((k, x.si));
+                }
+                it.finish(&[])?;
+                Some(v)
+            }
+        };
+
+        root.finish(&["model", "nodes", "elements", "excitations", "solver", "output", "initial"])?;
+        let model = Model {
+            name,
+            description,
+            file: file.to_string(),
+            dir: dir.to_path_buf(),
+            gravity,
+            nodes,
+            elements,
+            excitations,
+            solver,
+            output,
+            initial,
+            units,
+            aliases,
+        };
+        model.check_initial()?;
+        Ok(model)
+    }
+
+    fn check_initial(&self) -> Result<(), ModelError> {
+        if let Some(init) = &self.initial {
+            for (k, _) in init {
+                let ok = self.nodes.iter().any(|n| matches!(n.kind, NodeKind::Mass(_)) && (k == &format!("{}.x", n.name) || k == &format!("{}.v", n.name)))
+                    || self.elements.iter().any(|e| e.law.state_names().iter().any(|(s, _)| k == &format!("{}.{s}", e.name)));
+                if !ok {
+                    return Err(ModelError::new(&self.file, None, Some(&format!("initial.{k}")),
+                        "an initial value must name a mass node's `x` or `v` (e.g. `\"seat.x\" = 0.01`) or an element state"));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Index of the node called `name`.
+    pub fn node(&self, name: &str) -> Option<usize> {
+        self.nodes.iter().position(|n| n.name == name)
+    }
+
+    /// All numeric parameters with their dotted paths, mutable.
+    pub fn params_mut(&mut self) -> Vec<(String, &mut f64)> {
+        let mut out: Vec<(String, &mut f64)> = vec![("model.gravity".into(), &mut self.gravity)];
+        out.push(("solver.rtol".into(), &mut self.solver.rtol));
+        out.push(("solver.atol".into(), &mut self.solver.atol));
+        out.push(("output.fs".into(), &mut self.output.fs));
+        for n in &mut self.nodes {
+            if let NodeKind::Mass(m) = &mut n.kind {
+                out.push((format!("{}.mass", n.name), m));
+            }
+            out.push((format!("{}.preload", n.name), &mut n.preload));
+        }
+        for e in &mut self.elements {
+            for (f, v) in law_fields(&mut e.law) {
+                out.push((format!("{}.{f}", e.name), v));
+            }
+        }
+        for x in &mut self.excitations {
+            match &mut x.source {
+                ExcitationSource::Generated(s) => {
+                    for (f, v) in signal_fields(s) {
+                        out.push((format!("{}.{f}", x.name), v));
+                    }
+                }
+                ExcitationSource::Record { scale, .. } => out.push((format!("{}.scale", x.name), scale)),
+            }
+        }
+        out
+    }
+
+    /// Sets parameter `path` (or an alias) to `value`, given in `unit` if any, else in
+    /// the unit the file used for it, else SI. Returns the SI value set.
+    pub fn set(&mut self, path: &str, value: f64, unit: Option<&str>) -> Result<f64, ModelError> {
+        let path = self.aliases.get(path).cloned().unwrap_or_else(|| path.to_string());
+        let factor = match unit {
+            Some(u) => crate::units::parse_unit(u).map_err(|m| ModelError::new("--set", None, Some(&path), m))?.0,
+            None => self.units.get(&path).map(|(_, f)| *f).unwrap_or(1.0),
+        };
+        if !value.is_finite() {
+            return Err(ModelError::new("--set", None, Some(&path), format!("expected a finite number, found {value}")));
+        }
+        let si = value * factor;
+        let mut params = self.params_mut();
+        let known: Vec<String> = params.iter().map(|(p, _)| p.clone()).collect();
+        match params.iter_mut().find(|(p, _)| *p == path) {
+            Some((_, v)) => {
+                **v = si;
+                drop(params);
+                self.validate_values().map_err(|m| ModelError::new("--set", None, Some(&path), m))?;
+                Ok(si)
+            }
+            None => Err(ModelError::new("--set", None, Some(&path), format!(
+                "unknown parameter path (known: {})",
+                known.join(", ")
+            ))),
+        }
+    }
+
+    /// Checks the value constraints that `--set` could break.
+    fn validate_values(&self) -> Result<(), String> {
+        for n in &self.nodes {
+            if let NodeKind::Mass(m) = n.kind {
+                if m <= 0.0 {
+                    return Err(format!("mass of `{}` must be > 0 kg", n.name));
+                }
+            }
+        }
+        if self.solver.rtol <= 0.0 || self.solver.atol <= 0.0 || self.output.fs <= 0.0 {
+            return Err("tolerances and fs must be > 0".into());
+        }
+        Ok(())
+    }
+
+    /// Parameter paths with SI values, for listings.
+    pub fn param_list(&mut self) -> Vec<(String, f64)> {
+        self.params_mut().into_iter().map(|(p, v)| (p, *v)).collect()
+    }
+}
+
+/// Mutable numeric fields of a law, with their names in the file.
+fn law_fields(law: &mut Law) -> Vec<(String, &mut f64)> {
+    fn pl(p: &mut PowerLaw) -> Vec<(String, &mut f64)> {
+        vec![("c_ext".into(), &mut p.c_ext), ("c_comp".into(), &mut p.c_comp), ("n".into(), &mut p.n), ("v_eps".into(), &mut p.v_eps)]
+    }
+    match law {
+        Law::Spring { k, l0 } => vec![("k".into(), k), ("l0".into(), l0)],
+        Law::Damper { c } => vec![("c".into(), c)],
+        Law::Polynomial { terms } => terms.iter_mut().map(|(p, k)| (format!("k{p}"), k)).collect(),
+        Law::BoucWen { a, gamma, beta, n, kappa } => {
+            vec![("A".into(), a), ("gamma".into(), gamma), ("beta".into(), beta), ("n".into(), n), ("kappa".into(), kappa)]
+        }
+        Law::Kernel { a, alpha, .. } => {
+            let mut v: Vec<(String, &mut f64)> = vec![];
+            for (i, (ai, al)) in a.iter_mut().zip(alpha.iter_mut()).enumerate() {
+                v.push((format!("a{}", i + 1), ai));
+                v.push((format!("alpha{}", i + 1), al));
+            }
+            v
+        }
+        Law::Maxwell { k, c } => vec![("k".into(), k), ("c".into(), c)],
+        Law::PowerDamper(p) => pl(p),
+        Law::SeriesDamper { kb, damper } => {
+            let mut v = vec![("kb".to_string(), kb)];
+            v.extend(pl(damper));
+            v
+        }
+        Law::Friction { f0, v_eps, .. } => vec![("f0".into(), f0), ("v_eps".into(), v_eps)],
+        Law::EndStop { u_min, u_max, k, c } => vec![("u_min".into(), u_min), ("u_max".into(), u_max), ("k".into(), k), ("c".into(), c)],
+        Law::Contact { gap, k, c } => vec![("gap".into(), gap), ("k".into(), k), ("c".into(), c)],
+    }
+}
+
+fn signal_fields(s: &mut Signal) -> Vec<(String, &mut f64)> {
+    match s {
+        Signal::Harmonic { amplitude, frequency, phase, offset } => vec![
+            ("amplitude".into(), amplitude),
+            ("frequency".into(), frequency),
+            ("phase".into(), phase),
+            ("offset".into(), offset),
+        ],
+        Signal::Sweep { amplitude, f0, f1, duration, .. } => vec![
+            ("amplitude".into(), amplitude),
+            ("f0".into(), f0),
+            ("f1".into(), f1),
+            ("duration".into(), duration),
+        ],
+        Signal::Multisine { components } => {
+            let mut v: Vec<(String, &mut f64)> = vec![];
+            for (i, (a, f, p)) in components.iter_mut().enumerate() {
+                v.push((format!("amplitude{}", i + 1), a));
+                v.push((format!("frequency{}", i + 1), f));
+                v.push((format!("phase{}", i + 1), p));
+            }
+            v
+        }
+        Signal::Random { rms, f_lo, f_hi, duration, .. } => vec![
+            ("rms".into(), rms),
+            ("f_lo".into(), f_lo),
+            ("f_hi".into(), f_hi),
+            ("duration".into(), duration),
+        ],
+        Signal::Record { .. } => vec![],
+    }
+}
+
+fn power_law(t: &Reader, ctx: &mut Ctx) -> Result<PowerLaw, ModelError> {
+    let n = match ctx.num(t, "n", Dim::NONE)? {
+        None => 1.0,
+        Some(n) if n > 0.0 => n,
+        Some(n) => return Err(t.err("n", format!("exponent must be > 0, found {n}"))),
+    };
+    let dim = power_coefficient(n);
+    let c = ctx.num(t, "c", dim)?;
+    let c_ext = ctx.num(t, "c_ext", dim)?;
+    let c_comp = ctx.num(t, "c_comp", dim)?;
+    let (ce, cc) = match (c, c_ext, c_comp) {
+        (Some(c), None, None) => (c, c),
+        (None, Some(e), Some(k)) => (e, k),
+        (Some(_), _, _) => return Err(t.err("c", "give either `c` or both `c_ext` and `c_comp`, not both")),
+        _ => return Err(t.err_table("a power-law damper needs `c`, or `c_ext` and `c_comp`")),
+    };
+    for (k, v) in [("c_ext", ce), ("c_comp", cc)] {
+        if v < 0.0 {
+            return Err(t.err(if c.is_some() { "c" } else { k }, format!("damping coefficient must be >= 0, found {v}")));
+        }
+    }
+    let v_eps = ctx.opt_positive(t, "v_eps", Dim::VELOCITY, 1e-3)?;
+    Ok(PowerLaw { c_ext: ce, c_comp: cc, n, v_eps })
+}
+
+fn parse_law(t: &Reader, ty: &str, ctx: &mut Ctx) -> Result<Law, ModelError> {
+    let common = ["type", "a", "b", "aliases"];
+    let finish = |t: &Reader, extra: &[&str]| -> Result<(), ModelError> {
+        let mut k: Vec<&str> = common.to_vec();
+        k.extend_from_slice(extra);
+        t.finish(&k)
+    };
+    let law = match ty {
+        "spring" => {
+            let k = ctx.req(t, "k", stiffness())?;
+            let l0 = ctx.num(t, "l0", Dim::LENGTH)?.unwrap_or(0.0);
+            finish(t, &["k", "l0"])?;
+            Law::Spring { k, l0 }
+        }
+        "damper" => {
+            let c = ctx.req(t, "c", damping())?;
+            finish(t, &["c"])?;
+            Law::Damper { c }
+        }
+        "polynomial" => {
+            let mut terms = vec![];
+            for key in t.keys() {
+                if let Some(p) = key.strip_prefix('k').and_then(|p| p.parse::<i32>().ok()) {
+                    if !(0..=15).contains(&p) {
+                        return Err(t.err(&key, "powers from k0 to k15 are supported"));
+                    }
+                    let dim = Dim::FORCE.div(Dim::LENGTH.pow(p as f64));
+                    terms.push((p, ctx.req(t, &key, dim)?));
+                }
+            }
+            if terms.is_empty() {
+                return Err(t.err_table("a polynomial spring needs coefficients k1, k3, ... (N/m^p for the power p)"));
+            }
+            finish(t, &["k1", "k3", "k5", "..."])?;
+            Law::Polynomial { terms }
+        }
+        "bouc_wen" => {
+            let n = match ctx.num(t, "n", Dim::NONE)? {
+                None => 1.0,
+                Some(n) if n >= 1.0 => n,
+                Some(n) => return Err(t.err("n", format!("Bouc-Wen exponent must be >= 1, found {n}"))),
+            };
+            let shape = Dim::LENGTH.pow(-1.0).mul(Dim::FORCE.pow(1.0 - n));
+            let a = ctx.req(t, "A", stiffness())?;
+            let gamma = ctx.req(t, "gamma", shape)?;
+            let beta = ctx.req(t, "beta", shape)?;
+            let kappa = ctx.num(t, "kappa", Dim::NONE)?.unwrap_or(1.0);
+            finish(t, &["A", "gamma", "beta", "n", "kappa"])?;
+            Law::BoucWen { a, gamma, beta, n, kappa }
+        }
+        "kernel" => {
+            let mut a = vec![];
+            let mut alpha = vec![];
+            let mut i = 1;
+            while t.has(&format!("a{i}")) || t.has(&format!("alpha{i}")) {
+                a.push(ctx.req(t, &format!("a{i}"), Dim::FORCE.div(Dim::LENGTH.mul(Dim::TIME)))?);
+                let al = ctx.req(t, &format!("alpha{i}"), Dim::FREQUENCY)?;
+                if al <= 0.0 {
+                    return Err(t.err(&format!("alpha{i}"), format!("decay rate must be > 0 1/s, found {al}")));
+                }
+                alpha.push(al);
+                i += 1;
+            }
+            if a.is_empty() {
+                return Err(t.err_table("a kernel needs terms a1, alpha1 (and a2, alpha2, ...)"));
+            }
+            let on_dynamic = match t.string("deflection")?.as_deref() {
+                None | Some("dynamic") => true,
+                Some("total") => false,
+                Some(o) => return Err(t.err("deflection", format!("expected \"dynamic\" or \"total\", found `{o}`"))),
+            };
+            finish(t, &["a1", "alpha1", "a2", "alpha2", "...", "deflection"])?;
+            Law::Kernel { a, alpha, on_dynamic_deflection: on_dynamic, u_ref: 0.0 }
+        }
+        "maxwell" => {
+            let k = ctx.positive(t, "k", stiffness())?;
+            let c = ctx.positive(t, "c", damping())?;
+            finish(t, &["k", "c"])?;
+            Law::Maxwell { k, c }
+        }
+        "power_damper" => {
+            let p = power_law(t, ctx)?;
+            finish(t, &["c", "c_ext", "c_comp", "n", "v_eps"])?;
+            Law::PowerDamper(p)
+        }
+        "series_damper" => {
+            let kb = ctx.positive(t, "kb", stiffness())?;
+            let p = power_law(t, ctx)?;
+            if p.c_ext <= 0.0 || p.c_comp <= 0.0 {
+                return Err(t.err_table("a damper in series with a bushing needs damping coefficients > 0"));
+            }
+            finish(t, &["kb", "c", "c_ext", "c_comp", "n", "v_eps"])?;
+            Law::SeriesDamper { kb, damper: p }
+        }
+        "friction" => {
+            let f0 = ctx.req(t, "f0", Dim::FORCE)?;
+            if f0 < 0.0 {
+                return Err(t.err("f0", format!("friction force must be >= 0 N, found {f0}")));
+            }
+            let model = match t.string("model")?.as_deref() {
+                None | Some("regularized") => FrictionModel::Regularized,
+                Some("stick_slip") => FrictionModel::StickSlip,
+                Some(o) => return Err(t.err("model", format!("expected \"regularized\" or \"stick_slip\", found `{o}`"))),
+            };
+            let v_eps = match model {
+                FrictionModel::Regularized => ctx.positive(t, "v_eps", Dim::VELOCITY)?,
+                FrictionModel::StickSlip => ctx.opt_positive(t, "v_eps", Dim::VELOCITY, 1e-3)?,
+            };
+            finish(t, &["f0", "model", "v_eps"])?;
+            Law::Friction { f0, v_eps, model }
+        }
+        "end_stop" => {
+            let u_min = ctx.req(t, "u_min", Dim::LENGTH)?;
+            let u_max = ctx.req(t, "u_max", Dim::LENGTH)?;
+            if u_min >= u_max {
+                return Err(t.err("u_max", format!("u_max must exceed u_min ({u_min} m)")));
+            }
+            let k = ctx.positive(t, "k", stiffness())?;
+            let c = ctx.num(t, "c", damping())?.unwrap_or(0.0);
+            finish(t, &["u_min", "u_max", "k", "c"])?;
+            Law::EndStop { u_min, u_max, k, c }
+        }
+        "contact" => {
+            let gap = ctx.num(t, "gap", Dim::LENGTH)?.unwrap_or(0.0);
+            let k = ctx.positive(t, "k", stiffness())?;
+            let c = ctx.num(t, "c", damping())?.unwrap_or(0.0);
+            finish(t, &["gap", "k", "c"])?;
+            Law::Contact { gap, k, c }
+        }
+        other => {
+            return Err(t.err("type", format!("unknown element type `{other}` (known: {})", ELEMENT_TYPES.join(", "))))
+        }
+    };
+    Ok(law)
+}
+
+fn quantity_dim(q: Quantity) -> Dim {
+    match q {
+        Quantity::Displacement => Dim::LENGTH,
+        Quantity::Velocity => Dim::VELOCITY,
+        Quantity::Acceleration => Dim::ACCELERATION,
+        Quantity::Force => Dim::FORCE,
+    }
+}
+
+/// Default high-pass of the frequency-domain integration for an excitation table.
+fn default_f_lo(t: &Reader) -> Result<f64, ModelError> {
+    let sweep_min = match (t.number("f0", Dim::FREQUENCY)?, t.number("f1", Dim::FREQUENCY)?) {
+        (Some(a), Some(b)) => Some(0.5 * a.si.min(b.si)),
+        _ => None,
+    };
+    Ok(sweep_min.unwrap_or(0.5))
+}
+
+fn parse_excitation(
+    t: &Reader,
+    name: &str,
+    nodes: &[Node],
+    node_index: &dyn Fn(&Reader, &str) -> Result<usize, ModelError>,
+    ctx: &mut Ctx,
+) -> Result<Excitation, ModelError> {
+    let node = node_index(t, "node")?;
+    let qs = t.req_string("quantity")?;
+    let quantity = Quantity::from_name(&qs).ok_or_else(|| {
+        t.err("quantity", format!("unknown quantity `{qs}` (displacement, velocity, acceleration or force)"))
+    })?;
+    match (&nodes[node].kind, quantity) {
+        (NodeKind::Mass(_), Quantity::Force) | (NodeKind::Base, Quantity::Displacement | Quantity::Velocity | Quantity::Acceleration) => {}
+        (NodeKind::Mass(_), _) => return Err(t.err("quantity", format!("node `{}` is a mass: it takes a force; prescribe motion on a base node", nodes[node].name))),
+        (NodeKind::Base, _) => return Err(t.err("quantity", format!("node `{}` is a base: prescribe its displacement, velocity or acceleration", nodes[node].name))),
+        (NodeKind::Fixed, _) => return Err(t.err("node", format!("node `{}` is fixed and cannot be excited", nodes[node].name))),
+    }
+    let qd = quantity_dim(quantity);
+    let kind = t.req_string("signal")?;
+    let band_v = t.numbers("band")?;
+    let band = match band_v.as_deref() {
+        // Sampled motion is integrated with a high-pass: by default half the lowest sweep
+        // frequency, or 0.5 Hz for records (as study 3 did); see [excitations] docs.
+        None => Band { f_lo: default_f_lo(t)?, f_hi: f64::INFINITY, pad: true },
+        Some([lo, hi]) if *lo >= 0.0 && hi > lo => Band { f_lo: *lo, f_hi: *hi, pad: true },
+        Some(_) => return Err(t.err("band", "expected [f_lo, f_hi] in Hz with 0 <= f_lo < f_hi")),
+    };
+    let pad = t.boolean("pad")?.unwrap_or(true);
+    let band = Band { pad, ..band };
+    let mut fs = ctx.num(t, "fs", Dim::FREQUENCY)?;
+    let common = ["node", "quantity", "signal", "band", "pad", "fs"];
+    let finish = |t: &Reader, extra: &[&str]| -> Result<(), ModelError> {
+        let mut k: Vec<&str> = common.to_vec();
+        k.extend_from_slice(extra);
+        t.finish(&k)
+    };
+    let source = match kind.as_str() {
+        "harmonic" => {
+            let amplitude = ctx.req(t, "amplitude", qd)?;
+            let frequency = ctx.positive(t, "frequency", Dim::FREQUENCY)?;
+            let phase = ctx.num(t, "phase", Dim::NONE)?.unwrap_or(0.0);
+            let offset = ctx.num(t, "offset", qd)?.unwrap_or(0.0);
+            finish(t, &["amplitude", "frequency", "phase", "offset"])?;
+            ExcitationSource::Generated(Signal::Harmonic { amplitude, frequency, phase, offset })
+        }
+        "sweep" => {
+            let amplitude = ctx.req(t, "amplitude", qd)?;
+            let f0 = ctx.positive(t, "f0", Dim::FREQUENCY)?;
+            let f1 = ctx.positive(t, "f1", Dim::FREQUENCY)?;
+            let duration = ctx.positive(t, "duration", Dim::TIME)?;
+            let logarithmic = match t.string("spacing")?.as_deref() {
+                None | Some("linear") => false,
+                Some("log") | Some("logarithmic") => true,
+                Some(o) => return Err(t.err("spacing", format!("expected \"linear\" or \"log\", found `{o}`"))),
+            };
+            fs.get_or_insert(f0.max(f1) * 20.0);
+            finish(t, &["amplitude", "f0", "f1", "duration", "spacing"])?;
+            ExcitationSource::Generated(Signal::Sweep { amplitude, f0, f1, duration, logarithmic })
+        }
+        "multisine" => {
+            let f = t.numbers("frequencies")?.ok_or_else(|| t.err_table("a multisine needs `frequencies` (Hz)"))?;
+            let a = t.numbers("amplitudes")?.ok_or_else(|| t.err_table("a multisine needs `amplitudes`"))?;
+            let p = t.numbers("phases")?.unwrap_or_else(|| vec![0.0; f.len()]);
+            if a.len() != f.len() || p.len() != f.len() {
+                return Err(t.err("amplitudes", "frequencies, amplitudes and phases must have the same length"));
+            }
+            if f.iter().any(|&x| x <= 0.0) {
+                return Err(t.err("frequencies", "frequencies must be > 0 Hz"));
+            }
+            finish(t, &["frequencies", "amplitudes", "phases"])?;
+            ExcitationSource::Generated(Signal::Multisine { components: a.into_iter().zip(f).zip(p).map(|((a, f), p)| (a, f, p)).collect() })
+        }
+        "random" => {
+            let rms = ctx.req(t, "rms", qd)?;
+            if rms < 0.0 {
+                return Err(t.err("rms", "must be >= 0"));
+            }
+            let f_lo = ctx.req(t, "f_lo", Dim::FREQUENCY)?;
+            let f_hi = ctx.positive(t, "f_hi", Dim::FREQUENCY)?;
+            if !(f_lo >= 0.0 && f_hi > f_lo) {
+                return Err(t.err("f_hi", "the band needs 0 <= f_lo < f_hi"));
+            }
+            let duration = ctx.positive(t, "duration", Dim::TIME)?;
+            let seed = t.integer("seed")?.unwrap_or(1);
+            fs.get_or_insert((f_hi * 8.0).max(256.0));
+            finish(t, &["rms", "f_lo", "f_hi", "duration", "seed"])?;
+            ExcitationSource::Generated(Signal::Random { rms, f_lo, f_hi, duration, seed })
+        }
+        "record" => {
+            let file = t.string("file")?.map(PathBuf::from);
+            let column = t.string("column")?.unwrap_or_else(|| name.to_string());
+            let time_column = t.string("time_column")?.unwrap_or_else(|| "t".into());
+            let interpolation = match t.string("interpolation")? {
+                None => Interpolation::Cubic,
+                Some(s) => Interpolation::from_name(&s).ok_or_else(|| t.err("interpolation", format!("unknown interpolation `{s}` (linear, cubic, bandlimited)")))?,
+            };
+            let scale = ctx.num(t, "scale", Dim::NONE)?.unwrap_or(1.0);
+            finish(t, &["file", "column", "time_column", "interpolation", "scale"])?;
+            ExcitationSource::Record { file, column, time_column, interpolation, scale }
+        }
+        other => return Err(t.err("signal", format!("unknown signal `{other}` (harmonic, sweep, multisine, random, record)"))),
+    };
+    Ok(Excitation { name: name.to_string(), node, quantity, source, band, fs: fs.unwrap_or(1024.0) })
+}

@@ -1,0 +1,208 @@
+//! A dynamic run: excitation tracks built from the model, the start state (static
+//! equilibrium unless `[initial]` gives one), integration with restarts at events,
+//! and the output channels sampled at `t = n / fs` from 0.
+
+use crate::equilibrium::{self, Equilibrium};
+use crate::error::ModelError;
+use crate::model::{ExcitationSource, Model};
+use crate::records::load_column;
+use crate::system::System;
+use seatdyn_signal::excitation::TrackOptions;
+use seatdyn_signal::{Quantity, Signal, Track};
+use seatdyn_solve::{integrate, Method, OdeSystem, Options, Stats, Stop};
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+/// Run settings that override the model file.
+#[derive(Debug, Clone, Default)]
+pub struct RunOptions {
+    /// Run length, s.
+    pub duration: Option<f64>,
+    /// Output sampling rate, Hz.
+    pub fs: Option<f64>,
+    /// Record files for excitations, by excitation name (`--input u=FILE`).
+    pub inputs: BTreeMap<String, PathBuf>,
+    pub method: Option<Method>,
+    pub rtol: Option<f64>,
+    pub atol: Option<f64>,
+}
+
+/// A model assembled with its excitations and start state, ready to run.
+pub struct Prepared {
+    pub system: System,
+    pub start: Vec<f64>,
+    /// The static solve, when the run starts from equilibrium.
+    pub equilibrium: Option<Equilibrium>,
+    /// Number of output samples and their rate.
+    pub n_samples: usize,
+    pub fs: f64,
+    pub method: Method,
+    pub options: Options,
+    file: String,
+}
+
+/// Sampled output of a run.
+pub struct Output {
+    pub names: Vec<String>,
+    /// Row-major samples: `data[k * names.len() + c]` at `t = k / fs`.
+    pub data: Vec<f64>,
+    pub fs: f64,
+    pub stats: Stats,
+    pub method: Method,
+}
+
+impl Output {
+    pub fn n_samples(&self) -> usize {
+        self.data.len() / self.names.len().max(1)
+    }
+    /// One channel as a vector.
+    pub fn channel(&self, name: &str) -> Option<Vec<f64>> {
+        let c = self.names.iter().position(|n| n == name)?;
+        let w = self.names.len();
+        Some((0..self.n_samples()).map(|k| self.data[k * w + c]).collect())
+    }
+}
+
+/// Builds the excitation tracks, the system and the start state.
+pub fn prepare(model: &Model, opts: &RunOptions) -> Result<Prepared, ModelError> {
+    let file = model.file.clone();
+    for name in opts.inputs.keys() {
+        if !model.excitations.iter().any(|e| &e.name == name) {
+            let known: Vec<&str> = model.excitations.iter().map(|e| e.name.as_str()).collect();
+            return Err(ModelError::new("--input", None, Some(name), format!(
+                "no excitation `{name}` in {file} (excitations: {})",
+                if known.is_empty() { "none".to_string() } else { known.join(", ") }
+            )));
+        }
+    }
+    let mut motion = vec![];
+    let mut forces = vec![];
+    let mut natural_duration: Option<f64> = None;
+    for ex in &model.excitations {
+        let (signal, dur) = match &ex.source {
+            ExcitationSource::Generated(s) => {
+                let d = match s {
+                    Signal::Random { duration, .. } | Signal::Sweep { duration, .. } => Some(*duration),
+                    _ => None,
+                };
+                (s.clone(), d)
+            }
+            ExcitationSource::Record { file: f, column, time_column, interpolation, scale } => {
+                let path = match opts.inputs.get(&ex.name) {
+                    Some(p) => p.clone(),
+                    None => match f {
+                        Some(f) => model.dir.join(f),
+                        None => {
+                            return Err(ModelError::new(&file, None, Some(&format!("excitations.{}", ex.name)), format!(
+                                "this excitation reads a record: give its file with `--input {}=FILE` (a CSV with columns `{time_column},{column}`)",
+                                ex.name
+                            )))
+                        }
+                    },
+                };
+                let rec = load_column(&path, time_column, column)?;
+                let dur = rec.dt * rec.values.len() as f64;
+                let values = rec.values.iter().map(|v| v * scale).collect();
+                (Signal::Record { t0: rec.t0, dt: rec.dt, values, interpolation: *interpolation }, Some(dur))
+            }
+        };
+        if let Some(d) = dur {
+            natural_duration = Some(natural_duration.map_or(d, |n: f64| n.max(d)));
+        }
+        let to = TrackOptions { fs: ex.fs, band: ex.band };
+        let track: Track = signal.track(ex.quantity, &to).map_err(|e| {
+            ModelError::new(&file, None, Some(&format!("excitations.{}", ex.name)), e.to_string())
+        })?;
+        if ex.quantity == Quantity::Force {
+            forces.push((ex.node, track));
+        } else {
+            motion.push((ex.node, track));
+        }
+    }
+    let duration = opts.duration.or(model.output.duration).or(natural_duration).ok_or_else(|| {
+        ModelError::new(&file, None, Some("output.duration"), "no run length: give --duration, [output] duration, or an excitation with a duration or a record")
+    })?;
+    if !(duration > 0.0) {
+        return Err(ModelError::new("--duration", None, None, format!("must be > 0 s, found {duration}")));
+    }
+    let fs = opts.fs.unwrap_or(model.output.fs);
+    if !(fs > 0.0) {
+        return Err(ModelError::new("--fs", None, None, format!("must be > 0 Hz, found {fs}")));
+    }
+    let n_samples = ((duration * fs).round() as usize).max(1);
+    let mut system = System::new(model, motion, forces);
+    let mut start = vec![0.0; system.dim()];
+    let equilibrium = match &model.initial {
+        Some(init) => {
+            for (name, v) in init {
+                let i = system.state_index(name).expect("checked at load");
+                start[i] = *v;
+            }
+            None
+        }
+        None => {
+            let eq = equilibrium::solve(&mut system, 0.0, &start, &file)?;
+            start.copy_from_slice(&eq.state);
+            Some(eq)
+        }
+    };
+    system.init_phases(0.0, &start);
+    let options = Options {
+        rtol: opts.rtol.unwrap_or(model.solver.rtol),
+        atol: opts.atol.unwrap_or(model.solver.atol),
+        max_step: model.solver.max_step,
+        ..Options::default()
+    };
+    Ok(Prepared { system, start, equilibrium, n_samples, fs, method: opts.method.unwrap_or(model.solver.method), options, file })
+}
+
+impl Prepared {
+    /// Integrates over the output span, calling `progress(t)` after each step.
+    pub fn run(&mut self, progress: &mut dyn FnMut(f64)) -> Result<Output, ModelError> {
+        let names = self.system.channel_names();
+        let width = names.len();
+        let n = self.n_samples;
+        let t_end = (n - 1) as f64 / self.fs;
+        let mut data = Vec::with_capacity(n * width);
+        let mut y = self.start.clone();
+        let mut t = 0.0;
+        let mut h = 0.0;
+        let mut stats = Stats::default();
+        let mut k = 0usize;
+        let mut buf = vec![0.0; y.len()];
+        let (mut scratch, mut fe) = (vec![], vec![]);
+        let fs = self.fs;
+        // The first sample is the start state itself.
+        self.system.channels(0.0, &y, &mut scratch, &mut fe, &mut data);
+        k += 1;
+        while k < n {
+            let sys = &self.system;
+            let stop = integrate(sys, self.method, &mut t, &mut y, t_end, &self.options, &mut h, &mut stats, |d| {
+                while k < n {
+                    let tk = k as f64 / fs;
+                    if tk > d.t1() {
+                        break;
+                    }
+                    d.eval(tk, &mut buf);
+                    sys.channels(tk, &buf, &mut scratch, &mut fe, &mut data);
+                    k += 1;
+                }
+                progress(d.t1());
+            })
+            .map_err(|e| ModelError::new(&self.file, None, None, format!("integration failed: {e}")))?;
+            match stop {
+                Stop::Reached => {
+                    // Samples at t_end exactly are emitted by the last step.
+                    while k < n {
+                        self.system.channels(k as f64 / fs, &y, &mut scratch, &mut fe, &mut data);
+                        k += 1;
+                    }
+                }
+                Stop::Event { index } => {
+                    self.system.handle_event(index, t, &mut y);
+                }
+            }
+        }
+        Ok(Output { names, data, fs, stats, method: self.method })
+    }
+}
