@@ -95,10 +95,7 @@ impl<'a> Reader<'a> {
 
     /// Line of `key` (or of the table if the key is absent).
     pub fn line_of(&self, key: &str) -> Option<usize> {
-        self.table
-            .get_key_value(key)
-            .and_then(|(k, v)| self.src.line(k.span().or_else(|| v.span())))
-            .or(self.line)
+        self.table.get_key_value(key).and_then(|(k, v)| self.src.line(k.span().or_else(|| v.span()))).or(self.line)
     }
 
     /// An error about `key` of this table.
@@ -110,6 +107,16 @@ impl<'a> Reader<'a> {
     pub fn err_table(&self, msg: impl Into<String>) -> ModelError {
         let field = if self.path.is_empty() { None } else { Some(self.path.as_str()) };
         ModelError::new(&self.src.file, self.line, field, msg)
+    }
+
+    /// A required field that is absent: located at this table, named by its path.
+    fn err_missing(&self, key: &str, what: &str) -> ModelError {
+        ModelError::new(
+            &self.src.file,
+            self.line,
+            Some(&self.path_of(key)),
+            format!("missing field `{key}` ({what}) in this table"),
+        )
     }
 
     fn get(&self, key: &str) -> Option<&'a Item> {
@@ -155,29 +162,37 @@ impl<'a> Reader<'a> {
         };
         let (value, unit) = match item {
             Item::Value(v) if plain(v).is_some() => (plain(v).unwrap(), None),
-            _ => match item.as_table_like() {
-                Some(t) => {
-                    for (k, _) in t.iter() {
-                        if k != "value" && k != "unit" {
-                            return Err(self.err(key, format!("unknown key `{k}` in a value with unit (use `{{ value = 0.25, unit = \"kN/mm^3\" }}`)")));
+            _ => {
+                match item.as_table_like() {
+                    Some(t) => {
+                        for (k, _) in t.iter() {
+                            if k != "value" && k != "unit" {
+                                return Err(self.err(key, format!("unknown key `{k}` in a value with unit (use `{{ value = 0.25, unit = \"kN/mm^3\" }}`)")));
+                            }
                         }
-                    }
-                    let v = t.get("value").and_then(|i| i.as_value()).and_then(plain).ok_or_else(|| {
+                        let v = t.get("value").and_then(|i| i.as_value()).and_then(plain).ok_or_else(|| {
                         self.err(key, "a value with a unit needs a numeric `value` (e.g. `{ value = 0.25, unit = \"kN/mm^3\" }`)")
                     })?;
-                    let u = t.get("unit").and_then(|i| i.as_str()).ok_or_else(|| {
-                        self.err(key, format!("a value with a unit needs `unit` as a string, in a unit of {}", dim.si_name()))
-                    })?;
-                    (v, Some(u.to_string()))
+                        let u = t.get("unit").and_then(|i| i.as_str()).ok_or_else(|| {
+                            self.err(
+                                key,
+                                format!("a value with a unit needs `unit` as a string, in a unit of {}", dim.si_name()),
+                            )
+                        })?;
+                        (v, Some(u.to_string()))
+                    }
+                    None => {
+                        return Err(self.err(
+                            key,
+                            format!(
+                                "expected a number (SI: {}) or {{ value = .., unit = \"..\" }}, found {}",
+                                dim.si_name(),
+                                type_name(item)
+                            ),
+                        ))
+                    }
                 }
-                None => {
-                    return Err(self.err(key, format!(
-                        "expected a number (SI: {}) or {{ value = .., unit = \"..\" }}, found {}",
-                        dim.si_name(),
-                        type_name(item)
-                    )))
-                }
-            },
+            }
         };
         if !value.is_finite() {
             return Err(self.err(key, format!("expected a finite number, found {value}")));
@@ -194,8 +209,7 @@ impl<'a> Reader<'a> {
 
     /// A required number.
     pub fn req_number(&self, key: &str, dim: Dim) -> Result<Number, ModelError> {
-        self.number(key, dim)?
-            .ok_or_else(|| self.err_table(format!("missing field `{key}` (a number in {})", dim.si_name())))
+        self.number(key, dim)?.ok_or_else(|| self.err_missing(key, &format!("a number in {}", dim.si_name())))
     }
 
     /// A string.
@@ -208,7 +222,7 @@ impl<'a> Reader<'a> {
     }
 
     pub fn req_string(&self, key: &str) -> Result<String, ModelError> {
-        self.string(key)?.ok_or_else(|| self.err_table(format!("missing field `{key}` (a string)")))
+        self.string(key)?.ok_or_else(|| self.err_missing(key, "a string"))
     }
 
     pub fn boolean(&self, key: &str) -> Result<Option<bool>, ModelError> {
@@ -253,7 +267,8 @@ impl<'a> Reader<'a> {
         let used = self.used.borrow();
         for (k, _) in self.table.iter() {
             if !used.iter().any(|u| u == k) {
-                let hint = if known.is_empty() { String::new() } else { format!(" (known here: {})", known.join(", ")) };
+                let hint =
+                    if known.is_empty() { String::new() } else { format!(" (known here: {})", known.join(", ")) };
                 return Err(self.err(k, format!("unknown field `{k}`{hint}")));
             }
         }

@@ -123,7 +123,14 @@ pub struct LocalJac {
 
 impl LocalJac {
     pub fn new(nz: usize) -> LocalJac {
-        LocalJac { f_u: 0.0, f_v: 0.0, f_z: vec![0.0; nz], g_u: vec![0.0; nz], g_v: vec![0.0; nz], g_z: vec![0.0; nz * nz] }
+        LocalJac {
+            f_u: 0.0,
+            f_v: 0.0,
+            f_z: vec![0.0; nz],
+            g_u: vec![0.0; nz],
+            g_v: vec![0.0; nz],
+            g_z: vec![0.0; nz * nz],
+        }
     }
     fn clear(&mut self) {
         self.f_u = 0.0;
@@ -262,8 +269,8 @@ impl Law {
                 }
             }
             Law::EndStop { u_min, u_max, k, c } => {
-                let active = (u > *u_max && k * (u - u_max) + c * v > 0.0)
-                    || (u < *u_min && k * (u - u_min) + c * v < 0.0);
+                let active =
+                    (u > *u_max && k * (u - u_max) + c * v > 0.0) || (u < *u_min && k * (u - u_min) + c * v < 0.0);
                 if active {
                     j.f_u = *k;
                     j.f_v = *c;

@@ -51,7 +51,8 @@ pub fn solve(sys: &mut System, t0: f64, y0: &[f64], file: &str) -> Result<Equili
                 .filter(|(p, _)| (0..nm).all(|c| k[p * nm + c] == 0.0))
                 .map(|(_, (i, _, _))| names[*i].as_str())
                 .collect();
-            let which = if free.is_empty() { String::from("the model") } else { format!("node(s) {}", free.join(", ")) };
+            let which =
+                if free.is_empty() { String::from("the model") } else { format!("node(s) {}", free.join(", ")) };
             return Err(ModelError::new(file, None, None, format!(
                 "no static equilibrium: {which} has no static stiffness (a mass carried only by dampers, friction or nothing); add a spring or give [initial] values"
             )));
@@ -74,9 +75,12 @@ pub fn solve(sys: &mut System, t0: f64, y0: &[f64], file: &str) -> Result<Equili
             lambda *= 0.5;
         }
         if lambda < 1e-12 {
-            return Err(ModelError::new(file, None, None, format!(
-                "static equilibrium: Newton's method stalled (residual {res:.3e} N)"
-            )));
+            return Err(ModelError::new(
+                file,
+                None,
+                None,
+                format!("static equilibrium: Newton's method stalled (residual {res:.3e} N)"),
+            ));
         }
     }
     sys.settle_states(t0, &mut y);

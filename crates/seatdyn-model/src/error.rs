@@ -17,12 +17,7 @@ pub struct ModelError {
 
 impl ModelError {
     pub fn new(file: &str, line: Option<usize>, field: Option<&str>, message: impl Into<String>) -> Self {
-        ModelError {
-            file: file.to_string(),
-            line,
-            field: field.map(str::to_string),
-            message: message.into(),
-        }
+        ModelError { file: file.to_string(), line, field: field.map(str::to_string), message: message.into() }
     }
 }
 

@@ -4,6 +4,9 @@
 //!
 //! This crate knows nothing of plots, reports or the command line.
 
+// Numerical kernels index several arrays in step; index loops read best there.
+#![allow(clippy::needless_range_loop)]
+
 mod doc;
 pub mod elements;
 pub mod equilibrium;

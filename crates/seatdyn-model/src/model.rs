@@ -67,7 +67,13 @@ pub struct Element {
 pub enum ExcitationSource {
     Generated(Signal),
     /// A CSV record, loaded when the run starts (`file` may come from `--input`).
-    Record { file: Option<PathBuf>, column: String, time_column: String, interpolation: Interpolation, scale: f64 },
+    Record {
+        file: Option<PathBuf>,
+        column: String,
+        time_column: String,
+        interpolation: Interpolation,
+        scale: f64,
+    },
 }
 
 #[derive(Debug, Clone)]
@@ -117,45 +123,69 @@ pub struct Model {
     pub initial: Option<Vec<(String, f64)>>,
     /// Units the file used per parameter path: `(unit, factor to SI)`.
     pub units: BTreeMap<String, (String, f64)>,
+    /// Dimension of every numeric parameter read, by path (checks `--set` units).
+    pub dims: BTreeMap<String, Dim>,
     /// Alternative parameter names: `cushion.beta1` -> `cushion.k3`.
     pub aliases: BTreeMap<String, String>,
 }
 
 const ELEMENT_TYPES: &[&str] = &[
-    "spring", "damper", "polynomial", "bouc_wen", "kernel", "maxwell", "power_damper",
-    "series_damper", "friction", "end_stop", "contact",
+    "spring",
+    "damper",
+    "polynomial",
+    "bouc_wen",
+    "kernel",
+    "maxwell",
+    "power_damper",
+    "series_damper",
+    "friction",
+    "end_stop",
+    "contact",
 ];
 
 fn stiffness() -> Dim {
-    Dim::FORCE.div(Dim::LENGTH)
+    Dim::FORCE.per(Dim::LENGTH)
 }
 fn damping() -> Dim {
-    Dim::FORCE.div(Dim::VELOCITY)
+    Dim::FORCE.per(Dim::VELOCITY)
 }
 fn power_coefficient(n: f64) -> Dim {
-    Dim::FORCE.div(Dim::VELOCITY.pow(n))
+    Dim::FORCE.per(Dim::VELOCITY.pow(n))
 }
 
 struct Ctx<'a> {
     units: &'a mut BTreeMap<String, (String, f64)>,
+    dims: &'a mut BTreeMap<String, Dim>,
+}
+
+/// The parameter path of a file field: `elements.cushion.k3` -> `cushion.k3`.
+fn param_path(file_path: &str) -> String {
+    for p in ["elements.", "nodes.", "excitations."] {
+        if let Some(rest) = file_path.strip_prefix(p) {
+            return rest.to_string();
+        }
+    }
+    file_path.to_string()
 }
 
 impl Ctx<'_> {
-    fn record(&mut self, path: String, n: &Number) {
+    fn record(&mut self, file_path: String, n: &Number, dim: Dim) {
+        let path = param_path(&file_path);
         if let Some(u) = &n.unit {
-            self.units.insert(path, u.clone());
+            self.units.insert(path.clone(), u.clone());
         }
+        self.dims.insert(path, dim);
     }
     fn num(&mut self, r: &Reader, key: &str, dim: Dim) -> Result<Option<f64>, ModelError> {
         let n = r.number(key, dim)?;
         if let Some(n) = &n {
-            self.record(r.path_of(key), n);
+            self.record(r.path_of(key), n, dim);
         }
         Ok(n.map(|n| n.si))
     }
     fn req(&mut self, r: &Reader, key: &str, dim: Dim) -> Result<f64, ModelError> {
         let n = r.req_number(key, dim)?;
-        self.record(r.path_of(key), &n);
+        self.record(r.path_of(key), &n, dim);
         Ok(n.si)
     }
     fn positive(&mut self, r: &Reader, key: &str, dim: Dim) -> Result<f64, ModelError> {
@@ -189,8 +219,9 @@ impl Model {
         let src = Source::parse(file, text)?;
         let root = src.root();
         let mut units = BTreeMap::new();
+        let mut dims = BTreeMap::new();
         let mut aliases = BTreeMap::new();
-        let mut ctx = Ctx { units: &mut units };
+        let mut ctx = Ctx { units: &mut units, dims: &mut dims };
 
         let (mut name, mut description, mut gravity) = (String::new(), String::new(), 9.81);
         if let Some(m) = root.table("model")? {
@@ -220,7 +251,9 @@ impl Model {
                     NodeKind::Mass(m)
                 }
                 (None | Some("mass"), None) => {
-                    return Err(t.err_table("a mass node needs `mass` (kg); use kind = \"base\" or \"fixed\" for a node without mass"))
+                    return Err(t.err_table(
+                        "a mass node needs `mass` (kg); use kind = \"base\" or \"fixed\" for a node without mass",
+                    ))
                 }
                 (Some("base"), None) => NodeKind::Base,
                 (Some("fixed"), None) => NodeKind::Fixed,
@@ -288,8 +321,17 @@ impl Model {
             exs.finish(&[])?;
         }
         for (i, e) in excitations.iter().enumerate() {
-            if excitations[..i].iter().any(|o| o.node == e.node && (o.quantity == Quantity::Force) == (e.quantity == Quantity::Force) && e.quantity != Quantity::Force) {
-                return Err(ModelError::new(file, None, Some(&format!("excitations.{}", e.name)), format!("node `{}` already has its motion prescribed", nodes[e.node].name)));
+            if excitations[..i].iter().any(|o| {
+                o.node == e.node
+                    && (o.quantity == Quantity::Force) == (e.quantity == Quantity::Force)
+                    && e.quantity != Quantity::Force
+            }) {
+                return Err(ModelError::new(
+                    file,
+                    None,
+                    Some(&format!("excitations.{}", e.name)),
+                    format!("node `{}` already has its motion prescribed", nodes[e.node].name),
+                ));
             }
         }
 
@@ -320,9 +362,9 @@ impl Model {
             Some(it) => {
                 let mut v = vec![];
                 for k in it.keys() {
-                    let x = it.req_number(&k, Dim::NONE).or_else(|_| {
-                        it.number(&k, Dim::NONE)?.ok_or_else(|| it.err(&k, "expected a number"))
-                    });
+                    let x = it
+                        .req_number(&k, Dim::NONE)
+                        .or_else(|_| it.number(&k, Dim::NONE)?.ok_or_else(|| it.err(&k, "expected a number")));
                     let x = x?;
                     v.push((k, x.si));
                 }
@@ -345,6 +387,7 @@ impl Model {
             output,
             initial,
             units,
+            dims,
             aliases,
         };
         model.check_initial()?;
@@ -354,8 +397,13 @@ impl Model {
     fn check_initial(&self) -> Result<(), ModelError> {
         if let Some(init) = &self.initial {
             for (k, _) in init {
-                let ok = self.nodes.iter().any(|n| matches!(n.kind, NodeKind::Mass(_)) && (k == &format!("{}.x", n.name) || k == &format!("{}.v", n.name)))
-                    || self.elements.iter().any(|e| e.law.state_names().iter().any(|(s, _)| k == &format!("{}.{s}", e.name)));
+                let ok = self.nodes.iter().any(|n| {
+                    matches!(n.kind, NodeKind::Mass(_))
+                        && (k == &format!("{}.x", n.name) || k == &format!("{}.v", n.name))
+                }) || self
+                    .elements
+                    .iter()
+                    .any(|e| e.law.state_names().iter().any(|(s, _)| k == &format!("{}.{s}", e.name)));
                 if !ok {
                     return Err(ModelError::new(&self.file, None, Some(&format!("initial.{k}")),
                         "an initial value must name a mass node's `x` or `v` (e.g. `\"seat.x\" = 0.01`) or an element state"));
@@ -405,11 +453,22 @@ impl Model {
     pub fn set(&mut self, path: &str, value: f64, unit: Option<&str>) -> Result<f64, ModelError> {
         let path = self.aliases.get(path).cloned().unwrap_or_else(|| path.to_string());
         let factor = match unit {
-            Some(u) => crate::units::parse_unit(u).map_err(|m| ModelError::new("--set", None, Some(&path), m))?.0,
+            Some(u) => {
+                let err = |m: String| ModelError::new("--set", None, Some(&path), m);
+                match self.dims.get(&path) {
+                    Some(d) => crate::units::unit_factor(u, *d).map_err(err)?,
+                    None => crate::units::parse_unit(u).map_err(err)?.0,
+                }
+            }
             None => self.units.get(&path).map(|(_, f)| *f).unwrap_or(1.0),
         };
         if !value.is_finite() {
-            return Err(ModelError::new("--set", None, Some(&path), format!("expected a finite number, found {value}")));
+            return Err(ModelError::new(
+                "--set",
+                None,
+                Some(&path),
+                format!("expected a finite number, found {value}"),
+            ));
         }
         let si = value * factor;
         let mut params = self.params_mut();
@@ -421,10 +480,12 @@ impl Model {
                 self.validate_values().map_err(|m| ModelError::new("--set", None, Some(&path), m))?;
                 Ok(si)
             }
-            None => Err(ModelError::new("--set", None, Some(&path), format!(
-                "unknown parameter path (known: {})",
-                known.join(", ")
-            ))),
+            None => Err(ModelError::new(
+                "--set",
+                None,
+                Some(&path),
+                format!("unknown parameter path (known: {})", known.join(", ")),
+            )),
         }
     }
 
@@ -452,14 +513,25 @@ impl Model {
 /// Mutable numeric fields of a law, with their names in the file.
 fn law_fields(law: &mut Law) -> Vec<(String, &mut f64)> {
     fn pl(p: &mut PowerLaw) -> Vec<(String, &mut f64)> {
-        vec![("c_ext".into(), &mut p.c_ext), ("c_comp".into(), &mut p.c_comp), ("n".into(), &mut p.n), ("v_eps".into(), &mut p.v_eps)]
+        vec![
+            ("c_ext".into(), &mut p.c_ext),
+            ("c_comp".into(), &mut p.c_comp),
+            ("n".into(), &mut p.n),
+            ("v_eps".into(), &mut p.v_eps),
+        ]
     }
     match law {
         Law::Spring { k, l0 } => vec![("k".into(), k), ("l0".into(), l0)],
         Law::Damper { c } => vec![("c".into(), c)],
         Law::Polynomial { terms } => terms.iter_mut().map(|(p, k)| (format!("k{p}"), k)).collect(),
         Law::BoucWen { a, gamma, beta, n, kappa } => {
-            vec![("A".into(), a), ("gamma".into(), gamma), ("beta".into(), beta), ("n".into(), n), ("kappa".into(), kappa)]
+            vec![
+                ("A".into(), a),
+                ("gamma".into(), gamma),
+                ("beta".into(), beta),
+                ("n".into(), n),
+                ("kappa".into(), kappa),
+            ]
         }
         Law::Kernel { a, alpha, .. } => {
             let mut v: Vec<(String, &mut f64)> = vec![];
@@ -477,25 +549,25 @@ fn law_fields(law: &mut Law) -> Vec<(String, &mut f64)> {
             v
         }
         Law::Friction { f0, v_eps, .. } => vec![("f0".into(), f0), ("v_eps".into(), v_eps)],
-        Law::EndStop { u_min, u_max, k, c } => vec![("u_min".into(), u_min), ("u_max".into(), u_max), ("k".into(), k), ("c".into(), c)],
+        Law::EndStop { u_min, u_max, k, c } => {
+            vec![("u_min".into(), u_min), ("u_max".into(), u_max), ("k".into(), k), ("c".into(), c)]
+        }
         Law::Contact { gap, k, c } => vec![("gap".into(), gap), ("k".into(), k), ("c".into(), c)],
     }
 }
 
 fn signal_fields(s: &mut Signal) -> Vec<(String, &mut f64)> {
     match s {
+        Signal::Constant { value } => vec![("value".into(), value)],
         Signal::Harmonic { amplitude, frequency, phase, offset } => vec![
             ("amplitude".into(), amplitude),
             ("frequency".into(), frequency),
             ("phase".into(), phase),
             ("offset".into(), offset),
         ],
-        Signal::Sweep { amplitude, f0, f1, duration, .. } => vec![
-            ("amplitude".into(), amplitude),
-            ("f0".into(), f0),
-            ("f1".into(), f1),
-            ("duration".into(), duration),
-        ],
+        Signal::Sweep { amplitude, f0, f1, duration, .. } => {
+            vec![("amplitude".into(), amplitude), ("f0".into(), f0), ("f1".into(), f1), ("duration".into(), duration)]
+        }
         Signal::Multisine { components } => {
             let mut v: Vec<(String, &mut f64)> = vec![];
             for (i, (a, f, p)) in components.iter_mut().enumerate() {
@@ -505,12 +577,9 @@ fn signal_fields(s: &mut Signal) -> Vec<(String, &mut f64)> {
             }
             v
         }
-        Signal::Random { rms, f_lo, f_hi, duration, .. } => vec![
-            ("rms".into(), rms),
-            ("f_lo".into(), f_lo),
-            ("f_hi".into(), f_hi),
-            ("duration".into(), duration),
-        ],
+        Signal::Random { rms, f_lo, f_hi, duration, .. } => {
+            vec![("rms".into(), rms), ("f_lo".into(), f_lo), ("f_hi".into(), f_hi), ("duration".into(), duration)]
+        }
         Signal::Record { .. } => vec![],
     }
 }
@@ -533,7 +602,9 @@ fn power_law(t: &Reader, ctx: &mut Ctx) -> Result<PowerLaw, ModelError> {
     };
     for (k, v) in [("c_ext", ce), ("c_comp", cc)] {
         if v < 0.0 {
-            return Err(t.err(if c.is_some() { "c" } else { k }, format!("damping coefficient must be >= 0, found {v}")));
+            return Err(
+                t.err(if c.is_some() { "c" } else { k }, format!("damping coefficient must be >= 0, found {v}"))
+            );
         }
     }
     let v_eps = ctx.opt_positive(t, "v_eps", Dim::VELOCITY, 1e-3)?;
@@ -566,7 +637,7 @@ fn parse_law(t: &Reader, ty: &str, ctx: &mut Ctx) -> Result<Law, ModelError> {
                     if !(0..=15).contains(&p) {
                         return Err(t.err(&key, "powers from k0 to k15 are supported"));
                     }
-                    let dim = Dim::FORCE.div(Dim::LENGTH.pow(p as f64));
+                    let dim = Dim::FORCE.per(Dim::LENGTH.pow(p as f64));
                     terms.push((p, ctx.req(t, &key, dim)?));
                 }
             }
@@ -582,7 +653,7 @@ fn parse_law(t: &Reader, ty: &str, ctx: &mut Ctx) -> Result<Law, ModelError> {
                 Some(n) if n >= 1.0 => n,
                 Some(n) => return Err(t.err("n", format!("Bouc-Wen exponent must be >= 1, found {n}"))),
             };
-            let shape = Dim::LENGTH.pow(-1.0).mul(Dim::FORCE.pow(1.0 - n));
+            let shape = Dim::LENGTH.pow(-1.0).times(Dim::FORCE.pow(1.0 - n));
             let a = ctx.req(t, "A", stiffness())?;
             let gamma = ctx.req(t, "gamma", shape)?;
             let beta = ctx.req(t, "beta", shape)?;
@@ -595,7 +666,7 @@ fn parse_law(t: &Reader, ty: &str, ctx: &mut Ctx) -> Result<Law, ModelError> {
             let mut alpha = vec![];
             let mut i = 1;
             while t.has(&format!("a{i}")) || t.has(&format!("alpha{i}")) {
-                a.push(ctx.req(t, &format!("a{i}"), Dim::FORCE.div(Dim::LENGTH.mul(Dim::TIME)))?);
+                a.push(ctx.req(t, &format!("a{i}"), Dim::FORCE.per(Dim::LENGTH.times(Dim::TIME)))?);
                 let al = ctx.req(t, &format!("alpha{i}"), Dim::FREQUENCY)?;
                 if al <= 0.0 {
                     return Err(t.err(&format!("alpha{i}"), format!("decay rate must be > 0 1/s, found {al}")));
@@ -642,7 +713,9 @@ fn parse_law(t: &Reader, ty: &str, ctx: &mut Ctx) -> Result<Law, ModelError> {
             let model = match t.string("model")?.as_deref() {
                 None | Some("regularized") => FrictionModel::Regularized,
                 Some("stick_slip") => FrictionModel::StickSlip,
-                Some(o) => return Err(t.err("model", format!("expected \"regularized\" or \"stick_slip\", found `{o}`"))),
+                Some(o) => {
+                    return Err(t.err("model", format!("expected \"regularized\" or \"stick_slip\", found `{o}`")))
+                }
             };
             let v_eps = match model {
                 FrictionModel::Regularized => ctx.positive(t, "v_eps", Dim::VELOCITY)?,
@@ -707,10 +780,23 @@ fn parse_excitation(
         t.err("quantity", format!("unknown quantity `{qs}` (displacement, velocity, acceleration or force)"))
     })?;
     match (&nodes[node].kind, quantity) {
-        (NodeKind::Mass(_), Quantity::Force) | (NodeKind::Base, Quantity::Displacement | Quantity::Velocity | Quantity::Acceleration) => {}
-        (NodeKind::Mass(_), _) => return Err(t.err("quantity", format!("node `{}` is a mass: it takes a force; prescribe motion on a base node", nodes[node].name))),
-        (NodeKind::Base, _) => return Err(t.err("quantity", format!("node `{}` is a base: prescribe its displacement, velocity or acceleration", nodes[node].name))),
-        (NodeKind::Fixed, _) => return Err(t.err("node", format!("node `{}` is fixed and cannot be excited", nodes[node].name))),
+        (NodeKind::Mass(_), Quantity::Force)
+        | (NodeKind::Base, Quantity::Displacement | Quantity::Velocity | Quantity::Acceleration) => {}
+        (NodeKind::Mass(_), _) => {
+            return Err(t.err(
+                "quantity",
+                format!("node `{}` is a mass: it takes a force; prescribe motion on a base node", nodes[node].name),
+            ))
+        }
+        (NodeKind::Base, _) => {
+            return Err(t.err(
+                "quantity",
+                format!("node `{}` is a base: prescribe its displacement, velocity or acceleration", nodes[node].name),
+            ))
+        }
+        (NodeKind::Fixed, _) => {
+            return Err(t.err("node", format!("node `{}` is fixed and cannot be excited", nodes[node].name)))
+        }
     }
     let qd = quantity_dim(quantity);
     let kind = t.req_string("signal")?;
@@ -732,6 +818,11 @@ fn parse_excitation(
         t.finish(&k)
     };
     let source = match kind.as_str() {
+        "constant" => {
+            let value = ctx.req(t, "value", qd)?;
+            finish(t, &["value"])?;
+            ExcitationSource::Generated(Signal::Constant { value })
+        }
         "harmonic" => {
             let amplitude = ctx.req(t, "amplitude", qd)?;
             let frequency = ctx.positive(t, "frequency", Dim::FREQUENCY)?;
@@ -765,7 +856,9 @@ fn parse_excitation(
                 return Err(t.err("frequencies", "frequencies must be > 0 Hz"));
             }
             finish(t, &["frequencies", "amplitudes", "phases"])?;
-            ExcitationSource::Generated(Signal::Multisine { components: a.into_iter().zip(f).zip(p).map(|((a, f), p)| (a, f, p)).collect() })
+            ExcitationSource::Generated(Signal::Multisine {
+                components: a.into_iter().zip(f).zip(p).map(|((a, f), p)| (a, f, p)).collect(),
+            })
         }
         "random" => {
             let rms = ctx.req(t, "rms", qd)?;
@@ -789,13 +882,20 @@ fn parse_excitation(
             let time_column = t.string("time_column")?.unwrap_or_else(|| "t".into());
             let interpolation = match t.string("interpolation")? {
                 None => Interpolation::Cubic,
-                Some(s) => Interpolation::from_name(&s).ok_or_else(|| t.err("interpolation", format!("unknown interpolation `{s}` (linear, cubic, bandlimited)")))?,
+                Some(s) => Interpolation::from_name(&s).ok_or_else(|| {
+                    t.err("interpolation", format!("unknown interpolation `{s}` (linear, cubic, bandlimited)"))
+                })?,
             };
             let scale = ctx.num(t, "scale", Dim::NONE)?.unwrap_or(1.0);
             finish(t, &["file", "column", "time_column", "interpolation", "scale"])?;
             ExcitationSource::Record { file, column, time_column, interpolation, scale }
         }
-        other => return Err(t.err("signal", format!("unknown signal `{other}` (harmonic, sweep, multisine, random, record)"))),
+        other => {
+            return Err(t.err(
+                "signal",
+                format!("unknown signal `{other}` (constant, harmonic, sweep, multisine, random, record)"),
+            ))
+        }
     };
     Ok(Excitation { name: name.to_string(), node, quantity, source, band, fs: fs.unwrap_or(1024.0) })
 }

@@ -29,7 +29,12 @@ pub fn load_column(path: &Path, time_column: &str, column: &str) -> Result<Recor
     let names: Vec<&str> = header.split(',').map(|s| s.trim().trim_matches('"')).collect();
     let find = |c: &str| {
         names.iter().position(|n| *n == c).ok_or_else(|| {
-            ModelError::new(&file, Some(hl + 1), Some(c), format!("no column `{c}` in the header (columns: {})", names.join(", ")))
+            ModelError::new(
+                &file,
+                Some(hl + 1),
+                Some(c),
+                format!("no column `{c}` in the header (columns: {})", names.join(", ")),
+            )
         })
     };
     let ti = find(time_column)?;
@@ -39,32 +44,53 @@ pub fn load_column(path: &Path, time_column: &str, column: &str) -> Result<Recor
     for (ln, line) in lines {
         let cells: Vec<&str> = line.split(',').collect();
         if cells.len() != names.len() {
-            return Err(ModelError::new(&file, Some(ln + 1), None, format!("expected {} columns, found {}", names.len(), cells.len())));
+            return Err(ModelError::new(
+                &file,
+                Some(ln + 1),
+                None,
+                format!("expected {} columns, found {}", names.len(), cells.len()),
+            ));
         }
         let parse = |i: usize, name: &str| -> Result<f64, ModelError> {
             let s = cells[i].trim();
             match s.parse::<f64>() {
                 Ok(x) if x.is_finite() => Ok(x),
-                _ => Err(ModelError::new(&file, Some(ln + 1), Some(name), format!("expected a finite number, found `{s}`"))),
+                _ => Err(ModelError::new(
+                    &file,
+                    Some(ln + 1),
+                    Some(name),
+                    format!("expected a finite number, found `{s}`"),
+                )),
             }
         };
         t.push(parse(ti, time_column)?);
         v.push(parse(ci, column)?);
     }
     if t.len() < 4 {
-        return Err(ModelError::new(&file, None, None, format!("a record needs at least 4 samples, found {}", t.len())));
+        return Err(ModelError::new(
+            &file,
+            None,
+            None,
+            format!("a record needs at least 4 samples, found {}", t.len()),
+        ));
     }
     let dt = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
-    if !(dt > 0.0) {
+    if dt.is_nan() || dt <= 0.0 {
         return Err(ModelError::new(&file, None, Some(time_column), "time must increase"));
     }
     for k in 1..t.len() {
         let step = t[k] - t[k - 1];
         if (step - dt).abs() > 1e-6 * dt + 1e-9 * t[k].abs() {
-            return Err(ModelError::new(&file, None, Some(time_column), format!(
-                "time is not uniformly sampled: step {step} s before t = {} (row {}), mean step {dt} s",
-                t[k], k + 1
-            )));
+            return Err(ModelError::new(
+                &file,
+                None,
+                Some(time_column),
+                format!(
+                    "time is not uniformly sampled: step {step} s before t = {} (row {}), mean step {dt} s",
+                    t[k],
+                    k + 1
+                ),
+            ));
         }
     }
     Ok(Record { t0: t[0], dt, values: v })

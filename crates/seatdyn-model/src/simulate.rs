@@ -69,10 +69,15 @@ pub fn prepare(model: &Model, opts: &RunOptions) -> Result<Prepared, ModelError>
     for name in opts.inputs.keys() {
         if !model.excitations.iter().any(|e| &e.name == name) {
             let known: Vec<&str> = model.excitations.iter().map(|e| e.name.as_str()).collect();
-            return Err(ModelError::new("--input", None, Some(name), format!(
-                "no excitation `{name}` in {file} (excitations: {})",
-                if known.is_empty() { "none".to_string() } else { known.join(", ") }
-            )));
+            return Err(ModelError::new(
+                "--input",
+                None,
+                Some(name),
+                format!(
+                    "no excitation `{name}` in {file} (excitations: {})",
+                    if known.is_empty() { "none".to_string() } else { known.join(", ") }
+                ),
+            ));
         }
     }
     let mut motion = vec![];
@@ -110,9 +115,9 @@ pub fn prepare(model: &Model, opts: &RunOptions) -> Result<Prepared, ModelError>
             natural_duration = Some(natural_duration.map_or(d, |n: f64| n.max(d)));
         }
         let to = TrackOptions { fs: ex.fs, band: ex.band };
-        let track: Track = signal.track(ex.quantity, &to).map_err(|e| {
-            ModelError::new(&file, None, Some(&format!("excitations.{}", ex.name)), e.to_string())
-        })?;
+        let track: Track = signal
+            .track(ex.quantity, &to)
+            .map_err(|e| ModelError::new(&file, None, Some(&format!("excitations.{}", ex.name)), e.to_string()))?;
         if ex.quantity == Quantity::Force {
             forces.push((ex.node, track));
         } else {
@@ -120,13 +125,18 @@ pub fn prepare(model: &Model, opts: &RunOptions) -> Result<Prepared, ModelError>
         }
     }
     let duration = opts.duration.or(model.output.duration).or(natural_duration).ok_or_else(|| {
-        ModelError::new(&file, None, Some("output.duration"), "no run length: give --duration, [output] duration, or an excitation with a duration or a record")
+        ModelError::new(
+            &file,
+            None,
+            Some("output.duration"),
+            "no run length: give --duration, [output] duration, or an excitation with a duration or a record",
+        )
     })?;
-    if !(duration > 0.0) {
+    if duration.is_nan() || duration <= 0.0 {
         return Err(ModelError::new("--duration", None, None, format!("must be > 0 s, found {duration}")));
     }
     let fs = opts.fs.unwrap_or(model.output.fs);
-    if !(fs > 0.0) {
+    if fs.is_nan() || fs <= 0.0 {
         return Err(ModelError::new("--fs", None, None, format!("must be > 0 Hz, found {fs}")));
     }
     let n_samples = ((duration * fs).round() as usize).max(1);
@@ -153,7 +163,16 @@ pub fn prepare(model: &Model, opts: &RunOptions) -> Result<Prepared, ModelError>
         max_step: model.solver.max_step,
         ..Options::default()
     };
-    Ok(Prepared { system, start, equilibrium, n_samples, fs, method: opts.method.unwrap_or(model.solver.method), options, file })
+    Ok(Prepared {
+        system,
+        start,
+        equilibrium,
+        n_samples,
+        fs,
+        method: opts.method.unwrap_or(model.solver.method),
+        options,
+        file,
+    })
 }
 
 impl Prepared {

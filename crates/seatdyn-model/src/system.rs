@@ -14,7 +14,12 @@ use seatdyn_solve::{Direction, OdeSystem};
 #[derive(Debug, Clone)]
 enum Slot {
     /// State index of x (v follows), 1/m, constant force (weight and preload), N.
-    Mass { ix: usize, inv_m: f64, m: f64, load: f64 },
+    Mass {
+        ix: usize,
+        inv_m: f64,
+        m: f64,
+        load: f64,
+    },
     /// Index into the motion tracks (None: at rest at 0).
     Base(Option<usize>),
     Fixed,
@@ -380,7 +385,8 @@ impl System {
         for i in 0..self.elems.len() {
             if let Law::Friction { model: FrictionModel::StickSlip, .. } = self.elems[i].law {
                 let (_, v) = self.uv(t, y, &self.elems[i]);
-                self.phases[i] = if v.abs() < 1e-12 { FrictionPhase::Stick } else { FrictionPhase::Slip(v.signum() as i8) };
+                self.phases[i] =
+                    if v.abs() < 1e-12 { FrictionPhase::Stick } else { FrictionPhase::Slip(v.signum() as i8) };
             }
         }
         self.resolve_sticking(t, y);

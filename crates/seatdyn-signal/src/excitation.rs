@@ -58,6 +58,9 @@ pub struct Kinematics {
 /// How a signal varies in time; the amplitude is in the units of its quantity.
 #[derive(Debug, Clone)]
 pub enum Signal {
+    /// A constant value of the quantity from t = 0 (a step load, or a belt moving at
+    /// constant velocity: displacement `value t`).
+    Constant { value: f64 },
     /// `amplitude * sin(2 pi f t + phase)` plus `offset`.
     Harmonic { amplitude: f64, frequency: f64, phase: f64, offset: f64 },
     /// `amplitude * sin(phi(t))` with instantaneous frequency from `f0` to `f1` over
@@ -84,10 +87,14 @@ pub struct TrackOptions {
 /// A time function: analytic, or interpolated from samples.
 #[derive(Debug, Clone)]
 pub enum Track {
-    Constant(f64),
+    /// `c0 + c1 t + c2 t^2`.
+    Polynomial([f64; 3]),
     /// Components `(displacement amplitude, w, phase)` plus an offset; the quantity's
     /// own value is the `order`-th derivative.
-    Sines { comps: Vec<(f64, f64, f64)>, offset: f64 },
+    Sines {
+        comps: Vec<(f64, f64, f64)>,
+        offset: f64,
+    },
     Motion(Hermite5),
     Channel(SampledChannel),
 }
@@ -96,7 +103,9 @@ impl Track {
     /// Value and derivatives at `t`.
     pub fn eval(&self, t: f64) -> Kinematics {
         match self {
-            Track::Constant(c) => Kinematics { x: *c, v: 0.0, a: 0.0 },
+            Track::Polynomial([c0, c1, c2]) => {
+                Kinematics { x: c0 + t * (c1 + t * c2), v: c1 + 2.0 * c2 * t, a: 2.0 * c2 }
+            }
             Track::Sines { comps, offset } => {
                 let mut k = Kinematics { x: *offset, v: 0.0, a: 0.0 };
                 for &(amp, w, ph) in comps {
@@ -141,17 +150,16 @@ impl Signal {
     /// the defining channel).
     fn direct_track(&self) -> Track {
         match self {
-            Signal::Harmonic { amplitude, frequency, phase, offset } => Track::Sines {
-                comps: vec![(*amplitude, 2.0 * PI * frequency, *phase)],
-                offset: *offset,
-            },
-            Signal::Multisine { components } => Track::Sines {
-                comps: components.iter().map(|&(a, f, p)| (a, 2.0 * PI * f, p)).collect(),
-                offset: 0.0,
-            },
+            Signal::Constant { value } => Track::Polynomial([*value, 0.0, 0.0]),
+            Signal::Harmonic { amplitude, frequency, phase, offset } => {
+                Track::Sines { comps: vec![(*amplitude, 2.0 * PI * frequency, *phase)], offset: *offset }
+            }
+            Signal::Multisine { components } => {
+                Track::Sines { comps: components.iter().map(|&(a, f, p)| (a, 2.0 * PI * f, p)).collect(), offset: 0.0 }
+            }
             Signal::Sweep { .. } | Signal::Random { .. } => {
                 // Only reached through `samples` for non-random sweeps.
-                Track::Constant(0.0)
+                Track::Polynomial([0.0; 3])
             }
             Signal::Record { t0, dt, values, interpolation } => {
                 Track::Channel(SampledChannel::new(*t0, *dt, values, *interpolation))
@@ -177,6 +185,11 @@ impl Signal {
         self.validate()?;
         let order = quantity.order();
         match self {
+            Signal::Constant { value } => Ok(Track::Polynomial(match order {
+                0 => [*value, 0.0, 0.0],
+                1 => [0.0, *value, 0.0],
+                _ => [0.0, 0.0, 0.5 * value],
+            })),
             Signal::Harmonic { amplitude, frequency, phase, offset } => {
                 if quantity == Quantity::Force {
                     return Ok(self.direct_track());
@@ -258,7 +271,7 @@ impl Signal {
             Signal::Record { values, dt, .. } => {
                 if values.len() < 4 {
                     bad("a record needs at least 4 samples")
-                } else if !(*dt > 0.0) {
+                } else if dt.is_nan() || *dt <= 0.0 {
                     bad("record sample interval must be > 0")
                 } else {
                     Ok(())
@@ -322,11 +335,7 @@ fn random_samples(rms: f64, f_lo: f64, f_hi: f64, duration: f64, seed: u64, fs: 
         let re: f64 = StandardNormal.sample(&mut rng);
         let im: f64 = StandardNormal.sample(&mut rng);
         let nyq = n % 2 == 0 && k == last;
-        *c = if k > 0 && !nyq && f >= f_lo && f <= f_hi {
-            Complex::new(re, im)
-        } else {
-            Complex::new(0.0, 0.0)
-        };
+        *c = if k > 0 && !nyq && f >= f_lo && f <= f_hi { Complex::new(re, im) } else { Complex::new(0.0, 0.0) };
     }
     let mut out = vec![0.0; n];
     inv.process(&mut spec, &mut out).expect("fft length");

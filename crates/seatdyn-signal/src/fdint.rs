@@ -27,11 +27,7 @@ pub fn apply_power(x: &[f64], fs: f64, power: i32, band: Band) -> Vec<f64> {
         return vec![];
     }
     let mean = x.iter().sum::<f64>() / n as f64;
-    let len = if band.pad {
-        (2 * n).next_power_of_two()
-    } else {
-        n
-    };
+    let len = if band.pad { (2 * n).next_power_of_two() } else { n };
     let mut planner = RealFftPlanner::<f64>::new();
     let fwd = planner.plan_fft_forward(len);
     let inv = planner.plan_fft_inverse(len);
@@ -71,9 +67,7 @@ mod tests {
         let fs = 400.0;
         let f = 5.0;
         let n = 4000; // 10 s = 50 cycles
-        let a: Vec<f64> = (0..n)
-            .map(|k| -(2.0 * PI * f).powi(2) * (2.0 * PI * f * k as f64 / fs).sin())
-            .collect();
+        let a: Vec<f64> = (0..n).map(|k| -(2.0 * PI * f).powi(2) * (2.0 * PI * f * k as f64 / fs).sin()).collect();
         let band = Band { f_lo: 0.5, f_hi: 100.0, pad: false };
         let d = apply_power(&a, fs, -2, band);
         for (k, v) in d.iter().enumerate() {

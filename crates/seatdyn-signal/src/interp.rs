@@ -31,11 +31,7 @@ impl Hermite5 {
         let n = self.x.len();
         let pos = (t - self.t0) / self.dt;
         if pos <= 0.0 {
-            return if pos == 0.0 {
-                (self.x[0], self.v[0], self.a[0])
-            } else {
-                (self.x[0], 0.0, 0.0)
-            };
+            return if pos == 0.0 { (self.x[0], self.v[0], self.a[0]) } else { (self.x[0], 0.0, 0.0) };
         }
         if pos >= (n - 1) as f64 {
             return if pos == (n - 1) as f64 {
@@ -146,9 +142,7 @@ impl SampledChannel {
             return lin;
         }
         let h2 = self.dt * self.dt;
-        lin + h2 / 6.0
-            * ((1.0 - s).powi(3) - (1.0 - s)) * self.m[k]
-            + h2 / 6.0 * (s.powi(3) - s) * self.m[k + 1]
+        lin + h2 / 6.0 * ((1.0 - s).powi(3) - (1.0 - s)) * self.m[k] + h2 / 6.0 * (s.powi(3) - s) * self.m[k + 1]
     }
 }
 

@@ -6,6 +6,9 @@
 //! [`Track`], a time function with mutually consistent displacement, velocity and
 //! acceleration (or a single force channel).
 
+// Numerical kernels index several arrays in step; index loops read best there.
+#![allow(clippy::needless_range_loop)]
+
 pub mod excitation;
 pub mod fdint;
 pub mod interp;

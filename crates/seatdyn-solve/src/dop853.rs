@@ -2,6 +2,9 @@
 //! Wanner, Solving ODEs I, II.10; the method of scipy `DOP853`). The error estimate
 //! combines the 5th- and 3rd-order embedded solutions as in Hairer's code.
 
+// The published coefficients carry more digits than f64 holds; keep them as printed.
+#![allow(clippy::excessive_precision)]
+
 use crate::stepper::{Attempt, Stepper};
 use crate::{OdeSystem, Options, Stats};
 

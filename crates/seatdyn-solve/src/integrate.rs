@@ -97,9 +97,7 @@ where
     let mut g_new = vec![0.0; ne];
     sys.events(*t, y, &mut g_old);
     if *h <= 0.0 || !h.is_finite() {
-        *h = opts
-            .first_step
-            .unwrap_or_else(|| initial_step(sys, *t, y, st.f(), st.error_exponent(), opts, stats));
+        *h = opts.first_step.unwrap_or_else(|| initial_step(sys, *t, y, st.f(), st.error_exponent(), opts, stats));
     }
     let mut attempts: u64 = 0;
     let mut last_rejected = false;
@@ -116,10 +114,7 @@ where
         }
         attempts += 1;
         if attempts > opts.max_steps {
-            return Err(SolveError::TooManySteps {
-                t: *t,
-                max_steps: opts.max_steps,
-            });
+            return Err(SolveError::TooManySteps { t: *t, max_steps: opts.max_steps });
         }
         match st.attempt(sys, *t, step, opts, stats) {
             Attempt::Failed => {
@@ -128,23 +123,16 @@ where
                 last_rejected = true;
                 continue;
             }
-            Attempt::Error(err) if !(err <= 1.0) => {
+            Attempt::Error(err) if err > 1.0 || err.is_nan() => {
                 stats.steps_rejected += 1;
-                let factor = if err.is_finite() {
-                    (0.9 * err.powf(-st.error_exponent())).clamp(0.2, 1.0)
-                } else {
-                    0.2
-                };
+                let factor = if err.is_finite() { (0.9 * err.powf(-st.error_exponent())).clamp(0.2, 1.0) } else { 0.2 };
                 *h = step * factor;
                 last_rejected = true;
                 continue;
             }
             Attempt::Error(err) => {
-                let mut factor = if err == 0.0 {
-                    10.0
-                } else {
-                    (0.9 * err.powf(-st.error_exponent())).clamp(0.2, 10.0)
-                };
+                let mut factor =
+                    if err == 0.0 { 10.0 } else { (0.9 * err.powf(-st.error_exponent())).clamp(0.2, 10.0) };
                 if last_rejected {
                     factor = factor.min(1.0);
                 }
@@ -176,24 +164,14 @@ where
                     }
                 }
                 if let Some((index, te)) = hit {
-                    on_step(&Dense {
-                        t0: t_old,
-                        t1: te,
-                        h: step,
-                        eval: &eval,
-                    });
+                    on_step(&Dense { t0: t_old, t1: te, h: step, eval: &eval });
                     eval(te, y);
                     *t = te;
                     *h = step * factor;
                     stats.events += 1;
                     return Ok(Stop::Event { index });
                 }
-                on_step(&Dense {
-                    t0: t_old,
-                    t1: t_new,
-                    h: step,
-                    eval: &eval,
-                });
+                on_step(&Dense { t0: t_old, t1: t_new, h: step, eval: &eval });
                 *t = t_new;
                 std::mem::swap(&mut g_old, &mut g_new);
                 if !last {
@@ -273,16 +251,10 @@ fn initial_step<S: OdeSystem + ?Sized>(
         return 1e-3;
     }
     let sc: Vec<f64> = y.iter().map(|v| opts.atol + opts.rtol * v.abs()).collect();
-    let rms = |v: &[f64]| -> f64 {
-        (v.iter().zip(&sc).map(|(a, s)| (a / s).powi(2)).sum::<f64>() / n as f64).sqrt()
-    };
+    let rms = |v: &[f64]| -> f64 { (v.iter().zip(&sc).map(|(a, s)| (a / s).powi(2)).sum::<f64>() / n as f64).sqrt() };
     let d0 = rms(y);
     let d1 = rms(f0);
-    let h0 = if d0 < 1e-5 || d1 < 1e-5 {
-        1e-6
-    } else {
-        0.01 * d0 / d1
-    };
+    let h0 = if d0 < 1e-5 || d1 < 1e-5 { 1e-6 } else { 0.01 * d0 / d1 };
     let h0 = h0.min(opts.max_step);
     let y1: Vec<f64> = y.iter().zip(f0).map(|(a, b)| a + h0 * b).collect();
     let mut f1 = vec![0.0; n];
@@ -290,10 +262,6 @@ fn initial_step<S: OdeSystem + ?Sized>(
     stats.rhs_evals += 1;
     let diff: Vec<f64> = f1.iter().zip(f0).map(|(a, b)| a - b).collect();
     let d2 = rms(&diff) / h0;
-    let h1 = if d1 <= 1e-15 && d2 <= 1e-15 {
-        (h0 * 1e-3).max(1e-6)
-    } else {
-        (0.01 / d1.max(d2)).powf(error_exponent)
-    };
+    let h1 = if d1 <= 1e-15 && d2 <= 1e-15 { (h0 * 1e-3).max(1e-6) } else { (0.01 / d1.max(d2)).powf(error_exponent) };
     (100.0 * h0).min(h1).min(opts.max_step)
 }

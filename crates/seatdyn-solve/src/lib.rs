@@ -7,6 +7,9 @@
 //! means (a stick/slip transition, a contact opening); [`integrate`] stops at the event
 //! and the caller restarts it.
 
+// Numerical kernels index several arrays in step; index loops read best there.
+#![allow(clippy::needless_range_loop)]
+
 mod dop853;
 mod dopri5;
 mod integrate;
@@ -66,13 +69,7 @@ pub struct Options {
 
 impl Default for Options {
     fn default() -> Self {
-        Options {
-            rtol: 1e-6,
-            atol: 1e-9,
-            max_step: f64::INFINITY,
-            first_step: None,
-            max_steps: 50_000_000,
-        }
+        Options { rtol: 1e-6, atol: 1e-9, max_step: f64::INFINITY, first_step: None, max_steps: 50_000_000 }
     }
 }
 

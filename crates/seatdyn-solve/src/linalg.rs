@@ -13,11 +13,7 @@ pub struct Lu {
 impl Lu {
     /// Storage for an `n` by `n` factorization.
     pub fn new(n: usize) -> Lu {
-        Lu {
-            n,
-            a: vec![0.0; n * n],
-            piv: vec![0; n],
-        }
+        Lu { n, a: vec![0.0; n * n], piv: vec![0; n] }
     }
 
     /// The matrix to be factored, row-major; fill it, then call [`Lu::factor`].

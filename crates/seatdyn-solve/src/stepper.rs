@@ -23,14 +23,8 @@ pub(crate) trait Stepper {
     /// Resets the method at `(t, y)` (start, or restart after an event).
     fn start<S: OdeSystem + ?Sized>(&mut self, sys: &S, t: f64, y: &[f64], stats: &mut Stats);
     /// Tries a step of size `h` from the current `(t, y)`.
-    fn attempt<S: OdeSystem + ?Sized>(
-        &mut self,
-        sys: &S,
-        t: f64,
-        h: f64,
-        opts: &Options,
-        stats: &mut Stats,
-    ) -> Attempt;
+    fn attempt<S: OdeSystem + ?Sized>(&mut self, sys: &S, t: f64, h: f64, opts: &Options, stats: &mut Stats)
+        -> Attempt;
     /// Commits the last attempt: the current state becomes its end state.
     fn accept<S: OdeSystem + ?Sized>(&mut self, sys: &S, stats: &mut Stats);
     /// Prepares the dense output of the last accepted step (extra stages if needed).

@@ -1,5 +1,7 @@
 //! Integrators against closed-form solutions.
 
+#![allow(clippy::needless_range_loop)]
+
 use seatdyn_solve::{integrate, Direction, Method, OdeSystem, Options, Stats, Stop};
 
 const METHODS: [Method; 3] = [Method::Dopri5, Method::Dop853, Method::Radau5];

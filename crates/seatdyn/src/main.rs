@@ -8,7 +8,7 @@ use seatdyn_model::{Model, ModelError};
 use seatdyn_solve::{Method, OdeSystem};
 use std::collections::BTreeMap;
 use std::io::IsTerminal;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 #[derive(Parser)]
@@ -54,9 +54,7 @@ enum Command {
         set: Vec<String>,
     },
     /// Validate a model file and list its nodes, elements, states and parameter paths.
-    Check {
-        model: PathBuf,
-    },
+    Check { model: PathBuf },
 }
 
 /// A failure and the exit code it maps to (2: bad input, 1: the run failed).
@@ -105,7 +103,13 @@ fn parse_set(s: &str) -> Result<(String, f64, Option<String>), Failure> {
     let rest = rest.trim();
     let split = rest
         .char_indices()
-        .find(|&(i, c)| !(c.is_ascii_digit() || c == '.' || c == '-' || c == '+' || ((c == 'e' || c == 'E') && i > 0 && !rest[i + 1..].starts_with(|d: char| d.is_alphabetic()))))
+        .find(|&(i, c)| {
+            !(c.is_ascii_digit()
+                || c == '.'
+                || c == '-'
+                || c == '+'
+                || ((c == 'e' || c == 'E') && i > 0 && !rest[i + 1..].starts_with(|d: char| d.is_alphabetic())))
+        })
         .map(|(i, _)| i)
         .unwrap_or(rest.len());
     let (num, unit) = rest.split_at(split);
@@ -114,7 +118,7 @@ fn parse_set(s: &str) -> Result<(String, f64, Option<String>), Failure> {
     Ok((path.trim().to_string(), v, if unit.is_empty() { None } else { Some(unit.to_string()) }))
 }
 
-fn load(model: &PathBuf, set: &[String]) -> Result<Model, Failure> {
+fn load(model: &Path, set: &[String]) -> Result<Model, Failure> {
     let mut m = Model::load(model)?;
     for s in set {
         let (p, v, u) = parse_set(s)?;
@@ -143,11 +147,13 @@ fn simulate(
     }
     let method = match method {
         None => None,
-        Some(m) => Some(Method::from_name(&m).ok_or_else(|| bad(format!("--method `{m}`: expected dopri5, dop853 or radau5")))?),
+        Some(m) => Some(
+            Method::from_name(&m).ok_or_else(|| bad(format!("--method `{m}`: expected dopri5, dop853 or radau5")))?,
+        ),
     };
     for (name, v) in [("--rtol", rtol), ("--atol", atol)] {
         if let Some(v) = v {
-            if !(v > 0.0) {
+            if v.is_nan() || v <= 0.0 {
                 return Err(bad(format!("{name} must be > 0, found {v}")));
             }
         }
@@ -216,7 +222,13 @@ fn simulate(
         let data: Vec<Vec<f64>> = names.iter().map(|n| output.channel(n).unwrap_or_default()).collect();
         let series: Vec<Series> = names.iter().zip(&data).map(|(n, y)| Series { label: n, y }).collect();
         if !series.is_empty() {
-            figs.push(line_plot_svg(&format!("{} — {what}", model.name), &t, &series, "t (s)", &format!("{what} ({unit})")));
+            figs.push(line_plot_svg(
+                &format!("{} — {what}", model.name),
+                &t,
+                &series,
+                "t (s)",
+                &format!("{what} ({unit})"),
+            ));
         }
     }
     let text = format!(
@@ -268,7 +280,10 @@ fn equilibrium(model_path: PathBuf, set: &[String]) -> Result<(), Failure> {
     let y = &prep.start;
     let sys = &prep.system;
     match &prep.equilibrium {
-        Some(e) => println!("static equilibrium of {} ({} Newton iterations, residual {:.2e} N)", model.name, e.iterations, e.residual),
+        Some(e) => println!(
+            "static equilibrium of {} ({} Newton iterations, residual {:.2e} N)",
+            model.name, e.iterations, e.residual
+        ),
         None => println!("{}: [initial] gives the start state; no static solve", model.name),
     }
     println!("\nnode positions at t = 0 (m, from the unloaded geometry, positive up):");
@@ -278,15 +293,20 @@ fn equilibrium(model_path: PathBuf, set: &[String]) -> Result<(), Failure> {
     sys.channels(0.0, y, &mut s1, &mut s2, &mut vals);
     for (k, c) in ch.iter().enumerate() {
         if let Some(node) = c.strip_suffix(".x") {
-            let base = if model.node(node).is_some_and(|i| model.nodes[i].kind == seatdyn_model::model::NodeKind::Base) { "  (base, excitation at t = 0)" } else { "" };
-            println!("  {node:<24} {:+.6e}{base}", vals[k]);
+            let base = if model.node(node).is_some_and(|i| model.nodes[i].kind == seatdyn_model::model::NodeKind::Base)
+            {
+                "  (base, excitation at t = 0)"
+            } else {
+                ""
+            };
+            println!("  {node:<24} {:+.9e}{base}", vals[k]);
         }
     }
     println!("\nelements: force (N, tension positive) and extension u (m, compression negative):");
     let f = sys.element_forces(0.0, y);
     for (i, e) in model.elements.iter().enumerate() {
         let u = ch.iter().position(|c| c == &format!("{}.u", e.name)).map(|k| vals[k]).unwrap_or(f64::NAN);
-        println!("  {:<24} f {:+.6e}   u {:+.6e}", e.name, f[i], u);
+        println!("  {:<24} f {:+.9e}   u {:+.9e}", e.name, f[i], u);
     }
     Ok(())
 }

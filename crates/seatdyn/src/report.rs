@@ -31,7 +31,7 @@ pub fn line_plot_svg(title: &str, x: &[f64], series: &[Series], x_label: &str, y
             lo = lo.min(a);
             hi = hi.max(b);
         }
-        if !(hi > lo) {
+        if hi.partial_cmp(&lo) != Some(std::cmp::Ordering::Greater) {
             lo -= 1.0;
             hi += 1.0;
         }
@@ -74,7 +74,10 @@ fn bounds(v: &[f64]) -> (f64, f64) {
 }
 
 fn svg_placeholder(title: &str) -> String {
-    format!("<svg xmlns='http://www.w3.org/2000/svg' width='900' height='40'><text x='10' y='25'>{} (no data)</text></svg>", escape(title))
+    format!(
+        "<svg xmlns='http://www.w3.org/2000/svg' width='900' height='40'><text x='10' y='25'>{} (no data)</text></svg>",
+        escape(title)
+    )
 }
 
 /// Escapes text for HTML.

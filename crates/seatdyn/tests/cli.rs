@@ -1,0 +1,281 @@
+//! The command line as a user meets it: the README's commands, bad input, and
+//! interrupted runs.
+
+#![allow(clippy::needless_range_loop)]
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn exe() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_seatdyn"))
+}
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn tmpdir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("seatdyn-cli-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Study 1 (models.md): with the elastic polynomial alone the static balance
+/// k1 d + k3 d^3 + k5 d^5 = (m_c2 + m0) g gives d = 0.0315 m for Table 1.
+#[test]
+fn equilibrium_gives_study1_static_cushion_deflection() {
+    let out = exe().arg("equilibrium").arg(repo().join("models/suspension-seat.toml")).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8_lossy(&out.stdout);
+    let line = text.lines().find(|l| l.trim_start().starts_with("cushion ")).expect("cushion line");
+    let u: f64 = line.split_whitespace().last().unwrap().parse().unwrap();
+    assert!((u + 0.0315).abs() < 1e-4, "cushion deflection {u} m");
+    // Independent check of the same root by bisection on the polynomial.
+    let p = |d: f64| 100.04 * d - 8255.13 * d.powi(3) + 2.23e10 * d.powi(5) - 70.0 * 9.81;
+    let (mut lo, mut hi) = (0.0, 0.1);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if p(mid) > 0.0 {
+            hi = mid
+        } else {
+            lo = mid
+        }
+    }
+    assert!((u + lo).abs() < 1e-9, "Newton {u} vs bisection {lo}");
+}
+
+#[test]
+fn simulate_writes_results_and_check_lists_paths() {
+    let dir = tmpdir("sim");
+    let out = exe()
+        .args(["simulate"])
+        .arg(repo().join("models/suspension-seat.toml"))
+        .args(["--duration", "5", "--set", "floor.rms=1.5", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let csv = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(header[0], "t");
+    assert!(header.contains(&"x2.a") && header.contains(&"cushion.f") && header.contains(&"bouc_wen.r"));
+    assert_eq!(lines.count(), 5 * 256, "samples at t = n/256 for 5 s");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let rms = summary["channels"]["base.a"]["rms"].as_f64().unwrap();
+    // The random generator is periodic over its 60 s; 5 s of it has an r.m.s. near 1.5.
+    assert!((rms - 1.5).abs() < 0.3, "base r.m.s. {rms}");
+    assert!(summary["solver"]["steps_accepted"].as_u64().unwrap() > 100);
+    let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
+    assert!(html.contains("<svg") && html.contains("suspension-seat"));
+
+    let out = exe().arg("check").arg(repo().join("models/pilot-cushion-5dof.toml")).output().unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("cushion.k3") && text.contains("cushion.beta1") && text.contains("kN/mm^3"));
+}
+
+/// `--set` with a file unit: the pilot cushion's beta1 is given in kN/mm^3.
+#[test]
+fn set_uses_the_files_unit_or_an_explicit_one() {
+    let m = repo().join("models/pilot-cushion-5dof.toml");
+    let run = |set: &str| {
+        let out = exe().arg("check").arg(&m).output().unwrap();
+        assert!(out.status.success());
+        let out = exe().args(["equilibrium"]).arg(&m).args(["--set", set]).output().unwrap();
+        (out.status.code(), String::from_utf8_lossy(&out.stderr).to_string())
+    };
+    assert_eq!(run("cushion.beta1=0.5").0, Some(0));
+    assert_eq!(run("cushion.k3=0.5kN/mm^3").0, Some(0));
+    let (code, err) = run("cushion.k3=0.5kN/mm^2");
+    assert_eq!(code, Some(2));
+    assert!(err.contains("needs N/m^3"), "{err}");
+    let (code, err) = run("cushion.k9=1");
+    assert_eq!(code, Some(2));
+    assert!(err.contains("unknown parameter path"), "{err}");
+}
+
+const GOOD: &str = r#"[model]
+name = "ok"
+[nodes.base]
+kind = "base"
+[nodes.seat]
+mass = 70.0
+[elements.cushion]
+type = "spring"
+a = "seat"
+b = "base"
+k = 50000.0
+[excitations.floor]
+node = "base"
+quantity = "acceleration"
+signal = "random"
+rms = 1.0
+f_lo = 0.5
+f_hi = 20.0
+duration = 2.0
+"#;
+
+/// Malformed model files: each gives one clear message naming the file, the line and
+/// the field, and exit code 2; none panics.
+#[test]
+fn malformed_models_give_clear_errors() {
+    let dir = tmpdir("bad");
+    // (description, file text, expected line, text the message must contain)
+    let cases: Vec<(&str, String, usize, &str)> = vec![
+        ("syntax", GOOD.replace("k = 50000.0", "k = = 5"), 11, "TOML syntax error"),
+        ("missing field", GOOD.replace("k = 50000.0\n", ""), 7, "missing field `k`"),
+        ("wrong type", GOOD.replace("k = 50000.0", "k = \"stiff\""), 11, "expected a number"),
+        ("unknown element", GOOD.replace("type = \"spring\"", "type = \"sprung\""), 8, "unknown element type `sprung`"),
+        ("unknown node", GOOD.replace("b = \"base\"", "b = \"floor\""), 10, "unknown node `floor`"),
+        ("negative mass", GOOD.replace("mass = 70.0", "mass = -70.0"), 6, "must be > 0 kg"),
+        ("zero mass", GOOD.replace("mass = 70.0", "mass = 0"), 6, "must be > 0 kg"),
+        ("nan", GOOD.replace("k = 50000.0", "k = nan"), 11, "finite number"),
+        ("inf", GOOD.replace("rms = 1.0", "rms = inf"), 16, "finite number"),
+        (
+            "unit typo",
+            GOOD.replace("k = 50000.0", "k = { value = 50, unit = \"kN/nm\" }"),
+            11,
+            "unknown unit symbol `nm`",
+        ),
+        ("unit dimension", GOOD.replace("k = 50000.0", "k = { value = 50, unit = \"kN/m^2\" }"), 11, "needs N/m"),
+        ("unit missing", GOOD.replace("k = 50000.0", "k = { value = 50 }"), 11, "needs `unit`"),
+        ("duplicate name", GOOD.replace("[elements.cushion]", "[elements.seat]"), 7, "duplicate name `seat`"),
+        ("duplicate key", GOOD.replace("k = 50000.0", "k = 50000.0\nk = 1.0"), 12, "TOML syntax error"),
+        ("unknown field", GOOD.replace("k = 50000.0", "k = 50000.0\nstiffness = 3"), 12, "unknown field `stiffness`"),
+        (
+            "unknown quantity",
+            GOOD.replace("quantity = \"acceleration\"", "quantity = \"jerk\""),
+            14,
+            "unknown quantity `jerk`",
+        ),
+        ("unknown signal", GOOD.replace("signal = \"random\"", "signal = \"noise\""), 15, "unknown signal `noise`"),
+        ("bad band", GOOD.replace("f_lo = 0.5", "f_lo = 30.0"), 18, "0 <= f_lo < f_hi"),
+        (
+            "force on base",
+            GOOD.replace("quantity = \"acceleration\"", "quantity = \"force\""),
+            14,
+            "prescribe its displacement",
+        ),
+        ("same nodes", GOOD.replace("b = \"base\"", "b = \"seat\""), 10, "two different nodes"),
+        ("unknown node kind", GOOD.replace("kind = \"base\"", "kind = \"ground\""), 4, "unknown node kind `ground`"),
+        ("mass on base", GOOD.replace("kind = \"base\"", "kind = \"base\"\nmass = 3"), 5, "has no mass"),
+        ("bad method", format!("{GOOD}[solver]\nmethod = \"euler\"\n"), 21, "unknown method `euler`"),
+        ("negative rtol", format!("{GOOD}[solver]\nrtol = -1e-6\n"), 21, "must be > 0"),
+        (
+            "bouc-wen exponent",
+            GOOD.replace(
+                "type = \"spring\"\na = \"seat\"\nb = \"base\"\nk = 50000.0",
+                "type = \"bouc_wen\"\na = \"seat\"\nb = \"base\"\nA = 1e4\ngamma = 1\nbeta = 1\nn = 0.5",
+            ),
+            14,
+            "exponent must be >= 1",
+        ),
+        ("no nodes", "[model]\nname = \"x\"\n".to_string(), 1, "missing table [nodes]"),
+        (
+            "record without file",
+            GOOD.replace(
+                "signal = \"random\"\nrms = 1.0\nf_lo = 0.5\nf_hi = 20.0\nduration = 2.0",
+                "signal = \"record\"",
+            ),
+            13,
+            "--input floor=FILE",
+        ),
+    ];
+    assert!(cases.len() >= 20);
+    for (what, text, line, needle) in cases {
+        let f = dir.join(format!("{}.toml", what.replace(' ', "_")));
+        std::fs::write(&f, &text).unwrap();
+        let out = exe().arg("simulate").arg(&f).arg("--out").arg(dir.join("o")).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{what}: exit code, stderr: {err}");
+        assert!(!err.contains("panicked"), "{what}: panicked: {err}");
+        assert!(err.contains(needle), "{what}: message lacks `{needle}`: {err}");
+        let loc = format!("{}:{line}:", f.display());
+        if what != "record without file" {
+            assert!(err.contains(&loc), "{what}: message lacks location `{loc}`: {err}");
+        }
+        assert_eq!(err.trim().lines().count(), 1, "{what}: one message: {err}");
+    }
+}
+
+/// Bad command-line values also exit with 2.
+#[test]
+fn bad_arguments_exit_2() {
+    let m = repo().join("models/suspension-seat.toml");
+    for args in [
+        vec!["--set", "cushion.k3"],
+        vec!["--set", "cushion.k3=abc"],
+        vec!["--method", "euler"],
+        vec!["--duration", "-1"],
+        vec!["--input", "nosuch=file.csv"],
+        vec!["--rtol", "0"],
+    ] {
+        let out = exe().arg("simulate").arg(&m).args(&args).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+    let out = exe().args(["simulate", "no/such/model.toml"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("cannot read the model file"));
+}
+
+/// Bad records: a missing column, non-uniform time and NaN samples name file and row.
+#[test]
+fn bad_records_give_clear_errors() {
+    let dir = tmpdir("rec");
+    let m = repo().join("models/boucwen-benchmark.toml");
+    let cases = [
+        ("nocol.csv", "t,x\n0,1\n1,2\n2,3\n3,4\n", "no column `u`"),
+        ("nonuniform.csv", "t,u\n0,1\n1,2\n2.5,3\n3,4\n4,5\n", "not uniformly sampled"),
+        ("nan.csv", "t,u\n0,1\n1,nan\n2,3\n3,4\n", "finite number"),
+        ("short.csv", "t,u\n0,1\n1,2\n", "at least 4 samples"),
+    ];
+    for (name, text, needle) in cases {
+        let f = dir.join(name);
+        std::fs::write(&f, text).unwrap();
+        let out = exe()
+            .arg("simulate")
+            .arg(&m)
+            .arg("--input")
+            .arg(format!("u={}", f.display()))
+            .arg("--out")
+            .arg(dir.join("o"))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{name}: {err}");
+        assert!(err.contains(needle) && err.contains(name), "{name}: {err}");
+    }
+}
+
+/// A run killed mid-way leaves no half-written result: the previous results in the
+/// output folder stay intact and complete.
+#[test]
+fn killed_run_leaves_no_half_written_output() {
+    let dir = tmpdir("kill");
+    let m = repo().join("models/suspension-seat.toml");
+    let ok = exe().arg("simulate").arg(&m).args(["--duration", "1", "--out"]).arg(&dir).output().unwrap();
+    assert!(ok.status.success());
+    let before = std::fs::read(dir.join("timeseries.csv")).unwrap();
+    // A long run (an hour of simulated time) killed after a moment.
+    let mut child = exe()
+        .arg("simulate")
+        .arg(&m)
+        .args(["--duration", "3600", "--set", "floor.duration=3600", "--out"])
+        .arg(&dir)
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    child.kill().unwrap();
+    let _ = child.wait();
+    let after = std::fs::read(dir.join("timeseries.csv")).unwrap();
+    assert_eq!(before, after, "the earlier complete result is untouched");
+    for e in std::fs::read_dir(&dir).unwrap() {
+        let name = e.unwrap().file_name().to_string_lossy().to_string();
+        assert!(["timeseries.csv", "summary.json", "report.html"].contains(&name.as_str()), "stray file {name}");
+    }
+}
