@@ -331,6 +331,8 @@ impl Law {
     pub fn n_events(&self) -> usize {
         match self {
             Law::EndStop { .. } => 2,
+            // Kinks of |v| and |r|: the step restarts there (no state change).
+            Law::BoucWen { .. } => 2,
             Law::Contact { .. } => 1,
             Law::Friction { model: FrictionModel::StickSlip, .. } => 1,
             _ => 0,

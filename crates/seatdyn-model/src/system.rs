@@ -585,6 +585,10 @@ impl OdeSystem for System {
         let mut fe: Option<Vec<f64>> = None;
         for (i, e) in self.elems.iter().enumerate() {
             match &e.law {
+                Law::BoucWen { .. } => {
+                    g[e.e0] = self.uv(t, y, e).1;
+                    g[e.e0 + 1] = y[e.z0];
+                }
                 Law::EndStop { u_min, u_max, .. } => {
                     let (u, _) = self.uv(t, y, e);
                     g[e.e0] = u - u_max;

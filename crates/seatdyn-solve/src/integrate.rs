@@ -101,6 +101,7 @@ where
     }
     let mut attempts: u64 = 0;
     let mut last_rejected = false;
+    let mut resume_h: Option<f64> = None;
     loop {
         let remaining = t_end - *t;
         let mut step = h.min(opts.max_step);
@@ -127,6 +128,28 @@ where
                 stats.steps_rejected += 1;
                 let factor = if err.is_finite() { (0.9 * err.powf(-st.error_exponent())).clamp(0.2, 1.0) } else { 0.2 };
                 *h = step * factor;
+                // A rejected step that crosses an event is usually rejected because of the
+                // kink there: aim the next step just past the crossing (linear estimate), so
+                // the kink falls in a thin sliver at the end of an accepted step, where it is
+                // then located and the integration restarted.
+                if ne > 0 && err.is_finite() {
+                    sys.events(*t + step, st.y_trial(), &mut g_new);
+                    let mut frac = f64::INFINITY;
+                    for i in 0..ne {
+                        if sys.event_direction(i).crossed(g_old[i], g_new[i]) {
+                            frac = frac.min(g_old[i] / (g_old[i] - g_new[i]));
+                        }
+                    }
+                    // A crossing estimated right at the start is a restart at an event
+                    // meeting the next crossing: leave that to the ordinary controller.
+                    let target = step * frac * 1.02;
+                    if frac > 0.01 && target < 0.95 * step {
+                        // Continue after the kink with the controller's own step size, not
+                        // one inflated by the short targeted step's small error.
+                        resume_h = Some(*h);
+                        *h = target;
+                    }
+                }
                 last_rejected = true;
                 continue;
             }
@@ -137,6 +160,9 @@ where
                     factor = factor.min(1.0);
                 }
                 last_rejected = false;
+                if let Some(hr) = resume_h.take() {
+                    factor = hr / step;
+                }
                 let t_old = *t;
                 let t_new = if last { t_end } else { t_old + step };
                 st.accept(sys, stats);
