@@ -135,14 +135,16 @@ impl SampledChannel {
         if pos >= (n - 1) as f64 {
             return self.y[n - 1];
         }
-        let k = (pos.floor() as usize).min(n - 2);
+        // pos > 0 here, so truncation is the floor.
+        let k = (pos as usize).min(n - 2);
         let s = pos - k as f64;
-        let lin = self.y[k] * (1.0 - s) + self.y[k + 1] * s;
+        let r = 1.0 - s;
+        let lin = self.y[k] * r + self.y[k + 1] * s;
         if self.m.is_empty() {
             return lin;
         }
-        let h2 = self.dt * self.dt;
-        lin + h2 / 6.0 * ((1.0 - s).powi(3) - (1.0 - s)) * self.m[k] + h2 / 6.0 * (s.powi(3) - s) * self.m[k + 1]
+        let h2 = self.dt * self.dt / 6.0;
+        lin + h2 * (r * (r * r - 1.0) * self.m[k] + s * (s * s - 1.0) * self.m[k + 1])
     }
 }
 

@@ -265,6 +265,9 @@ impl Stepper for Dop853 {
     fn y_trial(&self) -> &[f64] {
         &self.y_new
     }
+    fn f_trial(&self) -> &[f64] {
+        &self.k[STAGES * self.n..(STAGES + 1) * self.n]
+    }
     fn start<S: OdeSystem + ?Sized>(&mut self, sys: &S, t: f64, y: &[f64], stats: &mut Stats) {
         self.y.copy_from_slice(y);
         sys.rhs(t, &self.y, &mut self.f);

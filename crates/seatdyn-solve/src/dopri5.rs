@@ -71,6 +71,9 @@ impl Stepper for Dopri5 {
     fn y_trial(&self) -> &[f64] {
         &self.y_new
     }
+    fn f_trial(&self) -> &[f64] {
+        &self.k[6 * self.n..7 * self.n]
+    }
     fn start<S: OdeSystem + ?Sized>(&mut self, sys: &S, t: f64, y: &[f64], stats: &mut Stats) {
         self.y.copy_from_slice(y);
         sys.rhs(t, &self.y, &mut self.f);

@@ -129,25 +129,19 @@ where
                 let factor = if err.is_finite() { (0.9 * err.powf(-st.error_exponent())).clamp(0.2, 1.0) } else { 0.2 };
                 *h = step * factor;
                 // A rejected step that crosses an event is usually rejected because of the
-                // kink there: aim the next step just past the crossing (linear estimate), so
-                // the kink falls in a thin sliver at the end of an accepted step, where it is
-                // then located and the integration restarted.
+                // kink there: aim the next step at the crossing, so the kink falls at the end
+                // of an accepted step, where it is located and the integration restarted.
                 if ne > 0 && err.is_finite() {
-                    sys.events(*t + step, st.y_trial(), &mut g_new);
-                    let mut frac = f64::INFINITY;
-                    for i in 0..ne {
-                        if sys.event_direction(i).crossed(g_old[i], g_new[i]) {
-                            frac = frac.min(g_old[i] / (g_old[i] - g_new[i]));
+                    if let Some(frac) = crossing_in_trial(sys, st, *t, step, &g_old, &mut g_new) {
+                        // A crossing estimated right at the start is a restart at an event
+                        // meeting the next crossing: leave that to the ordinary controller.
+                        let target = step * frac * 1.0001;
+                        if frac > 0.01 && target < 0.95 * step {
+                            // Continue after the kink with the controller's own step size,
+                            // not one inflated by the short targeted step's small error.
+                            resume_h = Some(*h);
+                            *h = target;
                         }
-                    }
-                    // A crossing estimated right at the start is a restart at an event
-                    // meeting the next crossing: leave that to the ordinary controller.
-                    let target = step * frac * 1.02;
-                    if frac > 0.01 && target < 0.95 * step {
-                        // Continue after the kink with the controller's own step size, not
-                        // one inflated by the short targeted step's small error.
-                        resume_h = Some(*h);
-                        *h = target;
                     }
                 }
                 last_rejected = true;
@@ -210,6 +204,36 @@ where
             }
         }
     }
+}
+
+/// The earliest event crossing within a rejected trial step, as a fraction of the step,
+/// located on the cubic Hermite interpolant of the trial's end points.
+fn crossing_in_trial<M: Stepper, S: OdeSystem + ?Sized>(
+    sys: &S,
+    st: &M,
+    t0: f64,
+    step: f64,
+    g_old: &[f64],
+    g_new: &mut [f64],
+) -> Option<f64> {
+    sys.events(t0 + step, st.y_trial(), g_new);
+    let (y0, f0, y1, f1) = (st.y(), st.f(), st.y_trial(), st.f_trial());
+    let trial = |tq: f64, out: &mut [f64]| {
+        let s = (tq - t0) / step;
+        let (s2, s3) = (s * s, s * s * s);
+        let (h00, h10, h01, h11) = (2.0 * s3 - 3.0 * s2 + 1.0, s3 - 2.0 * s2 + s, -2.0 * s3 + 3.0 * s2, s3 - s2);
+        for k in 0..out.len() {
+            out[k] = h00 * y0[k] + h10 * step * f0[k] + h01 * y1[k] + h11 * step * f1[k];
+        }
+    };
+    let mut first: Option<f64> = None;
+    for i in 0..g_old.len() {
+        if sys.event_direction(i).crossed(g_old[i], g_new[i]) {
+            let tc = locate(sys, i, t0, t0 + step, g_old[i], g_new[i], &trial, y0.len());
+            first = Some(first.map_or(tc, |f: f64| f.min(tc)));
+        }
+    }
+    first.map(|tc| (tc - t0) / step)
 }
 
 /// Locates the crossing of event `i` in `[ta, tb]` on the dense output by the Illinois

@@ -22,6 +22,8 @@ pub(crate) trait Stepper {
     fn f(&self) -> &[f64];
     /// End state of the last attempt (valid after [`Attempt::Error`]).
     fn y_trial(&self) -> &[f64];
+    /// Derivative at the end state of the last attempt.
+    fn f_trial(&self) -> &[f64];
     /// Resets the method at `(t, y)` (start, or restart after an event).
     fn start<S: OdeSystem + ?Sized>(&mut self, sys: &S, t: f64, y: &[f64], stats: &mut Stats);
     /// Tries a step of size `h` from the current `(t, y)`.

@@ -162,16 +162,10 @@ fn simulate(
     let mut prep = prepare(&model, &opts)?;
     std::fs::create_dir_all(&out).map_err(|e| bad(format!("cannot create output folder {}: {e}", out.display())))?;
     let t_end = (prep.n_samples - 1) as f64 / prep.fs;
-    let bar = progress_bar(t_end);
+    let mut progress = Progress::new(t_end);
     let started = std::time::Instant::now();
-    let result = prep.run(&mut |t| {
-        if let Some(b) = &bar {
-            b.set_position((t / t_end.max(1e-12) * 1000.0) as u64);
-        }
-    });
-    if let Some(b) = &bar {
-        b.finish_and_clear();
-    }
+    let result = prep.run(&mut |t| progress.update(t));
+    progress.finish();
     let output = result.map_err(|e| Failure { code: 1, message: e.to_string() })?;
     let wall = started.elapsed().as_secs_f64();
 
@@ -258,20 +252,43 @@ fn simulate(
     Ok(())
 }
 
-fn progress_bar(t_end: f64) -> Option<indicatif::ProgressBar> {
-    if !std::io::stderr().is_terminal() {
-        return None;
+/// A progress bar on stderr, shown only once a run has lasted about a second and only
+/// when stderr is a terminal.
+struct Progress {
+    bar: Option<indicatif::ProgressBar>,
+    started: std::time::Instant,
+    t_end: f64,
+    shown: bool,
+}
+
+impl Progress {
+    fn new(t_end: f64) -> Progress {
+        let bar = std::io::stderr().is_terminal().then(|| {
+            let b = indicatif::ProgressBar::with_draw_target(Some(1000), indicatif::ProgressDrawTarget::hidden());
+            b.set_style(
+                indicatif::ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {percent}% of {msg}")
+                    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+            );
+            b.set_message(format!("{t_end:.1} s simulated"));
+            b
+        });
+        Progress { bar, started: std::time::Instant::now(), t_end, shown: false }
     }
-    let b = indicatif::ProgressBar::new(1000);
-    b.set_style(
-        indicatif::ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {percent}% of {msg}")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
-    b.set_message(format!("{t_end:.1} s simulated time"));
-    // Only drawn when the run lasts longer than about a second.
-    b.set_draw_target(indicatif::ProgressDrawTarget::stderr_with_hz(4));
-    b.enable_steady_tick(std::time::Duration::from_millis(1000));
-    Some(b)
+
+    fn update(&mut self, t: f64) {
+        let Some(b) = &self.bar else { return };
+        if !self.shown && self.started.elapsed().as_secs_f64() > 1.0 {
+            b.set_draw_target(indicatif::ProgressDrawTarget::stderr_with_hz(4));
+            self.shown = true;
+        }
+        b.set_position((t / self.t_end.max(1e-12) * 1000.0) as u64);
+    }
+
+    fn finish(&self) {
+        if let Some(b) = &self.bar {
+            b.finish_and_clear();
+        }
+    }
 }
 
 fn equilibrium(model_path: PathBuf, set: &[String]) -> Result<(), Failure> {

@@ -2,7 +2,6 @@
 //! into place, so an interrupted run never leaves a half-written result.
 
 use seatdyn_model::simulate::Output;
-use std::fmt::Write as _;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -31,10 +30,13 @@ pub fn timeseries_csv(out: &Output) -> String {
         s.push_str(n);
     }
     s.push('\n');
+    // ryu: shortest round-trip formatting, several times faster than `{}` for floats.
+    let mut buf = ryu::Buffer::new();
     for k in 0..out.n_samples() {
-        let _ = write!(s, "{:e}", k as f64 / out.fs);
+        s.push_str(buf.format(k as f64 / out.fs));
         for c in 0..w {
-            let _ = write!(s, ",{:e}", out.data[k * w + c]);
+            s.push(',');
+            s.push_str(buf.format(out.data[k * w + c]));
         }
         s.push('\n');
     }

@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# Benchmarks of the foundation: seatdyn against scipy's solve_ivp in the same run.
+# usage: bash bench/run.sh        (needs python3 with numpy and scipy)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cargo build --release -q
+bin=target/release/seatdyn
+out=$(mktemp -d)
+trap 'rm -rf "$out"' EXIT
+
+best_of() { # best_of N cmd... : prints the smallest wall time of N runs, s
+  local n=$1; shift; local best=1e9
+  for _ in $(seq "$n"); do
+    local s e
+    s=$(date +%s.%N); "$@" >/dev/null 2>&1; e=$(date +%s.%N)
+    best=$(python3 -c "print(min($best, $e - $s))")
+  done
+  echo "$best"
+}
+field() { python3 -c "import json,sys; d=json.load(open('$1')); print(d['solver']['$2'])"; }
+
+echo "== study 1 suspension seat, 60 s random base input, rtol 1e-6 (single thread)"
+$bin simulate models/suspension-seat.toml --out "$out/ss" 2>/dev/null
+sd_cmd=$(best_of 5 $bin simulate models/suspension-seat.toml --out "$out/ss")
+best_run=1e9
+for _ in 1 2 3 4 5; do
+  $bin simulate models/suspension-seat.toml --out "$out/ss" 2>/dev/null
+  best_run=$(python3 -c "print(min($best_run, $(field "$out/ss/summary.json" wall_time_s)))")
+done
+py=$(python3 bench/suspension_seat_scipy.py "$out/ss")
+echo "$py"
+sp=$(echo "$py" | awk '/scipy_seconds/{print $2}')
+echo "seatdyn integration ${best_run} s (steps $(field "$out/ss/summary.json" steps_accepted)), whole command ${sd_cmd} s"
+python3 -c "print('ratio scipy/seatdyn: integration %.0fx, whole command %.0fx' % ($sp/$best_run, $sp/$sd_cmd))"
+
+echo
+echo "== Bouc-Wen benchmark, sine-sweep test input (153 000 output samples)"
+sw=../shared/data/boucwen/test_sinesweep.csv
+bw_cmd=$(best_of 5 $bin simulate models/boucwen-benchmark.toml --input u=$sw --out "$out/bw")
+echo "seatdyn integration $(field "$out/bw/summary.json" wall_time_s) s, whole command (read CSV, run, write CSV) ${bw_cmd} s"
