@@ -886,6 +886,9 @@ fn parse_excitation(
                     t.err("interpolation", format!("unknown interpolation `{s}` (linear, cubic, bandlimited)"))
                 })?,
             };
+            if quantity != Quantity::Force && interpolation == Interpolation::Linear {
+                return Err(t.err("interpolation", "linear interpolation cannot give consistent velocity and acceleration for base motion; use \"cubic\" (quintic Hermite) or \"bandlimited\""));
+            }
             let scale = ctx.num(t, "scale", Dim::NONE)?.unwrap_or(1.0);
             finish(t, &["file", "column", "time_column", "interpolation", "scale"])?;
             ExcitationSource::Record { file, column, time_column, interpolation, scale }

@@ -235,7 +235,8 @@ impl System {
     }
 
     /// Names of the output channels, in the order of [`System::channels`]: per node
-    /// (not fixed) `x`, `v`, `a`; per element `f`, `u` and its internal states.
+    /// (not fixed) `x`, `v`, `a`; per element `f`, `u` and its internal states (and
+    /// `node.x`, the absolute displacement of a series damper's bushing node).
     pub fn channel_names(&self) -> Vec<String> {
         let mut out = vec![];
         for (i, s) in self.slots.iter().enumerate() {
@@ -250,6 +251,10 @@ impl System {
             out.push(format!("{n}.f"));
             out.push(format!("{n}.u"));
             out.extend(e.law.state_names().into_iter().map(|(s, _)| format!("{n}.{s}")));
+            if matches!(e.law, Law::SeriesDamper { .. }) {
+                // The internal node between damper and bushing, absolute (m).
+                out.push(format!("{n}.node.x"));
+            }
         }
         out
     }
@@ -276,6 +281,9 @@ impl System {
             out.push(fe[i]);
             out.push(u);
             out.extend_from_slice(&y[e.z0..e.z0 + e.nz]);
+            if matches!(e.law, Law::SeriesDamper { .. }) {
+                out.push(self.kin(t, y, e.b).x + y[e.z0]);
+            }
         }
     }
 

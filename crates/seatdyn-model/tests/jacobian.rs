@@ -152,3 +152,86 @@ fn model_jacobians_match_finite_differences() {
         }
     }
 }
+
+/// While a stick/slip friction element is stuck, its force is the constraint force
+/// that keeps the relative acceleration zero; the Jacobian includes its derivatives.
+/// Two masses stuck to each other through friction, on springs and dampers to a
+/// moving base, checked against finite differences of the right-hand side.
+#[test]
+fn stuck_friction_jacobian_matches_finite_differences() {
+    let text = r#"
+[model]
+gravity = 9.81
+[nodes.base]
+kind = "base"
+[nodes.seat]
+mass = 25.0
+[nodes.driver]
+mass = 55.0
+[elements.k1]
+type = "spring"
+a = "seat"
+b = "base"
+k = 13900.0
+[elements.c1]
+type = "damper"
+a = "seat"
+b = "base"
+c = 300.0
+[elements.k2]
+type = "polynomial"
+a = "driver"
+b = "seat"
+k1 = 60000.0
+k3 = 1e7
+[elements.slip]
+type = "friction"
+a = "driver"
+b = "seat"
+f0 = 1e5
+model = "stick_slip"
+[excitations.floor]
+node = "base"
+quantity = "displacement"
+signal = "harmonic"
+amplitude = 0.01
+frequency = 3.0
+[output]
+duration = 1.0
+"#;
+    let model = Model::parse("stuck.toml", text, Path::new(".")).unwrap();
+    let mut prep = prepare(&model, &RunOptions::default()).unwrap();
+    let y0 = prep.start.clone();
+    prep.system.init_phases(0.0, &y0);
+    assert_eq!(prep.system.phases()[3], FrictionPhase::Stick);
+    let sys = &prep.system;
+    let n = sys.dim();
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    for _ in 0..5 {
+        let mut y = prep.start.clone();
+        for v in y.iter_mut() {
+            *v += rng.random_range(-0.01..0.01);
+        }
+        let t = rng.random_range(0.0..1.0);
+        let mut jac = vec![0.0; n * n];
+        sys.jacobian(t, &y, &mut jac);
+        for c in 0..n {
+            let h = 1e-6 * y[c].abs().max(1e-4);
+            let (mut yp, mut ym) = (y.clone(), y.clone());
+            yp[c] += h;
+            ym[c] -= h;
+            let (mut fp, mut fm) = (vec![0.0; n], vec![0.0; n]);
+            sys.rhs(t, &yp, &mut fp);
+            sys.rhs(t, &ym, &mut fm);
+            for r in 0..n {
+                let fd = (fp[r] - fm[r]) / (2.0 * h);
+                let row_scale = (0..n).map(|k| jac[r * n + k].abs()).fold(1e-12, f64::max);
+                assert!((jac[r * n + c] - fd).abs() <= 1e-6 * row_scale, "d f{r}/d y{c}: {} vs {fd}", jac[r * n + c]);
+            }
+        }
+        // Stuck: both masses have the same acceleration.
+        let mut f = vec![0.0; n];
+        sys.rhs(t, &y, &mut f);
+        assert!((f[1] - f[3]).abs() < 1e-9 * f[1].abs().max(1.0));
+    }
+}

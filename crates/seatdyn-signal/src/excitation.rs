@@ -7,7 +7,7 @@
 //! a quintic Hermite interpolant of frequency-domain-consistent samples otherwise).
 
 use crate::fdint::{apply_power, Band};
-use crate::interp::{Hermite5, Interpolation, SampledChannel};
+use crate::interp::{upsample, Hermite5, Interpolation, SampledChannel};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
@@ -71,7 +71,10 @@ pub enum Signal {
     /// Band-limited Gaussian random signal with a flat PSD of this quantity between
     /// `f_lo` and `f_hi` (Hz), scaled to `rms` exactly, periodic over `duration`.
     Random { rms: f64, f_lo: f64, f_hi: f64, duration: f64, seed: u64 },
-    /// Samples at `t0 + k dt`.
+    /// Samples at `t0 + k dt`. For base motion, `Cubic` means quintic Hermite
+    /// interpolation of the frequency-domain-consistent displacement, velocity and
+    /// acceleration samples, `BandLimited` the same after 8x band-limited upsampling;
+    /// `Linear` is only for forces.
     Record { t0: f64, dt: f64, values: Vec<f64>, interpolation: Interpolation },
 }
 
@@ -305,6 +308,11 @@ fn sampled_track(
     if quantity == Quantity::Force {
         return Ok(Track::Channel(SampledChannel::new(t0, dt, vals, how)));
     }
+    if how == Interpolation::Linear {
+        return Err(SignalError::Invalid(
+            "linear interpolation cannot give consistent velocity and acceleration for base motion; use \"cubic\" (quintic Hermite through frequency-domain-consistent samples) or \"bandlimited\"".into(),
+        ));
+    }
     let fs = 1.0 / dt;
     let order = quantity.order();
     let mut x = apply_power(vals, fs, -order, band);
@@ -314,6 +322,12 @@ fn sampled_track(
         x.push(x[0]);
         v.push(v[0]);
         a.push(a[0]);
+    }
+    if how == Interpolation::BandLimited {
+        // Band-limited reconstruction of all three on an 8x finer grid, then Hermite.
+        const UP: usize = 8;
+        let (x, v, a) = (upsample(&x, UP), upsample(&v, UP), upsample(&a, UP));
+        return Ok(Track::Motion(Hermite5::new(t0, dt / UP as f64, x, v, a)));
     }
     Ok(Track::Motion(Hermite5::new(t0, dt, x, v, a)))
 }
@@ -368,6 +382,29 @@ mod tests {
             assert!((q.v + 2.0 / w * (w * t + 0.3).cos()).abs() < 1e-12);
             assert!((q.x + 2.0 / (w * w) * (w * t + 0.3).sin()).abs() < 1e-12);
         }
+    }
+
+    /// Reference: a whole number of cycles of a measured acceleration record
+    /// -(2 pi f)^2 A sin(2 pi f t) comes back as displacement A sin(2 pi f t) (references.md),
+    /// with both interpolations; linear interpolation of motion is refused.
+    #[test]
+    fn acceleration_record_integrates_to_displacement() {
+        let (fs, f, amp) = (200.0, 2.5, 0.01);
+        let w = 2.0 * PI * f;
+        let values: Vec<f64> = (0..2000).map(|k| -w * w * amp * (w * k as f64 / fs).sin()).collect();
+        let band = Band { f_lo: 0.5, f_hi: 50.0, pad: false };
+        for how in [Interpolation::Cubic, Interpolation::BandLimited] {
+            let s = Signal::Record { t0: 0.0, dt: 1.0 / fs, values: values.clone(), interpolation: how };
+            let tr = s.track(Quantity::Acceleration, &TrackOptions { fs, band }).unwrap();
+            for k in 0..300 {
+                let t = 1.0 + k as f64 * 0.0137;
+                let q = tr.eval(t);
+                assert!((q.x - amp * (w * t).sin()).abs() < 2e-5 * amp, "{how:?} x at {t}");
+                assert!((q.v - amp * w * (w * t).cos()).abs() < 2e-4 * amp * w, "{how:?} v at {t}");
+            }
+        }
+        let s = Signal::Record { t0: 0.0, dt: 1.0 / fs, values, interpolation: Interpolation::Linear };
+        assert!(s.track(Quantity::Acceleration, &TrackOptions { fs, band }).is_err());
     }
 
     /// Reference: Parseval (exact r.m.s.), the band (no power outside it), seed
