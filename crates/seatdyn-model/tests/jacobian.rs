@@ -39,6 +39,30 @@ fn max_rel_err(a: f64, fd: f64, scale: f64) -> f64 {
     (a - fd).abs() / scale.max(a.abs()).max(1e-300)
 }
 
+/// Checks `sys`'s Jacobian at `(t, y)` against central differences of its right-hand
+/// side, each entry within 1e-6 of its row's largest entry.
+fn assert_jacobian_matches_fd(name: &str, sys: &dyn OdeSystem, t: f64, y: &[f64]) {
+    let n = sys.dim();
+    let mut jac = vec![0.0; n * n];
+    sys.jacobian(t, y, &mut jac);
+    for c in 0..n {
+        let h = 1e-6 * y[c].abs().max(1e-4);
+        let (mut yp, mut ym) = (y.to_vec(), y.to_vec());
+        yp[c] += h;
+        ym[c] -= h;
+        let (mut fp, mut fm) = (vec![0.0; n], vec![0.0; n]);
+        sys.rhs(t, &yp, &mut fp);
+        sys.rhs(t, &ym, &mut fm);
+        for r in 0..n {
+            let fd = (fp[r] - fm[r]) / (2.0 * h);
+            let an = jac[r * n + c];
+            // Scale: the row's largest entry, so tiny cross terms are judged fairly.
+            let row_scale = (0..n).map(|k| jac[r * n + k].abs()).fold(1e-12, f64::max);
+            assert!((an - fd).abs() <= 1e-6 * row_scale, "{name}: d f{r}/d y{c}: analytic {an} fd {fd}");
+        }
+    }
+}
+
 #[test]
 fn element_partials_match_finite_differences() {
     let mut rng = ChaCha8Rng::seed_from_u64(42);
@@ -129,26 +153,7 @@ fn model_jacobians_match_finite_differences() {
                 .map(|(i, v)| if i % 2 == 1 && i < n { v + rng.random_range(-0.3..0.3) } else { *v })
                 .collect();
             let t = rng.random_range(0.0..2.0);
-            let mut jac = vec![0.0; n * n];
-            sys.jacobian(t, &y, &mut jac);
-            let mut f0 = vec![0.0; n];
-            sys.rhs(t, &y, &mut f0);
-            for c in 0..n {
-                let h = 1e-6 * y[c].abs().max(1e-4);
-                let (mut yp, mut ym) = (y.clone(), y.clone());
-                yp[c] += h;
-                ym[c] -= h;
-                let (mut fp, mut fm) = (vec![0.0; n], vec![0.0; n]);
-                sys.rhs(t, &yp, &mut fp);
-                sys.rhs(t, &ym, &mut fm);
-                for r in 0..n {
-                    let fd = (fp[r] - fm[r]) / (2.0 * h);
-                    let an = jac[r * n + c];
-                    // Scale: the row's largest entry, so tiny cross terms are judged fairly.
-                    let row_scale = (0..n).map(|k| jac[r * n + k].abs()).fold(1e-12, f64::max);
-                    assert!((an - fd).abs() <= 1e-6 * row_scale, "{name}: d f{r}/d y{c}: analytic {an} fd {fd}");
-                }
-            }
+            assert_jacobian_matches_fd(name, sys, t, &y);
         }
     }
 }
@@ -213,22 +218,7 @@ duration = 1.0
             *v += rng.random_range(-0.01..0.01);
         }
         let t = rng.random_range(0.0..1.0);
-        let mut jac = vec![0.0; n * n];
-        sys.jacobian(t, &y, &mut jac);
-        for c in 0..n {
-            let h = 1e-6 * y[c].abs().max(1e-4);
-            let (mut yp, mut ym) = (y.clone(), y.clone());
-            yp[c] += h;
-            ym[c] -= h;
-            let (mut fp, mut fm) = (vec![0.0; n], vec![0.0; n]);
-            sys.rhs(t, &yp, &mut fp);
-            sys.rhs(t, &ym, &mut fm);
-            for r in 0..n {
-                let fd = (fp[r] - fm[r]) / (2.0 * h);
-                let row_scale = (0..n).map(|k| jac[r * n + k].abs()).fold(1e-12, f64::max);
-                assert!((jac[r * n + c] - fd).abs() <= 1e-6 * row_scale, "d f{r}/d y{c}: {} vs {fd}", jac[r * n + c]);
-            }
-        }
+        assert_jacobian_matches_fd("stuck", sys, t, &y);
         // Stuck: both masses have the same acceleration.
         let mut f = vec![0.0; n];
         sys.rhs(t, &y, &mut f);

@@ -5,7 +5,7 @@
 // The published coefficients carry more digits than f64 holds; keep them as printed.
 #![allow(clippy::excessive_precision)]
 
-use crate::stepper::{Attempt, Stepper};
+use crate::stepper::{Attempt, StepState, Stepper};
 use crate::{OdeSystem, Options, Stats};
 
 /// Stages of the basic step (the 13th, f at the new point, is shared with the next step).
@@ -191,13 +191,9 @@ const D: &[(usize, usize, f64)] = &[
 ];
 
 pub(crate) struct Dop853 {
-    n: usize,
-    y: Vec<f64>,
-    y_old: Vec<f64>,
-    y_new: Vec<f64>,
+    s: StepState,
     /// Stages, `k[s * n + i]`; stage 12 is f(t + h, y_new), 13..15 the dense extras.
     k: Vec<f64>,
-    f: Vec<f64>,
     tmp: Vec<f64>,
     t_old: f64,
     h: f64,
@@ -217,12 +213,8 @@ impl Dop853 {
             rows[r].1 = idx + 1;
         }
         Dop853 {
-            n,
-            y: vec![0.0; n],
-            y_old: vec![0.0; n],
-            y_new: vec![0.0; n],
+            s: StepState::new(n),
             k: vec![0.0; STAGES_DENSE * n],
-            f: vec![0.0; n],
             tmp: vec![0.0; n],
             t_old: 0.0,
             h: 0.0,
@@ -233,12 +225,12 @@ impl Dop853 {
 
     /// Evaluates stage `s` at `base + h * sum_j a_sj k_j`.
     fn stage<S: OdeSystem + ?Sized>(&mut self, sys: &S, s: usize, base_is_old: bool, t: f64) {
-        let n = self.n;
+        let n = self.s.n;
         let (lo, hi) = self.rows[s];
         if base_is_old {
-            self.tmp.copy_from_slice(&self.y_old);
+            self.tmp.copy_from_slice(&self.s.y_old);
         } else {
-            self.tmp.copy_from_slice(&self.y);
+            self.tmp.copy_from_slice(&self.s.y);
         }
         for &(_, j, a) in &A[lo..hi] {
             let ha = self.h * a;
@@ -256,22 +248,14 @@ impl Stepper for Dop853 {
     fn error_exponent(&self) -> f64 {
         1.0 / 8.0
     }
-    fn y(&self) -> &[f64] {
-        &self.y
-    }
-    fn f(&self) -> &[f64] {
-        &self.f
-    }
-    fn y_trial(&self) -> &[f64] {
-        &self.y_new
+    fn state(&self) -> &StepState {
+        &self.s
     }
     fn f_trial(&self) -> &[f64] {
-        &self.k[STAGES * self.n..(STAGES + 1) * self.n]
+        &self.k[STAGES * self.s.n..(STAGES + 1) * self.s.n]
     }
     fn start<S: OdeSystem + ?Sized>(&mut self, sys: &S, t: f64, y: &[f64], stats: &mut Stats) {
-        self.y.copy_from_slice(y);
-        sys.rhs(t, &self.y, &mut self.f);
-        stats.rhs_evals += 1;
+        self.s.start(sys, t, y, stats);
     }
     fn attempt<S: OdeSystem + ?Sized>(
         &mut self,
@@ -281,21 +265,21 @@ impl Stepper for Dop853 {
         opts: &Options,
         stats: &mut Stats,
     ) -> Attempt {
-        let n = self.n;
+        let n = self.s.n;
         self.h = h;
         self.t_old = t;
-        self.k[..n].copy_from_slice(&self.f);
+        self.k[..n].copy_from_slice(&self.s.f);
         for s in 1..=STAGES {
             self.stage(sys, s, false, t);
         }
         stats.rhs_evals += STAGES as u64;
         // Stage 12 was evaluated at y_new (row 12 of A holds the 8th-order weights).
-        self.y_new.copy_from_slice(&self.tmp);
+        self.s.y_new.copy_from_slice(&self.tmp);
         let mut e5 = 0.0;
         let mut e3 = 0.0;
         let (lo, hi) = self.rows[STAGES];
         for i in 0..n {
-            let sc = opts.atol + opts.rtol * self.y[i].abs().max(self.y_new[i].abs());
+            let sc = opts.atol + opts.rtol * self.s.y[i].abs().max(self.s.y_new[i].abs());
             let mut a5 = 0.0;
             for &(s, e) in &E5 {
                 a5 += e * self.k[s * n + i];
@@ -317,13 +301,11 @@ impl Stepper for Dop853 {
         Attempt::Error(h.abs() * e5 / (denom * n as f64).sqrt())
     }
     fn accept<S: OdeSystem + ?Sized>(&mut self, _sys: &S, _stats: &mut Stats) {
-        let n = self.n;
-        std::mem::swap(&mut self.y_old, &mut self.y);
-        self.y.copy_from_slice(&self.y_new);
-        self.f.copy_from_slice(&self.k[STAGES * n..(STAGES + 1) * n]);
+        let n = self.s.n;
+        self.s.commit(&self.k[STAGES * n..(STAGES + 1) * n]);
     }
     fn prepare_dense<S: OdeSystem + ?Sized>(&mut self, sys: &S, stats: &mut Stats) {
-        let n = self.n;
+        let n = self.s.n;
         let t = self.t_old;
         for s in (STAGES + 1)..STAGES_DENSE {
             self.stage(sys, s, true, t);
@@ -331,7 +313,7 @@ impl Stepper for Dop853 {
         stats.rhs_evals += (STAGES_DENSE - STAGES - 1) as u64;
         let h = self.h;
         for i in 0..n {
-            let dy = self.y[i] - self.y_old[i];
+            let dy = self.s.y[i] - self.s.y_old[i];
             let f_old = self.k[i];
             let f_new = self.k[STAGES * n + i];
             self.r[i] = dy;
@@ -351,7 +333,7 @@ impl Stepper for Dop853 {
         }
     }
     fn dense(&self, theta: f64, out: &mut [f64]) {
-        let n = self.n;
+        let n = self.s.n;
         let t1 = 1.0 - theta;
         for i in 0..n {
             let mut acc = 0.0;
@@ -359,7 +341,7 @@ impl Stepper for Dop853 {
                 acc += self.r[row * n + i];
                 acc *= if (6 - row) % 2 == 0 { theta } else { t1 };
             }
-            out[i] = self.y_old[i] + acc;
+            out[i] = self.s.y_old[i] + acc;
         }
     }
 }

@@ -1,7 +1,7 @@
 //! Dormand–Prince 5(4) with the 4th-order continuous extension of Hairer, Nørsett and
 //! Wanner (Solving ODEs I, II.6), the method of MATLAB `ode45` and scipy `RK45`.
 
-use crate::stepper::{error_norm, Attempt, Stepper};
+use crate::stepper::{error_norm, Attempt, StepState, Stepper};
 use crate::{OdeSystem, Options, Stats};
 
 const C: [f64; 7] = [0.0, 0.2, 0.3, 0.8, 8.0 / 9.0, 1.0, 1.0];
@@ -29,13 +29,9 @@ const D: [f64; 7] = [
 ];
 
 pub(crate) struct Dopri5 {
-    n: usize,
-    y: Vec<f64>,
-    y_old: Vec<f64>,
-    y_new: Vec<f64>,
+    s: StepState,
     /// Stages k1..k7, `k[s * n + i]`; k7 = f(t + h, y_new) (first same as last).
     k: Vec<f64>,
-    f: Vec<f64>,
     tmp: Vec<f64>,
     h: f64,
     /// Dense coefficients r1..r5 of the last accepted step.
@@ -44,17 +40,7 @@ pub(crate) struct Dopri5 {
 
 impl Dopri5 {
     pub(crate) fn new(n: usize) -> Self {
-        Dopri5 {
-            n,
-            y: vec![0.0; n],
-            y_old: vec![0.0; n],
-            y_new: vec![0.0; n],
-            k: vec![0.0; 7 * n],
-            f: vec![0.0; n],
-            tmp: vec![0.0; n],
-            h: 0.0,
-            r: vec![0.0; 5 * n],
-        }
+        Dopri5 { s: StepState::new(n), k: vec![0.0; 7 * n], tmp: vec![0.0; n], h: 0.0, r: vec![0.0; 5 * n] }
     }
 }
 
@@ -62,22 +48,14 @@ impl Stepper for Dopri5 {
     fn error_exponent(&self) -> f64 {
         0.2
     }
-    fn y(&self) -> &[f64] {
-        &self.y
-    }
-    fn f(&self) -> &[f64] {
-        &self.f
-    }
-    fn y_trial(&self) -> &[f64] {
-        &self.y_new
+    fn state(&self) -> &StepState {
+        &self.s
     }
     fn f_trial(&self) -> &[f64] {
-        &self.k[6 * self.n..7 * self.n]
+        &self.k[6 * self.s.n..7 * self.s.n]
     }
     fn start<S: OdeSystem + ?Sized>(&mut self, sys: &S, t: f64, y: &[f64], stats: &mut Stats) {
-        self.y.copy_from_slice(y);
-        sys.rhs(t, &self.y, &mut self.f);
-        stats.rhs_evals += 1;
+        self.s.start(sys, t, y, stats);
     }
     fn attempt<S: OdeSystem + ?Sized>(
         &mut self,
@@ -87,22 +65,22 @@ impl Stepper for Dopri5 {
         opts: &Options,
         stats: &mut Stats,
     ) -> Attempt {
-        let n = self.n;
-        self.k[..n].copy_from_slice(&self.f);
+        let n = self.s.n;
+        self.k[..n].copy_from_slice(&self.s.f);
         for s in 1..7 {
             for i in 0..n {
                 let mut acc = 0.0;
                 for (j, a) in A[s].iter().enumerate().take(s) {
                     acc += a * self.k[j * n + i];
                 }
-                self.tmp[i] = self.y[i] + h * acc;
+                self.tmp[i] = self.s.y[i] + h * acc;
             }
             let (_, rest) = self.k.split_at_mut(s * n);
             sys.rhs(t + C[s] * h, &self.tmp, &mut rest[..n]);
         }
         stats.rhs_evals += 6;
         // The 7th stage was evaluated at y_new (row 7 of A holds the 5th-order weights).
-        self.y_new.copy_from_slice(&self.tmp);
+        self.s.y_new.copy_from_slice(&self.tmp);
         for i in 0..n {
             let mut e = 0.0;
             for (s, es) in E.iter().enumerate() {
@@ -111,21 +89,19 @@ impl Stepper for Dopri5 {
             self.tmp[i] = h * e;
         }
         self.h = h;
-        Attempt::Error(error_norm(&self.tmp, &self.y, &self.y_new, opts))
+        Attempt::Error(error_norm(&self.tmp, &self.s.y, &self.s.y_new, opts))
     }
     fn accept<S: OdeSystem + ?Sized>(&mut self, _sys: &S, _stats: &mut Stats) {
-        let n = self.n;
-        std::mem::swap(&mut self.y_old, &mut self.y);
-        self.y.copy_from_slice(&self.y_new);
-        self.f.copy_from_slice(&self.k[6 * n..7 * n]);
+        let n = self.s.n;
+        self.s.commit(&self.k[6 * n..7 * n]);
     }
     fn prepare_dense<S: OdeSystem + ?Sized>(&mut self, _sys: &S, _stats: &mut Stats) {
-        let n = self.n;
+        let n = self.s.n;
         let h = self.h;
         for i in 0..n {
-            let dy = self.y[i] - self.y_old[i];
+            let dy = self.s.y[i] - self.s.y_old[i];
             let bspl = h * self.k[i] - dy;
-            self.r[i] = self.y_old[i];
+            self.r[i] = self.s.y_old[i];
             self.r[n + i] = dy;
             self.r[2 * n + i] = bspl;
             self.r[3 * n + i] = dy - h * self.k[6 * n + i] - bspl;
@@ -137,7 +113,7 @@ impl Stepper for Dopri5 {
         }
     }
     fn dense(&self, theta: f64, out: &mut [f64]) {
-        let n = self.n;
+        let n = self.s.n;
         let t1 = 1.0 - theta;
         for i in 0..n {
             out[i] = self.r[i]

@@ -8,7 +8,7 @@
 //! the dense output is the collocation polynomial.
 
 use crate::linalg::Lu;
-use crate::stepper::{error_norm, Attempt, Stepper};
+use crate::stepper::{error_norm, Attempt, StepState, Stepper};
 use crate::{OdeSystem, Options, Stats};
 
 const NEWTON_MAXITER: usize = 7;
@@ -34,16 +34,12 @@ pub(crate) fn butcher() -> [[f64; 3]; 3] {
 }
 
 pub(crate) struct Radau5 {
-    n: usize,
+    s: StepState,
     c: [f64; 3],
     a: [[f64; 3]; 3],
     /// Real eigenvalue of `A^-1`, and Hairer's error weights times it.
     mu_real: f64,
     e: [f64; 3],
-    y: Vec<f64>,
-    y_old: Vec<f64>,
-    y_new: Vec<f64>,
-    f: Vec<f64>,
     /// Stage increments `z_i = Y_i - y`, `z[i * n + k]`.
     z: Vec<f64>,
     /// Stage derivatives `F(Y_i)`.
@@ -71,15 +67,11 @@ impl Radau5 {
         let s6 = sqrt6();
         let mu_real = 3.0 + 3f64.powf(2.0 / 3.0) - 3f64.powf(1.0 / 3.0);
         Radau5 {
-            n,
+            s: StepState::new(n),
             c: nodes(),
             a: butcher(),
             mu_real,
             e: [(-13.0 - 7.0 * s6) / 3.0, (-13.0 + 7.0 * s6) / 3.0, -1.0 / 3.0],
-            y: vec![0.0; n],
-            y_old: vec![0.0; n],
-            y_new: vec![0.0; n],
-            f: vec![0.0; n],
             z: vec![0.0; 3 * n],
             fz: vec![0.0; 3 * n],
             jac: vec![0.0; n * n],
@@ -98,7 +90,7 @@ impl Radau5 {
     }
 
     fn update_jacobian<S: OdeSystem + ?Sized>(&mut self, sys: &S, t: f64, stats: &mut Stats) {
-        sys.jacobian(t, &self.y, &mut self.jac);
+        sys.jacobian(t, &self.s.y, &mut self.jac);
         stats.jacobian_evals += 1;
         self.jac_current = true;
         self.factored_h = f64::NAN;
@@ -106,7 +98,7 @@ impl Radau5 {
 
     /// Factors `I - h A ⊗ J` and `mu/h I - J`. Returns false if singular.
     fn factor(&mut self, h: f64, stats: &mut Stats) -> bool {
-        let n = self.n;
+        let n = self.s.n;
         let m = 3 * n;
         {
             let mat = self.newton.matrix_mut();
@@ -148,14 +140,14 @@ impl Radau5 {
         opts: &Options,
         stats: &mut Stats,
     ) -> bool {
-        let n = self.n;
+        let n = self.s.n;
         let tol = (10.0 * f64::EPSILON / opts.rtol).max(0.03f64.min(opts.rtol.sqrt()));
         self.z.iter_mut().for_each(|v| *v = 0.0);
         let mut dz_norm_old: Option<f64> = None;
         for iter in 0..NEWTON_MAXITER {
             for s in 0..3 {
                 for i in 0..n {
-                    self.tmp[i] = self.y[i] + self.z[s * n + i];
+                    self.tmp[i] = self.s.y[i] + self.z[s * n + i];
                 }
                 let (_, rest) = self.fz.split_at_mut(s * n);
                 sys.rhs(t + self.c[s] * h, &self.tmp, &mut rest[..n]);
@@ -177,7 +169,7 @@ impl Radau5 {
             let mut s2 = 0.0;
             for s in 0..3 {
                 for i in 0..n {
-                    let sc = opts.atol + opts.rtol * self.y[i].abs();
+                    let sc = opts.atol + opts.rtol * self.s.y[i].abs();
                     s2 += (self.rhs[s * n + i] / sc).powi(2);
                 }
             }
@@ -213,22 +205,14 @@ impl Stepper for Radau5 {
     fn error_exponent(&self) -> f64 {
         0.25
     }
-    fn y(&self) -> &[f64] {
-        &self.y
-    }
-    fn f(&self) -> &[f64] {
-        &self.f
-    }
-    fn y_trial(&self) -> &[f64] {
-        &self.y_new
+    fn state(&self) -> &StepState {
+        &self.s
     }
     fn f_trial(&self) -> &[f64] {
-        &self.fz[2 * self.n..3 * self.n]
+        &self.fz[2 * self.s.n..3 * self.s.n]
     }
     fn start<S: OdeSystem + ?Sized>(&mut self, sys: &S, t: f64, y: &[f64], stats: &mut Stats) {
-        self.y.copy_from_slice(y);
-        sys.rhs(t, &self.y, &mut self.f);
-        stats.rhs_evals += 1;
+        self.s.start(sys, t, y, stats);
         self.jac_current = false;
         self.factored_h = f64::NAN;
         self.rejected = false;
@@ -241,7 +225,7 @@ impl Stepper for Radau5 {
         opts: &Options,
         stats: &mut Stats,
     ) -> Attempt {
-        let n = self.n;
+        let n = self.s.n;
         self.h = h;
         if !self.jac_current {
             self.update_jacobian(sys, t, stats);
@@ -256,7 +240,7 @@ impl Stepper for Radau5 {
             return Attempt::Failed;
         }
         for i in 0..n {
-            self.y_new[i] = self.y[i] + self.z[2 * n + i];
+            self.s.y_new[i] = self.s.y[i] + self.z[2 * n + i];
         }
         // err = (mu/h I - J)^-1 (f0 + Z^T e / h)
         for i in 0..n {
@@ -265,13 +249,13 @@ impl Stepper for Radau5 {
                 ze += self.e[s] * self.z[s * n + i];
             }
             self.tmp2[i] = ze / h;
-            self.tmp[i] = self.f[i] + self.tmp2[i];
+            self.tmp[i] = self.s.f[i] + self.tmp2[i];
         }
         self.err_lu.solve(&mut self.tmp);
-        let mut err = error_norm(&self.tmp, &self.y, &self.y_new, opts);
+        let mut err = error_norm(&self.tmp, &self.s.y, &self.s.y_new, opts);
         if self.rejected && err > 1.0 {
             for i in 0..n {
-                self.probe[i] = self.y[i] + self.tmp[i];
+                self.probe[i] = self.s.y[i] + self.tmp[i];
             }
             sys.rhs(t, &self.probe, &mut self.tmp);
             stats.rhs_evals += 1;
@@ -279,7 +263,7 @@ impl Stepper for Radau5 {
                 self.tmp[i] += self.tmp2[i];
             }
             self.err_lu.solve(&mut self.tmp);
-            err = error_norm(&self.tmp, &self.y, &self.y_new, opts);
+            err = error_norm(&self.tmp, &self.s.y, &self.s.y_new, opts);
         }
         if !err.is_finite() {
             err = f64::INFINITY;
@@ -288,17 +272,15 @@ impl Stepper for Radau5 {
         Attempt::Error(err)
     }
     fn accept<S: OdeSystem + ?Sized>(&mut self, _sys: &S, _stats: &mut Stats) {
-        let n = self.n;
-        std::mem::swap(&mut self.y_old, &mut self.y);
-        self.y.copy_from_slice(&self.y_new);
-        self.f.copy_from_slice(&self.fz[2 * n..3 * n]);
+        let n = self.s.n;
+        self.s.commit(&self.fz[2 * n..3 * n]);
         self.z_old.copy_from_slice(&self.z);
         self.jac_current = false;
     }
     fn prepare_dense<S: OdeSystem + ?Sized>(&mut self, _sys: &S, _stats: &mut Stats) {}
     fn dense(&self, theta: f64, out: &mut [f64]) {
         // Lagrange interpolation through (0, 0), (c_i, z_i) of the increments.
-        let n = self.n;
+        let n = self.s.n;
         let c = self.c;
         let mut w = [0.0; 3];
         for i in 0..3 {
@@ -311,7 +293,7 @@ impl Stepper for Radau5 {
             w[i] = l;
         }
         for k in 0..n {
-            out[k] = self.y_old[k] + w[0] * self.z_old[k] + w[1] * self.z_old[n + k] + w[2] * self.z_old[2 * n + k];
+            out[k] = self.s.y_old[k] + w[0] * self.z_old[k] + w[1] * self.z_old[n + k] + w[2] * self.z_old[2 * n + k];
         }
     }
 }

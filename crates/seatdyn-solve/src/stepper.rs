@@ -10,18 +10,57 @@ pub(crate) enum Attempt {
     Failed,
 }
 
+/// What every method keeps: the current state and its derivative, the start of the
+/// last accepted step (for dense output) and the end of the last attempt.
+pub(crate) struct StepState {
+    pub n: usize,
+    pub y: Vec<f64>,
+    pub y_old: Vec<f64>,
+    pub y_new: Vec<f64>,
+    pub f: Vec<f64>,
+}
+
+impl StepState {
+    pub fn new(n: usize) -> StepState {
+        StepState { n, y: vec![0.0; n], y_old: vec![0.0; n], y_new: vec![0.0; n], f: vec![0.0; n] }
+    }
+
+    /// Sets the current state and evaluates its derivative.
+    pub fn start<S: OdeSystem + ?Sized>(&mut self, sys: &S, t: f64, y: &[f64], stats: &mut Stats) {
+        self.y.copy_from_slice(y);
+        sys.rhs(t, &self.y, &mut self.f);
+        stats.rhs_evals += 1;
+    }
+
+    /// Commits the last attempt: the step start is kept for dense output, the current
+    /// state becomes the attempt's end with derivative `f_new`.
+    pub fn commit(&mut self, f_new: &[f64]) {
+        std::mem::swap(&mut self.y_old, &mut self.y);
+        self.y.copy_from_slice(&self.y_new);
+        self.f.copy_from_slice(f_new);
+    }
+}
+
 /// A one-step method. It owns the current state; [`Stepper::attempt`] computes a
 /// candidate without committing it, [`Stepper::accept`] commits it, and the dense
 /// output then covers the last accepted step.
 pub(crate) trait Stepper {
     /// `1 / (q + 1)`, `q` the order of the local error estimate.
     fn error_exponent(&self) -> f64;
+    /// The states the method keeps.
+    fn state(&self) -> &StepState;
     /// Current state.
-    fn y(&self) -> &[f64];
+    fn y(&self) -> &[f64] {
+        &self.state().y
+    }
     /// Derivative at the current state.
-    fn f(&self) -> &[f64];
+    fn f(&self) -> &[f64] {
+        &self.state().f
+    }
     /// End state of the last attempt (valid after [`Attempt::Error`]).
-    fn y_trial(&self) -> &[f64];
+    fn y_trial(&self) -> &[f64] {
+        &self.state().y_new
+    }
     /// Derivative at the end state of the last attempt.
     fn f_trial(&self) -> &[f64];
     /// Resets the method at `(t, y)` (start, or restart after an event).
