@@ -24,7 +24,7 @@
 //! Every number is addressable by a dotted path `<name>.<field>` (`cushion.k3`,
 //! `seat.mass`, `floor.rms`, `model.gravity`, `solver.rtol`).
 
-use crate::doc::{Number, Reader, Source};
+use crate::doc::{Reader, Source};
 use crate::elements::{FrictionModel, Law, PowerLaw};
 use crate::error::ModelError;
 use crate::units::Dim;
@@ -123,8 +123,8 @@ pub struct Model {
     pub initial: Option<Vec<(String, f64)>>,
     /// Units the file used per parameter path: `(unit, factor to SI)`.
     pub units: BTreeMap<String, (String, f64)>,
-    /// Dimension of every numeric parameter read, by path (checks `--set` units).
-    pub dims: BTreeMap<String, Dim>,
+    /// Dimension and bound of every numeric parameter, by path (checks `--set`).
+    pub meta: BTreeMap<String, ParamMeta>,
     /// Alternative parameter names: `cushion.beta1` -> `cushion.k3`.
     pub aliases: BTreeMap<String, String>,
 }
@@ -153,9 +153,38 @@ fn power_coefficient(n: f64) -> Dim {
     Dim::FORCE.per(Dim::VELOCITY.pow(n))
 }
 
+/// The values a numeric parameter accepts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Bound {
+    Any,
+    Positive,
+    NonNegative,
+    AtLeast(f64),
+}
+
+impl Bound {
+    /// Checks `v` (SI); the message names the SI unit `unit`.
+    pub fn check(self, v: f64, unit: &str) -> Result<(), String> {
+        let u = if unit.contains("dimensionless") { String::new() } else { format!(" {unit}") };
+        match self {
+            Bound::Positive if v <= 0.0 => Err(format!("must be > 0{u}, found {v}")),
+            Bound::NonNegative if v < 0.0 => Err(format!("must be >= 0{u}, found {v}")),
+            Bound::AtLeast(lo) if v < lo => Err(format!("must be >= {lo}{u}, found {v}")),
+            _ => Ok(()),
+        }
+    }
+}
+
+/// What the model knows about a numeric parameter: its dimension and its bound.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ParamMeta {
+    pub dim: Dim,
+    pub bound: Bound,
+}
+
 struct Ctx<'a> {
     units: &'a mut BTreeMap<String, (String, f64)>,
-    dims: &'a mut BTreeMap<String, Dim>,
+    meta: &'a mut BTreeMap<String, ParamMeta>,
 }
 
 /// The parameter path of a file field: `elements.cushion.k3` -> `cushion.k3`.
@@ -169,38 +198,38 @@ fn param_path(file_path: &str) -> String {
 }
 
 impl Ctx<'_> {
-    fn record(&mut self, file_path: String, n: &Number, dim: Dim) {
-        let path = param_path(&file_path);
-        if let Some(u) = &n.unit {
-            self.units.insert(path.clone(), u.clone());
-        }
-        self.dims.insert(path, dim);
-    }
-    fn num(&mut self, r: &Reader, key: &str, dim: Dim) -> Result<Option<f64>, ModelError> {
+    /// Reads an optional number, checks its bound and registers the parameter (also
+    /// when absent, so that `--set` can give it later).
+    fn bounded(&mut self, r: &Reader, key: &str, dim: Dim, bound: Bound) -> Result<Option<f64>, ModelError> {
         let n = r.number(key, dim)?;
+        let path = param_path(&r.path_of(key));
         if let Some(n) = &n {
-            self.record(r.path_of(key), n, dim);
+            if let Some(u) = &n.unit {
+                self.units.insert(path.clone(), u.clone());
+            }
+            bound.check(n.si, &dim.si_name()).map_err(|m| r.err(key, m))?;
         }
+        self.meta.insert(path, ParamMeta { dim, bound });
         Ok(n.map(|n| n.si))
     }
+    /// A required bounded number.
+    fn req_bounded(&mut self, r: &Reader, key: &str, dim: Dim, bound: Bound) -> Result<f64, ModelError> {
+        if !r.has(key) {
+            r.req_number(key, dim)?;
+        }
+        Ok(self.bounded(r, key, dim, bound)?.expect("present"))
+    }
+    fn num(&mut self, r: &Reader, key: &str, dim: Dim) -> Result<Option<f64>, ModelError> {
+        self.bounded(r, key, dim, Bound::Any)
+    }
     fn req(&mut self, r: &Reader, key: &str, dim: Dim) -> Result<f64, ModelError> {
-        let n = r.req_number(key, dim)?;
-        self.record(r.path_of(key), &n, dim);
-        Ok(n.si)
+        self.req_bounded(r, key, dim, Bound::Any)
     }
     fn positive(&mut self, r: &Reader, key: &str, dim: Dim) -> Result<f64, ModelError> {
-        let v = self.req(r, key, dim)?;
-        if v <= 0.0 {
-            return Err(r.err(key, format!("must be > 0, found {v}")));
-        }
-        Ok(v)
+        self.req_bounded(r, key, dim, Bound::Positive)
     }
     fn opt_positive(&mut self, r: &Reader, key: &str, dim: Dim, default: f64) -> Result<f64, ModelError> {
-        match self.num(r, key, dim)? {
-            None => Ok(default),
-            Some(v) if v > 0.0 => Ok(v),
-            Some(v) => Err(r.err(key, format!("must be > 0, found {v}"))),
-        }
+        Ok(self.bounded(r, key, dim, Bound::Positive)?.unwrap_or(default))
     }
 }
 
@@ -219,18 +248,15 @@ impl Model {
         let src = Source::parse(file, text)?;
         let root = src.root();
         let mut units = BTreeMap::new();
-        let mut dims = BTreeMap::new();
+        let mut meta = BTreeMap::new();
         let mut aliases = BTreeMap::new();
-        let mut ctx = Ctx { units: &mut units, dims: &mut dims };
+        let mut ctx = Ctx { units: &mut units, meta: &mut meta };
 
         let (mut name, mut description, mut gravity) = (String::new(), String::new(), 9.81);
         if let Some(m) = root.table("model")? {
             name = m.string("name")?.unwrap_or_default();
             description = m.string("description")?.unwrap_or_default();
-            if let Some(g) = ctx.num(&m, "gravity", Dim::ACCELERATION)? {
-                if g < 0.0 {
-                    return Err(m.err("gravity", "must be >= 0 (it acts downwards; 0 disables it)"));
-                }
+            if let Some(g) = ctx.bounded(&m, "gravity", Dim::ACCELERATION, Bound::NonNegative)? {
                 gravity = g;
             }
             m.finish(&["name", "description", "gravity"])?;
@@ -242,14 +268,9 @@ impl Model {
         for key in nodes_t.keys() {
             let t = nodes_t.table(&key)?.unwrap();
             let kind_s = t.string("kind")?;
-            let mass = ctx.num(&t, "mass", Dim::MASS)?;
+            let mass = ctx.bounded(&t, "mass", Dim::MASS, Bound::Positive)?;
             let kind = match (kind_s.as_deref(), mass) {
-                (None | Some("mass"), Some(m)) => {
-                    if m <= 0.0 {
-                        return Err(t.err("mass", format!("mass must be > 0 kg, found {m}")));
-                    }
-                    NodeKind::Mass(m)
-                }
+                (None | Some("mass"), Some(m)) => NodeKind::Mass(m),
                 (None | Some("mass"), None) => {
                     return Err(t.err_table(
                         "a mass node needs `mass` (kg); use kind = \"base\" or \"fixed\" for a node without mass",
@@ -350,10 +371,7 @@ impl Model {
         let mut output = OutputSettings { fs: 256.0, duration: None };
         if let Some(o) = root.table("output")? {
             output.fs = ctx.opt_positive(&o, "fs", Dim::FREQUENCY, 256.0)?;
-            output.duration = match ctx.num(&o, "duration", Dim::TIME)? {
-                Some(d) if d <= 0.0 => return Err(o.err("duration", format!("must be > 0 s, found {d}"))),
-                d => d,
-            };
+            output.duration = ctx.bounded(&o, "duration", Dim::TIME, Bound::Positive)?;
             o.finish(&["fs", "duration"])?;
         }
 
@@ -387,7 +405,7 @@ impl Model {
             output,
             initial,
             units,
-            dims,
+            meta,
             aliases,
         };
         model.check_initial()?;
@@ -455,8 +473,8 @@ impl Model {
         let factor = match unit {
             Some(u) => {
                 let err = |m: String| ModelError::new("--set", None, Some(&path), m);
-                match self.dims.get(&path) {
-                    Some(d) => crate::units::unit_factor(u, *d).map_err(err)?,
+                match self.meta.get(&path) {
+                    Some(m) => crate::units::unit_factor(u, m.dim).map_err(err)?,
                     None => crate::units::parse_unit(u).map_err(err)?.0,
                 }
             }
@@ -471,6 +489,9 @@ impl Model {
             ));
         }
         let si = value * factor;
+        if let Some(m) = self.meta.get(&path) {
+            m.bound.check(si, &m.dim.si_name()).map_err(|e| ModelError::new("--set", None, Some(&path), e))?;
+        }
         let mut params = self.params_mut();
         let known: Vec<String> = params.iter().map(|(p, _)| p.clone()).collect();
         match params.iter_mut().find(|(p, _)| *p == path) {
@@ -489,17 +510,22 @@ impl Model {
         }
     }
 
-    /// Checks the value constraints that `--set` could break.
+    /// Checks the relations between parameters that `--set` could break (single
+    /// values are checked against their bounds).
     fn validate_values(&self) -> Result<(), String> {
-        for n in &self.nodes {
-            if let NodeKind::Mass(m) = n.kind {
-                if m <= 0.0 {
-                    return Err(format!("mass of `{}` must be > 0 kg", n.name));
+        for e in &self.elements {
+            if let Law::EndStop { u_min, u_max, .. } = e.law {
+                if u_min >= u_max {
+                    return Err(format!("end stop `{}`: u_max must exceed u_min ({u_min} m)", e.name));
                 }
             }
         }
-        if self.solver.rtol <= 0.0 || self.solver.atol <= 0.0 || self.output.fs <= 0.0 {
-            return Err("tolerances and fs must be > 0".into());
+        for x in &self.excitations {
+            if let ExcitationSource::Generated(Signal::Random { f_lo, f_hi, .. }) = x.source {
+                if f_lo >= f_hi {
+                    return Err(format!("excitation `{}`: the band needs f_lo < f_hi", x.name));
+                }
+            }
         }
         Ok(())
     }
@@ -585,28 +611,17 @@ fn signal_fields(s: &mut Signal) -> Vec<(String, &mut f64)> {
 }
 
 fn power_law(t: &Reader, ctx: &mut Ctx) -> Result<PowerLaw, ModelError> {
-    let n = match ctx.num(t, "n", Dim::NONE)? {
-        None => 1.0,
-        Some(n) if n > 0.0 => n,
-        Some(n) => return Err(t.err("n", format!("exponent must be > 0, found {n}"))),
-    };
+    let n = ctx.bounded(t, "n", Dim::NONE, Bound::Positive)?.unwrap_or(1.0);
     let dim = power_coefficient(n);
-    let c = ctx.num(t, "c", dim)?;
-    let c_ext = ctx.num(t, "c_ext", dim)?;
-    let c_comp = ctx.num(t, "c_comp", dim)?;
+    let c = ctx.bounded(t, "c", dim, Bound::NonNegative)?;
+    let c_ext = ctx.bounded(t, "c_ext", dim, Bound::NonNegative)?;
+    let c_comp = ctx.bounded(t, "c_comp", dim, Bound::NonNegative)?;
     let (ce, cc) = match (c, c_ext, c_comp) {
         (Some(c), None, None) => (c, c),
         (None, Some(e), Some(k)) => (e, k),
         (Some(_), _, _) => return Err(t.err("c", "give either `c` or both `c_ext` and `c_comp`, not both")),
         _ => return Err(t.err_table("a power-law damper needs `c`, or `c_ext` and `c_comp`")),
     };
-    for (k, v) in [("c_ext", ce), ("c_comp", cc)] {
-        if v < 0.0 {
-            return Err(
-                t.err(if c.is_some() { "c" } else { k }, format!("damping coefficient must be >= 0, found {v}"))
-            );
-        }
-    }
     let v_eps = ctx.opt_positive(t, "v_eps", Dim::VELOCITY, 1e-3)?;
     Ok(PowerLaw { c_ext: ce, c_comp: cc, n, v_eps })
 }
@@ -648,11 +663,7 @@ fn parse_law(t: &Reader, ty: &str, ctx: &mut Ctx) -> Result<Law, ModelError> {
             Law::Polynomial { terms }
         }
         "bouc_wen" => {
-            let n = match ctx.num(t, "n", Dim::NONE)? {
-                None => 1.0,
-                Some(n) if n >= 1.0 => n,
-                Some(n) => return Err(t.err("n", format!("Bouc-Wen exponent must be >= 1, found {n}"))),
-            };
+            let n = ctx.bounded(t, "n", Dim::NONE, Bound::AtLeast(1.0))?.unwrap_or(1.0);
             let shape = Dim::LENGTH.pow(-1.0).times(Dim::FORCE.pow(1.0 - n));
             let a = ctx.req(t, "A", stiffness())?;
             let gamma = ctx.req(t, "gamma", shape)?;
@@ -667,11 +678,7 @@ fn parse_law(t: &Reader, ty: &str, ctx: &mut Ctx) -> Result<Law, ModelError> {
             let mut i = 1;
             while t.has(&format!("a{i}")) || t.has(&format!("alpha{i}")) {
                 a.push(ctx.req(t, &format!("a{i}"), Dim::FORCE.per(Dim::LENGTH.times(Dim::TIME)))?);
-                let al = ctx.req(t, &format!("alpha{i}"), Dim::FREQUENCY)?;
-                if al <= 0.0 {
-                    return Err(t.err(&format!("alpha{i}"), format!("decay rate must be > 0 1/s, found {al}")));
-                }
-                alpha.push(al);
+                alpha.push(ctx.positive(t, &format!("alpha{i}"), Dim::FREQUENCY)?);
                 i += 1;
             }
             if a.is_empty() {
@@ -706,10 +713,7 @@ fn parse_law(t: &Reader, ty: &str, ctx: &mut Ctx) -> Result<Law, ModelError> {
             Law::SeriesDamper { kb, damper: p }
         }
         "friction" => {
-            let f0 = ctx.req(t, "f0", Dim::FORCE)?;
-            if f0 < 0.0 {
-                return Err(t.err("f0", format!("friction force must be >= 0 N, found {f0}")));
-            }
+            let f0 = ctx.req_bounded(t, "f0", Dim::FORCE, Bound::NonNegative)?;
             let model = match t.string("model")?.as_deref() {
                 None | Some("regularized") => FrictionModel::Regularized,
                 Some("stick_slip") => FrictionModel::StickSlip,
@@ -861,11 +865,8 @@ fn parse_excitation(
             })
         }
         "random" => {
-            let rms = ctx.req(t, "rms", qd)?;
-            if rms < 0.0 {
-                return Err(t.err("rms", "must be >= 0"));
-            }
-            let f_lo = ctx.req(t, "f_lo", Dim::FREQUENCY)?;
+            let rms = ctx.req_bounded(t, "rms", qd, Bound::NonNegative)?;
+            let f_lo = ctx.req_bounded(t, "f_lo", Dim::FREQUENCY, Bound::NonNegative)?;
             let f_hi = ctx.positive(t, "f_hi", Dim::FREQUENCY)?;
             if !(f_lo >= 0.0 && f_hi > f_lo) {
                 return Err(t.err("f_hi", "the band needs 0 <= f_lo < f_hi"));

@@ -139,8 +139,22 @@ pub fn prepare(model: &Model, opts: &RunOptions) -> Result<Prepared, ModelError>
     if fs.is_nan() || fs <= 0.0 {
         return Err(ModelError::new("--fs", None, None, format!("must be > 0 Hz, found {fs}")));
     }
-    let n_samples = ((duration * fs).round() as usize).max(1);
     let mut system = System::new(model, motion, forces);
+    let samples = (duration * fs).round().max(1.0);
+    let bytes = samples * system.channel_names().len() as f64 * 8.0;
+    if bytes > 8e9 {
+        return Err(ModelError::new(
+            "--duration",
+            None,
+            None,
+            format!(
+            "{samples:.3e} output samples of {} channels would need {:.3e} GB in memory; shorten the run or lower --fs",
+            system.channel_names().len(),
+            bytes / 1e9
+        ),
+        ));
+    }
+    let n_samples = samples as usize;
     let mut start = vec![0.0; system.dim()];
     let equilibrium = match &model.initial {
         Some(init) => {

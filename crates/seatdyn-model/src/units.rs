@@ -33,6 +33,13 @@ impl Dim {
     }
     /// The SI spelling, e.g. `N/m^3`.
     pub fn si_name(self) -> String {
+        for (d, name) in
+            [(Dim::MASS, "kg"), (Dim::FREQUENCY, "1/s"), (Dim::VELOCITY, "m/s"), (Dim::ACCELERATION, "m/s^2")]
+        {
+            if self.close(d) {
+                return name.to_string();
+            }
+        }
         // Express as N^a m^b s^c with a = mass exponent.
         let a = self.mass;
         let b = self.length - a;

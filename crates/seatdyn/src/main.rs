@@ -101,6 +101,9 @@ fn main() -> ExitCode {
 fn parse_set(s: &str) -> Result<(String, f64, Option<String>), Failure> {
     let (path, rest) = s.split_once('=').ok_or_else(|| bad(format!("--set `{s}`: expected PATH=VALUE")))?;
     let rest = rest.trim();
+    if let Ok(v) = rest.parse::<f64>() {
+        return Ok((path.trim().to_string(), v, None));
+    }
     let split = rest
         .char_indices()
         .find(|&(i, c)| {

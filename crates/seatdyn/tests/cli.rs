@@ -212,6 +212,11 @@ fn bad_arguments_exit_2() {
         vec!["--duration", "-1"],
         vec!["--input", "nosuch=file.csv"],
         vec!["--rtol", "0"],
+        vec!["--duration", "1e300"],
+        vec!["--set", "x2.mass=-3"],
+        vec!["--set", "model.gravity=-1"],
+        vec!["--set", "cushion_ve.alpha1=0"],
+        vec!["--set", "x2.mass=nan"],
     ] {
         let out = exe().arg("simulate").arg(&m).args(&args).output().unwrap();
         let err = String::from_utf8_lossy(&out.stderr);
