@@ -171,7 +171,7 @@ fn malformed_models_give_clear_errors() {
                 "type = \"bouc_wen\"\na = \"seat\"\nb = \"base\"\nA = 1e4\ngamma = 1\nbeta = 1\nn = 0.5",
             ),
             14,
-            "exponent must be >= 1",
+            "must be >= 1, found 0.5",
         ),
         ("no nodes", "[model]\nname = \"x\"\n".to_string(), 1, "missing table [nodes]"),
         (
