@@ -21,6 +21,23 @@ impl Record {
 
 /// Reads `column` against `time_column` from the CSV file at `path`.
 pub fn load_column(path: &Path, time_column: &str, column: &str) -> Result<Record, ModelError> {
+    let mut t = load_columns(path, time_column, &[column])?;
+    Ok(Record { t0: t.t0, dt: t.dt, values: t.columns.remove(0) })
+}
+
+/// Several channels of one uniformly sampled record.
+#[derive(Debug, Clone)]
+pub struct Table {
+    pub t0: f64,
+    pub dt: f64,
+    /// One vector per requested column, in the order asked.
+    pub columns: Vec<Vec<f64>>,
+}
+
+/// Reads `columns` against `time_column` from the CSV file at `path`. Every row must
+/// have as many cells as the header, every requested cell a finite number, and the
+/// time column must increase uniformly (relative tolerance 1e-6 on the step).
+pub fn load_columns(path: &Path, time_column: &str, columns: &[&str]) -> Result<Table, ModelError> {
     let file = path.display().to_string();
     let text = std::fs::read_to_string(path)
         .map_err(|e| ModelError::new(&file, None, None, format!("cannot read the record: {e}")))?;
@@ -38,9 +55,9 @@ pub fn load_column(path: &Path, time_column: &str, column: &str) -> Result<Recor
         })
     };
     let ti = find(time_column)?;
-    let ci = find(column)?;
+    let idx: Vec<usize> = columns.iter().map(|c| find(c)).collect::<Result<_, _>>()?;
     let mut t = vec![];
-    let mut v = vec![];
+    let mut cols: Vec<Vec<f64>> = vec![vec![]; columns.len()];
     for (ln, line) in lines {
         let cells: Vec<&str> = line.split(',').collect();
         if cells.len() != names.len() {
@@ -64,7 +81,9 @@ pub fn load_column(path: &Path, time_column: &str, column: &str) -> Result<Recor
             }
         };
         t.push(parse(ti, time_column)?);
-        v.push(parse(ci, column)?);
+        for (k, &ci) in idx.iter().enumerate() {
+            cols[k].push(parse(ci, columns[k])?);
+        }
     }
     if t.len() < 4 {
         return Err(ModelError::new(
@@ -93,5 +112,5 @@ pub fn load_column(path: &Path, time_column: &str, column: &str) -> Result<Recor
             ));
         }
     }
-    Ok(Record { t0: t[0], dt, values: v })
+    Ok(Table { t0: t[0], dt, columns: cols })
 }

@@ -12,5 +12,6 @@
 pub mod excitation;
 pub mod fdint;
 pub mod interp;
+pub mod spectral;
 
 pub use excitation::{Kinematics, Quantity, Signal, SignalError, Track};

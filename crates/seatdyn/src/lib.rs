@@ -4,6 +4,7 @@
 //! The simulation itself lives in `seatdyn-model` (model files, assembly, runs),
 //! `seatdyn-solve` (integrators) and `seatdyn-signal` (excitations).
 
+pub mod commands;
 pub mod output;
 pub mod report;
 

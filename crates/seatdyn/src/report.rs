@@ -1,11 +1,24 @@
 //! Plots (SVG, drawn with plotters) and self-contained HTML reports.
 
+use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
 use plotters::prelude::*;
 
-/// One line of a plot.
-pub struct Series<'a> {
+/// One line of a figure.
+pub struct Line<'a> {
     pub label: &'a str,
+    pub x: &'a [f64],
     pub y: &'a [f64],
+}
+
+/// A line figure: several lines, linear or logarithmic axes, a legend when more than
+/// one line is drawn.
+pub struct Figure<'a> {
+    pub title: &'a str,
+    pub x_label: &'a str,
+    pub y_label: &'a str,
+    pub x_log: bool,
+    pub y_log: bool,
+    pub lines: Vec<Line<'a>>,
 }
 
 const COLORS: [RGBColor; 6] = [
@@ -17,67 +30,119 @@ const COLORS: [RGBColor; 6] = [
     RGBColor(23, 190, 207),
 ];
 
-/// A line plot of several series against `x`, as an SVG document.
-pub fn line_plot_svg(title: &str, x: &[f64], series: &[Series], x_label: &str, y_label: &str) -> String {
+/// Range of the finite (and, on a log axis, positive) values.
+fn bounds<'a>(vals: impl Iterator<Item = &'a f64>, log: bool) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for &v in vals {
+        if v.is_finite() && (!log || v > 0.0) {
+            lo = lo.min(v);
+            hi = hi.max(v);
+        }
+    }
+    if !lo.is_finite() {
+        return if log { (1e-3, 1.0) } else { (0.0, 1.0) };
+    }
+    if hi <= lo {
+        return if log { (lo / 2.0, lo * 2.0) } else { (lo - 1.0, lo + 1.0) };
+    }
+    if log {
+        (lo, hi)
+    } else {
+        let pad = 0.05 * (hi - lo);
+        (lo - pad, hi + pad)
+    }
+}
+
+/// The figure as an SVG document (900 x 320 px).
+pub fn figure_svg(fig: &Figure) -> String {
+    // Only points that will be drawn set the ranges.
+    let drawn = |l: &'_ Line<'_>| -> Vec<(f64, f64)> {
+        l.x.iter()
+            .zip(l.y.iter())
+            .filter(|(a, b)| a.is_finite() && b.is_finite() && (!fig.x_log || **a > 0.0) && (!fig.y_log || **b > 0.0))
+            .map(|(a, b)| (*a, *b))
+            .collect()
+    };
+    let pts: Vec<Vec<(f64, f64)>> = fig.lines.iter().map(drawn).collect();
+    let (x0, x1) = bounds(pts.iter().flatten().map(|p| &p.0), fig.x_log);
+    let (y0, y1) = bounds(pts.iter().flatten().map(|p| &p.1), fig.y_log);
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (900, 320)).into_drawing_area();
         let _ = root.fill(&WHITE);
-        let (x0, x1) = bounds(x);
-        let mut lo = f64::INFINITY;
-        let mut hi = f64::NEG_INFINITY;
-        for s in series {
-            let (a, b) = bounds(s.y);
-            lo = lo.min(a);
-            hi = hi.max(b);
-        }
-        if hi.partial_cmp(&lo) != Some(std::cmp::Ordering::Greater) {
-            lo -= 1.0;
-            hi += 1.0;
-        }
-        let pad = 0.05 * (hi - lo);
-        let chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 18))
-            .margin(10)
-            .x_label_area_size(35)
-            .y_label_area_size(70)
-            .build_cartesian_2d(x0..x1, (lo - pad)..(hi + pad));
-        let Ok(mut chart) = chart else { return svg_placeholder(title) };
-        let _ = chart.configure_mesh().x_desc(x_label).y_desc(y_label).draw();
-        // Thin long series to about 4000 points per line for a readable, small SVG.
-        let stride = (x.len() / 4000).max(1);
-        for (i, s) in series.iter().enumerate() {
-            let c = COLORS[i % COLORS.len()];
-            let pts = x.iter().zip(s.y.iter()).step_by(stride).map(|(a, b)| (*a, *b));
-            if let Ok(a) = chart.draw_series(LineSeries::new(pts, c.stroke_width(1))) {
-                a.label(s.label).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c));
-            }
-        }
-        if series.len() > 1 {
-            let _ = chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw();
+        match (fig.x_log, fig.y_log) {
+            (false, false) => draw(&root, fig, x0..x1, y0..y1),
+            (true, false) => draw(&root, fig, (x0..x1).log_scale(), y0..y1),
+            (false, true) => draw(&root, fig, x0..x1, (y0..y1).log_scale()),
+            (true, true) => draw(&root, fig, (x0..x1).log_scale(), (y0..y1).log_scale()),
         }
         let _ = root.present();
     }
     svg
 }
 
-fn bounds(v: &[f64]) -> (f64, f64) {
-    let lo = v.iter().cloned().filter(|x| x.is_finite()).fold(f64::INFINITY, f64::min);
-    let hi = v.iter().cloned().filter(|x| x.is_finite()).fold(f64::NEG_INFINITY, f64::max);
-    if lo.is_finite() && hi > lo {
-        (lo, hi)
-    } else if lo.is_finite() {
-        (lo - 1.0, lo + 1.0)
-    } else {
-        (0.0, 1.0)
+fn draw<X, Y>(root: &DrawingArea<SVGBackend, plotters::coord::Shift>, fig: &Figure, xr: X, yr: Y)
+where
+    X: AsRangedCoord<Value = f64>,
+    Y: AsRangedCoord<Value = f64>,
+    X::CoordDescType: ValueFormatter<f64>,
+    Y::CoordDescType: ValueFormatter<f64>,
+{
+    let Ok(mut chart) = ChartBuilder::on(root)
+        .caption(fig.title, ("sans-serif", 18))
+        .margin(10)
+        .x_label_area_size(35)
+        .y_label_area_size(75)
+        .build_cartesian_2d(xr, yr)
+    else {
+        return;
+    };
+    let _ = chart
+        .configure_mesh()
+        .x_desc(fig.x_label)
+        .y_desc(fig.y_label)
+        .x_labels(10)
+        .y_labels(8)
+        .x_label_formatter(&|v| tick(*v))
+        .y_label_formatter(&|v| tick(*v))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw();
+    for (i, l) in fig.lines.iter().enumerate() {
+        let c = COLORS[i % COLORS.len()];
+        // Thin long lines to about 4000 points for a readable, small SVG.
+        let stride = (l.x.len() / 4000).max(1);
+        let pts = l
+            .x
+            .iter()
+            .zip(l.y.iter())
+            .step_by(stride)
+            .filter(|(a, b)| a.is_finite() && b.is_finite() && (!fig.x_log || **a > 0.0) && (!fig.y_log || **b > 0.0))
+            .map(|(a, b)| (*a, *b));
+        if let Ok(a) = chart.draw_series(LineSeries::new(pts, c.stroke_width(1))) {
+            a.label(l.label).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c));
+        }
+    }
+    if fig.lines.len() > 1 {
+        let _ = chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw();
     }
 }
 
-fn svg_placeholder(title: &str) -> String {
-    format!(
-        "<svg xmlns='http://www.w3.org/2000/svg' width='900' height='40'><text x='10' y='25'>{} (no data)</text></svg>",
-        escape(title)
-    )
+/// A compact tick label: up to 4 significant digits, exponent form for very small or
+/// large magnitudes.
+fn tick(v: f64) -> String {
+    let a = v.abs();
+    if v == 0.0 {
+        "0".into()
+    } else if !(1e-3..1e5).contains(&a) {
+        format!("{v:.1e}")
+    } else {
+        let s = format!("{:.*}", (3 - a.log10().floor() as i32).max(0) as usize, v);
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
+    }
 }
 
 /// Escapes text for HTML.

@@ -284,3 +284,59 @@ fn killed_run_leaves_no_half_written_output() {
         assert!(["timeseries.csv", "summary.json", "report.html"].contains(&name.as_str()), "stray file {name}");
     }
 }
+
+/// `seatdyn spectrum` / `transmissibility` on bad records: a missing channel,
+/// non-uniform time, NaN samples, and a record too short for the chosen segment.
+#[test]
+fn spectral_commands_reject_bad_records() {
+    let dir = tmpdir("spec");
+    let good: String = std::iter::once("t,a,b\n".to_string())
+        .chain(
+            (0..300).map(|k| format!("{},{},{}\n", k as f64 / 100.0, (k as f64 * 0.3).sin(), (k as f64 * 0.3).cos())),
+        )
+        .collect();
+    std::fs::write(dir.join("good.csv"), &good).unwrap();
+    std::fs::write(dir.join("jump.csv"), good.replace("\n1.5,", "\n1.52,")).unwrap();
+    let nan_text: String = good
+        .lines()
+        .enumerate()
+        .map(|(i, l)| if i == 7 { "0.06,NaN,1\n".to_string() } else { format!("{l}\n") })
+        .collect();
+    std::fs::write(dir.join("nan.csv"), nan_text).unwrap();
+    let cases: Vec<(Vec<&str>, &str, &str)> = vec![
+        (vec!["spectrum", "good.csv", "--channel", "zz"], "no column `zz`", "missing channel"),
+        (vec!["transmissibility", "good.csv", "--input", "a", "--output", "q"], "no column `q`", "missing output"),
+        (vec!["spectrum", "jump.csv", "--channel", "a"], "not uniformly sampled", "non-uniform time"),
+        (vec!["spectrum", "nan.csv", "--channel", "a"], "finite number", "NaN sample"),
+        (
+            vec!["spectrum", "good.csv", "--channel", "a", "--nperseg", "1024"],
+            "fewer than the segment length",
+            "too short",
+        ),
+        (
+            vec!["transmissibility", "good.csv", "--input", "a", "--output", "b", "--noverlap", "300"],
+            "noverlap",
+            "overlap",
+        ),
+        (vec!["spectrum", "good.csv", "--channel", "a", "--window", "kaiser"], "--window", "window"),
+    ];
+    for (args, needle, what) in cases {
+        let mut cmd = exe();
+        cmd.current_dir(&dir).args(&args).arg("--out").arg(dir.join("o"));
+        let out = cmd.output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{what}: {err}");
+        assert!(err.contains(needle), "{what}: {err}");
+        assert!(!err.contains("panicked"), "{what}: {err}");
+    }
+    // The good record works and writes its files.
+    let out = exe()
+        .current_dir(&dir)
+        .args(["transmissibility", "good.csv", "--input", "a", "--output", "b", "--nperseg", "128", "--out", "o"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let csv = std::fs::read_to_string(dir.join("o/transmissibility.csv")).unwrap();
+    assert!(csv.starts_with("f,modulus,phase_deg,re,im,coherence\n"));
+    assert_eq!(csv.lines().count(), 1 + 65);
+}

@@ -1,0 +1,58 @@
+//! The commands of the `seatdyn` binary, one module each; `main.rs` only parses the
+//! command line. Every command returns a [`Failure`] carrying its exit code.
+
+pub mod inspect;
+pub mod simulate;
+pub mod spectrum;
+
+use seatdyn_model::{Model, ModelError};
+use std::path::Path;
+
+/// A failure and the exit code it maps to (2: bad input, 1: the run failed).
+pub struct Failure {
+    pub code: u8,
+    pub message: String,
+}
+
+impl From<ModelError> for Failure {
+    fn from(e: ModelError) -> Self {
+        Failure { code: 2, message: e.to_string() }
+    }
+}
+
+pub fn bad(msg: impl Into<String>) -> Failure {
+    Failure { code: 2, message: msg.into() }
+}
+
+/// Splits `PATH=VALUE[unit]`.
+pub fn parse_set(s: &str) -> Result<(String, f64, Option<String>), Failure> {
+    let (path, rest) = s.split_once('=').ok_or_else(|| bad(format!("--set `{s}`: expected PATH=VALUE")))?;
+    let rest = rest.trim();
+    if let Ok(v) = rest.parse::<f64>() {
+        return Ok((path.trim().to_string(), v, None));
+    }
+    let split = rest
+        .char_indices()
+        .find(|&(i, c)| {
+            !(c.is_ascii_digit()
+                || c == '.'
+                || c == '-'
+                || c == '+'
+                || ((c == 'e' || c == 'E') && i > 0 && !rest[i + 1..].starts_with(|d: char| d.is_alphabetic())))
+        })
+        .map(|(i, _)| i)
+        .unwrap_or(rest.len());
+    let (num, unit) = rest.split_at(split);
+    let v: f64 = num.parse().map_err(|_| bad(format!("--set `{s}`: `{num}` is not a number")))?;
+    let unit = unit.trim();
+    Ok((path.trim().to_string(), v, if unit.is_empty() { None } else { Some(unit.to_string()) }))
+}
+
+pub fn load(model: &Path, set: &[String]) -> Result<Model, Failure> {
+    let mut m = Model::load(model)?;
+    for s in set {
+        let (p, v, u) = parse_set(s)?;
+        m.set(&p, v, u.as_deref())?;
+    }
+    Ok(m)
+}

@@ -1,0 +1,197 @@
+//! `seatdyn simulate`: a dynamic run and its result files.
+
+use super::{bad, load, Failure};
+use crate::output::{channel_stats, timeseries_csv, write_atomic};
+use crate::report::{figure_svg, html_page, Figure, Line};
+use seatdyn_model::simulate::{prepare, RunOptions};
+use seatdyn_solve::Method;
+use std::collections::BTreeMap;
+use std::io::IsTerminal;
+use std::path::PathBuf;
+
+/// Arguments of `seatdyn simulate`.
+#[derive(clap::Args)]
+pub struct SimulateArgs {
+    /// Model file (TOML).
+    pub model: PathBuf,
+    /// Change a parameter: PATH=VALUE, optionally with a unit (`cushion.k3=0.25kN/mm^3`).
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    pub set: Vec<String>,
+    /// Record for an excitation: NAME=FILE (CSV with a time column).
+    #[arg(long = "input", value_name = "NAME=FILE")]
+    pub input: Vec<String>,
+    /// Run length, s (default: the model's, or the length of its input records).
+    #[arg(long)]
+    pub duration: Option<f64>,
+    /// Output sampling rate, Hz.
+    #[arg(long)]
+    pub fs: Option<f64>,
+    /// Integration method: dopri5, dop853 or radau5.
+    #[arg(long)]
+    pub method: Option<String>,
+    #[arg(long)]
+    pub rtol: Option<f64>,
+    #[arg(long)]
+    pub atol: Option<f64>,
+    /// Output folder.
+    #[arg(long, default_value = "out")]
+    pub out: PathBuf,
+}
+
+/// Runs `seatdyn simulate`.
+pub fn run(args: SimulateArgs) -> Result<(), Failure> {
+    let SimulateArgs { model: model_path, set, input, duration, fs, method, rtol, atol, out } = args;
+    let model = load(&model_path, &set)?;
+    let mut inputs = BTreeMap::new();
+    for i in &input {
+        let (n, f) = i.split_once('=').ok_or_else(|| bad(format!("--input `{i}`: expected NAME=FILE")))?;
+        inputs.insert(n.to_string(), PathBuf::from(f));
+    }
+    let method = match method {
+        None => None,
+        Some(m) => Some(
+            Method::from_name(&m).ok_or_else(|| bad(format!("--method `{m}`: expected dopri5, dop853 or radau5")))?,
+        ),
+    };
+    for (name, v) in [("--rtol", rtol), ("--atol", atol)] {
+        if let Some(v) = v {
+            if v.is_nan() || v <= 0.0 {
+                return Err(bad(format!("{name} must be > 0, found {v}")));
+            }
+        }
+    }
+    let opts = RunOptions { duration, fs, inputs, method, rtol, atol };
+    let mut prep = prepare(&model, &opts)?;
+    std::fs::create_dir_all(&out).map_err(|e| bad(format!("cannot create output folder {}: {e}", out.display())))?;
+    let t_end = (prep.n_samples - 1) as f64 / prep.fs;
+    let mut progress = Progress::new(t_end);
+    let started = std::time::Instant::now();
+    let result = prep.run(&mut |t| progress.update(t));
+    progress.finish();
+    let output = result.map_err(|e| Failure { code: 1, message: e.to_string() })?;
+    let wall = started.elapsed().as_secs_f64();
+
+    // summary.json
+    let mut channels = serde_json::Map::new();
+    let mut lines = vec![];
+    for name in &output.names {
+        let x = output.channel(name).unwrap_or_default();
+        let (rms, peak, crest) = channel_stats(&x);
+        channels.insert(name.clone(), serde_json::json!({ "rms": rms, "peak": peak, "crest_factor": crest }));
+        lines.push(format!("{name:<28} rms {rms:12.5e}  peak {peak:12.5e}  crest {crest:6.2}"));
+    }
+    let st = &output.stats;
+    let summary = serde_json::json!({
+        "model": model.name,
+        "model_file": model.file,
+        "duration_s": t_end,
+        "fs_hz": output.fs,
+        "samples": output.n_samples(),
+        "solver": {
+            "method": output.method.name(),
+            "rtol": prep.options.rtol,
+            "atol": prep.options.atol,
+            "steps_accepted": st.steps_accepted,
+            "steps_rejected": st.steps_rejected,
+            "rhs_evals": st.rhs_evals,
+            "jacobian_evals": st.jacobian_evals,
+            "lu_decompositions": st.lu_decompositions,
+            "events": st.events,
+            "wall_time_s": wall,
+        },
+        "equilibrium": prep.equilibrium.as_ref().map(|e| serde_json::json!({ "iterations": e.iterations, "residual_n": e.residual })),
+        "channels": channels,
+    });
+    let json = serde_json::to_string_pretty(&summary).expect("json");
+    let write = |name: &str, bytes: &[u8]| -> Result<(), Failure> {
+        let p = out.join(name);
+        write_atomic(&p, bytes).map_err(|e| Failure { code: 1, message: format!("cannot write {}: {e}", p.display()) })
+    };
+    write("timeseries.csv", timeseries_csv(&output).as_bytes())?;
+    write("summary.json", json.as_bytes())?;
+
+    // report.html: displacement and acceleration of mass and base nodes, element forces.
+    let t: Vec<f64> = (0..output.n_samples()).map(|k| k as f64 / output.fs).collect();
+    let mut figs = vec![];
+    for (suffix, what, unit) in [(".a", "acceleration", "m/s^2"), (".x", "displacement", "m"), (".f", "force", "N")] {
+        let names: Vec<&String> = output.names.iter().filter(|n| n.ends_with(suffix)).take(6).collect();
+        let data: Vec<Vec<f64>> = names.iter().map(|n| output.channel(n).unwrap_or_default()).collect();
+        if !names.is_empty() {
+            let title = format!("{} — {what}", model.name);
+            let y_label = format!("{what} ({unit})");
+            let lines = names.iter().zip(&data).map(|(n, y)| Line { label: n, x: &t, y }).collect();
+            figs.push(figure_svg(&Figure {
+                title: &title,
+                x_label: "t (s)",
+                y_label: &y_label,
+                x_log: false,
+                y_log: false,
+                lines,
+            }));
+        }
+    }
+    let text = format!(
+        "{}\n{}\nsolver {} rtol {:e} atol {:e}: {} steps ({} rejected), {} rhs evaluations, {} events, {:.3} s wall\n\n{}",
+        model.name,
+        model.description,
+        output.method.name(),
+        prep.options.rtol,
+        prep.options.atol,
+        st.steps_accepted,
+        st.steps_rejected,
+        st.rhs_evals,
+        st.events,
+        wall,
+        lines.join("\n")
+    );
+    write("report.html", html_page(&format!("seatdyn simulate: {}", model.name), &text, &figs).as_bytes())?;
+    eprintln!(
+        "{}: {} samples at {} Hz, {} steps, {:.3} s; wrote {}",
+        model.name,
+        output.n_samples(),
+        output.fs,
+        st.steps_accepted,
+        wall,
+        out.display()
+    );
+    Ok(())
+}
+
+/// A progress bar on stderr, shown only once a run has lasted about a second and only
+/// when stderr is a terminal.
+struct Progress {
+    bar: Option<indicatif::ProgressBar>,
+    started: std::time::Instant,
+    t_end: f64,
+    shown: bool,
+}
+
+impl Progress {
+    fn new(t_end: f64) -> Progress {
+        let bar = std::io::stderr().is_terminal().then(|| {
+            let b = indicatif::ProgressBar::with_draw_target(Some(1000), indicatif::ProgressDrawTarget::hidden());
+            b.set_style(
+                indicatif::ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {percent}% of {msg}")
+                    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+            );
+            b.set_message(format!("{t_end:.1} s simulated"));
+            b
+        });
+        Progress { bar, started: std::time::Instant::now(), t_end, shown: false }
+    }
+
+    fn update(&mut self, t: f64) {
+        let Some(b) = &self.bar else { return };
+        if !self.shown && self.started.elapsed().as_secs_f64() > 1.0 {
+            b.set_draw_target(indicatif::ProgressDrawTarget::stderr_with_hz(4));
+            self.shown = true;
+        }
+        b.set_position((t / self.t_end.max(1e-12) * 1000.0) as u64);
+    }
+
+    fn finish(&self) {
+        if let Some(b) = &self.bar {
+            b.finish_and_clear();
+        }
+    }
+}
