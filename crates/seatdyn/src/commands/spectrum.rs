@@ -118,8 +118,8 @@ pub fn spectrum(a: SpectrumArgs) -> Result<(), Failure> {
         let _ = write!(csv, ",{n}");
     }
     csv.push('\n');
-    for i in 0..f.len() {
-        let _ = write!(csv, "{:e}", f[i]);
+    for (i, fi) in f.iter().enumerate() {
+        let _ = write!(csv, "{fi:e}");
         for s in &spectra {
             let _ = write!(csv, ",{:e}", s.p[i]);
         }
