@@ -11,6 +11,7 @@ mod doc;
 pub mod elements;
 pub mod equilibrium;
 pub mod error;
+pub mod linear;
 pub mod model;
 pub mod records;
 pub mod simulate;

@@ -465,6 +465,75 @@ impl System {
         }
     }
 
+    // --- linearization support ---
+
+    /// `(d rhs / d x_node, d rhs / d v_node)` for a prescribed (base) node: the input
+    /// columns of the state-space model linearized at `(t, y)`. Stuck stick/slip
+    /// friction elements are left out (their force is a constraint, not a law).
+    pub fn base_input_columns(&self, t: f64, y: &[f64], node: usize) -> (Vec<f64>, Vec<f64>) {
+        let n = self.dim;
+        let (mut bx, mut bv) = (vec![0.0; n], vec![0.0; n]);
+        for (i, e) in self.elems.iter().enumerate() {
+            let s_in = if e.a == node {
+                1.0
+            } else if e.b == node {
+                -1.0
+            } else {
+                continue;
+            };
+            if self.is_stuck(i) {
+                continue;
+            }
+            let lj = self.element_jacobian(t, y, i);
+            if let Slot::Mass { ix, inv_m, .. } = self.slots[e.a] {
+                bx[ix + 1] -= s_in * lj.f_u * inv_m;
+                bv[ix + 1] -= s_in * lj.f_v * inv_m;
+            }
+            if let Slot::Mass { ix, inv_m, .. } = self.slots[e.b] {
+                bx[ix + 1] += s_in * lj.f_u * inv_m;
+                bv[ix + 1] += s_in * lj.f_v * inv_m;
+            }
+            for k in 0..e.nz {
+                bx[e.z0 + k] += s_in * lj.g_u[k];
+                bv[e.z0 + k] += s_in * lj.g_v[k];
+            }
+        }
+        (bx, bv)
+    }
+
+    /// Partial derivatives of element `i` at `(t, y)`.
+    pub fn element_jacobian(&self, t: f64, y: &[f64], i: usize) -> LocalJac {
+        let e = &self.elems[i];
+        let (u, v) = self.uv(t, y, e);
+        let mut lj = LocalJac::new(e.nz);
+        e.law.jacobian(u, v, &y[e.z0..e.z0 + e.nz], &mut lj);
+        lj
+    }
+
+    /// Element `i`'s nodes `(a, b)` and the index and count of its internal states.
+    pub fn element_layout(&self, i: usize) -> (usize, usize, usize, usize) {
+        let e = &self.elems[i];
+        (e.a, e.b, e.z0, e.nz)
+    }
+
+    /// Number of elements.
+    pub fn n_elements(&self) -> usize {
+        self.elems.len()
+    }
+
+    /// State index of node `node`'s displacement and its mass, for mass nodes.
+    pub fn mass_state(&self, node: usize) -> Option<(usize, f64)> {
+        match self.slots[node] {
+            Slot::Mass { ix, m, .. } => Some((ix, m)),
+            _ => None,
+        }
+    }
+
+    /// True if node `node` has prescribed motion (a base).
+    pub fn is_base(&self, node: usize) -> bool {
+        matches!(self.slots[node], Slot::Base(_))
+    }
+
     /// Current friction phases (for tests and reports).
     pub fn phases(&self) -> &[FrictionPhase] {
         &self.phases

@@ -2,7 +2,7 @@
 //! `seatdyn::commands`).
 
 use clap::{Parser, Subcommand};
-use seatdyn::commands::{inspect, simulate, spectrum, Failure};
+use seatdyn::commands::{frf, inspect, simulate, spectrum, Failure};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -29,6 +29,14 @@ enum Command {
     Spectrum(spectrum::SpectrumArgs),
     /// Transmissibility (H1 or H2) and coherence between two channels of a CSV record.
     Transmissibility(spectrum::TransmissibilityArgs),
+    /// Exact frequency response of the model linearized at its static equilibrium.
+    Frf(frf::FrfArgs),
+    /// Linear modes (natural frequencies, damping ratios, mode shapes).
+    Modes {
+        model: PathBuf,
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        set: Vec<String>,
+    },
 }
 
 fn main() -> ExitCode {
@@ -45,6 +53,8 @@ fn main() -> ExitCode {
         Command::Check { model } => inspect::check(model),
         Command::Spectrum(a) => spectrum::spectrum(a),
         Command::Transmissibility(a) => spectrum::transmissibility(a),
+        Command::Frf(a) => frf::frf(a),
+        Command::Modes { model, set } => frf::modes(model, &set),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,

@@ -65,23 +65,28 @@ pub fn figure_svg(fig: &Figure) -> String {
     };
     let pts: Vec<Vec<(f64, f64)>> = fig.lines.iter().map(drawn).collect();
     let (x0, x1) = bounds(pts.iter().flatten().map(|p| &p.0), fig.x_log);
-    let (y0, y1) = bounds(pts.iter().flatten().map(|p| &p.1), fig.y_log);
+    // A log axis over less than about a decade shows no labels: draw it linear.
+    let (mut y0, mut y1) = bounds(pts.iter().flatten().map(|p| &p.1), fig.y_log);
+    let y_log = fig.y_log && y1 / y0 > 20.0;
+    if fig.y_log && !y_log {
+        (y0, y1) = bounds(pts.iter().flatten().map(|p| &p.1), false);
+    }
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (900, 320)).into_drawing_area();
         let _ = root.fill(&WHITE);
-        match (fig.x_log, fig.y_log) {
-            (false, false) => draw(&root, fig, x0..x1, y0..y1),
-            (true, false) => draw(&root, fig, (x0..x1).log_scale(), y0..y1),
-            (false, true) => draw(&root, fig, x0..x1, (y0..y1).log_scale()),
-            (true, true) => draw(&root, fig, (x0..x1).log_scale(), (y0..y1).log_scale()),
+        match (fig.x_log, y_log) {
+            (false, false) => draw(&root, fig, x0..x1, y0..y1, false),
+            (true, false) => draw(&root, fig, (x0..x1).log_scale(), y0..y1, false),
+            (false, true) => draw(&root, fig, x0..x1, (y0..y1).log_scale(), true),
+            (true, true) => draw(&root, fig, (x0..x1).log_scale(), (y0..y1).log_scale(), true),
         }
         let _ = root.present();
     }
     svg
 }
 
-fn draw<X, Y>(root: &DrawingArea<SVGBackend, plotters::coord::Shift>, fig: &Figure, xr: X, yr: Y)
+fn draw<X, Y>(root: &DrawingArea<SVGBackend, plotters::coord::Shift>, fig: &Figure, xr: X, yr: Y, y_log: bool)
 where
     X: AsRangedCoord<Value = f64>,
     Y: AsRangedCoord<Value = f64>,
@@ -111,13 +116,12 @@ where
         let c = COLORS[i % COLORS.len()];
         // Thin long lines to about 4000 points for a readable, small SVG.
         let stride = (l.x.len() / 4000).max(1);
-        let pts = l
-            .x
-            .iter()
-            .zip(l.y.iter())
-            .step_by(stride)
-            .filter(|(a, b)| a.is_finite() && b.is_finite() && (!fig.x_log || **a > 0.0) && (!fig.y_log || **b > 0.0))
-            .map(|(a, b)| (*a, *b));
+        let pts =
+            l.x.iter()
+                .zip(l.y.iter())
+                .step_by(stride)
+                .filter(|(a, b)| a.is_finite() && b.is_finite() && (!fig.x_log || **a > 0.0) && (!y_log || **b > 0.0))
+                .map(|(a, b)| (*a, *b));
         if let Ok(a) = chart.draw_series(LineSeries::new(pts, c.stroke_width(1))) {
             a.label(l.label).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c));
         }

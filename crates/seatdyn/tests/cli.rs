@@ -340,3 +340,44 @@ fn spectral_commands_reject_bad_records() {
     assert!(csv.starts_with("f,modulus,phase_deg,re,im,coherence\n"));
     assert_eq!(csv.lines().count(), 1 + 65);
 }
+
+/// `seatdyn frf` writes the exact response; its low-frequency transmissibility is 1 and
+/// its apparent mass tends to the supported mass (64.6 kg). Bad arguments exit 2.
+#[test]
+fn frf_command_writes_the_exact_response() {
+    let dir = tmpdir("frf");
+    let m = repo().join("models/suspension-seat-linear.toml");
+    let out = exe()
+        .arg("frf")
+        .arg(&m)
+        .args(["--input", "base", "--output", "mass", "--out"])
+        .arg(dir.join("t"))
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let csv = std::fs::read_to_string(dir.join("t/frf.csv")).unwrap();
+    let first: Vec<f64> = csv.lines().nth(1).unwrap().split(',').map(|v| v.parse().unwrap()).collect();
+    assert!((first[0] - 0.1).abs() < 1e-12 && (first[1] - 1.0).abs() < 1e-3, "{first:?}");
+    let out = exe()
+        .arg("frf")
+        .arg(&m)
+        .args(["--input", "base", "--kind", "apparent-mass", "--out"])
+        .arg(dir.join("a"))
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let csv = std::fs::read_to_string(dir.join("a/frf.csv")).unwrap();
+    let first: Vec<f64> = csv.lines().nth(1).unwrap().split(',').map(|v| v.parse().unwrap()).collect();
+    assert!((first[1] - 64.6).abs() < 0.1, "{first:?}");
+    for args in [
+        vec!["--input", "nosuch", "--output", "mass"],
+        vec!["--input", "base"],
+        vec!["--input", "base", "--output", "mass", "--kind", "mobility"],
+        vec!["--input", "base", "--output", "mass", "--f-min", "10", "--f-max", "1"],
+    ] {
+        let out = exe().arg("frf").arg(&m).args(&args).arg("--out").arg(dir.join("x")).output().unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    }
+    let out = exe().arg("modes").arg(&m).output().unwrap();
+    assert!(out.status.success() && String::from_utf8_lossy(&out.stdout).contains("damping ratio"));
+}

@@ -1,0 +1,215 @@
+//! `seatdyn frf` and `seatdyn modes`: the exact frequency response and the linear modes
+//! of a model linearized at its static equilibrium.
+
+use super::{bad, load, Failure};
+use crate::output::write_atomic;
+use crate::report::{figure_svg, html_page, Figure, Line};
+use seatdyn_model::linear::{Input, Kind, Linear, Mode, Response};
+use seatdyn_model::simulate::{prepare, Prepared, RunOptions};
+use seatdyn_model::Model;
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+/// Arguments of `seatdyn frf`.
+#[derive(clap::Args)]
+pub struct FrfArgs {
+    /// Model file (TOML).
+    pub model: PathBuf,
+    /// Excited node: a base node (unit displacement) or a mass node (unit force).
+    #[arg(long)]
+    pub input: String,
+    /// Response: a node (`head`, `head.a`), an element force (`cushion.f`) or `driving`
+    /// (the driving-point force; the default for apparent mass, impedance and stiffness).
+    #[arg(long)]
+    pub output: Option<String>,
+    /// transmissibility, apparent-mass, impedance or dynamic-stiffness.
+    #[arg(long, default_value = "transmissibility")]
+    pub kind: String,
+    /// For transmissibility: the node whose motion divides the response (default: input).
+    #[arg(long)]
+    pub reference: Option<String>,
+    /// Lowest frequency, Hz.
+    #[arg(long, default_value_t = 0.1)]
+    pub f_min: f64,
+    /// Highest frequency, Hz.
+    #[arg(long, default_value_t = 50.0)]
+    pub f_max: f64,
+    /// Number of frequencies (logarithmically spaced unless --linear).
+    #[arg(long, default_value_t = 400)]
+    pub points: usize,
+    /// Linear frequency spacing.
+    #[arg(long)]
+    pub linear: bool,
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    pub set: Vec<String>,
+    /// Output folder.
+    #[arg(long, default_value = "out")]
+    pub out: PathBuf,
+}
+
+/// The model at its static equilibrium, ready to linearize.
+fn equilibrium_state(model: &Model) -> Result<Prepared, Failure> {
+    Ok(prepare(model, &RunOptions { duration: Some(1.0), ..RunOptions::default() })?)
+}
+
+fn node(model: &Model, name: &str, what: &str) -> Result<usize, Failure> {
+    model.node(name).ok_or_else(|| {
+        let known: Vec<&str> = model.nodes.iter().map(|n| n.name.as_str()).collect();
+        bad(format!("{what} `{name}`: no such node (nodes: {})", known.join(", ")))
+    })
+}
+
+/// Formats the modes as a table.
+pub fn modes_table(model: &Model, modes: &[Mode]) -> String {
+    let mut s = String::from(
+        "mode  f_n (Hz)   f_d (Hz)   damping ratio   shape (mass-node displacement, |.| and phase)\n\
+         (a real eigenvalue is an overdamped mode: f_n is then its decay rate |lambda| / 2 pi)\n",
+    );
+    for (k, m) in modes.iter().enumerate() {
+        let shape: Vec<String> = m
+            .shape
+            .iter()
+            .map(|(n, c)| format!("{} {:.3}∠{:.0}°", model.nodes[*n].name, c.norm(), c.arg().to_degrees()))
+            .collect();
+        let _ = writeln!(
+            s,
+            "{:>4}  {:>9.4}  {:>9.4}  {:>13.4}   {}",
+            k + 1,
+            m.natural_frequency,
+            m.damped_frequency,
+            m.damping_ratio,
+            shape.join(", ")
+        );
+    }
+    s
+}
+
+/// Runs `seatdyn frf`: writes `frf.csv` (f, modulus, phase in degrees, re, im),
+/// modulus and phase plots and `frf.html` with the linear modes.
+pub fn frf(a: FrfArgs) -> Result<(), Failure> {
+    let model = load(&a.model, &a.set)?;
+    let prep = equilibrium_state(&model)?;
+    let sys = &prep.system;
+    let in_node = node(&model, &a.input, "--input")?;
+    let input = if sys.is_base(in_node) {
+        Input::Base(in_node)
+    } else if sys.mass_state(in_node).is_some() {
+        Input::Force(in_node)
+    } else {
+        return Err(bad(format!("--input `{}` is a fixed node: excite a base or a mass node", a.input)));
+    };
+    let kind = match a.kind.as_str() {
+        "transmissibility" => {
+            let reference = a.reference.as_deref().map(|r| node(&model, r, "--reference")).transpose()?;
+            Kind::Transmissibility { reference }
+        }
+        "apparent-mass" => Kind::ApparentMass,
+        "impedance" => Kind::Impedance,
+        "dynamic-stiffness" => Kind::DynamicStiffness,
+        o => {
+            return Err(bad(format!(
+                "--kind `{o}`: expected transmissibility, apparent-mass, impedance or dynamic-stiffness"
+            )))
+        }
+    };
+    let response = match a.output.as_deref() {
+        None | Some("driving") => {
+            if matches!(kind, Kind::Transmissibility { .. }) {
+                return Err(bad("--output: transmissibility needs a response node (e.g. --output head)"));
+            }
+            Response::DrivingForce
+        }
+        Some(o) => {
+            let (name, suffix) = o.rsplit_once('.').map_or((o, ""), |(n, s)| (n, s));
+            if let Some(i) = model.elements.iter().position(|e| e.name == name).filter(|_| suffix == "f") {
+                Response::Element(i)
+            } else if let Some(n) = model.node(if ["x", "v", "a"].contains(&suffix) { name } else { o }) {
+                Response::Node(n)
+            } else {
+                return Err(bad(format!(
+                    "--output `{o}`: expected a node (`head`, `head.a`), an element force (`cushion.f`) or `driving`"
+                )));
+            }
+        }
+    };
+    if !(a.f_min > 0.0 && a.f_max > a.f_min && a.points >= 2) {
+        return Err(bad("frequency grid: need 0 < --f-min < --f-max and --points >= 2"));
+    }
+    let freqs: Vec<f64> = (0..a.points)
+        .map(|k| {
+            let s = k as f64 / (a.points - 1) as f64;
+            if a.linear {
+                a.f_min + s * (a.f_max - a.f_min)
+            } else {
+                a.f_min * (a.f_max / a.f_min).powf(s)
+            }
+        })
+        .collect();
+    let lin = Linear::new(sys, 0.0, &prep.start);
+    let h = lin.frequency_response(input, response, kind, &freqs);
+    let nan = nalgebra::Complex::new(f64::NAN, f64::NAN);
+    let h: Vec<_> = h.into_iter().map(|v| v.unwrap_or(nan)).collect();
+    let modulus: Vec<f64> = h.iter().map(|c| c.norm()).collect();
+    let phase: Vec<f64> = h.iter().map(|c| c.arg().to_degrees()).collect();
+    let mut csv = String::from("f,modulus,phase_deg,re,im\n");
+    for i in 0..freqs.len() {
+        let _ = writeln!(csv, "{:e},{:e},{:e},{:e},{:e}", freqs[i], modulus[i], phase[i], h[i].re, h[i].im);
+    }
+    let unit = match kind {
+        Kind::Transmissibility { .. } => "-",
+        Kind::ApparentMass => "kg",
+        Kind::Impedance => "N s/m",
+        Kind::DynamicStiffness => "N/m",
+    };
+    let label = format!("{} ({}) / {}", a.output.as_deref().unwrap_or("driving force"), a.kind, a.input);
+    let title = format!("{} — {label}", model.name);
+    let y_label = format!("modulus ({unit})");
+    let figs = vec![
+        figure_svg(&Figure {
+            title: &title,
+            x_label: "frequency (Hz)",
+            y_label: &y_label,
+            x_log: true,
+            y_log: true,
+            lines: vec![Line { label: &label, x: &freqs, y: &modulus }],
+        }),
+        figure_svg(&Figure {
+            title: "phase",
+            x_label: "frequency (Hz)",
+            y_label: "phase (degrees)",
+            x_log: true,
+            y_log: false,
+            lines: vec![Line { label: &label, x: &freqs, y: &phase }],
+        }),
+    ];
+    let modes = lin.modes();
+    let peak = (0..freqs.len()).filter(|&i| modulus[i].is_finite()).max_by(|&i, &j| modulus[i].total_cmp(&modulus[j]));
+    let mut text = format!("{}: exact frequency response linearized at the static equilibrium\n{label}\n", model.name);
+    if let Some(i) = peak {
+        let _ = writeln!(text, "peak modulus {:.5} {unit} at {:.4} Hz", modulus[i], freqs[i]);
+    }
+    text.push('\n');
+    text.push_str(&modes_table(&model, &modes));
+    std::fs::create_dir_all(&a.out)
+        .map_err(|e| bad(format!("cannot create output folder {}: {e}", a.out.display())))?;
+    let write = |name: &str, bytes: &[u8]| -> Result<(), Failure> {
+        let p = a.out.join(name);
+        write_atomic(&p, bytes).map_err(|e| Failure { code: 1, message: format!("cannot write {}: {e}", p.display()) })
+    };
+    write("frf.csv", csv.as_bytes())?;
+    write("frf_modulus.svg", figs[0].as_bytes())?;
+    write("frf_phase.svg", figs[1].as_bytes())?;
+    write("frf.html", html_page(&format!("seatdyn frf: {}", model.name), &text, &figs).as_bytes())?;
+    eprint!("{text}");
+    eprintln!("wrote {}", a.out.display());
+    Ok(())
+}
+
+/// Runs `seatdyn modes`: prints the linear modes at the static equilibrium.
+pub fn modes(model_path: PathBuf, set: &[String]) -> Result<(), Failure> {
+    let model = load(&model_path, set)?;
+    let prep = equilibrium_state(&model)?;
+    let lin = Linear::new(&prep.system, 0.0, &prep.start);
+    print!("{}: linear modes at the static equilibrium\n{}", model.name, modes_table(&model, &lin.modes()));
+    Ok(())
+}
