@@ -13,5 +13,6 @@ pub mod excitation;
 pub mod fdint;
 pub mod interp;
 pub mod spectral;
+pub mod weighting;
 
 pub use excitation::{Kinematics, Quantity, Signal, SignalError, Track};
