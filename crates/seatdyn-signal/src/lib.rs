@@ -9,6 +9,7 @@
 // Numerical kernels index several arrays in step; index loops read best there.
 #![allow(clippy::needless_range_loop)]
 
+pub mod comfort;
 pub mod excitation;
 pub mod fdint;
 pub mod interp;

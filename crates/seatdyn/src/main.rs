@@ -2,7 +2,7 @@
 //! `seatdyn::commands`).
 
 use clap::{Parser, Subcommand};
-use seatdyn::commands::{frf, inspect, simulate, spectrum, Failure};
+use seatdyn::commands::{comfort, frf, inspect, simulate, spectrum, Failure};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -29,6 +29,8 @@ enum Command {
     Spectrum(spectrum::SpectrumArgs),
     /// Transmissibility (H1 or H2) and coherence between two channels of a CSV record.
     Transmissibility(spectrum::TransmissibilityArgs),
+    /// ISO 2631-1 comfort figures (a_w, VDV, MTVV, crest factor, SEAT) of CSV channels.
+    Comfort(comfort::ComfortArgs),
     /// Exact frequency response of the model linearized at its static equilibrium.
     Frf(frf::FrfArgs),
     /// Linear modes (natural frequencies, damping ratios, mode shapes).
@@ -54,6 +56,7 @@ fn main() -> ExitCode {
         Command::Spectrum(a) => spectrum::spectrum(a),
         Command::Transmissibility(a) => spectrum::transmissibility(a),
         Command::Frf(a) => frf::frf(a),
+        Command::Comfort(a) => comfort::comfort(a),
         Command::Modes { model, set } => frf::modes(model, &set),
     };
     match r {

@@ -381,3 +381,44 @@ fn frf_command_writes_the_exact_response() {
     let out = exe().arg("modes").arg(&m).output().unwrap();
     assert!(out.status.success() && String::from_utf8_lossy(&out.stdout).contains("damping ratio"));
 }
+
+/// `seatdyn comfort` on a sinusoidal record: a_w = |Wk(f)| A / sqrt 2 with the exact
+/// weighting (|Wk(5 Hz)| = 1.039 in ISO 2631-1 Table 3); SEAT of a record against itself
+/// is 100 %; bad arguments exit 2.
+#[test]
+fn comfort_command_figures() {
+    let dir = tmpdir("comfort");
+    let fs = 500.0;
+    let text: String = std::iter::once("t,seat,floor\n".to_string())
+        .chain((0..(fs as usize * 40)).map(|k| {
+            let t = k as f64 / fs;
+            format!(
+                "{t},{},{}\n",
+                2.0 * (2.0 * std::f64::consts::PI * 5.0 * t).sin(),
+                2.0 * (2.0 * std::f64::consts::PI * 5.0 * t).sin()
+            )
+        }))
+        .collect();
+    std::fs::write(dir.join("sine.csv"), text).unwrap();
+    let out = exe()
+        .current_dir(&dir)
+        .args(["comfort", "sine.csv", "--channel", "seat", "--reference", "floor", "--out", "o"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("o/comfort.json")).unwrap()).unwrap();
+    let aw = j["seat"]["aw"].as_f64().unwrap();
+    assert!((aw - 1.039 * 2.0 / 2f64.sqrt()).abs() < 0.002, "a_w {aw}");
+    assert!((j["seat"]["seat_percent"].as_f64().unwrap() - 100.0).abs() < 1e-9);
+    for args in [
+        vec!["--channel", "nosuch"],
+        vec!["--channel", "seat", "--weighting", "Wz"],
+        vec!["--channel", "seat", "--method", "iir"],
+        vec!["--channel", "seat", "--tau", "0"],
+    ] {
+        let out =
+            exe().current_dir(&dir).arg("comfort").arg("sine.csv").args(&args).args(["--out", "o"]).output().unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    }
+}

@@ -1,6 +1,7 @@
 //! The commands of the `seatdyn` binary, one module each; `main.rs` only parses the
 //! command line. Every command returns a [`Failure`] carrying its exit code.
 
+pub mod comfort;
 pub mod frf;
 pub mod inspect;
 pub mod simulate;

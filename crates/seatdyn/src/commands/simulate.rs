@@ -1,9 +1,11 @@
 //! `seatdyn simulate`: a dynamic run and its result files.
 
+use super::comfort::figures_json;
 use super::{bad, load, Failure};
 use crate::output::{channel_stats, timeseries_csv, write_atomic};
 use crate::report::{figure_svg, html_page, Figure, Line};
 use seatdyn_model::simulate::{prepare, RunOptions};
+use seatdyn_signal::comfort::{comfort_reaction, figures};
 use seatdyn_solve::Method;
 use std::collections::BTreeMap;
 use std::io::IsTerminal;
@@ -80,6 +82,34 @@ pub fn run(args: SimulateArgs) -> Result<(), Failure> {
         channels.insert(name.clone(), serde_json::json!({ "rms": rms, "peak": peak, "crest_factor": crest }));
         lines.push(format!("{name:<28} rms {rms:12.5e}  peak {peak:12.5e}  crest {crest:6.2}"));
     }
+    // ISO 2631-1 vertical comfort (Wk, exact weighting) of every mass node's
+    // acceleration, with SEAT against the first base node's.
+    let mut comfort = serde_json::Map::new();
+    let wk = seatdyn_signal::weighting::Weighting::Wk;
+    let base_aw = model
+        .nodes
+        .iter()
+        .find(|n| n.kind == seatdyn_model::model::NodeKind::Base)
+        .and_then(|n| output.channel(&format!("{}.a", n.name)))
+        .map(|a| figures(&wk.apply_fft(&a, output.fs), output.fs, 1.0).aw);
+    for n in model.nodes.iter().filter(|n| matches!(n.kind, seatdyn_model::model::NodeKind::Mass(_))) {
+        let name = format!("{}.a", n.name);
+        if let Some(a) = output.channel(&name) {
+            let g = figures(&wk.apply_fft(&a, output.fs), output.fs, 1.0);
+            let mut j = figures_json(wk, &g);
+            if let Some(b) = base_aw.filter(|b| *b > 0.0) {
+                j["seat_percent"] = serde_json::json!(100.0 * g.aw / b);
+            }
+            lines.push(format!(
+                "{name:<28} Wk: a_w {:.4} m/s^2, VDV {:.4} m/s^1.75, MTVV {:.4} m/s^2, {}",
+                g.aw,
+                g.vdv,
+                g.mtvv_linear,
+                comfort_reaction(g.aw)
+            ));
+            comfort.insert(name, j);
+        }
+    }
     let st = &output.stats;
     let summary = serde_json::json!({
         "model": model.name,
@@ -101,6 +131,7 @@ pub fn run(args: SimulateArgs) -> Result<(), Failure> {
         },
         "equilibrium": prep.equilibrium.as_ref().map(|e| serde_json::json!({ "iterations": e.iterations, "residual_n": e.residual })),
         "channels": channels,
+        "comfort": comfort,
     });
     let json = serde_json::to_string_pretty(&summary).expect("json");
     let write = |name: &str, bytes: &[u8]| -> Result<(), Failure> {

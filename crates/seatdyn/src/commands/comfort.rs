@@ -1,0 +1,160 @@
+//! `seatdyn comfort`: ISO 2631-1 figures of channels of a CSV record, and the same
+//! figures for the simulate summary.
+
+use super::{bad, Failure};
+use crate::output::write_atomic;
+use seatdyn_model::records::load_columns;
+use seatdyn_signal::comfort::{axis_sum, comfort_reaction, figures, seat_percent, Figures};
+use seatdyn_signal::weighting::{filter_error, Weighting};
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+/// Arguments of `seatdyn comfort`.
+#[derive(clap::Args)]
+pub struct ComfortArgs {
+    /// CSV record with a header row (acceleration channels in m/s^2).
+    pub file: PathBuf,
+    /// Channel(s), e.g. x2.a.
+    #[arg(long = "channel", required = true)]
+    pub channels: Vec<String>,
+    /// Weighting per channel (one for all, or one per channel): Wk Wd Wb Wc We Wf Wj.
+    #[arg(long = "weighting", default_value = "Wk")]
+    pub weightings: Vec<String>,
+    /// Axis multiplying factor per channel for the axis sum (default 1).
+    #[arg(long = "k")]
+    pub k: Vec<f64>,
+    /// Floor (input) channel for SEAT (ISO 10326-1), weighted like each channel.
+    #[arg(long)]
+    pub reference: Option<String>,
+    /// Weighting method: fft (exact analog response) or filter (pre-warped IIR).
+    #[arg(long, default_value = "fft")]
+    pub method: String,
+    /// Running r.m.s. integration time, s.
+    #[arg(long, default_value_t = 1.0)]
+    pub tau: f64,
+    #[arg(long, default_value = "t")]
+    pub time_column: String,
+    /// Output folder (comfort.json).
+    #[arg(long, default_value = "out")]
+    pub out: PathBuf,
+}
+
+/// Weights `x` sampled at `fs` with `w` by `method` ("fft" or "filter").
+pub fn weigh(w: Weighting, x: &[f64], fs: f64, method: &str) -> Result<Vec<f64>, Failure> {
+    match method {
+        "fft" => Ok(w.apply_fft(x, fs)),
+        "filter" => w.filter(fs).map(|f| f.apply(x)).ok_or_else(|| {
+            bad(format!(
+                "{} needs a sampling rate above twice its top corner (100 Hz); this record has {fs} Hz",
+                w.name()
+            ))
+        }),
+        o => Err(bad(format!("--method `{o}`: expected fft or filter"))),
+    }
+}
+
+/// JSON of one channel's figures.
+pub fn figures_json(w: Weighting, g: &Figures) -> serde_json::Value {
+    serde_json::json!({
+        "weighting": w.name(),
+        "aw": g.aw,
+        "peak": g.peak,
+        "crest_factor": g.crest_factor,
+        "vdv": g.vdv,
+        "msdv": g.msdv,
+        "mtvv_linear": g.mtvv_linear,
+        "mtvv_exponential": g.mtvv_exponential,
+        "mtvv_over_aw": g.mtvv_ratio,
+        "vdv_over_aw_t4": g.vdv_ratio,
+        "comfort_reaction": comfort_reaction(g.aw),
+    })
+}
+
+fn per_channel<T: Clone>(v: &[T], n: usize, what: &str, default: T) -> Result<Vec<T>, Failure> {
+    match v.len() {
+        0 => Ok(vec![default; n]),
+        1 => Ok(vec![v[0].clone(); n]),
+        m if m == n => Ok(v.to_vec()),
+        m => Err(bad(format!("{m} values of {what} for {n} channels: give one, or one per channel"))),
+    }
+}
+
+/// Runs `seatdyn comfort`.
+pub fn comfort(a: ComfortArgs) -> Result<(), Failure> {
+    let n = a.channels.len();
+    let weightings: Vec<Weighting> = per_channel(&a.weightings, n, "--weighting", "Wk".to_string())?
+        .iter()
+        .map(|s| {
+            Weighting::from_name(s)
+                .ok_or_else(|| bad(format!("--weighting `{s}`: expected Wk, Wd, Wb, Wc, We, Wf or Wj")))
+        })
+        .collect::<Result<_, _>>()?;
+    let ks = per_channel(&a.k, n, "--k", 1.0)?;
+    if a.tau.is_nan() || a.tau <= 0.0 {
+        return Err(bad(format!("--tau must be > 0 s, found {}", a.tau)));
+    }
+    let mut names: Vec<&str> = a.channels.iter().map(String::as_str).collect();
+    if let Some(r) = &a.reference {
+        names.push(r);
+    }
+    let table = load_columns(&a.file, &a.time_column, &names)?;
+    let fs = 1.0 / table.dt;
+    let mut text = format!(
+        "{}: fs {fs} Hz, {:.1} s, weighting by {}\n",
+        a.file.display(),
+        table.columns[0].len() as f64 / fs,
+        a.method
+    );
+    let mut json = serde_json::Map::new();
+    let mut parts = vec![];
+    for (i, ch) in a.channels.iter().enumerate() {
+        let w = weightings[i];
+        let aw = weigh(w, &table.columns[i], fs, &a.method)?;
+        let g = figures(&aw, fs, a.tau);
+        let mut j = figures_json(w, &g);
+        let _ = writeln!(
+            text,
+            "{ch} ({}, k = {}): a_w {:.4} m/s^2, VDV {:.4} m/s^1.75, MTVV {:.4} m/s^2 (MTVV/a_w {:.2}), crest {:.2}, {}",
+            w.name(),
+            ks[i],
+            g.aw,
+            g.vdv,
+            g.mtvv_linear,
+            g.mtvv_ratio,
+            g.crest_factor,
+            comfort_reaction(g.aw)
+        );
+        if a.reference.is_some() {
+            let floor = weigh(w, &table.columns[n], fs, &a.method)?;
+            let fg = figures(&floor, fs, a.tau);
+            let seat = seat_percent(g.aw, fg.aw);
+            j["seat_percent"] = serde_json::json!(seat);
+            let _ = writeln!(text, "  SEAT {seat:.1} % (floor a_w {:.4} m/s^2)", fg.aw);
+        }
+        if a.method == "filter" {
+            let (lo, hi) = if w == Weighting::Wf { (0.02, 4.0) } else { (0.5, 80.0) };
+            if let Some(e) = filter_error(w, fs, lo, hi) {
+                j["filter_error"] = serde_json::json!(e);
+                let _ = writeln!(
+                    text,
+                    "  filter magnitude error against the exact weighting, {lo}-{hi} Hz: {:.2} %",
+                    100.0 * e
+                );
+            }
+        }
+        parts.push((ks[i], g.aw));
+        json.insert(ch.clone(), j);
+    }
+    if n > 1 {
+        let av = axis_sum(&parts);
+        let _ = writeln!(text, "axis sum a_v = {av:.4} m/s^2: {}", comfort_reaction(av));
+        json.insert("axis_sum".into(), serde_json::json!({ "av": av, "comfort_reaction": comfort_reaction(av) }));
+    }
+    std::fs::create_dir_all(&a.out)
+        .map_err(|e| bad(format!("cannot create output folder {}: {e}", a.out.display())))?;
+    let p = a.out.join("comfort.json");
+    write_atomic(&p, serde_json::to_string_pretty(&json).expect("json").as_bytes())
+        .map_err(|e| Failure { code: 1, message: format!("cannot write {}: {e}", p.display()) })?;
+    print!("{text}");
+    Ok(())
+}
