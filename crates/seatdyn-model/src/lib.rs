@@ -14,6 +14,7 @@ pub mod error;
 pub mod linear;
 pub mod model;
 pub mod records;
+pub mod road;
 pub mod simulate;
 pub mod system;
 pub mod units;

@@ -30,6 +30,7 @@ use crate::error::ModelError;
 use crate::units::Dim;
 use seatdyn_signal::fdint::Band;
 use seatdyn_signal::interp::Interpolation;
+use seatdyn_signal::standard::Iso7096;
 use seatdyn_signal::{Quantity, Signal};
 use seatdyn_solve::Method;
 use std::collections::BTreeMap;
@@ -337,7 +338,7 @@ impl Model {
                 if nodes.iter().any(|n| n.name == key) || elements.iter().any(|e| e.name == key) {
                     return Err(t.err_table(format!("duplicate name `{key}`: a node or element has it already")));
                 }
-                excitations.push(parse_excitation(&t, &key, &nodes, &node_index, &mut ctx)?);
+                excitations.push(parse_excitation(&t, &key, dir, &nodes, &node_index, &mut ctx)?);
             }
             exs.finish(&[])?;
         }
@@ -606,6 +607,8 @@ fn signal_fields(s: &mut Signal) -> Vec<(String, &mut f64)> {
         Signal::Random { rms, f_lo, f_hi, duration, .. } => {
             vec![("rms".into(), rms), ("f_lo".into(), f_lo), ("f_hi".into(), f_hi), ("duration".into(), duration)]
         }
+        Signal::Iso7096 { duration, period, .. } => vec![("duration".into(), duration), ("period".into(), period)],
+        Signal::Shaped { duration, .. } => vec![("duration".into(), duration)],
         Signal::Record { .. } => vec![],
     }
 }
@@ -771,9 +774,11 @@ fn default_f_lo(t: &Reader) -> Result<f64, ModelError> {
     Ok(sweep_min.unwrap_or(0.5))
 }
 
+#[allow(clippy::too_many_arguments)]
 fn parse_excitation(
     t: &Reader,
     name: &str,
+    dir: &Path,
     nodes: &[Node],
     node_index: &dyn Fn(&Reader, &str) -> Result<usize, ModelError>,
     ctx: &mut Ctx,
@@ -877,6 +882,82 @@ fn parse_excitation(
             finish(t, &["rms", "f_lo", "f_hi", "duration", "seed"])?;
             ExcitationSource::Generated(Signal::Random { rms, f_lo, f_hi, duration, seed })
         }
+        "iso7096" => {
+            if quantity != Quantity::Acceleration {
+                return Err(t.err("quantity", "ISO 7096 inputs are accelerations: use quantity = \"acceleration\""));
+            }
+            let cs = t.req_string("class")?;
+            let class = Iso7096::from_name(&cs)
+                .ok_or_else(|| t.err("class", format!("unknown ISO 7096 class `{cs}` (EM1 to EM9)")))?;
+            let duration = ctx.opt_positive(t, "duration", Dim::TIME, 60.0)?;
+            let period = ctx.opt_positive(t, "period", Dim::TIME, 20.48)?;
+            if period > duration {
+                return Err(t.err(
+                    "period",
+                    format!("the multisine period ({period} s) must not exceed the duration ({duration} s)"),
+                ));
+            }
+            let seed = t.integer("seed")?.unwrap_or(1);
+            fs.get_or_insert(256.0);
+            finish(t, &["class", "duration", "period", "seed"])?;
+            ExcitationSource::Generated(Signal::Iso7096 { class, duration, period, seed })
+        }
+        "iso8608" => {
+            let cs = t.req_string("class")?;
+            let class = cs
+                .chars()
+                .next()
+                .filter(|_| cs.len() == 1)
+                .ok_or_else(|| t.err("class", format!("expected a class letter A to H, found `{cs}`")))?;
+            let upper = match t.string("level")?.as_deref() {
+                None | Some("mean") => false,
+                Some("upper") => true,
+                Some(o) => {
+                    return Err(t.err(
+                        "level",
+                        format!("expected \"mean\" (the class's geometric mean) or \"upper\", found `{o}`"),
+                    ))
+                }
+            };
+            let speed = ctx.positive(t, "speed", Dim::VELOCITY)?;
+            let duration = ctx.opt_positive(t, "duration", Dim::TIME, 60.0)?;
+            let f_lo = ctx.opt_positive(t, "f_lo", Dim::FREQUENCY, 0.5)?;
+            let f_hi = ctx.opt_positive(t, "f_hi", Dim::FREQUENCY, 50.0)?;
+            if f_hi <= f_lo {
+                return Err(t.err("f_hi", "the band needs f_lo < f_hi"));
+            }
+            let seed = t.integer("seed")?.unwrap_or(1);
+            let vehicle_file = t.string("vehicle")?;
+            let v_in = t.string("vehicle_input")?.unwrap_or_else(|| "road".into());
+            let v_out = t.string("vehicle_output")?.unwrap_or_else(|| "body".into());
+            let order = match quantity {
+                Quantity::Displacement => 0,
+                Quantity::Velocity => 1,
+                Quantity::Acceleration => 2,
+                Quantity::Force => return Err(t.err("quantity", "a road input is a motion, not a force")),
+            };
+            let path = vehicle_file.as_ref().map(|f| dir.join(f));
+            let vehicle = path.as_deref().map(|file| crate::road::Vehicle { file, input: &v_in, output: &v_out });
+            let signal = crate::road::road_signal(class, upper, speed, order, f_lo, f_hi, vehicle, duration, seed)
+                .map_err(|m| t.err(if vehicle_file.is_some() { "vehicle" } else { "class" }, m))?;
+            fs.get_or_insert((8.0 * f_hi).max(256.0));
+            finish(
+                t,
+                &[
+                    "class",
+                    "level",
+                    "speed",
+                    "duration",
+                    "f_lo",
+                    "f_hi",
+                    "seed",
+                    "vehicle",
+                    "vehicle_input",
+                    "vehicle_output",
+                ],
+            )?;
+            ExcitationSource::Generated(signal)
+        }
         "record" => {
             let file = t.string("file")?.map(PathBuf::from);
             let column = t.string("column")?.unwrap_or_else(|| name.to_string());
@@ -897,7 +978,9 @@ fn parse_excitation(
         other => {
             return Err(t.err(
                 "signal",
-                format!("unknown signal `{other}` (constant, harmonic, sweep, multisine, random, record)"),
+                format!(
+                    "unknown signal `{other}` (constant, harmonic, sweep, multisine, random, iso7096, iso8608, record)"
+                ),
             ))
         }
     };

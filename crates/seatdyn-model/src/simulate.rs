@@ -87,7 +87,10 @@ pub fn prepare(model: &Model, opts: &RunOptions) -> Result<Prepared, ModelError>
         let (signal, dur) = match &ex.source {
             ExcitationSource::Generated(s) => {
                 let d = match s {
-                    Signal::Random { duration, .. } | Signal::Sweep { duration, .. } => Some(*duration),
+                    Signal::Random { duration, .. }
+                    | Signal::Sweep { duration, .. }
+                    | Signal::Iso7096 { duration, .. }
+                    | Signal::Shaped { duration, .. } => Some(*duration),
                     _ => None,
                 };
                 (s.clone(), d)

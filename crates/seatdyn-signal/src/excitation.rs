@@ -8,6 +8,7 @@
 
 use crate::fdint::{apply_power, Band};
 use crate::interp::{upsample, Hermite5, Interpolation, SampledChannel};
+use crate::standard::{shaped_multisine, shaped_random, Iso7096};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
@@ -71,6 +72,12 @@ pub enum Signal {
     /// Band-limited Gaussian random signal with a flat PSD of this quantity between
     /// `f_lo` and `f_hi` (Hz), scaled to `rms` exactly, periodic over `duration`.
     Random { rms: f64, f_lo: f64, f_hi: f64, duration: f64, seed: u64 },
+    /// An ISO 7096 seat test input (acceleration), generated as a periodic multisine of
+    /// `period` s repeated over `duration` s ([`crate::standard::shaped_multisine`]).
+    Iso7096 { class: Iso7096, duration: f64, period: f64, seed: u64 },
+    /// Random signal with the PSD tabulated at frequencies `f` (Hz, increasing; linear
+    /// interpolation, zero outside), periodic over `duration`.
+    Shaped { f: Vec<f64>, g: Vec<f64>, duration: f64, seed: u64 },
     /// Samples at `t0 + k dt`. For base motion, `Cubic` means quintic Hermite
     /// interpolation of the frequency-domain-consistent displacement, velocity and
     /// acceleration samples, `BandLimited` the same after 8x band-limited upsampling;
@@ -142,6 +149,14 @@ impl Signal {
             Signal::Random { rms, f_lo, f_hi, duration, seed } => {
                 random_samples(*rms, *f_lo, *f_hi, *duration, *seed, fs)
             }
+            Signal::Iso7096 { class, duration, period, seed } => {
+                let (psd, _) = class.generation_psd(0.1, 40.0);
+                shaped_multisine(&psd, 0.1, 40.0, Some(class.target_rms()), *period, *duration, fs, *seed)
+            }
+            Signal::Shaped { f, g, duration, seed } => {
+                let psd = |x: f64| interpolate(f, g, x);
+                shaped_random(&psd, f[0], f[f.len() - 1], None, *duration, fs, *seed)
+            }
             _ => {
                 let tr = self.direct_track();
                 (0..n).map(|k| tr.eval(k as f64 / fs).x).collect()
@@ -160,7 +175,7 @@ impl Signal {
             Signal::Multisine { components } => {
                 Track::Sines { comps: components.iter().map(|&(a, f, p)| (a, 2.0 * PI * f, p)).collect(), offset: 0.0 }
             }
-            Signal::Sweep { .. } | Signal::Random { .. } => {
+            Signal::Sweep { .. } | Signal::Random { .. } | Signal::Iso7096 { .. } | Signal::Shaped { .. } => {
                 // Only reached through `samples` for non-random sweeps.
                 Track::Polynomial([0.0; 3])
             }
@@ -231,7 +246,7 @@ impl Signal {
                     .collect();
                 sampled_track(&vals, 0.0, 1.0 / opts.fs, quantity, opts.band, Interpolation::Cubic, false)
             }
-            Signal::Random { duration, .. } => {
+            Signal::Random { duration, .. } | Signal::Iso7096 { duration, .. } | Signal::Shaped { duration, .. } => {
                 let n = (duration * opts.fs).round() as usize;
                 let vals = self.samples(opts.fs, n);
                 // Periodic by construction: integrate without padding, whole record band.
@@ -271,6 +286,23 @@ impl Signal {
                     Ok(())
                 }
             }
+            Signal::Iso7096 { duration, period, .. } => {
+                if *duration <= 0.0 || *period <= 0.0 || *period > *duration {
+                    bad("ISO 7096 input needs 0 < period <= duration")
+                } else {
+                    Ok(())
+                }
+            }
+            Signal::Shaped { f, g, duration, .. } => {
+                if f.len() < 2 || f.len() != g.len() || f.windows(2).any(|w| w[1] <= w[0]) || g.iter().any(|v| *v < 0.0)
+                {
+                    bad("a shaped PSD needs increasing frequencies and non-negative values")
+                } else if *duration <= 0.0 {
+                    bad("duration must be > 0 s")
+                } else {
+                    Ok(())
+                }
+            }
             Signal::Record { values, dt, .. } => {
                 if values.len() < 4 {
                     bad("a record needs at least 4 samples")
@@ -283,6 +315,16 @@ impl Signal {
             _ => Ok(()),
         }
     }
+}
+
+/// Linear interpolation in a table, zero outside it.
+fn interpolate(f: &[f64], g: &[f64], x: f64) -> f64 {
+    if x < f[0] || x > f[f.len() - 1] {
+        return 0.0;
+    }
+    let i = f.partition_point(|v| *v <= x).clamp(1, f.len() - 1);
+    let s = (x - f[i - 1]) / (f[i] - f[i - 1]);
+    g[i - 1] + s * (g[i] - g[i - 1])
 }
 
 /// Amplitude and phase of the displacement whose `order`-th derivative is

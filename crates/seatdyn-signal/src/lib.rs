@@ -14,6 +14,7 @@ pub mod excitation;
 pub mod fdint;
 pub mod interp;
 pub mod spectral;
+pub mod standard;
 pub mod weighting;
 
 pub use excitation::{Kinematics, Quantity, Signal, SignalError, Track};
