@@ -1,5 +1,7 @@
 //! Standard excitations through model files: ISO 7096 classes and ISO 8608 roads.
 
+#![allow(clippy::needless_range_loop)]
+
 use seatdyn_model::linear::{Input, Kind, Linear, Response};
 use seatdyn_model::simulate::{prepare, RunOptions};
 use seatdyn_model::Model;
