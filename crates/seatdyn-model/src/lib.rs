@@ -7,7 +7,7 @@
 // Numerical kernels index several arrays in step; index loops read best there.
 #![allow(clippy::needless_range_loop)]
 
-mod doc;
+pub mod doc;
 pub mod elements;
 pub mod equilibrium;
 pub mod error;
@@ -16,6 +16,7 @@ pub mod model;
 pub mod records;
 pub mod road;
 pub mod simulate;
+pub mod sine;
 pub mod system;
 pub mod units;
 

@@ -531,6 +531,17 @@ impl Model {
         Ok(())
     }
 
+    /// Replaces the signal of excitation `name` (keeping its node and quantity).
+    pub fn replace_signal(&mut self, name: &str, signal: Signal) -> Result<(), ModelError> {
+        let file = self.file.clone();
+        let x =
+            self.excitations.iter_mut().find(|x| x.name == name).ok_or_else(|| {
+                ModelError::new(&file, None, Some(&format!("excitations.{name}")), "no such excitation")
+            })?;
+        x.source = ExcitationSource::Generated(signal);
+        Ok(())
+    }
+
     /// Parameter paths with SI values, for listings.
     pub fn param_list(&mut self) -> Vec<(String, f64)> {
         self.params_mut().into_iter().map(|(p, v)| (p, *v)).collect()

@@ -7,6 +7,7 @@
 pub mod commands;
 pub mod output;
 pub mod report;
+pub mod studies;
 
 pub use seatdyn_model as model;
 pub use seatdyn_signal as signal;

@@ -33,6 +33,14 @@ enum Command {
     Comfort(comfort::ComfortArgs),
     /// Exact frequency response of the model linearized at its static equilibrium.
     Frf(frf::FrfArgs),
+    /// Run a study file (one of the seed studies) and write its report.
+    Study {
+        /// Study name (`suspension-seat`) or study file.
+        name: String,
+        /// Output folder.
+        #[arg(long, default_value = "out/study")]
+        out: PathBuf,
+    },
     /// Linear modes (natural frequencies, damping ratios, mode shapes).
     Modes {
         model: PathBuf,
@@ -58,6 +66,7 @@ fn main() -> ExitCode {
         Command::Frf(a) => frf::frf(a),
         Command::Comfort(a) => comfort::comfort(a),
         Command::Modes { model, set } => frf::modes(model, &set),
+        Command::Study { name, out } => seatdyn::studies::run(&name, &out),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,

@@ -422,3 +422,28 @@ fn comfort_command_figures() {
         assert_eq!(out.status.code(), Some(2), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
     }
 }
+
+/// `seatdyn study suspension-seat` writes its report, curves and figures.
+#[test]
+fn study_suspension_seat_writes_its_report() {
+    let dir = tmpdir("study1");
+    let out = exe().current_dir(repo()).args(["study", "suspension-seat", "--out"]).arg(&dir).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    for f in [
+        "report.html",
+        "seat_transmissibility.csv",
+        "suspension_transmissibility.csv",
+        "cushion_loops.csv",
+        "linear_stepped_sine.csv",
+        "figure1.svg",
+        "figure4.svg",
+    ] {
+        assert!(dir.join(f).is_file(), "{f}");
+    }
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("preload 600 N") && text.contains("all settled: true"), "{text}");
+    let csv = std::fs::read_to_string(dir.join("seat_transmissibility.csv")).unwrap();
+    assert!(csv.starts_with("f,modulus_1,phase_deg_1,coherence_1,modulus_1.5"));
+    let out = exe().args(["study", "no-such-study"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+}

@@ -1,0 +1,34 @@
+//! Study files: each of the seed studies as one command that runs every step and
+//! writes one report (`seatdyn study NAME`).
+
+pub mod suspension_seat;
+
+use crate::commands::{bad, Failure};
+use std::path::{Path, PathBuf};
+
+/// Finds a study file: a path as given, or `studies/NAME.toml` in the current folder
+/// or in the source tree this binary was built from.
+pub fn locate(name: &str) -> Result<PathBuf, Failure> {
+    let direct = PathBuf::from(name);
+    if direct.is_file() {
+        return Ok(direct);
+    }
+    let candidates = [
+        PathBuf::from("studies").join(format!("{name}.toml")),
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../studies").join(format!("{name}.toml")),
+    ];
+    candidates
+        .into_iter()
+        .find(|p| p.is_file())
+        .ok_or_else(|| bad(format!("no study `{name}`: give a study file or one of: suspension-seat")))
+}
+
+/// Runs the study named by its file.
+pub fn run(name: &str, out: &Path) -> Result<(), Failure> {
+    let file = locate(name)?;
+    let stem = file.file_stem().and_then(|s| s.to_str()).unwrap_or("");
+    match stem {
+        "suspension-seat" => suspension_seat::run(&file, out),
+        _ => Err(bad(format!("{}: unknown study kind `{stem}` (known: suspension-seat)", file.display()))),
+    }
+}
