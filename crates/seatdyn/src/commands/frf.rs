@@ -34,17 +34,147 @@ pub struct FrfArgs {
     /// Highest frequency, Hz.
     #[arg(long, default_value_t = 50.0)]
     pub f_max: f64,
-    /// Number of frequencies (logarithmically spaced unless --linear).
+    /// Number of frequencies (logarithmically spaced unless --linear; 30 for --method sine
+    /// unless given).
     #[arg(long, default_value_t = 400)]
     pub points: usize,
     /// Linear frequency spacing.
     #[arg(long)]
     pub linear: bool,
+    /// exact (linearized state space), sine (stepped sine by simulation) or random
+    /// (H1 of simulated random runs); sine and random give transmissibility only.
+    #[arg(long, default_value = "exact")]
+    pub method: String,
+    /// sine/random: the excitation to drive (default: the one on the input node).
+    #[arg(long)]
+    pub excitation: Option<String>,
+    /// sine: harmonic amplitude(s) in the excitation's quantity (SI), comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "1.0")]
+    pub amplitudes: Vec<f64>,
+    /// random: values of the magnitude parameter, comma-separated (default: the file's).
+    #[arg(long, value_delimiter = ',')]
+    pub magnitudes: Vec<f64>,
+    /// random: the parameter the magnitudes set (default: `<excitation>.rms`).
+    #[arg(long)]
+    pub magnitude_param: Option<String>,
+    /// random: Welch segment length, samples.
+    #[arg(long, default_value_t = 1024)]
+    pub nperseg: usize,
     #[arg(long = "set", value_name = "PATH=VALUE")]
     pub set: Vec<String>,
     /// Output folder.
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
+}
+
+/// `seatdyn frf --method sine|random`: transmissibility by simulation, one curve per
+/// amplitude or magnitude.
+fn simulated(a: &FrfArgs, model: &Model, freqs: &[f64]) -> Result<(), Failure> {
+    let in_node = node(model, &a.input, "--input")?;
+    let out_name = a.output.as_deref().ok_or_else(|| bad("--output: give the response node (e.g. --output x2)"))?;
+    let out_node = out_name.split('.').next().unwrap_or(out_name);
+    node(model, out_node, "--output")?;
+    if a.kind != "transmissibility" {
+        return Err(bad(format!("--method {}: only --kind transmissibility is estimated by simulation", a.method)));
+    }
+    let excitation = match &a.excitation {
+        Some(e) => e.clone(),
+        None => model
+            .excitations
+            .iter()
+            .find(|x| x.node == in_node)
+            .map(|x| x.name.clone())
+            .ok_or_else(|| bad(format!("no excitation drives `{}`: give --excitation", a.input)))?,
+    };
+    let (input_ch, output_ch) = (format!("{}.a", a.input), format!("{out_node}.a"));
+    let mut curves: Vec<(String, Vec<f64>, Vec<nalgebra::Complex<f64>>, Vec<f64>)> = vec![];
+    match a.method.as_str() {
+        "sine" => {
+            for &amp in &a.amplitudes {
+                let pts = seatdyn_model::sine::stepped_sine(
+                    model,
+                    &excitation,
+                    amp,
+                    &input_ch,
+                    &output_ch,
+                    freqs,
+                    &Default::default(),
+                )?;
+                let unsettled: Vec<String> = pts.iter().filter(|p| !p.settled).map(|p| format!("{:.3}", p.f)).collect();
+                if !unsettled.is_empty() {
+                    eprintln!("warning: not settled within the cycle limit at {} Hz", unsettled.join(", "));
+                }
+                curves.push((
+                    format!("amplitude {amp}"),
+                    pts.iter().map(|p| p.f).collect(),
+                    pts.iter().map(|p| p.gain).collect(),
+                    pts.iter().map(|p| p.thd).collect(),
+                ));
+            }
+        }
+        "random" => {
+            let param = a.magnitude_param.clone().unwrap_or_else(|| format!("{excitation}.rms"));
+            let mut m = model.clone();
+            let mags = if a.magnitudes.is_empty() {
+                let v = m.param_list().into_iter().find(|(p, _)| *p == param).map(|(_, v)| v);
+                vec![v.ok_or_else(|| bad(format!("--magnitude-param `{param}`: no such parameter")))?]
+            } else {
+                a.magnitudes.clone()
+            };
+            let cfg = seatdyn_signal::spectral::WelchConfig {
+                nperseg: Some(a.nperseg),
+                ..seatdyn_signal::spectral::WelchConfig::new(1.0)
+            };
+            let runs = seatdyn_model::sine::random_frf(model, &param, &mags, &input_ch, &output_ch, &cfg)?;
+            for r in runs {
+                let keep: Vec<usize> = (0..r.f.len()).filter(|&i| r.f[i] >= a.f_min && r.f[i] <= a.f_max).collect();
+                curves.push((
+                    format!("{param} = {}", r.magnitude),
+                    keep.iter().map(|&i| r.f[i]).collect(),
+                    keep.iter().map(|&i| r.h1[i]).collect(),
+                    keep.iter().map(|&i| r.coherence[i]).collect(),
+                ));
+            }
+        }
+        o => return Err(bad(format!("--method `{o}`: expected exact, sine or random"))),
+    }
+    let third = if a.method == "sine" { "thd" } else { "coherence" };
+    let mut csv = format!("curve,f,modulus,phase_deg,{third}\n");
+    for (label, f, h, extra) in &curves {
+        for i in 0..f.len() {
+            let _ = writeln!(csv, "{label},{:e},{:e},{:e},{:e}", f[i], h[i].norm(), h[i].arg().to_degrees(), extra[i]);
+        }
+    }
+    let moduli: Vec<Vec<f64>> = curves.iter().map(|c| c.2.iter().map(|h| h.norm()).collect()).collect();
+    let lines = curves.iter().zip(&moduli).map(|(c, m)| Line { label: &c.0, x: &c.1, y: m }).collect();
+    let title = format!("{} — {output_ch} / {input_ch} by {}", model.name, a.method);
+    let svg = figure_svg(&Figure {
+        title: &title,
+        x_label: "frequency (Hz)",
+        y_label: "modulus",
+        x_log: true,
+        y_log: false,
+        lines,
+    });
+    let mut text = format!("{title}\n");
+    for (label, f, h, _) in &curves {
+        if let Some(i) = (0..f.len()).max_by(|&i, &j| h[i].norm().total_cmp(&h[j].norm())) {
+            let _ = writeln!(text, "{label}: peak modulus {:.4} at {:.3} Hz", h[i].norm(), f[i]);
+        }
+    }
+    std::fs::create_dir_all(&a.out)
+        .map_err(|e| bad(format!("cannot create output folder {}: {e}", a.out.display())))?;
+    for (name, bytes) in [
+        ("frf.csv", csv.into_bytes()),
+        ("frf_modulus.svg", svg.clone().into_bytes()),
+        ("frf.html", html_page("seatdyn frf", &text, &[svg]).into_bytes()),
+    ] {
+        let p = a.out.join(name);
+        write_atomic(&p, &bytes)
+            .map_err(|e| Failure { code: 1, message: format!("cannot write {}: {e}", p.display()) })?;
+    }
+    eprint!("{text}");
+    Ok(())
 }
 
 /// The model at its static equilibrium, ready to linearize.
@@ -88,6 +218,14 @@ pub fn modes_table(model: &Model, modes: &[Mode]) -> String {
 /// modulus and phase plots and `frf.html` with the linear modes.
 pub fn frf(a: FrfArgs) -> Result<(), Failure> {
     let model = load(&a.model, &a.set)?;
+    if a.method != "exact" {
+        if !(a.f_min > 0.0 && a.f_max > a.f_min && a.points >= 2) {
+            return Err(bad("frequency grid: need 0 < --f-min < --f-max and --points >= 2"));
+        }
+        let n = if a.method == "sine" && a.points == 400 { 30 } else { a.points };
+        let freqs: Vec<f64> = (0..n).map(|k| a.f_min * (a.f_max / a.f_min).powf(k as f64 / (n - 1) as f64)).collect();
+        return simulated(&a, &model, &freqs);
+    }
     let prep = equilibrium_state(&model)?;
     let sys = &prep.system;
     let in_node = node(&model, &a.input, "--input")?;
