@@ -3,7 +3,7 @@
 # usage: bash bench/run.sh        (needs python3 with numpy and scipy)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cargo build --release -q
+cargo build --release -q --workspace
 bin=target/release/seatdyn
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
@@ -38,3 +38,18 @@ echo "== Bouc-Wen benchmark, sine-sweep test input (153 000 output samples)"
 sw=../shared/data/boucwen/test_sinesweep.csv
 bw_cmd=$(best_of 5 $bin simulate models/boucwen-benchmark.toml --input u=$sw --out "$out/bw")
 echo "seatdyn integration $(field "$out/bw/summary.json" wall_time_s) s, whole command (read CSV, run, write CSV) ${bw_cmd} s"
+
+echo
+echo "== spectral kernels: Welch on 2^24 samples (nperseg 4096), Wk + VDV of one hour at 1 kHz"
+rs=$(target/release/spectral_bench)
+echo "$rs"
+py=$(python3 bench/welch_scipy.py)
+echo "$py"
+a=$(echo "$rs" | awk '/^welch_2/{print $2}')
+b=$(echo "$py" | awk '/^scipy_welch/{print $2}')
+python3 -c "print('ratio scipy/seatdyn welch: %.1fx' % ($b/$a))"
+
+echo
+echo "== study 1 report (seatdyn study suspension-seat: three magnitudes x two models, loops, stepped sine)"
+st=$(best_of 3 $bin study suspension-seat --out "$out/study")
+echo "seatdyn study suspension-seat ${st} s (2 cores)"

@@ -126,15 +126,40 @@ impl Weighting {
         self.response(f).norm()
     }
 
+    /// The weighting as one rational function of `s`: numerator and denominator
+    /// coefficients in ascending powers (the stages multiplied out).
+    fn rational(self) -> (Vec<f64>, Vec<f64>) {
+        let mul = |p: &[f64], q: &[f64]| -> Vec<f64> {
+            let mut r = vec![0.0; p.len() + q.len() - 1];
+            for (i, a) in p.iter().enumerate() {
+                for (j, b) in q.iter().enumerate() {
+                    r[i + j] += a * b;
+                }
+            }
+            r
+        };
+        let (mut num, mut den) = (vec![1.0], vec![1.0]);
+        for (b, a) in self.stages(&|w| w) {
+            num = mul(&num, &b);
+            den = mul(&den, &a);
+        }
+        (num, den)
+    }
+
     /// Weights a signal sampled at `fs` in the frequency domain: exact magnitude and
-    /// phase of the analog weighting on every FFT bin of the zero-padded record.
+    /// phase of the analog weighting on every FFT bin of the record, zero-padded by 20 s
+    /// (longer than the weightings' memory, so the circular wrap is negligible) to a
+    /// length with small prime factors.
     pub fn apply_fft(self, x: &[f64], fs: f64) -> Vec<f64> {
         use realfft::RealFftPlanner;
         let n = x.len();
         if n == 0 {
             return vec![];
         }
-        let len = (2 * n).next_power_of_two();
+        let pad = if self == Weighting::Wf { 200.0 } else { 20.0 };
+        let len = next_fast_len(n + (pad * fs).ceil() as usize);
+        let (num, den) = self.rational();
+        let horner = |c: &[f64], s: Complex64| c.iter().rev().fold(Complex64::new(0.0, 0.0), |acc, v| acc * s + v);
         let mut planner = RealFftPlanner::<f64>::new();
         let fwd = planner.plan_fft_forward(len);
         let inv = planner.plan_fft_inverse(len);
@@ -143,7 +168,8 @@ impl Weighting {
         let mut spec = fwd.make_output_vec();
         fwd.process(&mut buf, &mut spec).expect("fft length");
         for (k, c) in spec.iter_mut().enumerate() {
-            *c *= self.response(k as f64 * fs / len as f64);
+            let s = Complex64::new(0.0, 2.0 * PI * k as f64 * fs / len as f64);
+            *c *= horner(&num, s) / horner(&den, s);
         }
         // The Nyquist bin of a real signal must stay real.
         if let Some(last) = spec.last_mut() {
@@ -181,6 +207,25 @@ impl Weighting {
             .collect();
         Some(WeightingFilter { sections, fs })
     }
+}
+
+/// The smallest `2^a 3^b 5^c` at least `n` (fast FFT sizes).
+fn next_fast_len(n: usize) -> usize {
+    let mut best = n.next_power_of_two();
+    let mut p5 = 1usize;
+    while p5 < best {
+        let mut p35 = p5;
+        while p35 < best {
+            let mut v = p35;
+            while v < n {
+                v *= 2;
+            }
+            best = best.min(v);
+            p35 *= 3;
+        }
+        p5 *= 5;
+    }
+    best
 }
 
 /// One digital second-order section, `y = b0 x + b1 x1 + b2 x2 - a1 y1 - a2 y2`.
