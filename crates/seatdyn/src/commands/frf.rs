@@ -67,6 +67,9 @@ pub struct FrfArgs {
     pub out: PathBuf,
 }
 
+/// One simulated curve: label, frequencies (Hz), complex gain, and THD or coherence.
+type Curve = (String, Vec<f64>, Vec<nalgebra::Complex<f64>>, Vec<f64>);
+
 /// `seatdyn frf --method sine|random`: transmissibility by simulation, one curve per
 /// amplitude or magnitude.
 fn simulated(a: &FrfArgs, model: &Model, freqs: &[f64]) -> Result<(), Failure> {
@@ -87,7 +90,7 @@ fn simulated(a: &FrfArgs, model: &Model, freqs: &[f64]) -> Result<(), Failure> {
             .ok_or_else(|| bad(format!("no excitation drives `{}`: give --excitation", a.input)))?,
     };
     let (input_ch, output_ch) = (format!("{}.a", a.input), format!("{out_node}.a"));
-    let mut curves: Vec<(String, Vec<f64>, Vec<nalgebra::Complex<f64>>, Vec<f64>)> = vec![];
+    let mut curves: Vec<Curve> = vec![];
     match a.method.as_str() {
         "sine" => {
             for &amp in &a.amplitudes {
