@@ -40,6 +40,9 @@ enum Command {
         /// Output folder.
         #[arg(long, default_value = "out/study")]
         out: PathBuf,
+        /// Also write the figures as PNG.
+        #[arg(long)]
+        png: bool,
     },
     /// Linear modes (natural frequencies, damping ratios, mode shapes).
     Modes {
@@ -66,7 +69,7 @@ fn main() -> ExitCode {
         Command::Frf(a) => frf::frf(a),
         Command::Comfort(a) => comfort::comfort(a),
         Command::Modes { model, set } => frf::modes(model, &set),
-        Command::Study { name, out } => seatdyn::studies::run(&name, &out),
+        Command::Study { name, out, png } => seatdyn::studies::run(&name, &out, png),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,

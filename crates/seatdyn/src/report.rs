@@ -1,4 +1,7 @@
-//! Plots (SVG, drawn with plotters) and self-contained HTML reports.
+//! Plots (SVG and PNG, drawn with plotters) and self-contained HTML reports.
+//!
+//! Text is laid out with a bundled DejaVu Sans (assets/, Bitstream Vera licence), so
+//! plots look the same on every machine and need no system fonts.
 
 use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
 use plotters::prelude::*;
@@ -53,8 +56,55 @@ fn bounds<'a>(vals: impl Iterator<Item = &'a f64>, log: bool) -> (f64, f64) {
     }
 }
 
+static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+
+/// Registers the bundled font as "sans-serif" (once).
+fn register_font() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
+    });
+}
+
 /// The figure as an SVG document (900 x 320 px).
 pub fn figure_svg(fig: &Figure) -> String {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (900, 320)).into_drawing_area();
+        render(&root, fig);
+        let _ = root.present();
+    }
+    svg
+}
+
+/// The figure as a PNG file (1350 x 480 px) at `path`, written to a temporary file in
+/// the same folder and renamed into place.
+pub fn figure_png(fig: &Figure, path: &std::path::Path) -> std::io::Result<()> {
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(std::path::Path::new("."));
+    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("figure.png");
+    let tmp = dir.join(format!(".{}.{}.tmp.png", name, std::process::id()));
+    {
+        let root = BitMapBackend::new(&tmp, (1350, 480)).into_drawing_area();
+        render(&root, fig);
+        root.present().map_err(|e| std::io::Error::other(e.to_string()))?;
+    }
+    std::fs::rename(&tmp, path).inspect_err(|_| {
+        let _ = std::fs::remove_file(&tmp);
+    })
+}
+
+/// The figure as SVG, also written as PNG to `png` when given (commands' `--png`).
+pub fn emit(fig: &Figure, png: Option<&std::path::Path>) -> Result<String, crate::commands::Failure> {
+    if let Some(p) = png {
+        figure_png(fig, p)
+            .map_err(|e| crate::commands::Failure { code: 1, message: format!("cannot write {}: {e}", p.display()) })?;
+    }
+    Ok(figure_svg(fig))
+}
+
+/// Draws `fig` on any plotters backend.
+fn render<DB: DrawingBackend>(root: &DrawingArea<DB, plotters::coord::Shift>, fig: &Figure) {
+    register_font();
     // Only points that will be drawn set the ranges.
     let drawn = |l: &'_ Line<'_>| -> Vec<(f64, f64)> {
         l.x.iter()
@@ -65,29 +115,24 @@ pub fn figure_svg(fig: &Figure) -> String {
     };
     let pts: Vec<Vec<(f64, f64)>> = fig.lines.iter().map(drawn).collect();
     let (x0, x1) = bounds(pts.iter().flatten().map(|p| &p.0), fig.x_log);
+    let _ = root.fill(&WHITE);
     // A log axis over less than about a decade shows no labels: draw it linear.
     let (mut y0, mut y1) = bounds(pts.iter().flatten().map(|p| &p.1), fig.y_log);
     let y_log = fig.y_log && y1 / y0 > 20.0;
     if fig.y_log && !y_log {
         (y0, y1) = bounds(pts.iter().flatten().map(|p| &p.1), false);
     }
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (900, 320)).into_drawing_area();
-        let _ = root.fill(&WHITE);
-        match (fig.x_log, y_log) {
-            (false, false) => draw(&root, fig, x0..x1, y0..y1, false),
-            (true, false) => draw(&root, fig, (x0..x1).log_scale(), y0..y1, false),
-            (false, true) => draw(&root, fig, x0..x1, (y0..y1).log_scale(), true),
-            (true, true) => draw(&root, fig, (x0..x1).log_scale(), (y0..y1).log_scale(), true),
-        }
-        let _ = root.present();
+    match (fig.x_log, y_log) {
+        (false, false) => draw(root, fig, x0..x1, y0..y1, false),
+        (true, false) => draw(root, fig, (x0..x1).log_scale(), y0..y1, false),
+        (false, true) => draw(root, fig, x0..x1, (y0..y1).log_scale(), true),
+        (true, true) => draw(root, fig, (x0..x1).log_scale(), (y0..y1).log_scale(), true),
     }
-    svg
 }
 
-fn draw<X, Y>(root: &DrawingArea<SVGBackend, plotters::coord::Shift>, fig: &Figure, xr: X, yr: Y, y_log: bool)
+fn draw<DB, X, Y>(root: &DrawingArea<DB, plotters::coord::Shift>, fig: &Figure, xr: X, yr: Y, y_log: bool)
 where
+    DB: DrawingBackend,
     X: AsRangedCoord<Value = f64>,
     Y: AsRangedCoord<Value = f64>,
     X::CoordDescType: ValueFormatter<f64>,

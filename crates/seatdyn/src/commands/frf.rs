@@ -3,7 +3,7 @@
 
 use super::{bad, load, Failure};
 use crate::output::write_atomic;
-use crate::report::{figure_svg, html_page, Figure, Line};
+use crate::report::{emit, html_page, Figure, Line};
 use seatdyn_model::linear::{Input, Kind, Linear, Mode, Response};
 use seatdyn_model::simulate::{prepare, Prepared, RunOptions};
 use seatdyn_model::Model;
@@ -65,6 +65,9 @@ pub struct FrfArgs {
     /// Output folder.
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
+    /// Also write the plots as PNG.
+    #[arg(long)]
+    pub png: bool,
 }
 
 /// One simulated curve: label, frequencies (Hz), complex gain, and THD or coherence.
@@ -151,14 +154,11 @@ fn simulated(a: &FrfArgs, model: &Model, freqs: &[f64]) -> Result<(), Failure> {
     let moduli: Vec<Vec<f64>> = curves.iter().map(|c| c.2.iter().map(|h| h.norm()).collect()).collect();
     let lines = curves.iter().zip(&moduli).map(|(c, m)| Line { label: &c.0, x: &c.1, y: m }).collect();
     let title = format!("{} — {output_ch} / {input_ch} by {}", model.name, a.method);
-    let svg = figure_svg(&Figure {
-        title: &title,
-        x_label: "frequency (Hz)",
-        y_label: "modulus",
-        x_log: true,
-        y_log: false,
-        lines,
-    });
+    std::fs::create_dir_all(&a.out)
+        .map_err(|e| bad(format!("cannot create output folder {}: {e}", a.out.display())))?;
+    let png = a.png.then(|| a.out.join("frf_modulus.png"));
+    let fig = Figure { title: &title, x_label: "frequency (Hz)", y_label: "modulus", x_log: true, y_log: false, lines };
+    let svg = emit(&fig, png.as_deref())?;
     let mut text = format!("{title}\n");
     for (label, f, h, _) in &curves {
         if let Some(i) = (0..f.len()).max_by(|&i, &j| h[i].norm().total_cmp(&h[j].norm())) {
@@ -305,23 +305,28 @@ pub fn frf(a: FrfArgs) -> Result<(), Failure> {
     let label = format!("{} ({}) / {}", a.output.as_deref().unwrap_or("driving force"), a.kind, a.input);
     let title = format!("{} — {label}", model.name);
     let y_label = format!("modulus ({unit})");
+    std::fs::create_dir_all(&a.out)
+        .map_err(|e| bad(format!("cannot create output folder {}: {e}", a.out.display())))?;
+    let png = |n: &str| a.png.then(|| a.out.join(n));
+    let modulus_fig = Figure {
+        title: &title,
+        x_label: "frequency (Hz)",
+        y_label: &y_label,
+        x_log: true,
+        y_log: true,
+        lines: vec![Line { label: &label, x: &freqs, y: &modulus }],
+    };
+    let phase_fig = Figure {
+        title: "phase",
+        x_label: "frequency (Hz)",
+        y_label: "phase (degrees)",
+        x_log: true,
+        y_log: false,
+        lines: vec![Line { label: &label, x: &freqs, y: &phase }],
+    };
     let figs = vec![
-        figure_svg(&Figure {
-            title: &title,
-            x_label: "frequency (Hz)",
-            y_label: &y_label,
-            x_log: true,
-            y_log: true,
-            lines: vec![Line { label: &label, x: &freqs, y: &modulus }],
-        }),
-        figure_svg(&Figure {
-            title: "phase",
-            x_label: "frequency (Hz)",
-            y_label: "phase (degrees)",
-            x_log: true,
-            y_log: false,
-            lines: vec![Line { label: &label, x: &freqs, y: &phase }],
-        }),
+        emit(&modulus_fig, png("frf_modulus.png").as_deref())?,
+        emit(&phase_fig, png("frf_phase.png").as_deref())?,
     ];
     let modes = lin.modes();
     let peak = (0..freqs.len()).filter(|&i| modulus[i].is_finite()).max_by(|&i, &j| modulus[i].total_cmp(&modulus[j]));

@@ -3,7 +3,7 @@
 use super::comfort::figures_json;
 use super::{bad, load, Failure};
 use crate::output::{channel_stats, timeseries_csv, write_atomic};
-use crate::report::{figure_svg, html_page, Figure, Line};
+use crate::report::{emit, html_page, Figure, Line};
 use seatdyn_model::simulate::{prepare, RunOptions};
 use seatdyn_signal::comfort::{comfort_reaction, figures};
 use seatdyn_solve::Method;
@@ -38,11 +38,14 @@ pub struct SimulateArgs {
     /// Output folder.
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
+    /// Also write the report's plots as PNG.
+    #[arg(long)]
+    pub png: bool,
 }
 
 /// Runs `seatdyn simulate`.
 pub fn run(args: SimulateArgs) -> Result<(), Failure> {
-    let SimulateArgs { model: model_path, set, input, duration, fs, method, rtol, atol, out } = args;
+    let SimulateArgs { model: model_path, set, input, duration, fs, method, rtol, atol, out, png } = args;
     let model = load(&model_path, &set)?;
     let mut inputs = BTreeMap::new();
     for i in &input {
@@ -151,14 +154,9 @@ pub fn run(args: SimulateArgs) -> Result<(), Failure> {
             let title = format!("{} — {what}", model.name);
             let y_label = format!("{what} ({unit})");
             let lines = names.iter().zip(&data).map(|(n, y)| Line { label: n, x: &t, y }).collect();
-            figs.push(figure_svg(&Figure {
-                title: &title,
-                x_label: "t (s)",
-                y_label: &y_label,
-                x_log: false,
-                y_log: false,
-                lines,
-            }));
+            let fig = Figure { title: &title, x_label: "t (s)", y_label: &y_label, x_log: false, y_log: false, lines };
+            let png_path = png.then(|| out.join(format!("{what}.png")));
+            figs.push(emit(&fig, png_path.as_deref())?);
         }
     }
     let text = format!(

@@ -3,7 +3,7 @@
 
 use super::{bad, Failure};
 use crate::output::write_atomic;
-use crate::report::{figure_svg, html_page, Figure, Line};
+use crate::report::{emit, html_page, Figure, Line};
 use seatdyn_model::records::load_columns;
 use seatdyn_signal::spectral::{frequency_response, welch, Detrend, Scaling, SpectralError, WelchConfig, Window};
 use std::fmt::Write as _;
@@ -36,6 +36,9 @@ pub struct WelchArgs {
     /// Output folder.
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
+    /// Also write the plots as PNG.
+    #[arg(long)]
+    pub png: bool,
 }
 
 /// Arguments of `seatdyn spectrum`.
@@ -128,14 +131,11 @@ pub fn spectrum(a: SpectrumArgs) -> Result<(), Failure> {
     let unit = if cfg.scaling == Scaling::Density { "units^2/Hz" } else { "units^2" };
     let lines = names.iter().zip(&spectra).map(|(n, s)| Line { label: n, x: &s.f[1..], y: &s.p[1..] }).collect();
     let title = format!("PSD — {}", a.file.display());
-    let svg = figure_svg(&Figure {
-        title: &title,
-        x_label: "frequency (Hz)",
-        y_label: unit,
-        x_log: true,
-        y_log: true,
-        lines,
-    });
+    std::fs::create_dir_all(&a.welch.out)
+        .map_err(|e| bad(format!("cannot create output folder {}: {e}", a.welch.out.display())))?;
+    let png = a.welch.png.then(|| a.welch.out.join("spectrum.png"));
+    let fig = Figure { title: &title, x_label: "frequency (Hz)", y_label: unit, x_log: true, y_log: true, lines };
+    let svg = emit(&fig, png.as_deref())?;
     let mut text = format!(
         "{}: fs {} Hz, {} samples, window {}, nperseg {}, {} segments, resolution {:.4} Hz\n",
         a.file.display(),
@@ -187,21 +187,33 @@ pub fn transmissibility(a: TransmissibilityArgs) -> Result<(), Failure> {
     let (modulus_kept, phase_kept) = (keep(&modulus), keep(&phase));
     let peak =
         (1..r.f.len()).filter(|&i| modulus_kept[i].is_finite()).max_by(|&i, &j| modulus[i].total_cmp(&modulus[j]));
-    let mk = |title: &str, y_label: &str, y: &[f64], y_log: bool| {
-        figure_svg(&Figure {
-            title,
-            x_label: "frequency (Hz)",
-            y_label,
-            x_log: true,
-            y_log,
-            lines: vec![Line { label: &label, x: f, y: &y[1..] }],
-        })
+    std::fs::create_dir_all(&a.welch.out)
+        .map_err(|e| bad(format!("cannot create output folder {}: {e}", a.welch.out.display())))?;
+    let mk = |name: &str, title: &str, y_label: &str, y: &[f64], y_log: bool| {
+        let png = a.welch.png.then(|| a.welch.out.join(format!("{name}.png")));
+        emit(
+            &Figure {
+                title,
+                x_label: "frequency (Hz)",
+                y_label,
+                x_log: true,
+                y_log,
+                lines: vec![Line { label: &label, x: f, y: &y[1..] }],
+            },
+            png.as_deref(),
+        )
     };
     let est = a.estimator.to_uppercase();
     let figs = vec![
-        mk(&format!("transmissibility modulus ({est}) — {label}"), "modulus", &modulus_kept, true),
-        mk("phase", "phase (degrees)", &phase_kept, false),
-        mk("coherence", "coherence", &coh, false),
+        mk(
+            "transmissibility_modulus",
+            &format!("transmissibility modulus ({est}) — {label}"),
+            "modulus",
+            &modulus_kept,
+            true,
+        )?,
+        mk("transmissibility_phase", "phase", "phase (degrees)", &phase_kept, false)?,
+        mk("coherence", "coherence", "coherence", &coh, false)?,
     ];
     let mut text = format!(
         "{}: {label}, estimator {est}, fs {} Hz, {} segments, resolution {:.4} Hz\n",

@@ -24,11 +24,11 @@ pub fn locate(name: &str) -> Result<PathBuf, Failure> {
 }
 
 /// Runs the study named by its file.
-pub fn run(name: &str, out: &Path) -> Result<(), Failure> {
+pub fn run(name: &str, out: &Path, png: bool) -> Result<(), Failure> {
     let file = locate(name)?;
     let stem = file.file_stem().and_then(|s| s.to_str()).unwrap_or("");
     match stem {
-        "suspension-seat" => suspension_seat::run(&file, out),
+        "suspension-seat" => suspension_seat::run(&file, out, png),
         _ => Err(bad(format!("{}: unknown study kind `{stem}` (known: suspension-seat)", file.display()))),
     }
 }

@@ -6,7 +6,7 @@
 
 use crate::commands::{bad, Failure};
 use crate::output::write_atomic;
-use crate::report::{figure_svg, html_page, Figure, Line};
+use crate::report::{emit, html_page, Figure, Line};
 use seatdyn_model::doc::{Reader, Source};
 use seatdyn_model::elements::Law;
 use seatdyn_model::linear::{Input, Kind, Linear, Response};
@@ -148,7 +148,7 @@ fn cushion_loop(
 }
 
 /// Runs the study described by `file` and writes its report into `out`.
-pub fn run(file: &Path, out: &Path) -> Result<(), Failure> {
+pub fn run(file: &Path, out: &Path, png: bool) -> Result<(), Failure> {
     let started = std::time::Instant::now();
     let fname = file.display().to_string();
     let text = std::fs::read_to_string(file).map_err(|e| bad(format!("{fname}: cannot read the study file: {e}")))?;
@@ -231,32 +231,31 @@ pub fn run(file: &Path, out: &Path) -> Result<(), Failure> {
         Line { label: "exact (linearized state space)", x: lf, y: lm },
         Line { label: "stepped sine, 1 m/s² amplitude", x: &sine_x, y: &sine_y },
     ];
-    let fig = |title: &str, x_label: &str, y_label: &str, x_log: bool, lines: Vec<Line>| {
-        figure_svg(&Figure { title, x_label, y_label, x_log, y_log: false, lines })
-    };
-    let figs = vec![
-        fig(
+    std::fs::create_dir_all(out).map_err(|e| bad(format!("cannot create output folder {}: {e}", out.display())))?;
+    let mut figs = vec![];
+    let specs: [(&str, &str, &str, bool, Vec<Line>); 4] = [
+        (
             "Complete seat transmissibility x2/base (H1), cf. source Figure 11",
             "frequency (Hz)",
             "modulus",
             true,
             seat_lines,
         ),
-        fig(
+        (
             "Suspension mechanism transmissibility top/base (H1), cf. source Figure 8",
             "frequency (Hz)",
             "modulus",
             true,
             susp_lines,
         ),
-        fig(
-            &format!("Cushion force-deflection at {preload} N preload, {loop_freq} Hz, cf. source Figure 9"),
+        (
+            "Cushion force-deflection at the preload, cf. source Figure 9",
             "deflection (mm)",
             "reaction force (N)",
             false,
             loop_lines,
         ),
-        fig(
+        (
             "Linear comparison model: exact transmissibility and stepped sine",
             "frequency (Hz)",
             "modulus",
@@ -264,6 +263,10 @@ pub fn run(file: &Path, out: &Path) -> Result<(), Failure> {
             lin_lines,
         ),
     ];
+    for (k, (title, x_label, y_label, x_log, lines)) in specs.into_iter().enumerate() {
+        let png_path = png.then(|| out.join(format!("figure{}.png", k + 1)));
+        figs.push(emit(&Figure { title, x_label, y_label, x_log, y_log: false, lines }, png_path.as_deref())?);
+    }
 
     // Summary.
     let mut s = format!("{title}\nstudy file {fname}\n\n");
@@ -328,7 +331,6 @@ pub fn run(file: &Path, out: &Path) -> Result<(), Failure> {
     );
     let _ = writeln!(s, "\nwall time {:.2} s", started.elapsed().as_secs_f64());
 
-    std::fs::create_dir_all(out).map_err(|e| bad(format!("cannot create output folder {}: {e}", out.display())))?;
     let write = |name: &str, bytes: &[u8]| -> Result<(), Failure> {
         let p = out.join(name);
         write_atomic(&p, bytes).map_err(|e| Failure { code: 1, message: format!("cannot write {}: {e}", p.display()) })
