@@ -9,7 +9,7 @@ use crate::records::load_column;
 use crate::system::System;
 use seatdyn_signal::excitation::TrackOptions;
 use seatdyn_signal::{Quantity, Signal, Track};
-use seatdyn_solve::{integrate, Method, OdeSystem, Options, Stats, Stop};
+use seatdyn_solve::{integrate_switching, Method, OdeSystem, Options, Stats};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
@@ -211,9 +211,16 @@ impl Prepared {
         // The first sample is the start state itself.
         self.system.channels(0.0, &y, &mut scratch, &mut fe, &mut data);
         k += 1;
-        while k < n {
-            let sys = &self.system;
-            let stop = integrate(sys, self.method, &mut t, &mut y, t_end, &self.options, &mut h, &mut stats, |d| {
+        integrate_switching(
+            &mut self.system,
+            self.method,
+            &mut t,
+            &mut y,
+            t_end,
+            &self.options,
+            &mut h,
+            &mut stats,
+            |sys, d| {
                 while k < n {
                     let tk = k as f64 / fs;
                     if tk > d.t1() {
@@ -224,20 +231,13 @@ impl Prepared {
                     k += 1;
                 }
                 progress(d.t1());
-            })
-            .map_err(|e| ModelError::new(&self.file, None, None, format!("integration failed: {e}")))?;
-            match stop {
-                Stop::Reached => {
-                    // Samples at t_end exactly are emitted by the last step.
-                    while k < n {
-                        self.system.channels(k as f64 / fs, &y, &mut scratch, &mut fe, &mut data);
-                        k += 1;
-                    }
-                }
-                Stop::Event { index } => {
-                    self.system.handle_event(index, t, &mut y);
-                }
-            }
+            },
+        )
+        .map_err(|e| ModelError::new(&self.file, None, None, format!("integration failed: {e}")))?;
+        // Samples at t_end exactly are emitted by the last step; guard rounding.
+        while k < n {
+            self.system.channels(k as f64 / fs, &y, &mut scratch, &mut fe, &mut data);
+            k += 1;
         }
         Ok(Output { names, data, fs, stats, method: self.method })
     }

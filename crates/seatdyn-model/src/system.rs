@@ -9,7 +9,7 @@
 use crate::elements::{FrictionModel, FrictionPhase, Law, LocalJac};
 use crate::model::{Model, NodeKind};
 use seatdyn_signal::{Kinematics, Track};
-use seatdyn_solve::{Direction, OdeSystem};
+use seatdyn_solve::{Direction, OdeSystem, Switching};
 
 #[derive(Debug, Clone)]
 enum Slot {
@@ -702,5 +702,11 @@ impl OdeSystem for System {
             }
         }
         Direction::Both
+    }
+}
+
+impl Switching for System {
+    fn on_event(&mut self, index: usize, t: f64, y: &mut [f64]) {
+        self.handle_event(index, t, y);
     }
 }

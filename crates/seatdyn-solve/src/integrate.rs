@@ -42,6 +42,41 @@ impl Dense<'_> {
     }
 }
 
+/// A system whose events may switch its mode (stick/slip) or need a restart (kinks).
+pub trait Switching: OdeSystem {
+    /// Acts on event `index` at `(t, y)`: may change `y` and the system's mode.
+    fn on_event(&mut self, _index: usize, _t: f64, _y: &mut [f64]) {}
+}
+
+/// Integrates from `(*t, y)` to `t_end`, restarting at every event after letting the
+/// system act on it; `on_step` sees the system and every accepted step's dense output.
+#[allow(clippy::too_many_arguments)]
+pub fn integrate_switching<S, F>(
+    sys: &mut S,
+    method: Method,
+    t: &mut f64,
+    y: &mut [f64],
+    t_end: f64,
+    opts: &Options,
+    h: &mut f64,
+    stats: &mut Stats,
+    mut on_step: F,
+) -> Result<(), SolveError>
+where
+    S: Switching,
+    F: FnMut(&S, &Dense),
+{
+    while *t < t_end {
+        let s: &S = sys;
+        let stop = integrate(s, method, t, y, t_end, opts, h, stats, |d| on_step(s, d))?;
+        match stop {
+            Stop::Reached => break,
+            Stop::Event { index } => sys.on_event(index, *t, y),
+        }
+    }
+    Ok(())
+}
+
 /// Integrates `sys` from `(*t, y)` towards `t_end` with `method`, calling `on_step`
 /// with the dense output of every accepted step. On return `*t` and `y` hold the state
 /// reached (at `t_end` or at an event) and `*h` the step size to continue with (pass 0

@@ -18,7 +18,7 @@ mod radau5;
 mod stepper;
 mod system;
 
-pub use integrate::{integrate, Dense, Stop};
+pub use integrate::{integrate, integrate_switching, Dense, Stop, Switching};
 pub use system::{Direction, OdeSystem};
 
 /// The integration method.
