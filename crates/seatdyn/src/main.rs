@@ -2,7 +2,7 @@
 //! `seatdyn::commands`).
 
 use clap::{Parser, Subcommand};
-use seatdyn::commands::{comfort, frf, inspect, simulate, spectrum, Failure};
+use seatdyn::commands::{comfort, dynamics, frf, inspect, simulate, spectrum, Failure};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -33,6 +33,12 @@ enum Command {
     Comfort(comfort::ComfortArgs),
     /// Exact frequency response of the model linearized at its static equilibrium.
     Frf(frf::FrfArgs),
+    /// Lyapunov exponents of a periodically forced model (Benettin, exact tangent dynamics).
+    Lyapunov(dynamics::LyapunovArgs),
+    /// Stroboscopic Poincare section with time history, phase portrait, spectrum and regime.
+    Poincare(dynamics::PoincareArgs),
+    /// Orbit (bifurcation) diagram over a parameter, with regime labels.
+    Bifurcation(dynamics::BifurcationArgs),
     /// Run a study file (one of the seed studies) and write its report.
     Study {
         /// Study name (`suspension-seat`) or study file.
@@ -68,6 +74,9 @@ fn main() -> ExitCode {
         Command::Transmissibility(a) => spectrum::transmissibility(a),
         Command::Frf(a) => frf::frf(a),
         Command::Comfort(a) => comfort::comfort(a),
+        Command::Lyapunov(a) => dynamics::lyapunov(a),
+        Command::Poincare(a) => dynamics::poincare(a),
+        Command::Bifurcation(a) => dynamics::bifurcation(a),
         Command::Modes { model, set } => frf::modes(model, &set),
         Command::Study { name, out, png } => seatdyn::studies::run(&name, &out, png),
     };

@@ -22,6 +22,8 @@ pub struct Figure<'a> {
     pub x_log: bool,
     pub y_log: bool,
     pub lines: Vec<Line<'a>>,
+    /// Draw dots instead of lines (Poincare sections, orbit diagrams).
+    pub points: bool,
 }
 
 const COLORS: [RGBColor; 6] = [
@@ -160,14 +162,19 @@ where
     for (i, l) in fig.lines.iter().enumerate() {
         let c = COLORS[i % COLORS.len()];
         // Thin long lines to about 4000 points for a readable, small SVG.
-        let stride = (l.x.len() / 4000).max(1);
+        let stride = if fig.points { 1 } else { (l.x.len() / 4000).max(1) };
         let pts =
             l.x.iter()
                 .zip(l.y.iter())
                 .step_by(stride)
                 .filter(|(a, b)| a.is_finite() && b.is_finite() && (!fig.x_log || **a > 0.0) && (!y_log || **b > 0.0))
                 .map(|(a, b)| (*a, *b));
-        if let Ok(a) = chart.draw_series(LineSeries::new(pts, c.stroke_width(1))) {
+        let drawn = if fig.points {
+            chart.draw_series(pts.map(|p| Circle::new(p, 1, c.filled())))
+        } else {
+            chart.draw_series(LineSeries::new(pts, c.stroke_width(1)))
+        };
+        if let Ok(a) = drawn {
             a.label(l.label).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c));
         }
     }

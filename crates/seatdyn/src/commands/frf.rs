@@ -157,7 +157,15 @@ fn simulated(a: &FrfArgs, model: &Model, freqs: &[f64]) -> Result<(), Failure> {
     std::fs::create_dir_all(&a.out)
         .map_err(|e| bad(format!("cannot create output folder {}: {e}", a.out.display())))?;
     let png = a.png.then(|| a.out.join("frf_modulus.png"));
-    let fig = Figure { title: &title, x_label: "frequency (Hz)", y_label: "modulus", x_log: true, y_log: false, lines };
+    let fig = Figure {
+        title: &title,
+        x_label: "frequency (Hz)",
+        y_label: "modulus",
+        x_log: true,
+        y_log: false,
+        lines,
+        points: false,
+    };
     let svg = emit(&fig, png.as_deref())?;
     let mut text = format!("{title}\n");
     for (label, f, h, _) in &curves {
@@ -315,6 +323,7 @@ pub fn frf(a: FrfArgs) -> Result<(), Failure> {
         x_log: true,
         y_log: true,
         lines: vec![Line { label: &label, x: &freqs, y: &modulus }],
+        points: false,
     };
     let phase_fig = Figure {
         title: "phase",
@@ -323,6 +332,7 @@ pub fn frf(a: FrfArgs) -> Result<(), Failure> {
         x_log: true,
         y_log: false,
         lines: vec![Line { label: &label, x: &freqs, y: &phase }],
+        points: false,
     };
     let figs = vec![
         emit(&modulus_fig, png("frf_modulus.png").as_deref())?,

@@ -154,7 +154,15 @@ pub fn run(args: SimulateArgs) -> Result<(), Failure> {
             let title = format!("{} — {what}", model.name);
             let y_label = format!("{what} ({unit})");
             let lines = names.iter().zip(&data).map(|(n, y)| Line { label: n, x: &t, y }).collect();
-            let fig = Figure { title: &title, x_label: "t (s)", y_label: &y_label, x_log: false, y_log: false, lines };
+            let fig = Figure {
+                title: &title,
+                x_label: "t (s)",
+                y_label: &y_label,
+                x_log: false,
+                y_log: false,
+                lines,
+                points: false,
+            };
             let png_path = png.then(|| out.join(format!("{what}.png")));
             figs.push(emit(&fig, png_path.as_deref())?);
         }

@@ -134,7 +134,15 @@ pub fn spectrum(a: SpectrumArgs) -> Result<(), Failure> {
     std::fs::create_dir_all(&a.welch.out)
         .map_err(|e| bad(format!("cannot create output folder {}: {e}", a.welch.out.display())))?;
     let png = a.welch.png.then(|| a.welch.out.join("spectrum.png"));
-    let fig = Figure { title: &title, x_label: "frequency (Hz)", y_label: unit, x_log: true, y_log: true, lines };
+    let fig = Figure {
+        title: &title,
+        x_label: "frequency (Hz)",
+        y_label: unit,
+        x_log: true,
+        y_log: true,
+        lines,
+        points: false,
+    };
     let svg = emit(&fig, png.as_deref())?;
     let mut text = format!(
         "{}: fs {} Hz, {} samples, window {}, nperseg {}, {} segments, resolution {:.4} Hz\n",
@@ -199,6 +207,7 @@ pub fn transmissibility(a: TransmissibilityArgs) -> Result<(), Failure> {
                 x_log: true,
                 y_log,
                 lines: vec![Line { label: &label, x: f, y: &y[1..] }],
+                points: false,
             },
             png.as_deref(),
         )

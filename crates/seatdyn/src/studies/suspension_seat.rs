@@ -265,7 +265,10 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<(), Failure> {
     ];
     for (k, (title, x_label, y_label, x_log, lines)) in specs.into_iter().enumerate() {
         let png_path = png.then(|| out.join(format!("figure{}.png", k + 1)));
-        figs.push(emit(&Figure { title, x_label, y_label, x_log, y_log: false, lines }, png_path.as_deref())?);
+        figs.push(emit(
+            &Figure { title, x_label, y_label, x_log, y_log: false, lines, points: false },
+            png_path.as_deref(),
+        )?);
     }
 
     // Summary.

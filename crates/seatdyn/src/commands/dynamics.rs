@@ -1,0 +1,559 @@
+//! `seatdyn lyapunov`, `seatdyn poincare` and `seatdyn bifurcation`: the nonlinear
+//! dynamics of a model forced periodically, each writing CSV, JSON and plots.
+
+use super::{bad, load, Failure};
+use crate::output::write_atomic;
+use crate::report::{emit, html_page, Figure, Line};
+use seatdyn_dynamics::classify::{classify, dominant_frequencies, Regime};
+use seatdyn_dynamics::lyapunov::{spectrum, LyapunovSettings};
+use seatdyn_dynamics::orbit::{orbit_diagram, Start};
+use seatdyn_dynamics::poincare::{stroboscopic, Integration};
+use seatdyn_dynamics::DynamicsError;
+use seatdyn_model::elements::{FrictionModel, Law};
+use seatdyn_model::model::ExcitationSource;
+use seatdyn_model::simulate::{prepare, RunOptions};
+use seatdyn_model::{Model, System};
+use seatdyn_signal::Signal;
+use seatdyn_solve::{integrate_switching, OdeSystem, Options, Stats};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// Options shared by the three commands.
+#[derive(clap::Args, Clone)]
+pub struct Common {
+    /// Model file (TOML).
+    pub model: PathBuf,
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    pub set: Vec<String>,
+    /// Forcing period, s (default: from the model's harmonic excitation).
+    #[arg(long)]
+    pub period: Option<f64>,
+    /// Forcing periods discarded before sampling.
+    #[arg(long, default_value_t = 300)]
+    pub transient: usize,
+    #[arg(long, default_value_t = 1e-9)]
+    pub rtol: f64,
+    #[arg(long, default_value_t = 1e-12)]
+    pub atol: f64,
+    /// Output folder.
+    #[arg(long, default_value = "out")]
+    pub out: PathBuf,
+    /// Also write the plots as PNG.
+    #[arg(long)]
+    pub png: bool,
+}
+
+/// Arguments of `seatdyn lyapunov`.
+#[derive(clap::Args)]
+pub struct LyapunovArgs {
+    #[command(flatten)]
+    pub common: Common,
+    /// Number of exponents (default: all).
+    #[arg(long)]
+    pub exponents: Option<usize>,
+    /// Averaging length, forcing periods.
+    #[arg(long, default_value_t = 1000)]
+    pub periods: usize,
+}
+
+/// Arguments of `seatdyn poincare`.
+#[derive(clap::Args)]
+pub struct PoincareArgs {
+    #[command(flatten)]
+    pub common: Common,
+    /// Node whose displacement and velocity are plotted (or a state name).
+    #[arg(long)]
+    pub channel: String,
+    /// Section points (forcing periods sampled).
+    #[arg(long, default_value_t = 200)]
+    pub points: usize,
+    /// Phase of the section within the period, 0..1.
+    #[arg(long, default_value_t = 0.0)]
+    pub phase: f64,
+    /// Also compute the largest Lyapunov exponent for the regime label.
+    #[arg(long)]
+    pub lyapunov: bool,
+}
+
+/// Arguments of `seatdyn bifurcation`.
+#[derive(clap::Args)]
+pub struct BifurcationArgs {
+    #[command(flatten)]
+    pub common: Common,
+    /// Parameter path swept (e.g. `cushion.beta1`), in the file's unit for it.
+    #[arg(long)]
+    pub param: String,
+    #[arg(long)]
+    pub from: f64,
+    #[arg(long)]
+    pub to: f64,
+    #[arg(long, default_value_t = 100)]
+    pub steps: usize,
+    /// Node (or state) sampled at the section.
+    #[arg(long)]
+    pub channel: String,
+    /// fresh (parallel), continuation, or forward-backward.
+    #[arg(long, default_value = "fresh")]
+    pub start: String,
+    /// Section points per parameter value.
+    #[arg(long, default_value_t = 100)]
+    pub samples: usize,
+    /// Also compute the largest Lyapunov exponent per value (over `samples` periods).
+    #[arg(long)]
+    pub lyapunov: bool,
+}
+
+fn dyn_failure(e: DynamicsError) -> Failure {
+    Failure { code: 1, message: e.to_string() }
+}
+
+/// The forcing period of a model: the given one, or that of its harmonic excitation(s).
+fn forcing_period(model: &Model, given: Option<f64>) -> Result<f64, Failure> {
+    if let Some(p) = given {
+        return if p > 0.0 { Ok(p) } else { Err(bad(format!("--period must be > 0 s, found {p}"))) };
+    }
+    let freqs: Vec<f64> = model
+        .excitations
+        .iter()
+        .filter_map(|x| match &x.source {
+            ExcitationSource::Generated(Signal::Harmonic { frequency, .. }) => Some(*frequency),
+            _ => None,
+        })
+        .collect();
+    match freqs.as_slice() {
+        [f] => Ok(1.0 / f),
+        [] => Err(bad("the model has no harmonic excitation: give --period")),
+        _ if freqs.iter().all(|f| (f - freqs[0]).abs() < 1e-12 * f) => Ok(1.0 / freqs[0]),
+        _ => Err(bad("the model has harmonic excitations of different frequencies: give --period")),
+    }
+}
+
+/// The model's system at its start state (static equilibrium or `[initial]`).
+fn setup(model: &Model, given_period: Option<f64>) -> Result<(System, Vec<f64>, f64), Failure> {
+    let period = forcing_period(model, given_period)?;
+    let prep = prepare(model, &RunOptions { duration: Some(period), ..RunOptions::default() })?;
+    Ok((prep.system, prep.start, period))
+}
+
+fn reject_stick_slip(model: &Model) -> Result<(), Failure> {
+    if let Some(e) =
+        model.elements.iter().find(|e| matches!(e.law, Law::Friction { model: FrictionModel::StickSlip, .. }))
+    {
+        return Err(bad(format!(
+            "element `{}` uses exact stick/slip friction, whose discontinuous law has no tangent dynamics: use model = \"regularized\" with an explicit v_eps",
+            e.name
+        )));
+    }
+    Ok(())
+}
+
+/// State indices of a channel: a mass node gives (x, v); a state name gives itself.
+fn channel_states(sys: &System, model: &Model, ch: &str) -> Result<(usize, Option<usize>), Failure> {
+    if let Some((ix, _)) = model.node(ch).and_then(|n| sys.mass_state(n)) {
+        return Ok((ix, Some(ix + 1)));
+    }
+    let name = ch.strip_suffix(".x").unwrap_or(ch);
+    if let Some((ix, _)) = model.node(name).and_then(|n| sys.mass_state(n)) {
+        return Ok((ix, Some(ix + 1)));
+    }
+    sys.state_index(ch).map(|i| (i, None)).ok_or_else(|| {
+        bad(format!("--channel `{ch}`: expected a mass node or a state (states: {})", sys.state_names().join(", ")))
+    })
+}
+
+fn integration(c: &Common) -> Result<Integration, Failure> {
+    if c.rtol.is_nan() || c.rtol <= 0.0 || c.atol.is_nan() || c.atol <= 0.0 {
+        return Err(bad("--rtol and --atol must be > 0"));
+    }
+    Ok(Integration { method: seatdyn_solve::Method::Dop853, rtol: c.rtol, atol: c.atol })
+}
+
+fn write_files(out: &Path, files: &[(&str, Vec<u8>)]) -> Result<(), Failure> {
+    std::fs::create_dir_all(out).map_err(|e| bad(format!("cannot create output folder {}: {e}", out.display())))?;
+    for (name, bytes) in files {
+        let p = out.join(name);
+        write_atomic(&p, bytes)
+            .map_err(|e| Failure { code: 1, message: format!("cannot write {}: {e}", p.display()) })?;
+    }
+    Ok(())
+}
+
+/// Where a PNG goes when `--png` is given (the output folder is created for it).
+fn png(c: &Common, name: &str) -> Option<PathBuf> {
+    c.png.then(|| {
+        let _ = std::fs::create_dir_all(&c.out);
+        c.out.join(name)
+    })
+}
+
+/// Runs `seatdyn lyapunov`.
+pub fn lyapunov(a: LyapunovArgs) -> Result<(), Failure> {
+    let c = &a.common;
+    let model = load(&c.model, &c.set)?;
+    reject_stick_slip(&model)?;
+    let (mut sys, y0, period) = setup(&model, c.period)?;
+    let n = sys.dim();
+    let int = integration(c)?;
+    let s = LyapunovSettings {
+        exponents: a.exponents.unwrap_or(n),
+        transient: c.transient as f64 * period,
+        duration: a.periods as f64 * period,
+        renormalize: period,
+        history_points: 100,
+        method: int.method,
+        rtol: int.rtol,
+        atol: int.atol,
+    };
+    let r = spectrum(&mut sys, 0.0, &y0, &s).map_err(dyn_failure)?;
+    let mut csv = String::from("t_averaged");
+    for i in 0..s.exponents {
+        let _ = write!(csv, ",lambda{}", i + 1);
+    }
+    csv.push('\n');
+    for (t, l) in &r.history {
+        let _ = write!(csv, "{t:e}");
+        for v in l {
+            let _ = write!(csv, ",{v:e}");
+        }
+        csv.push('\n');
+    }
+    let json = serde_json::json!({
+        "model": model.name,
+        "period_s": period,
+        "exponents_per_s": r.exponents,
+        "exponents_per_period": r.per_period(period),
+        "sum_per_s": r.sum(),
+        "averaged_s": s.duration,
+        "transient_s": s.transient,
+        "states": sys.state_names(),
+    });
+    let ts: Vec<f64> = r.history.iter().map(|h| h.0).collect();
+    let curves: Vec<Vec<f64>> = (0..s.exponents.min(6)).map(|i| r.history.iter().map(|h| h.1[i]).collect()).collect();
+    let labels: Vec<String> = (0..curves.len()).map(|i| format!("lambda{}", i + 1)).collect();
+    let lines = curves.iter().zip(&labels).map(|(y, l)| Line { label: l, x: &ts, y }).collect();
+    let title = format!("{}: Lyapunov exponents, convergence", model.name);
+    let fig = Figure {
+        title: &title,
+        x_label: "averaging time (s)",
+        y_label: "exponent (1/s)",
+        x_log: false,
+        y_log: false,
+        lines,
+        points: false,
+    };
+    let svg = emit(&fig, png(c, "lyapunov.png").as_deref())?;
+    let text = format!(
+        "{}: forcing period {period:.6} s\nexponents (1/s): {}\nper period: {}\nsum {:.8} 1/s (the mean divergence of the flow)\n",
+        model.name,
+        r.exponents.iter().map(|v| format!("{v:.5}")).collect::<Vec<_>>().join(", "),
+        r.per_period(period).iter().map(|v| format!("{v:.5}")).collect::<Vec<_>>().join(", "),
+        r.sum()
+    );
+    write_files(
+        &c.out,
+        &[
+            ("lyapunov.csv", csv.into_bytes()),
+            ("lyapunov.json", serde_json::to_string_pretty(&json).expect("json").into_bytes()),
+            ("lyapunov.svg", svg.clone().into_bytes()),
+            ("lyapunov.html", html_page("seatdyn lyapunov", &text, &[svg]).into_bytes()),
+        ],
+    )?;
+    print!("{text}");
+    Ok(())
+}
+
+/// Runs `seatdyn poincare`: the stroboscopic section with the four diagnostics (time
+/// history, phase portrait, Poincare map, spectrum) and a regime label.
+pub fn poincare(a: PoincareArgs) -> Result<(), Failure> {
+    let c = &a.common;
+    let model = load(&c.model, &c.set)?;
+    let (mut sys, y0, period) = setup(&model, c.period)?;
+    let (ix, iv) = channel_states(&sys, &model, &a.channel)?;
+    let int = integration(c)?;
+    if !(0.0..1.0).contains(&a.phase) || a.points < 2 {
+        return Err(bad("--phase must be in [0, 1) and --points at least 2"));
+    }
+    let (pts, _, _) =
+        stroboscopic(&mut sys, 0.0, &y0, period, c.transient, a.points, a.phase, &int).map_err(dyn_failure)?;
+    // Time history over the sampled periods, 64 samples a period, from the first section.
+    let spp = 64usize;
+    let fs = spp as f64 / period;
+    let mut th = vec![];
+    let (mut t, mut y, mut h, mut stats) = (0.0, pts[0].clone(), 0.0, Stats::default());
+    let opts = Options { rtol: int.rtol, atol: int.atol, ..Options::default() };
+    let n_samples = spp * (a.points - 1);
+    let mut k = 0usize;
+    let mut buf = vec![0.0; y.len()];
+    integrate_switching(
+        &mut sys,
+        int.method,
+        &mut t,
+        &mut y,
+        (a.points - 1) as f64 * period,
+        &opts,
+        &mut h,
+        &mut stats,
+        |_, d| {
+            while k < n_samples && k as f64 / fs <= d.t1() {
+                d.eval(k as f64 / fs, &mut buf);
+                th.push(buf.clone());
+                k += 1;
+            }
+        },
+    )
+    .map_err(|e| dyn_failure(e.into()))?;
+    let x: Vec<f64> = th.iter().map(|s| s[ix]).collect();
+    let amplitude = x.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-300);
+    let sec_x: Vec<f64> = pts.iter().map(|p| p[ix]).collect();
+    let lyap = if a.lyapunov {
+        let s = LyapunovSettings {
+            exponents: 1,
+            transient: 0.0,
+            duration: a.points as f64 * period,
+            renormalize: period,
+            rtol: int.rtol,
+            atol: int.atol,
+            ..LyapunovSettings::default()
+        };
+        reject_stick_slip(&model)?;
+        Some(spectrum(&mut sys, 0.0, &pts[0], &s).map_err(dyn_failure)?.exponents[0])
+    } else {
+        None
+    };
+    let regime = classify(&sec_x, 16, 1e-6 * amplitude, lyap, 1e-3 / period);
+    let peaks = dominant_frequencies(&x, fs, 5);
+    // Files.
+    let names = sys.state_names();
+    let mut csv = format!("period,{}\n", names.join(","));
+    for (j, p) in pts.iter().enumerate() {
+        let _ = writeln!(csv, "{j},{}", p.iter().map(|v| format!("{v:e}")).collect::<Vec<_>>().join(","));
+    }
+    let ch = &a.channel;
+    let tt: Vec<f64> = (0..x.len()).map(|i| i as f64 / fs).collect();
+    let show = (10 * spp).min(x.len());
+    let v: Vec<f64> = iv.map(|i| th.iter().map(|s| s[i]).collect()).unwrap_or_default();
+    let sec_v: Vec<f64> = iv.map(|i| pts.iter().map(|p| p[i]).collect()).unwrap_or_default();
+    let (pf, pa): (Vec<f64>, Vec<f64>) = spectrum_line(&x, fs);
+    let mut figs = vec![emit(
+        &Figure {
+            title: &format!("time history of {ch} (last 10 periods shown first)"),
+            x_label: "t (s, from the first section)",
+            y_label: "displacement (m)",
+            x_log: false,
+            y_log: false,
+            lines: vec![Line { label: ch, x: &tt[..show], y: &x[..show] }],
+            points: false,
+        },
+        png(c, "time_history.png").as_deref(),
+    )?];
+    if iv.is_some() {
+        figs.push(emit(
+            &Figure {
+                title: "phase portrait",
+                x_label: "displacement (m)",
+                y_label: "velocity (m/s)",
+                x_log: false,
+                y_log: false,
+                lines: vec![Line { label: ch, x: &x, y: &v }],
+                points: false,
+            },
+            png(c, "phase_portrait.png").as_deref(),
+        )?);
+        figs.push(emit(
+            &Figure {
+                title: "stroboscopic Poincare map",
+                x_label: "displacement (m)",
+                y_label: "velocity (m/s)",
+                x_log: false,
+                y_log: false,
+                lines: vec![Line { label: ch, x: &sec_x, y: &sec_v }],
+                points: true,
+            },
+            png(c, "poincare.png").as_deref(),
+        )?);
+    }
+    figs.push(emit(
+        &Figure {
+            title: "amplitude spectrum (Hann)",
+            x_label: "frequency (Hz)",
+            y_label: "amplitude (m)",
+            x_log: false,
+            y_log: true,
+            lines: vec![Line { label: ch, x: &pf, y: &pa }],
+            points: false,
+        },
+        png(c, "spectrum.png").as_deref(),
+    )?);
+    let mut text = format!(
+        "{}: forcing period {period:.6} s, {} sections after {} transient periods\nregime: {}",
+        model.name,
+        a.points,
+        c.transient,
+        regime.label()
+    );
+    if let Some(l) = lyap {
+        let _ = write!(text, " (largest exponent {l:.5} 1/s)");
+    }
+    let _ = writeln!(
+        text,
+        "\ndominant frequencies of {ch}: {}",
+        peaks.iter().map(|(f, a)| format!("{f:.4} Hz ({a:.3e})")).collect::<Vec<_>>().join(", ")
+    );
+    let json = serde_json::json!({
+        "model": model.name, "period_s": period, "regime": regime.label(),
+        "period_k": match regime { Regime::Periodic(k) => Some(k), _ => None },
+        "largest_exponent_per_s": lyap,
+        "dominant_frequencies_hz": peaks.iter().map(|p| p.0).collect::<Vec<_>>(),
+    });
+    write_files(
+        &c.out,
+        &[
+            ("poincare.csv", csv.into_bytes()),
+            ("poincare.json", serde_json::to_string_pretty(&json).expect("json").into_bytes()),
+            ("poincare.html", html_page("seatdyn poincare", &text, &figs).into_bytes()),
+        ],
+    )?;
+    print!("{text}");
+    Ok(())
+}
+
+/// One-sided amplitude spectrum (Hann) of `x`, without the DC bin.
+fn spectrum_line(x: &[f64], fs: f64) -> (Vec<f64>, Vec<f64>) {
+    let all = dominant_frequencies(x, fs, usize::MAX);
+    let mut v: Vec<(f64, f64)> = all;
+    v.sort_by(|a, b| a.0.total_cmp(&b.0));
+    v.into_iter().unzip()
+}
+
+/// Runs `seatdyn bifurcation`.
+pub fn bifurcation(a: BifurcationArgs) -> Result<(), Failure> {
+    let c = &a.common;
+    let model = load(&c.model, &c.set)?;
+    if a.steps < 1 || a.samples < 2 || a.from.is_nan() || a.to.is_nan() {
+        return Err(bad("need --steps >= 1, --samples >= 2 and finite --from/--to"));
+    }
+    let start = match a.start.as_str() {
+        "fresh" => Start::Fresh,
+        "continuation" => Start::Continuation,
+        "forward-backward" => Start::ForwardBackward,
+        o => return Err(bad(format!("--start `{o}`: expected fresh, continuation or forward-backward"))),
+    };
+    if a.lyapunov {
+        reject_stick_slip(&model)?;
+    }
+    let params: Vec<f64> = (0..=a.steps).map(|i| a.from + (a.to - a.from) * i as f64 / a.steps as f64).collect();
+    // Check the path and channel once, with clear messages, before the sweep.
+    let mut probe = model.clone();
+    probe.set(&a.param, params[0], None)?;
+    let (sys0, _, _) = setup(&probe, c.period)?;
+    let (ix, _) = channel_states(&sys0, &model, &a.channel)?;
+    let int = integration(c)?;
+    let build = |p: f64| -> Result<(System, Vec<f64>, f64), DynamicsError> {
+        let mut m = model.clone();
+        m.set(&a.param, p, None).map_err(|e| DynamicsError::Invalid(e.to_string()))?;
+        setup(&m, c.period).map_err(|f| DynamicsError::Invalid(f.message))
+    };
+    let started = std::time::Instant::now();
+    let orbit = orbit_diagram(&params, build, start, c.transient, a.samples, &int).map_err(dyn_failure)?;
+    // Largest exponents from each point's final section state, in parallel.
+    let lyap: Vec<Option<f64>> = if a.lyapunov {
+        use rayon::prelude::*;
+        orbit
+            .par_iter()
+            .map(|o| -> Result<Option<f64>, DynamicsError> {
+                let (mut sys, _, period) = build(o.parameter)?;
+                let s = LyapunovSettings {
+                    exponents: 1,
+                    transient: 0.0,
+                    duration: a.samples as f64 * period,
+                    renormalize: period,
+                    rtol: int.rtol,
+                    atol: int.atol,
+                    ..LyapunovSettings::default()
+                };
+                Ok(Some(spectrum(&mut sys, 0.0, o.section.last().expect("samples"), &s)?.exponents[0]))
+            })
+            .collect::<Result<_, _>>()
+            .map_err(dyn_failure)?
+    } else {
+        vec![None; orbit.len()]
+    };
+    let elapsed = started.elapsed().as_secs_f64();
+    let amplitude = orbit.iter().flat_map(|o| o.section.iter().map(|s| s[ix].abs())).fold(0.0, f64::max).max(1e-300);
+    let period = forcing_period(&model, c.period)?;
+    let mut csv = String::from("parameter,forward,value\n");
+    let mut regimes = vec![];
+    let (mut px, mut py) = (vec![], vec![]);
+    for (o, l) in orbit.iter().zip(&lyap) {
+        let xs: Vec<f64> = o.section.iter().map(|s| s[ix]).collect();
+        for v in &xs {
+            let _ = writeln!(csv, "{:e},{},{v:e}", o.parameter, o.forward);
+            px.push(o.parameter);
+            py.push(*v);
+        }
+        let regime = classify(&xs, 16, 1e-6 * amplitude, *l, 1e-3 / period);
+        regimes.push(serde_json::json!({ "parameter": o.parameter, "forward": o.forward, "regime": regime.label(), "largest_exponent_per_s": l }));
+    }
+    let title = format!("{}: orbit diagram of {} over {}", model.name, a.channel, a.param);
+    let mut figs = vec![emit(
+        &Figure {
+            title: &title,
+            x_label: &a.param,
+            y_label: "section value",
+            x_log: false,
+            y_log: false,
+            lines: vec![Line { label: &a.channel, x: &px, y: &py }],
+            points: true,
+        },
+        png(c, "bifurcation.png").as_deref(),
+    )?];
+    if a.lyapunov {
+        let lx: Vec<f64> = orbit.iter().map(|o| o.parameter).collect();
+        let ly: Vec<f64> = lyap.iter().map(|l| l.unwrap_or(f64::NAN)).collect();
+        figs.push(emit(
+            &Figure {
+                title: "largest Lyapunov exponent",
+                x_label: &a.param,
+                y_label: "exponent (1/s)",
+                x_log: false,
+                y_log: false,
+                lines: vec![Line { label: "lambda1", x: &lx, y: &ly }],
+                points: false,
+            },
+            png(c, "lyapunov.png").as_deref(),
+        )?);
+    }
+    let mut text = format!(
+        "{title}\n{} values from {} to {} ({} start), {} transient + {} sampled periods each, {elapsed:.2} s\n",
+        params.len(),
+        a.from,
+        a.to,
+        a.start,
+        c.transient,
+        a.samples
+    );
+    let mut last = String::new();
+    for r in &regimes {
+        let label = r["regime"].as_str().unwrap_or("").to_string();
+        if label != last {
+            let _ = writeln!(
+                text,
+                "  from {} ({}): {label}",
+                r["parameter"],
+                if r["forward"].as_bool() == Some(true) { "forward" } else { "backward" }
+            );
+            last = label;
+        }
+    }
+    let json = serde_json::json!({ "model": model.name, "parameter": a.param, "channel": a.channel, "period_s": period, "regimes": regimes, "seconds": elapsed });
+    write_files(
+        &c.out,
+        &[
+            ("bifurcation.csv", csv.into_bytes()),
+            ("bifurcation.json", serde_json::to_string_pretty(&json).expect("json").into_bytes()),
+            ("bifurcation.html", html_page("seatdyn bifurcation", &text, &figs).into_bytes()),
+        ],
+    )?;
+    print!("{text}");
+    Ok(())
+}
