@@ -447,3 +447,73 @@ fn study_suspension_seat_writes_its_report() {
     let out = exe().args(["study", "no-such-study"]).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
 }
+
+/// The dynamics commands on the Duffing reference model: exponents sum to -delta,
+/// the orbit diagram labels period 1 at the low end, bad arguments exit 2.
+#[test]
+fn dynamics_commands() {
+    let dir = tmpdir("dyn");
+    let m = repo().join("models/duffing.toml");
+    let out = exe()
+        .arg("lyapunov")
+        .arg(&m)
+        .args(["--transient", "50", "--periods", "200", "--out"])
+        .arg(dir.join("l"))
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("l/lyapunov.json")).unwrap()).unwrap();
+    assert!((j["sum_per_s"].as_f64().unwrap() + 0.3).abs() < 1e-6);
+    let out = exe()
+        .arg("bifurcation")
+        .arg(&m)
+        .args([
+            "--param",
+            "forcing.amplitude",
+            "--from",
+            "0.2",
+            "--to",
+            "0.21",
+            "--steps",
+            "1",
+            "--channel",
+            "mass",
+            "--samples",
+            "16",
+            "--out",
+        ])
+        .arg(dir.join("b"))
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("period-1"));
+    let out = exe()
+        .arg("poincare")
+        .arg(&m)
+        .args(["--channel", "mass", "--points", "20", "--out"])
+        .arg(dir.join("p"))
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    assert!(dir.join("p/poincare.csv").is_file() && dir.join("p/poincare.html").is_file());
+    for args in [
+        vec!["bifurcation", "--param", "nosuch.k", "--from", "0", "--to", "1", "--channel", "mass"],
+        vec!["bifurcation", "--param", "forcing.amplitude", "--from", "0", "--to", "1", "--channel", "nobody"],
+        vec!["poincare", "--channel", "mass", "--phase", "1.5"],
+        vec!["lyapunov", "--period", "-1"],
+    ] {
+        let out = exe().arg(args[0]).arg(&m).args(&args[1..]).arg("--out").arg(dir.join("x")).output().unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    }
+    // A model without a harmonic excitation needs --period.
+    let out = exe()
+        .arg("lyapunov")
+        .arg(repo().join("models/suspension-seat.toml"))
+        .arg("--out")
+        .arg(dir.join("y"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("give --period"));
+}
