@@ -52,8 +52,8 @@ where
             .par_iter()
             .map(|&p| {
                 let (mut sys, y0, period) = build(p)?;
-                let (section, _, _) = stroboscopic(&mut sys, 0.0, &y0, period, transient, samples, 0.0, int)?;
-                Ok(OrbitPoint { parameter: p, forward: true, section })
+                let s = stroboscopic(&mut sys, 0.0, &y0, period, transient, samples, 0.0, int)?;
+                Ok(OrbitPoint { parameter: p, forward: true, section: s.points })
             })
             .collect(),
         Start::Continuation | Start::ForwardBackward => {
@@ -69,9 +69,9 @@ where
                     // The previous leg ended after a whole number of periods, so restarting
                     // the clock at 0 keeps the forcing phase.
                     let y0 = carry.take().unwrap_or(fresh);
-                    let (section, y_end, _) = stroboscopic(&mut sys, 0.0, &y0, period, transient, samples, 0.0, int)?;
-                    carry = Some(y_end);
-                    out.push(OrbitPoint { parameter: p, forward, section });
+                    let s = stroboscopic(&mut sys, 0.0, &y0, period, transient, samples, 0.0, int)?;
+                    carry = Some(s.final_state);
+                    out.push(OrbitPoint { parameter: p, forward, section: s.points });
                 }
             }
             Ok(out)

@@ -18,8 +18,16 @@ impl Default for Integration {
     }
 }
 
-/// States sampled at `t0 + (transient + j + phase) period`, `j = 0 .. points`; also
-/// returns the final state and time (for continuation).
+/// A stroboscopic section: the sampled states, and where the run ended.
+#[derive(Debug, Clone)]
+pub struct Section {
+    pub points: Vec<Vec<f64>>,
+    /// State at the last sample (for continuation).
+    pub final_state: Vec<f64>,
+    pub t_end: f64,
+}
+
+/// States sampled at `t0 + (transient + j + phase) period`, `j = 0 .. points`.
 #[allow(clippy::too_many_arguments)]
 pub fn stroboscopic<S: Switching>(
     sys: &mut S,
@@ -30,8 +38,8 @@ pub fn stroboscopic<S: Switching>(
     points: usize,
     phase: f64,
     int: &Integration,
-) -> Result<(Vec<Vec<f64>>, Vec<f64>, f64), DynamicsError> {
-    if !(period > 0.0) {
+) -> Result<Section, DynamicsError> {
+    if period.is_nan() || period <= 0.0 {
         return Err(DynamicsError::Invalid(format!("the forcing period must be > 0 s, found {period}")));
     }
     let opts = Options { rtol: int.rtol, atol: int.atol, ..Options::default() };
@@ -47,7 +55,7 @@ pub fn stroboscopic<S: Switching>(
         integrate_switching(sys, int.method, &mut t, &mut y, t_next, &opts, &mut h, &mut stats, |_, _| {})?;
         out.push(y.clone());
     }
-    Ok((out, y, t))
+    Ok(Section { points: out, final_state: y, t_end: t })
 }
 
 /// A hyperplane `normal . y = offset`, crossed in `direction` (+1 increasing, -1
@@ -92,7 +100,9 @@ fn locate(d: &Dense, plane: &Hyperplane, mut ta: f64, mut tb: f64, buf: &mut [f6
     tb
 }
 
-/// `(time, state)` at the first `points` crossings of `plane` after `t0 + transient`.
+/// `(time, state)` at the first `points` crossings of `plane` after `t0 + transient`,
+/// searching at most `t_max` seconds.
+#[allow(clippy::too_many_arguments)]
 pub fn hyperplane_section<S: Switching>(
     sys: &mut S,
     t0: f64,

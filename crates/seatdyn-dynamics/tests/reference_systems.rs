@@ -161,7 +161,8 @@ fn duffing_period_doubling_cascade() {
     for (gamma, want) in expect {
         let mut d = Duffing { delta: 0.3, alpha: -1.0, beta: 1.0, gamma, w: 1.2 };
         let period = 2.0 * std::f64::consts::PI / 1.2;
-        let (pts, y_end, _) = stroboscopic(&mut d, 0.0, &[1.0, 0.0], period, 600, 64, 0.0, &int).unwrap();
+        let sec = stroboscopic(&mut d, 0.0, &[1.0, 0.0], period, 600, 64, 0.0, &int).unwrap();
+        let (pts, y_end) = (sec.points, sec.final_state);
         let x: Vec<f64> = pts.iter().map(|p| p[0]).collect();
         let lyap =
             spectrum(&mut d, 0.0, &y_end, &LyapunovSettings { transient: 0.0, duration: 3000.0, ..Default::default() })

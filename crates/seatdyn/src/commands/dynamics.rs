@@ -273,8 +273,8 @@ pub fn poincare(a: PoincareArgs) -> Result<(), Failure> {
     if !(0.0..1.0).contains(&a.phase) || a.points < 2 {
         return Err(bad("--phase must be in [0, 1) and --points at least 2"));
     }
-    let (pts, _, _) =
-        stroboscopic(&mut sys, 0.0, &y0, period, c.transient, a.points, a.phase, &int).map_err(dyn_failure)?;
+    let pts =
+        stroboscopic(&mut sys, 0.0, &y0, period, c.transient, a.points, a.phase, &int).map_err(dyn_failure)?.points;
     // Time history over the sampled periods, 64 samples a period, from the first section.
     let spp = 64usize;
     let fs = spp as f64 / period;
