@@ -50,6 +50,60 @@ pub struct System {
     phases: Vec<FrictionPhase>,
     node_names: Vec<String>,
     elem_names: Vec<String>,
+    /// Springs and dampers between mass or fixed nodes, summed once into sparse force
+    /// rows `(v row, state column, coefficient)` plus constant terms, so the right-hand
+    /// side does not visit them one by one (they are still visited for channels).
+    linear: Vec<(usize, usize, f64)>,
+    linear_const: Vec<(usize, f64)>,
+    /// The other elements, visited one by one on every evaluation; and all elements.
+    nonlinear: Vec<usize>,
+    every_element: Vec<usize>,
+}
+
+/// The sparse force rows of the linear springs and dampers between mass or fixed nodes.
+#[allow(clippy::type_complexity)]
+fn linear_rows(slots: &[Slot], elems: &[Elem]) -> (Vec<(usize, usize, f64)>, Vec<(usize, f64)>, Vec<bool>) {
+    let mut entries: Vec<(usize, usize, f64)> = vec![];
+    let mut consts = vec![];
+    let mut flags = vec![false; elems.len()];
+    let mass_ix = |n: usize| match slots[n] {
+        Slot::Mass { ix, .. } => Some(Some(ix)),
+        Slot::Fixed => Some(None),
+        Slot::Base(_) => None,
+    };
+    for (i, e) in elems.iter().enumerate() {
+        let (Some(ia), Some(ib)) = (mass_ix(e.a), mass_ix(e.b)) else { continue };
+        // (coefficient on u or v, offset of the state within a node: 0 = x, 1 = v, l0 term)
+        let (coef, off, l0) = match e.law {
+            Law::Spring { k, l0 } => (k, 0, l0),
+            Law::Damper { c } => (c, 1, 0.0),
+            _ => continue,
+        };
+        flags[i] = true;
+        // The force f = coef (q_a - q_b - l0) acts -f on a and +f on b.
+        for (row_node, sign) in [(ia, -1.0), (ib, 1.0)] {
+            let Some(r) = row_node else { continue };
+            if let Some(a) = ia {
+                entries.push((r + 1, a + off, sign * coef));
+            }
+            if let Some(b) = ib {
+                entries.push((r + 1, b + off, -sign * coef));
+            }
+            if l0 != 0.0 {
+                consts.push((r + 1, -sign * coef * l0));
+            }
+        }
+    }
+    // Merge entries on the same row and column.
+    entries.sort_by(|x, y| (x.0, x.1).cmp(&(y.0, y.1)));
+    let mut merged: Vec<(usize, usize, f64)> = vec![];
+    for (r, c, v) in entries {
+        match merged.last_mut() {
+            Some(last) if last.0 == r && last.1 == c => last.2 += v,
+            _ => merged.push((r, c, v)),
+        }
+    }
+    (merged, consts, flags)
 }
 
 impl System {
@@ -85,6 +139,9 @@ impl System {
             ne += e.law.n_events();
         }
         let phases = vec![FrictionPhase::Slip(1); elems.len()];
+        let (linear, linear_const, is_linear) = linear_rows(&slots, &elems);
+        let nonlinear = (0..elems.len()).filter(|&i| !is_linear[i]).collect();
+        let every_element = (0..elems.len()).collect();
         System {
             slots,
             elems,
@@ -95,6 +152,10 @@ impl System {
             phases,
             node_names: model.nodes.iter().map(|n| n.name.clone()).collect(),
             elem_names: model.elements.iter().map(|e| e.name.clone()).collect(),
+            linear,
+            linear_const,
+            nonlinear,
+            every_element,
         }
     }
 
@@ -160,8 +221,21 @@ impl System {
                 dy[ix + 1] += tr.eval(t).x;
             }
         }
+        // Without element forces to report, the linear springs and dampers come from
+        // their summed rows.
+        let fast = fe.is_none();
+        if fast {
+            for &(r, c, k) in &self.linear {
+                dy[r] += k * y[c];
+            }
+            for &(r, k) in &self.linear_const {
+                dy[r] += k;
+            }
+        }
         let mut any_stuck = false;
-        for (i, e) in self.elems.iter().enumerate() {
+        let visit: &[usize] = if fast { &self.nonlinear } else { &self.every_element };
+        for &i in visit {
+            let e = &self.elems[i];
             if self.is_stuck(i) {
                 any_stuck = true;
                 continue;
