@@ -95,7 +95,7 @@ fn linear_rows(slots: &[Slot], elems: &[Elem]) -> (Vec<(usize, usize, f64)>, Vec
         }
     }
     // Merge entries on the same row and column.
-    entries.sort_by(|x, y| (x.0, x.1).cmp(&(y.0, y.1)));
+    entries.sort_by_key(|e| (e.0, e.1));
     let mut merged: Vec<(usize, usize, f64)> = vec![];
     for (r, c, v) in entries {
         match merged.last_mut() {
