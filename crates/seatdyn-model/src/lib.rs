@@ -7,6 +7,7 @@
 // Numerical kernels index several arrays in step; index loops read best there.
 #![allow(clippy::needless_range_loop)]
 
+pub mod cushion;
 pub mod doc;
 pub mod elements;
 pub mod equilibrium;

@@ -597,6 +597,9 @@ fn law_fields(law: &mut Law) -> Vec<(String, &mut f64)> {
 fn signal_fields(s: &mut Signal) -> Vec<(String, &mut f64)> {
     match s {
         Signal::Constant { value } => vec![("value".into(), value)],
+        Signal::Triangle { low, high, period } => {
+            vec![("low".into(), low), ("high".into(), high), ("period".into(), period)]
+        }
         Signal::Harmonic { amplitude, frequency, phase, offset } => vec![
             ("amplitude".into(), amplitude),
             ("frequency".into(), frequency),
@@ -838,6 +841,19 @@ fn parse_excitation(
         t.finish(&k)
     };
     let source = match kind.as_str() {
+        "triangle" => {
+            let low = ctx.req(t, "low", qd)?;
+            let high = ctx.req(t, "high", qd)?;
+            if high <= low {
+                return Err(t.err("high", format!("must exceed low ({low})")));
+            }
+            let period = ctx.positive(t, "period", Dim::TIME)?;
+            if quantity != Quantity::Displacement && quantity != Quantity::Force {
+                return Err(t.err("quantity", "a triangle wave is a displacement or force signal"));
+            }
+            finish(t, &["low", "high", "period"])?;
+            ExcitationSource::Generated(Signal::Triangle { low, high, period })
+        }
         "constant" => {
             let value = ctx.req(t, "value", qd)?;
             finish(t, &["value"])?;
@@ -990,7 +1006,7 @@ fn parse_excitation(
             return Err(t.err(
                 "signal",
                 format!(
-                    "unknown signal `{other}` (constant, harmonic, sweep, multisine, random, iso7096, iso8608, record)"
+                    "unknown signal `{other}` (constant, triangle, harmonic, sweep, multisine, random, iso7096, iso8608, record)"
                 ),
             ))
         }

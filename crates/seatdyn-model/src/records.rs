@@ -34,10 +34,9 @@ pub struct Table {
     pub columns: Vec<Vec<f64>>,
 }
 
-/// Reads `columns` against `time_column` from the CSV file at `path`. Every row must
-/// have as many cells as the header, every requested cell a finite number, and the
-/// time column must increase uniformly (relative tolerance 1e-6 on the step).
-pub fn load_columns(path: &Path, time_column: &str, columns: &[&str]) -> Result<Table, ModelError> {
+/// Reads the named columns of a CSV file (header row, one sample per row, every
+/// requested cell a finite number) without any condition on their values.
+pub fn load_raw(path: &Path, columns: &[&str]) -> Result<Vec<Vec<f64>>, ModelError> {
     let file = path.display().to_string();
     let text = std::fs::read_to_string(path)
         .map_err(|e| ModelError::new(&file, None, None, format!("cannot read the record: {e}")))?;
@@ -54,9 +53,7 @@ pub fn load_columns(path: &Path, time_column: &str, columns: &[&str]) -> Result<
             )
         })
     };
-    let ti = find(time_column)?;
     let idx: Vec<usize> = columns.iter().map(|c| find(c)).collect::<Result<_, _>>()?;
-    let mut t = vec![];
     let mut cols: Vec<Vec<f64>> = vec![vec![]; columns.len()];
     for (ln, line) in lines {
         let cells: Vec<&str> = line.split(',').collect();
@@ -68,23 +65,34 @@ pub fn load_columns(path: &Path, time_column: &str, columns: &[&str]) -> Result<
                 format!("expected {} columns, found {}", names.len(), cells.len()),
             ));
         }
-        let parse = |i: usize, name: &str| -> Result<f64, ModelError> {
-            let s = cells[i].trim();
-            match s.parse::<f64>() {
-                Ok(x) if x.is_finite() => Ok(x),
-                _ => Err(ModelError::new(
-                    &file,
-                    Some(ln + 1),
-                    Some(name),
-                    format!("expected a finite number, found `{s}`"),
-                )),
-            }
-        };
-        t.push(parse(ti, time_column)?);
         for (k, &ci) in idx.iter().enumerate() {
-            cols[k].push(parse(ci, columns[k])?);
+            let s = cells[ci].trim();
+            match s.parse::<f64>() {
+                Ok(x) if x.is_finite() => cols[k].push(x),
+                _ => {
+                    return Err(ModelError::new(
+                        &file,
+                        Some(ln + 1),
+                        Some(columns[k]),
+                        format!("expected a finite number, found `{s}`"),
+                    ))
+                }
+            }
         }
     }
+    Ok(cols)
+}
+
+/// Reads `columns` against `time_column` from the CSV file at `path`. Every row must
+/// have as many cells as the header, every requested cell a finite number, and the
+/// time column must increase uniformly (relative tolerance 1e-6 on the step).
+pub fn load_columns(path: &Path, time_column: &str, columns: &[&str]) -> Result<Table, ModelError> {
+    let file = path.display().to_string();
+    let mut all = vec![time_column];
+    all.extend_from_slice(columns);
+    let mut raw = load_raw(path, &all)?;
+    let t = raw.remove(0);
+    let cols = raw;
     if t.len() < 4 {
         return Err(ModelError::new(
             &file,

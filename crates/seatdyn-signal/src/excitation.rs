@@ -62,6 +62,10 @@ pub enum Signal {
     /// A constant value of the quantity from t = 0 (a step load, or a belt moving at
     /// constant velocity: displacement `value t`).
     Constant { value: f64 },
+    /// A triangle wave between `low` and `high` with `period` s, starting at `low` and
+    /// rising at the constant rate `2 (high - low) / period` (a test machine's constant
+    /// speed loading). Displacement only: its velocity steps at the turning points.
+    Triangle { low: f64, high: f64, period: f64 },
     /// `amplitude * sin(2 pi f t + phase)` plus `offset`.
     Harmonic { amplitude: f64, frequency: f64, phase: f64, offset: f64 },
     /// `amplitude * sin(phi(t))` with instantaneous frequency from `f0` to `f1` over
@@ -99,6 +103,8 @@ pub struct TrackOptions {
 pub enum Track {
     /// `c0 + c1 t + c2 t^2`.
     Polynomial([f64; 3]),
+    /// Triangle wave `(low, high, period)`.
+    Triangle(f64, f64, f64),
     /// Components `(displacement amplitude, w, phase)` plus an offset; the quantity's
     /// own value is the `order`-th derivative.
     Sines {
@@ -115,6 +121,15 @@ impl Track {
         match self {
             Track::Polynomial([c0, c1, c2]) => {
                 Kinematics { x: c0 + t * (c1 + t * c2), v: c1 + 2.0 * c2 * t, a: 2.0 * c2 }
+            }
+            Track::Triangle(lo, hi, p) => {
+                let rate = 2.0 * (hi - lo) / p;
+                let s = (t / p).rem_euclid(1.0) * p;
+                if s < 0.5 * p {
+                    Kinematics { x: lo + rate * s, v: rate, a: 0.0 }
+                } else {
+                    Kinematics { x: hi - rate * (s - 0.5 * p), v: -rate, a: 0.0 }
+                }
             }
             Track::Sines { comps, offset } => {
                 let mut k = Kinematics { x: *offset, v: 0.0, a: 0.0 };
@@ -169,6 +184,7 @@ impl Signal {
     fn direct_track(&self) -> Track {
         match self {
             Signal::Constant { value } => Track::Polynomial([*value, 0.0, 0.0]),
+            Signal::Triangle { low, high, period } => Track::Triangle(*low, *high, *period),
             Signal::Harmonic { amplitude, frequency, phase, offset } => {
                 Track::Sines { comps: vec![(*amplitude, 2.0 * PI * frequency, *phase)], offset: *offset }
             }
@@ -203,6 +219,10 @@ impl Signal {
         self.validate()?;
         let order = quantity.order();
         match self {
+            Signal::Triangle { .. } if order != 0 => {
+                Err(SignalError::Invalid("a triangle wave is a displacement (or force) signal".into()))
+            }
+            Signal::Triangle { .. } => Ok(self.direct_track()),
             Signal::Constant { value } => Ok(Track::Polynomial(match order {
                 0 => [*value, 0.0, 0.0],
                 1 => [0.0, *value, 0.0],
@@ -263,6 +283,9 @@ impl Signal {
     fn validate(&self) -> Result<(), SignalError> {
         let bad = |m: &str| Err(SignalError::Invalid(m.to_string()));
         match self {
+            Signal::Triangle { low, high, period } if high <= low || period.is_nan() || *period <= 0.0 => {
+                bad("a triangle needs low < high and period > 0")
+            }
             Signal::Harmonic { frequency, .. } if *frequency <= 0.0 => bad("frequency must be > 0 Hz"),
             Signal::Sweep { f0, f1, duration, logarithmic, .. } => {
                 if *f0 <= 0.0 || *f1 <= 0.0 {

@@ -2,7 +2,7 @@
 //! `seatdyn::commands`).
 
 use clap::{Parser, Subcommand};
-use seatdyn::commands::{comfort, dynamics, frf, inspect, simulate, spectrum, Failure};
+use seatdyn::commands::{comfort, cushion, dynamics, frf, inspect, simulate, spectrum, Failure};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -33,6 +33,8 @@ enum Command {
     Comfort(comfort::ComfortArgs),
     /// Exact frequency response of the model linearized at its static equilibrium.
     Frf(frf::FrfArgs),
+    /// Cushion characterization from a force-deflection record (central line, fits, ISO figures).
+    Cushion(cushion::CushionArgs),
     /// Lyapunov exponents of a periodically forced model (Benettin, exact tangent dynamics).
     Lyapunov(dynamics::LyapunovArgs),
     /// Stroboscopic Poincare section with time history, phase portrait, spectrum and regime.
@@ -74,6 +76,7 @@ fn main() -> ExitCode {
         Command::Transmissibility(a) => spectrum::transmissibility(a),
         Command::Frf(a) => frf::frf(a),
         Command::Comfort(a) => comfort::comfort(a),
+        Command::Cushion(a) => cushion::cushion(a),
         Command::Lyapunov(a) => dynamics::lyapunov(a),
         Command::Poincare(a) => dynamics::poincare(a),
         Command::Bifurcation(a) => dynamics::bifurcation(a),

@@ -517,3 +517,69 @@ fn dynamics_commands() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("give --period"));
 }
+
+/// `seatdyn cushion` on a sinusoidal Kelvin-Voigt loop recorded in mm and kN: the loss
+/// factor is c w / k; the fit of the central line returns k; bad records exit 2.
+#[test]
+fn cushion_command() {
+    let dir = tmpdir("cushion");
+    let (k, c, freq, fs) = (40000.0, 300.0, 5.0, 2000.0);
+    let w = 2.0 * std::f64::consts::PI * freq;
+    let mut text = String::from("t,deflection,force\n");
+    for i in 0..(fs as usize * 2) {
+        let t = i as f64 / fs;
+        let x = 0.02 + 0.004 * (w * t).sin();
+        let f = k * x + c * 0.004 * w * (w * t).cos();
+        text += &format!("{t},{},{}\n", x * 1e3, f / 1e3);
+    }
+    std::fs::write(dir.join("kv.csv"), &text).unwrap();
+    let run = |extra: &[&str], file: &str| {
+        exe().current_dir(&dir).args(["cushion", file]).args(extra).args(["--out", "o"]).output().unwrap()
+    };
+    let out = run(
+        &[
+            "--deflection-unit",
+            "mm",
+            "--force-unit",
+            "kN",
+            "--time",
+            "t",
+            "--frequency",
+            "5",
+            "--fit",
+            "poly:0,1",
+            "--preload",
+            "800",
+            "--thickness",
+            "0.08",
+        ],
+        "kv.csv",
+    );
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("o/cushion.json")).unwrap()).unwrap();
+    let eta = j["dynamic"]["loss_factor"].as_f64().unwrap();
+    assert!((eta - c * w / k).abs() < 1e-6 * (c * w / k), "loss factor {eta}");
+    let k_fit = j["fits"][0]["coefficients_si"][1].as_f64().unwrap();
+    assert!((k_fit - k).abs() < 1e-3 * k, "fitted stiffness {k_fit}");
+    assert!((j["static_deflection_m"].as_f64().unwrap() - 0.02).abs() < 1e-4);
+    // Bad records.
+    std::fs::write(dir.join("back.csv"), text.replacen("\n0.001,", "\n-0.5,", 1)).unwrap();
+    std::fs::write(dir.join("nan.csv"), text.replacen("\n0,20,", "\n0,nan,", 1)).unwrap();
+    let one: String = std::iter::once("deflection,force\n".to_string())
+        .chain((0..50).map(|i| format!("{},{}\n", i as f64 * 0.5, i as f64 * 10.0)))
+        .collect();
+    std::fs::write(dir.join("one.csv"), one).unwrap();
+    for (file, extra, needle) in [
+        ("back.csv", vec!["--deflection-unit", "mm", "--force-unit", "kN", "--time", "t"], "uniformly"),
+        ("nan.csv", vec!["--deflection-unit", "mm", "--force-unit", "kN"], "finite number"),
+        ("one.csv", vec!["--deflection-unit", "mm", "--force-unit", "N"], "loop needs a loading and an unloading"),
+        ("kv.csv", vec!["--force-unit", "kN"], "--deflection-unit"),
+        ("kv.csv", vec!["--deflection-unit", "mm", "--force-unit", "kg"], "dimension"),
+    ] {
+        let out = run(&extra, file);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{file}: {err}");
+        assert!(err.contains(needle), "{file}: {err}");
+    }
+}

@@ -2,6 +2,7 @@
 //! command line. Every command returns a [`Failure`] carrying its exit code.
 
 pub mod comfort;
+pub mod cushion;
 pub mod dynamics;
 pub mod frf;
 pub mod inspect;

@@ -98,13 +98,15 @@ fn preload_deflection(model: &Model, preload: f64) -> Result<f64, Failure> {
 }
 
 /// One cushion loop: (deflection mm, reaction N) over the last two cycles, with the
-/// energy dissipated per cycle (J) and the peak-to-peak secant stiffness (N/m).
+/// figures of the cushion characterization (`seatdyn_model::cushion::dynamic_loop`):
+/// energy dissipated per cycle (J), secant stiffness (N/m), loss factor.
 struct Loop {
     magnitude: f64,
     x_mm: Vec<f64>,
     f_n: Vec<f64>,
     energy: f64,
     secant: f64,
+    loss_factor: f64,
 }
 
 fn cushion_loop(
@@ -132,19 +134,19 @@ fn cushion_loop(
         .collect();
     let per = (fs / freq).round() as usize;
     let start = u.len() - 2 * per;
-    let x_mm: Vec<f64> = u[start..].iter().map(|v| -1e3 * v).collect();
-    let f_n: Vec<f64> = f[start..].iter().map(|v| -v).collect();
-    // Energy per cycle: the loop area, integral of F dx over the last cycle.
-    let last = u.len() - per;
-    let mut energy = 0.0;
-    for k in last..u.len() - 1 {
-        energy += 0.5 * (-f[k] - f[k + 1]) * (-(u[k + 1] - u[k]));
-    }
-    let (xmin, xmax) = x_mm.iter().fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(*v), b.max(*v)));
-    let i_min = x_mm.iter().position(|v| *v == xmin).unwrap_or(0);
-    let i_max = x_mm.iter().position(|v| *v == xmax).unwrap_or(0);
-    let secant = (f_n[i_max] - f_n[i_min]) / ((xmax - xmin) * 1e-3);
-    Ok(Loop { magnitude, x_mm, f_n, energy: energy.abs(), secant })
+    // Compression positive, as the cushion characterization expects.
+    let x: Vec<f64> = u.iter().map(|v| -v).collect();
+    let fc: Vec<f64> = f.iter().map(|v| -v).collect();
+    let d = seatdyn_model::cushion::dynamic_loop(&x[start..], &fc[start..], fs, freq).map_err(bad)?;
+    let x_mm: Vec<f64> = x[start..].iter().map(|v| 1e3 * v).collect();
+    Ok(Loop {
+        magnitude,
+        x_mm,
+        f_n: fc[start..].to_vec(),
+        energy: d.energy_per_cycle,
+        secant: d.secant_stiffness,
+        loss_factor: d.loss_factor,
+    })
 }
 
 /// Runs the study described by `file` and writes its report into `out`.
@@ -314,8 +316,8 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<(), Failure> {
     for l in &loops {
         let _ = writeln!(
             s,
-            "  {} m/s^2 r.m.s. at {loop_freq} Hz: secant stiffness {:.0} N/m, energy dissipated {:.4} J per cycle",
-            l.magnitude, l.secant, l.energy
+            "  {} m/s^2 r.m.s. at {loop_freq} Hz: secant stiffness {:.0} N/m, loss factor {:.3}, energy dissipated {:.4} J per cycle",
+            l.magnitude, l.secant, l.loss_factor, l.energy
         );
     }
     let worst = sine
