@@ -9,8 +9,6 @@
 use crate::fdint::{apply_power, Band};
 use crate::interp::{upsample, Hermite5, Interpolation, SampledChannel};
 use crate::standard::{shaped_multisine, shaped_random, Iso7096};
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 use std::f64::consts::PI;
 
@@ -400,30 +398,12 @@ fn sampled_track(
 /// Band-limited Gaussian noise: complex normal amplitudes on the FFT bins inside
 /// `[f_lo, f_hi]`, zero elsewhere, scaled so the r.m.s. is exactly `rms`.
 fn random_samples(rms: f64, f_lo: f64, f_hi: f64, duration: f64, seed: u64, fs: f64) -> Vec<f64> {
-    use realfft::RealFftPlanner;
-    use rustfft::num_complex::Complex;
     let n = (duration * fs).round() as usize;
-    let mut planner = RealFftPlanner::<f64>::new();
-    let inv = planner.plan_fft_inverse(n);
-    let mut spec = inv.make_input_vec();
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let df = fs / n as f64;
-    let last = spec.len() - 1;
-    for (k, c) in spec.iter_mut().enumerate() {
-        let f = k as f64 * df;
-        let re: f64 = StandardNormal.sample(&mut rng);
-        let im: f64 = StandardNormal.sample(&mut rng);
-        let nyq = n % 2 == 0 && k == last;
-        *c = if k > 0 && !nyq && f >= f_lo && f <= f_hi { Complex::new(re, im) } else { Complex::new(0.0, 0.0) };
-    }
-    let mut out = vec![0.0; n];
-    inv.process(&mut spec, &mut out).expect("fft length");
-    let ms = out.iter().map(|v| v * v).sum::<f64>() / n as f64;
-    if ms > 0.0 {
-        let s = rms / ms.sqrt();
-        out.iter_mut().for_each(|v| *v *= s);
-    }
-    out
+    crate::standard::synthesize(n, fs, f_lo, f_hi, seed, Some(rms), |_, _, rng| {
+        let re: f64 = StandardNormal.sample(rng);
+        let im: f64 = StandardNormal.sample(rng);
+        rustfft::num_complex::Complex64::new(re, im)
+    })
 }
 
 #[cfg(test)]

@@ -117,21 +117,22 @@ pub fn iso8608_temporal_psd(gd0: f64, v: f64, f: f64) -> f64 {
     gd0 * (n / 0.1).powi(-2) / v
 }
 
-/// A random signal of `n = duration fs` samples, periodic over `duration`, whose
-/// one-sided PSD is `psd(f)` on every FFT bin between `f_lo` and `f_hi` (amplitudes
-/// exact, phases uniform random from `seed`), scaled to `rms` if given.
-pub fn shaped_random(
-    psd: &dyn Fn(f64) -> f64,
+/// Inverse real FFT of `n` samples at `fs` Hz whose bin `k` holds `bin(f_k, df, rng)`
+/// inside `[f_lo, f_hi]` and zero elsewhere (DC and Nyquist always zero), scaled so
+/// that the one-sided coefficient `n A / 2` gives a sinusoid of amplitude `A`, and
+/// normalized to `rms` if given. `bin` is called for every bin in order, so the random
+/// draws, and hence the in-band bins, do not depend on the band.
+pub(crate) fn synthesize(
+    n: usize,
+    fs: f64,
     f_lo: f64,
     f_hi: f64,
-    rms: Option<f64>,
-    duration: f64,
-    fs: f64,
     seed: u64,
+    rms: Option<f64>,
+    mut bin: impl FnMut(f64, f64, &mut ChaCha8Rng) -> rustfft::num_complex::Complex64,
 ) -> Vec<f64> {
     use realfft::RealFftPlanner;
     use rustfft::num_complex::Complex64;
-    let n = (duration * fs).round() as usize;
     let mut planner = RealFftPlanner::<f64>::new();
     let inv = planner.plan_fft_inverse(n);
     let mut spec = inv.make_input_vec();
@@ -139,17 +140,10 @@ pub fn shaped_random(
     let df = fs / n as f64;
     let last = spec.len() - 1;
     for (k, c) in spec.iter_mut().enumerate() {
-        let phase: f64 = rng.random_range(0.0..2.0 * PI);
         let f = k as f64 * df;
+        let value = bin(f, df, &mut rng);
         let nyquist = n % 2 == 0 && k == last;
-        *c = if k > 0 && !nyquist && f >= f_lo && f <= f_hi {
-            // One-sided PSD G on bin k: amplitude A with A^2/2 = G df, and the inverse
-            // FFT of X_k e^{i phi} contributes 2 |X_k| / n cos(...) => |X_k| = n A / 2.
-            let amp = (2.0 * psd(f) * df).sqrt();
-            Complex64::from_polar(n as f64 * amp / 2.0, phase)
-        } else {
-            Complex64::new(0.0, 0.0)
-        };
+        *c = if k > 0 && !nyquist && f >= f_lo && f <= f_hi { value } else { Complex64::new(0.0, 0.0) };
     }
     let mut out = vec![0.0; n];
     inv.process(&mut spec, &mut out).expect("fft length");
@@ -162,6 +156,27 @@ pub fn shaped_random(
         }
     }
     out
+}
+
+/// A random signal of `n = duration fs` samples, periodic over `duration`, whose
+/// one-sided PSD is `psd(f)` on every FFT bin between `f_lo` and `f_hi` (amplitudes
+/// exact, phases uniform random from `seed`), scaled to `rms` if given.
+pub fn shaped_random(
+    psd: &dyn Fn(f64) -> f64,
+    f_lo: f64,
+    f_hi: f64,
+    rms: Option<f64>,
+    duration: f64,
+    fs: f64,
+    seed: u64,
+) -> Vec<f64> {
+    let n = (duration * fs).round() as usize;
+    synthesize(n, fs, f_lo, f_hi, seed, rms, |f, df, rng| {
+        let phase: f64 = rng.random_range(0.0..2.0 * PI);
+        // One-sided PSD G on a bin: amplitude A with A^2/2 = G df.
+        let amp = (2.0 * psd(f).max(0.0) * df).sqrt();
+        rustfft::num_complex::Complex64::from_polar(n as f64 * amp / 2.0, phase)
+    })
 }
 
 /// A periodic multisine whose PSD is `psd(f)` on lines spaced `1 / period` from `f_lo`
@@ -181,30 +196,15 @@ pub fn shaped_multisine(
     fs: f64,
     seed: u64,
 ) -> Vec<f64> {
-    use realfft::RealFftPlanner;
-    use rustfft::num_complex::Complex64;
     let m = (period * fs).round() as usize;
-    let mut planner = RealFftPlanner::<f64>::new();
-    let inv = planner.plan_fft_inverse(m);
-    let mut spec = inv.make_input_vec();
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let df = fs / m as f64;
-    let last = spec.len() - 1;
-    for (k, c) in spec.iter_mut().enumerate() {
+    let mut k = 0usize;
+    let one = synthesize(m, fs, f_lo, f_hi, seed, None, |f, df, rng| {
         let sign = if rng.random::<bool>() { PI } else { 0.0 };
-        let f = k as f64 * df;
-        let nyquist = m % 2 == 0 && k == last;
-        *c = if k > 0 && !nyquist && f >= f_lo && f <= f_hi {
-            let amp = (2.0 * psd(f) * df).sqrt();
-            Complex64::from_polar(m as f64 * amp / 2.0, PI * k as f64 / 4.0 + sign)
-        } else {
-            Complex64::new(0.0, 0.0)
-        };
-    }
-    let mut one = vec![0.0; m];
-    inv.process(&mut spec, &mut one).expect("fft length");
-    let scale = 1.0 / m as f64;
-    one.iter_mut().for_each(|v| *v *= scale);
+        let amp = (2.0 * psd(f).max(0.0) * df).sqrt();
+        let c = rustfft::num_complex::Complex64::from_polar(m as f64 * amp / 2.0, PI * k as f64 / 4.0 + sign);
+        k += 1;
+        c
+    });
     let n = (duration * fs).round() as usize;
     let mut out: Vec<f64> = (0..n).map(|i| one[i % m]).collect();
     if let Some(target) = rms {
