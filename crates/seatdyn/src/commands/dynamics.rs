@@ -103,12 +103,12 @@ pub struct BifurcationArgs {
     pub lyapunov: bool,
 }
 
-fn dyn_failure(e: DynamicsError) -> Failure {
+pub fn dyn_failure(e: DynamicsError) -> Failure {
     Failure { code: 1, message: e.to_string() }
 }
 
 /// The forcing period of a model: the given one, or that of its harmonic excitation(s).
-fn forcing_period(model: &Model, given: Option<f64>) -> Result<f64, Failure> {
+pub fn forcing_period(model: &Model, given: Option<f64>) -> Result<f64, Failure> {
     if let Some(p) = given {
         return if p > 0.0 { Ok(p) } else { Err(bad(format!("--period must be > 0 s, found {p}"))) };
     }
@@ -129,7 +129,7 @@ fn forcing_period(model: &Model, given: Option<f64>) -> Result<f64, Failure> {
 }
 
 /// The model's system at its start state (static equilibrium or `[initial]`).
-fn setup(model: &Model, given_period: Option<f64>) -> Result<(System, Vec<f64>, f64), Failure> {
+pub fn setup(model: &Model, given_period: Option<f64>) -> Result<(System, Vec<f64>, f64), Failure> {
     let period = forcing_period(model, given_period)?;
     let prep = prepare(model, &RunOptions { duration: Some(period), ..RunOptions::default() })?;
     Ok((prep.system, prep.start, period))
@@ -148,7 +148,7 @@ fn reject_stick_slip(model: &Model) -> Result<(), Failure> {
 }
 
 /// State indices of a channel: a mass node gives (x, v); a state name gives itself.
-fn channel_states(sys: &System, model: &Model, ch: &str) -> Result<(usize, Option<usize>), Failure> {
+pub fn channel_states(sys: &System, model: &Model, ch: &str) -> Result<(usize, Option<usize>), Failure> {
     if let Some((ix, _)) = model.node(ch).and_then(|n| sys.mass_state(n)) {
         return Ok((ix, Some(ix + 1)));
     }
@@ -262,34 +262,52 @@ pub fn lyapunov(a: LyapunovArgs) -> Result<(), Failure> {
     Ok(())
 }
 
-/// Runs `seatdyn poincare`: the stroboscopic section with the four diagnostics (time
-/// history, phase portrait, Poincare map, spectrum) and a regime label.
-pub fn poincare(a: PoincareArgs) -> Result<(), Failure> {
-    let c = &a.common;
-    let model = load(&c.model, &c.set)?;
-    let (mut sys, y0, period) = setup(&model, c.period)?;
-    let (ix, iv) = channel_states(&sys, &model, &a.channel)?;
-    let int = integration(c)?;
-    if !(0.0..1.0).contains(&a.phase) || a.points < 2 {
-        return Err(bad("--phase must be in [0, 1) and --points at least 2"));
-    }
-    let pts =
-        stroboscopic(&mut sys, 0.0, &y0, period, c.transient, a.points, a.phase, &int).map_err(dyn_failure)?.points;
+/// The steady response of a forced system: its stroboscopic section and what it shows.
+pub struct Diagnosis {
+    pub sections: Vec<Vec<f64>>,
+    /// Displacement and velocity of the channel over the sampled periods (64 a period).
+    pub x: Vec<f64>,
+    pub v: Vec<f64>,
+    /// Sampling rate of `x` and `v`, Hz.
+    pub fs: f64,
+    pub sec_x: Vec<f64>,
+    pub sec_v: Vec<f64>,
+    pub regime: Regime,
+    pub exponent: Option<f64>,
+    /// Strongest spectral peaks of `x`: (Hz, amplitude).
+    pub peaks: Vec<(f64, f64)>,
+}
+
+/// Section, time history, regime and spectrum of `sys` from `y0` (state indices `ix`
+/// and optionally `iv` of the channel observed).
+#[allow(clippy::too_many_arguments)]
+pub fn diagnose(
+    sys: &mut System,
+    y0: &[f64],
+    period: f64,
+    (ix, iv): (usize, Option<usize>),
+    transient: usize,
+    points: usize,
+    phase: f64,
+    lyapunov: bool,
+    int: &Integration,
+) -> Result<Diagnosis, Failure> {
+    let sections = stroboscopic(sys, 0.0, y0, period, transient, points, phase, int).map_err(dyn_failure)?.points;
     // Time history over the sampled periods, 64 samples a period, from the first section.
     let spp = 64usize;
     let fs = spp as f64 / period;
     let mut th = vec![];
-    let (mut t, mut y, mut h, mut stats) = (0.0, pts[0].clone(), 0.0, Stats::default());
+    let (mut t, mut y, mut h, mut stats) = (0.0, sections[0].clone(), 0.0, Stats::default());
     let opts = Options { rtol: int.rtol, atol: int.atol, ..Options::default() };
-    let n_samples = spp * (a.points - 1);
+    let n_samples = spp * (points - 1);
     let mut k = 0usize;
     let mut buf = vec![0.0; y.len()];
     integrate_switching(
-        &mut sys,
+        sys,
         int.method,
         &mut t,
         &mut y,
-        (a.points - 1) as f64 * period,
+        (points - 1) as f64 * period,
         &opts,
         &mut h,
         &mut stats,
@@ -303,107 +321,133 @@ pub fn poincare(a: PoincareArgs) -> Result<(), Failure> {
     )
     .map_err(|e| dyn_failure(e.into()))?;
     let x: Vec<f64> = th.iter().map(|s| s[ix]).collect();
+    let v: Vec<f64> = iv.map(|i| th.iter().map(|s| s[i]).collect()).unwrap_or_default();
     let amplitude = x.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-300);
-    let sec_x: Vec<f64> = pts.iter().map(|p| p[ix]).collect();
-    let lyap = if a.lyapunov {
+    let sec_x: Vec<f64> = sections.iter().map(|p| p[ix]).collect();
+    let sec_v: Vec<f64> = iv.map(|i| sections.iter().map(|p| p[i]).collect()).unwrap_or_default();
+    let exponent = if lyapunov {
         let s = LyapunovSettings {
             exponents: 1,
             transient: 0.0,
-            duration: a.points as f64 * period,
+            duration: points as f64 * period,
             renormalize: period,
             rtol: int.rtol,
             atol: int.atol,
             ..LyapunovSettings::default()
         };
-        reject_stick_slip(&model)?;
-        Some(spectrum(&mut sys, 0.0, &pts[0], &s).map_err(dyn_failure)?.exponents[0])
+        Some(spectrum(sys, 0.0, &sections[0], &s).map_err(dyn_failure)?.exponents[0])
     } else {
         None
     };
-    let regime = classify(&sec_x, 16, 1e-6 * amplitude, lyap, 1e-3 / period);
+    let regime = classify(&sec_x, 16, 1e-6 * amplitude, exponent, 1e-3 / period);
     let peaks = dominant_frequencies(&x, fs, 5);
-    // Files.
-    let names = sys.state_names();
-    let mut csv = format!("period,{}\n", names.join(","));
-    for (j, p) in pts.iter().enumerate() {
-        let _ = writeln!(csv, "{j},{}", p.iter().map(|v| format!("{v:e}")).collect::<Vec<_>>().join(","));
-    }
-    let ch = &a.channel;
-    let tt: Vec<f64> = (0..x.len()).map(|i| i as f64 / fs).collect();
-    let show = (10 * spp).min(x.len());
-    let v: Vec<f64> = iv.map(|i| th.iter().map(|s| s[i]).collect()).unwrap_or_default();
-    let sec_v: Vec<f64> = iv.map(|i| pts.iter().map(|p| p[i]).collect()).unwrap_or_default();
-    let (pf, pa): (Vec<f64>, Vec<f64>) = spectrum_line(&x, fs);
+    Ok(Diagnosis { sections, x, v, fs, sec_x, sec_v, regime, exponent, peaks })
+}
+
+/// The four diagnostic figures (time history of the first 10 periods, phase portrait,
+/// Poincare map, spectrum), PNG too when `png` gives a folder and a name prefix.
+pub fn diagnosis_figures(
+    d: &Diagnosis,
+    ch: &str,
+    title: &str,
+    png: Option<(&Path, &str)>,
+) -> Result<Vec<String>, Failure> {
+    let path = |n: &str| png.map(|(dir, pre)| dir.join(format!("{pre}{n}.png")));
+    let tt: Vec<f64> = (0..d.x.len()).map(|i| i as f64 / d.fs).collect();
+    let show = (10 * 64).min(d.x.len());
+    let (pf, pa) = spectrum_line(&d.x, d.fs);
     let mut figs = vec![emit(
         &Figure {
-            title: &format!("time history of {ch} (last 10 periods shown first)"),
+            title: &format!("{title}: time history of {ch}"),
             x_label: "t (s, from the first section)",
             y_label: "displacement (m)",
             x_log: false,
             y_log: false,
-            lines: vec![Line { label: ch, x: &tt[..show], y: &x[..show] }],
+            lines: vec![Line { label: ch, x: &tt[..show], y: &d.x[..show] }],
             points: false,
         },
-        png(c, "time_history.png").as_deref(),
+        path("time_history").as_deref(),
     )?];
-    if iv.is_some() {
-        figs.push(emit(
-            &Figure {
-                title: "phase portrait",
-                x_label: "displacement (m)",
-                y_label: "velocity (m/s)",
-                x_log: false,
-                y_log: false,
-                lines: vec![Line { label: ch, x: &x, y: &v }],
-                points: false,
-            },
-            png(c, "phase_portrait.png").as_deref(),
-        )?);
-        figs.push(emit(
-            &Figure {
-                title: "stroboscopic Poincare map",
-                x_label: "displacement (m)",
-                y_label: "velocity (m/s)",
-                x_log: false,
-                y_log: false,
-                lines: vec![Line { label: ch, x: &sec_x, y: &sec_v }],
-                points: true,
-            },
-            png(c, "poincare.png").as_deref(),
-        )?);
-    }
-    figs.push(emit(
-        &Figure {
-            title: "amplitude spectrum (Hann)",
-            x_label: "frequency (Hz)",
-            y_label: "amplitude (m)",
+    if !d.v.is_empty() {
+        let portrait = Figure {
+            title: &format!("{title}: phase portrait"),
+            x_label: "displacement (m)",
+            y_label: "velocity (m/s)",
             x_log: false,
-            y_log: true,
-            lines: vec![Line { label: ch, x: &pf, y: &pa }],
+            y_log: false,
+            lines: vec![Line { label: ch, x: &d.x, y: &d.v }],
             points: false,
-        },
-        png(c, "spectrum.png").as_deref(),
-    )?);
+        };
+        figs.push(emit(&portrait, path("phase_portrait").as_deref())?);
+        let map = Figure {
+            title: &format!("{title}: stroboscopic Poincare map"),
+            x_label: "displacement (m)",
+            y_label: "velocity (m/s)",
+            x_log: false,
+            y_log: false,
+            lines: vec![Line { label: ch, x: &d.sec_x, y: &d.sec_v }],
+            points: true,
+        };
+        figs.push(emit(&map, path("poincare").as_deref())?);
+    }
+    let spec = Figure {
+        title: &format!("{title}: amplitude spectrum (Hann)"),
+        x_label: "frequency (Hz)",
+        y_label: "amplitude (m)",
+        x_log: false,
+        y_log: true,
+        lines: vec![Line { label: ch, x: &pf, y: &pa }],
+        points: false,
+    };
+    figs.push(emit(&spec, path("spectrum").as_deref())?);
+    Ok(figs)
+}
+
+/// Runs `seatdyn poincare`: the stroboscopic section with the four diagnostics (time
+/// history, phase portrait, Poincare map, spectrum) and a regime label.
+pub fn poincare(a: PoincareArgs) -> Result<(), Failure> {
+    let c = &a.common;
+    let model = load(&c.model, &c.set)?;
+    let (mut sys, y0, period) = setup(&model, c.period)?;
+    let states = channel_states(&sys, &model, &a.channel)?;
+    let int = integration(c)?;
+    if !(0.0..1.0).contains(&a.phase) || a.points < 2 {
+        return Err(bad("--phase must be in [0, 1) and --points at least 2"));
+    }
+    if a.lyapunov {
+        reject_stick_slip(&model)?;
+    }
+    let d = diagnose(&mut sys, &y0, period, states, c.transient, a.points, a.phase, a.lyapunov, &int)?;
+    let names = sys.state_names();
+    let mut csv = format!("period,{}\n", names.join(","));
+    for (j, p) in d.sections.iter().enumerate() {
+        let _ = writeln!(csv, "{j},{}", p.iter().map(|v| format!("{v:e}")).collect::<Vec<_>>().join(","));
+    }
+    if c.png {
+        let _ = std::fs::create_dir_all(&c.out);
+    }
+    let figs = diagnosis_figures(&d, &a.channel, &model.name, c.png.then_some((c.out.as_path(), "")))?;
     let mut text = format!(
         "{}: forcing period {period:.6} s, {} sections after {} transient periods\nregime: {}",
         model.name,
         a.points,
         c.transient,
-        regime.label()
+        d.regime.label()
     );
-    if let Some(l) = lyap {
+    if let Some(l) = d.exponent {
         let _ = write!(text, " (largest exponent {l:.5} 1/s)");
     }
     let _ = writeln!(
         text,
-        "\ndominant frequencies of {ch}: {}",
-        peaks.iter().map(|(f, a)| format!("{f:.4} Hz ({a:.3e})")).collect::<Vec<_>>().join(", ")
+        "\ndominant frequencies of {}: {}",
+        a.channel,
+        d.peaks.iter().map(|(f, a)| format!("{f:.4} Hz ({a:.3e})")).collect::<Vec<_>>().join(", ")
     );
     let json = serde_json::json!({
-        "model": model.name, "period_s": period, "regime": regime.label(),
-        "period_k": match regime { Regime::Periodic(k) => Some(k), _ => None },
-        "largest_exponent_per_s": lyap,
-        "dominant_frequencies_hz": peaks.iter().map(|p| p.0).collect::<Vec<_>>(),
+        "model": model.name, "period_s": period, "regime": d.regime.label(),
+        "period_k": match d.regime { Regime::Periodic(k) => Some(k), _ => None },
+        "largest_exponent_per_s": d.exponent,
+        "dominant_frequencies_hz": d.peaks.iter().map(|p| p.0).collect::<Vec<_>>(),
     });
     write_files(
         &c.out,
