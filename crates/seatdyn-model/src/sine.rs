@@ -45,6 +45,9 @@ pub struct SinePoint {
     pub f: f64,
     /// Output fundamental over input fundamental (complex: modulus and phase).
     pub gain: C64,
+    /// The input channel's fundamental, `2/N sum x e^(-i w t)` over the last cycle (a
+    /// sine of amplitude A is -i A).
+    pub input: C64,
     /// Total harmonic distortion of the output, sqrt(sum_h>=2 |Y_h|^2) / |Y_1|.
     pub thd: f64,
     /// Whether the settling criterion was met within `cycles_max`.
@@ -100,7 +103,14 @@ pub fn stepped_sine(
                     let y1 = fund[c];
                     let x1 = coefficient(&x, c, spc, 1);
                     let distortion: f64 = (2..=s.harmonics).map(|h| coefficient(&y, c, spc, h).norm_sqr()).sum();
-                    return Ok(SinePoint { f, gain: y1 / x1, thd: distortion.sqrt() / y1.norm(), settled, cycles });
+                    return Ok(SinePoint {
+                        f,
+                        gain: y1 / x1,
+                        input: x1,
+                        thd: distortion.sqrt() / y1.norm(),
+                        settled,
+                        cycles,
+                    });
                 }
                 cycles = (cycles * 2).min(s.cycles_max);
             }

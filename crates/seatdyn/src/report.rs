@@ -125,15 +125,23 @@ fn render<DB: DrawingBackend>(root: &DrawingArea<DB, plotters::coord::Shift>, fi
         (y0, y1) = bounds(pts.iter().flatten().map(|p| &p.1), false);
     }
     match (fig.x_log, y_log) {
-        (false, false) => draw(root, fig, x0..x1, y0..y1, false),
-        (true, false) => draw(root, fig, (x0..x1).log_scale(), y0..y1, false),
-        (false, true) => draw(root, fig, x0..x1, (y0..y1).log_scale(), true),
-        (true, true) => draw(root, fig, (x0..x1).log_scale(), (y0..y1).log_scale(), true),
+        (false, false) => draw(root, fig, x0..x1, y0..y1, false, x1 - x0, y1 - y0),
+        (true, false) => draw(root, fig, (x0..x1).log_scale(), y0..y1, false, 0.0, y1 - y0),
+        (false, true) => draw(root, fig, x0..x1, (y0..y1).log_scale(), true, x1 - x0, 0.0),
+        (true, true) => draw(root, fig, (x0..x1).log_scale(), (y0..y1).log_scale(), true, 0.0, 0.0),
     }
 }
 
-fn draw<DB, X, Y>(root: &DrawingArea<DB, plotters::coord::Shift>, fig: &Figure, xr: X, yr: Y, y_log: bool)
-where
+#[allow(clippy::too_many_arguments)]
+fn draw<DB, X, Y>(
+    root: &DrawingArea<DB, plotters::coord::Shift>,
+    fig: &Figure,
+    xr: X,
+    yr: Y,
+    y_log: bool,
+    x_span: f64,
+    y_span: f64,
+) where
     DB: DrawingBackend,
     X: AsRangedCoord<Value = f64>,
     Y: AsRangedCoord<Value = f64>,
@@ -155,8 +163,8 @@ where
         .y_desc(fig.y_label)
         .x_labels(10)
         .y_labels(8)
-        .x_label_formatter(&|v| tick(*v))
-        .y_label_formatter(&|v| tick(*v))
+        .x_label_formatter(&|v| tick(*v, x_span))
+        .y_label_formatter(&|v| tick(*v, y_span))
         .light_line_style(RGBColor(235, 235, 235))
         .draw();
     for (i, l) in fig.lines.iter().enumerate() {
@@ -184,13 +192,15 @@ where
 }
 
 /// A compact tick label: up to 4 significant digits, exponent form for very small or
-/// large magnitudes.
-fn tick(v: f64) -> String {
+/// large magnitudes, with enough digits to tell ticks `span` apart (0: a log axis).
+fn tick(v: f64, span: f64) -> String {
     let a = v.abs();
     if v == 0.0 {
         "0".into()
     } else if !(1e-3..1e5).contains(&a) {
-        format!("{v:.1e}")
+        // Digits of the mantissa needed to resolve a tenth of the span.
+        let digits = if span > 0.0 { ((a / (span / 10.0)).log10().ceil().max(1.0) as usize).min(8) } else { 1 };
+        format!("{v:.digits$e}")
     } else {
         let s = format!("{:.*}", (3 - a.log10().floor() as i32).max(0) as usize, v);
         if s.contains('.') {

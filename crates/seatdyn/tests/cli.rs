@@ -583,3 +583,49 @@ fn cushion_command() {
         assert!(err.contains(needle), "{file}: {err}");
     }
 }
+
+/// `seatdyn study pilot-cushion-chaos` on a reduced study file (few values, short
+/// runs): every part of the report is written. The full study is the ignored test below.
+#[test]
+fn study_pilot_cushion_smoke() {
+    let dir = tmpdir("study4");
+    let text = std::fs::read_to_string(repo().join("studies/pilot-cushion-chaos.toml")).unwrap();
+    let small = text
+        .replace("steps = 80 ", "steps = 2 ")
+        .replace("transient = 300 ", "transient = 20 ")
+        .replace("samples = 100", "samples = 8")
+        .replace("diagnostics = [0.2, 0.52, 0.59]", "diagnostics = [0.59]")
+        .replace("betas = [0.0, 0.2, 0.4, 0.6, 0.8]", "betas = [0.0, 0.8]")
+        .replace("amplitudes = [100.0, 500.0, 1000.0, 2000.0, 3000.0]", "amplitudes = [100.0]")
+        .replace("frequencies = [5.0, 7.5, 10.0, 12.5, 15.0]", "frequencies = [10.0]")
+        .replace("transient = 200", "transient = 20")
+        .replace("samples = 32", "samples = 8")
+        .replace("../models/", &format!("{}/models/", repo().display()));
+    let file = dir.join("pilot-cushion-chaos.toml");
+    std::fs::write(&file, small).unwrap();
+    let out = exe().arg("study").arg(&file).arg("--out").arg(dir.join("o")).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let report = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        report.contains("kN/mm^3") && report.contains("Regime map") && report.contains("Wan & Schimmels"),
+        "{report}"
+    );
+    for f in ["report.html", "orbit.csv", "lyapunov.csv", "report.txt"] {
+        assert!(dir.join("o").join(f).is_file(), "{f}");
+    }
+}
+
+/// The full study 4 (about 25 s in a release build, minutes in a debug one): with the
+/// printed data the pilot model is period-1 over the whole beta1 sweep and the regime
+/// map, with negative exponents, as models.md's independent computation found. Run with
+/// `cargo test --release -p seatdyn --test cli -- --ignored`.
+#[test]
+#[ignore]
+fn study_pilot_cushion_full() {
+    let dir = tmpdir("study4full");
+    let out = exe().current_dir(repo()).args(["study", "pilot-cushion-chaos", "--out"]).arg(&dir).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let report = String::from_utf8_lossy(&out.stdout);
+    assert!(report.contains("period-1 at every value"), "{report}");
+    assert!(report.contains("0 of 50 map cells leave period 1"), "{report}");
+}

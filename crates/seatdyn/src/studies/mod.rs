@@ -1,6 +1,7 @@
 //! Study files: each of the seed studies as one command that runs every step and
 //! writes one report (`seatdyn study NAME`).
 
+pub mod pilot_cushion;
 pub mod suspension_seat;
 
 use crate::commands::{bad, Failure};
@@ -17,10 +18,9 @@ pub fn locate(name: &str) -> Result<PathBuf, Failure> {
         PathBuf::from("studies").join(format!("{name}.toml")),
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../../studies").join(format!("{name}.toml")),
     ];
-    candidates
-        .into_iter()
-        .find(|p| p.is_file())
-        .ok_or_else(|| bad(format!("no study `{name}`: give a study file or one of: suspension-seat")))
+    candidates.into_iter().find(|p| p.is_file()).ok_or_else(|| {
+        bad(format!("no study `{name}`: give a study file or one of: suspension-seat, pilot-cushion-chaos"))
+    })
 }
 
 /// Runs the study named by its file.
@@ -29,6 +29,10 @@ pub fn run(name: &str, out: &Path, png: bool) -> Result<(), Failure> {
     let stem = file.file_stem().and_then(|s| s.to_str()).unwrap_or("");
     match stem {
         "suspension-seat" => suspension_seat::run(&file, out, png),
-        _ => Err(bad(format!("{}: unknown study kind `{stem}` (known: suspension-seat)", file.display()))),
+        "pilot-cushion-chaos" => pilot_cushion::run(&file, out, png),
+        _ => Err(bad(format!(
+            "{}: unknown study kind `{stem}` (known: suspension-seat, pilot-cushion-chaos)",
+            file.display()
+        ))),
     }
 }
