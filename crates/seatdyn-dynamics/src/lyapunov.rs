@@ -168,7 +168,7 @@ pub fn spectrum<S: Switching>(
     if !(s.renormalize > 0.0 && s.duration >= s.renormalize) || s.transient < 0.0 {
         return Err(DynamicsError::Invalid("need transient >= 0 and duration >= renormalize > 0".into()));
     }
-    let opts = Options { rtol: s.rtol, atol: s.atol, ..Options::default() };
+    let opts = Options { rtol: s.rtol, atol: s.atol, dense_output: false, ..Options::default() };
     let mut stats = Stats::default();
     // Transient on the state alone.
     let mut y = y0.to_vec();

@@ -42,7 +42,8 @@ pub fn stroboscopic<S: Switching>(
     if period.is_nan() || period <= 0.0 {
         return Err(DynamicsError::Invalid(format!("the forcing period must be > 0 s, found {period}")));
     }
-    let opts = Options { rtol: int.rtol, atol: int.atol, ..Options::default() };
+    // Only the states at the section times are needed: no dense output.
+    let opts = Options { rtol: int.rtol, atol: int.atol, dense_output: false, ..Options::default() };
     let mut stats = Stats::default();
     let (mut t, mut y, mut h) = (t0, y0.to_vec(), 0.0);
     let t_first = t0 + (transient as f64 + phase) * period;

@@ -218,7 +218,7 @@ impl System {
         }
         for (node, tr) in &self.forces {
             if let Slot::Mass { ix, .. } = self.slots[*node] {
-                dy[ix + 1] += tr.eval(t).x;
+                dy[ix + 1] += tr.value(t);
             }
         }
         // Without element forces to report, the linear springs and dampers come from

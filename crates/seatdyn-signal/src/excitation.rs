@@ -114,6 +114,18 @@ pub enum Track {
 }
 
 impl Track {
+    /// The value alone at `t` (a force input's hot path: no derivatives).
+    #[inline]
+    pub fn value(&self, t: f64) -> f64 {
+        match self {
+            Track::Sines { comps, offset } => {
+                comps.iter().fold(*offset, |acc, &(amp, w, ph)| acc + amp * (w * t + ph).sin())
+            }
+            Track::Channel(c) => c.eval(t),
+            _ => self.eval(t).x,
+        }
+    }
+
     /// Value and derivatives at `t`.
     pub fn eval(&self, t: f64) -> Kinematics {
         match self {

@@ -199,16 +199,24 @@ where
                 if st.y().iter().any(|v| !v.is_finite()) {
                     return Err(SolveError::NonFinite { t: t_new });
                 }
-                st.prepare_dense(sys, stats);
+                // Events: evaluated at the new state; the dense output (extra stages for
+                // DOP853) is prepared only when a crossing must be located or the caller
+                // reads it.
+                let mut crossing = false;
+                if ne > 0 {
+                    sys.events(t_new, st.y(), &mut g_new);
+                    crossing = (0..ne).any(|i| sys.event_direction(i).crossed(g_old[i], g_new[i]));
+                }
+                if opts.dense_output || crossing {
+                    st.prepare_dense(sys, stats);
+                }
                 let stm: &M = st;
                 let eval = move |tq: f64, out: &mut [f64]| {
                     let theta = ((tq - t_old) / step).clamp(0.0, 1.0);
                     stm.dense(theta, out);
                 };
-                // Events.
                 let mut hit: Option<(usize, f64)> = None;
-                if ne > 0 {
-                    sys.events(t_new, stm.y(), &mut g_new);
+                if crossing {
                     for i in 0..ne {
                         if sys.event_direction(i).crossed(g_old[i], g_new[i]) {
                             let te = locate(sys, i, t_old, t_new, g_old[i], g_new[i], &eval, n);

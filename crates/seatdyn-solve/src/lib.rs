@@ -65,11 +65,22 @@ pub struct Options {
     pub first_step: Option<f64>,
     /// The run fails after this many attempted steps.
     pub max_steps: u64,
+    /// Prepare the dense output of every step for the `on_step` callback. With `false`
+    /// the callback must not evaluate it (it is still prepared when an event is
+    /// located); DOP853 then saves three stages a step.
+    pub dense_output: bool,
 }
 
 impl Default for Options {
     fn default() -> Self {
-        Options { rtol: 1e-6, atol: 1e-9, max_step: f64::INFINITY, first_step: None, max_steps: 50_000_000 }
+        Options {
+            rtol: 1e-6,
+            atol: 1e-9,
+            max_step: f64::INFINITY,
+            first_step: None,
+            max_steps: 50_000_000,
+            dense_output: true,
+        }
     }
 }
 
