@@ -58,6 +58,10 @@ pub struct System {
     /// The other elements, visited one by one on every evaluation; and all elements.
     nonlinear: Vec<usize>,
     every_element: Vec<usize>,
+    /// Mass nodes as `(state index of x, 1/m, constant load)`, and force inputs as
+    /// `(state index of x, track index)`, for the right-hand side's hot loop.
+    mass_rows: Vec<(usize, f64, f64)>,
+    force_rows: Vec<(usize, usize)>,
 }
 
 /// The sparse force rows of the linear springs and dampers between mass or fixed nodes.
@@ -142,6 +146,21 @@ impl System {
         let (linear, linear_const, is_linear) = linear_rows(&slots, &elems);
         let nonlinear = (0..elems.len()).filter(|&i| !is_linear[i]).collect();
         let every_element = (0..elems.len()).collect();
+        let mass_rows = slots
+            .iter()
+            .filter_map(|s| match s {
+                Slot::Mass { ix, inv_m, load, .. } => Some((*ix, *inv_m, *load)),
+                _ => None,
+            })
+            .collect();
+        let force_rows = forces
+            .iter()
+            .enumerate()
+            .filter_map(|(k, (node, _))| match slots[*node] {
+                Slot::Mass { ix, .. } => Some((ix, k)),
+                _ => None,
+            })
+            .collect();
         System {
             slots,
             elems,
@@ -156,6 +175,8 @@ impl System {
             linear_const,
             nonlinear,
             every_element,
+            mass_rows,
+            force_rows,
         }
     }
 
@@ -210,16 +231,12 @@ impl System {
     /// from the no-slip condition.
     fn assemble(&self, t: f64, y: &[f64], dy: &mut [f64], mut fe: Option<&mut [f64]>) {
         dy.iter_mut().for_each(|v| *v = 0.0);
-        for s in &self.slots {
-            if let Slot::Mass { ix, load, .. } = s {
-                dy[*ix] = y[ix + 1];
-                dy[ix + 1] = *load;
-            }
+        for &(ix, _, load) in &self.mass_rows {
+            dy[ix] = y[ix + 1];
+            dy[ix + 1] = load;
         }
-        for (node, tr) in &self.forces {
-            if let Slot::Mass { ix, .. } = self.slots[*node] {
-                dy[ix + 1] += tr.value(t);
-            }
+        for &(ix, k) in &self.force_rows {
+            dy[ix + 1] += self.forces[k].1.value(t);
         }
         // Without element forces to report, the linear springs and dampers come from
         // their summed rows.
@@ -621,10 +638,8 @@ impl OdeSystem for System {
 
     fn rhs(&self, t: f64, y: &[f64], dy: &mut [f64]) {
         self.assemble(t, y, dy, None);
-        for s in &self.slots {
-            if let Slot::Mass { ix, inv_m, .. } = s {
-                dy[ix + 1] *= inv_m;
-            }
+        for &(ix, inv_m, _) in &self.mass_rows {
+            dy[ix + 1] *= inv_m;
         }
     }
 
