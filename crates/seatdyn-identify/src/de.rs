@@ -1,0 +1,288 @@
+//! Differential evolution with scipy's `best1bin` defaults (`differential_evolution`):
+//! population 15 x N, Latin hypercube start, mutation dithered uniformly in [0.5, 1) per
+//! generation, recombination 0.7 with one forced mutant coordinate, out-of-bounds
+//! coordinates redrawn uniformly, greedy selection, and scipy's stopping rule
+//! `std(costs) <= atol + tol |mean(costs)|`.
+//!
+//! The population of a generation is evaluated in parallel after all its trials are
+//! drawn (scipy's `updating='deferred'`), from a random stream derived from the seed and
+//! the generation number alone: results are identical on any thread count, and a run
+//! resumed from the checkpoint written after every generation finishes bit for bit as
+//! an uninterrupted one.
+
+use crate::{IdentifyError, Objective, Space};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// Settings; `Default` is scipy's.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DeSettings {
+    /// Population size per parameter (population = popsize x N).
+    pub popsize: usize,
+    /// Mutation factor drawn uniformly in `[lo, hi)` each generation.
+    pub mutation: (f64, f64),
+    pub recombination: f64,
+    pub max_generations: usize,
+    pub tol: f64,
+    pub atol: f64,
+    pub seed: u64,
+    /// Stop as soon as the best cost reaches this.
+    pub target: Option<f64>,
+    /// Stop when the best cost has not improved for this many generations.
+    pub stall_generations: Option<usize>,
+}
+
+impl Default for DeSettings {
+    fn default() -> Self {
+        DeSettings {
+            popsize: 15,
+            mutation: (0.5, 1.0),
+            recombination: 0.7,
+            max_generations: 1000,
+            tol: 0.01,
+            atol: 0.0,
+            seed: 1,
+            target: None,
+            stall_generations: None,
+        }
+    }
+}
+
+/// Reported after every generation.
+#[derive(Debug, Clone)]
+pub struct Progress {
+    pub generation: usize,
+    pub best: f64,
+    pub median: f64,
+    pub evaluations: u64,
+    pub seconds: f64,
+}
+
+/// One line of the convergence history.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct HistoryPoint {
+    pub generation: usize,
+    pub best: f64,
+    pub median: f64,
+    pub evaluations: u64,
+}
+
+/// The state written to the checkpoint after every generation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct State {
+    space: Space,
+    settings: DeSettings,
+    generation: usize,
+    /// Unit-cube coordinates.
+    population: Vec<Vec<f64>>,
+    costs: Vec<f64>,
+    evaluations: u64,
+    history: Vec<HistoryPoint>,
+    stalled: usize,
+}
+
+/// The outcome.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DeResult {
+    /// Physical values of the best member.
+    pub x: Vec<f64>,
+    pub cost: f64,
+    pub generations: usize,
+    pub evaluations: u64,
+    /// Why it stopped: "converged", "target", "stalled" or "max_generations".
+    pub reason: String,
+    pub history: Vec<HistoryPoint>,
+}
+
+fn rng_for(seed: u64, generation: usize) -> ChaCha8Rng {
+    ChaCha8Rng::seed_from_u64(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15).wrapping_add(generation as u64))
+}
+
+fn evaluate<O: Objective>(obj: &O, space: &Space, pop: &[Vec<f64>]) -> Vec<f64> {
+    pop.par_iter()
+        .map(|u| {
+            let c = obj.cost(&space.from_unit(u));
+            if c.is_nan() {
+                f64::INFINITY
+            } else {
+                c
+            }
+        })
+        .collect()
+}
+
+fn best_index(costs: &[f64]) -> usize {
+    (0..costs.len()).min_by(|&a, &b| costs[a].total_cmp(&costs[b]).then(a.cmp(&b))).unwrap_or(0)
+}
+
+fn median(costs: &[f64]) -> f64 {
+    let mut v = costs.to_vec();
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn write_checkpoint(path: &Path, state: &State) -> Result<(), IdentifyError> {
+    let err = |m: String| IdentifyError::Checkpoint { path: path.display().to_string(), message: m };
+    let text = serde_json::to_string(state).map_err(|e| err(e.to_string()))?;
+    let tmp = path.with_extension(format!("tmp{}", std::process::id()));
+    std::fs::write(&tmp, text).map_err(|e| err(e.to_string()))?;
+    std::fs::rename(&tmp, path).map_err(|e| err(e.to_string()))
+}
+
+/// Minimizes `obj` over `space`. With `checkpoint`, the state is written there after
+/// every generation; with `resume`, a run starts from it (it must belong to the same
+/// space and settings). `progress` is called after every generation.
+pub fn minimize<O: Objective>(
+    obj: &O,
+    space: &Space,
+    s: &DeSettings,
+    checkpoint: Option<&Path>,
+    resume: bool,
+    progress: &mut dyn FnMut(&Progress),
+) -> Result<DeResult, IdentifyError> {
+    let started = std::time::Instant::now();
+    let n = space.dim();
+    let np = (s.popsize * n).max(5);
+    let valid = (0.0..=1.0).contains(&s.recombination) && s.mutation.0 >= 0.0 && s.mutation.0 <= s.mutation.1;
+    if !valid {
+        return Err(IdentifyError::Invalid("recombination must be in [0, 1] and mutation a range lo <= hi".into()));
+    }
+    let mut state = match (resume, checkpoint) {
+        (true, Some(path)) => {
+            let err = |m: String| IdentifyError::Checkpoint { path: path.display().to_string(), message: m };
+            let text = std::fs::read_to_string(path).map_err(|e| err(format!("cannot resume: {e}")))?;
+            let st: State =
+                serde_json::from_str(&text).map_err(|e| err(format!("not a checkpoint of this optimizer: {e}")))?;
+            if st.space != *space || st.settings != *s {
+                return Err(err("it was written for other parameters or settings".into()));
+            }
+            st
+        }
+        _ => {
+            // Latin hypercube: one point in each of np strata per coordinate.
+            let mut rng = rng_for(s.seed, 0);
+            let mut population = vec![vec![0.0; n]; np];
+            for j in 0..n {
+                let mut strata: Vec<usize> = (0..np).collect();
+                for i in (1..np).rev() {
+                    let k = rng.random_range(0..=i);
+                    strata.swap(i, k);
+                }
+                for i in 0..np {
+                    population[i][j] = (strata[i] as f64 + rng.random::<f64>()) / np as f64;
+                }
+            }
+            let costs = evaluate(obj, space, &population);
+            let b = best_index(&costs);
+            let history =
+                vec![HistoryPoint { generation: 0, best: costs[b], median: median(&costs), evaluations: np as u64 }];
+            State {
+                space: space.clone(),
+                settings: s.clone(),
+                generation: 0,
+                population,
+                costs,
+                evaluations: np as u64,
+                history,
+                stalled: 0,
+            }
+        }
+    };
+    if state.generation == 0 {
+        if let Some(p) = checkpoint {
+            write_checkpoint(p, &state)?;
+        }
+    }
+    let reason = loop {
+        let b = best_index(&state.costs);
+        let best = state.costs[b];
+        let mean = state.costs.iter().sum::<f64>() / np as f64;
+        let std = (state.costs.iter().map(|c| (c - mean).powi(2)).sum::<f64>() / np as f64).sqrt();
+        if let Some(t) = s.target {
+            if best <= t {
+                break "target";
+            }
+        }
+        if std.is_finite() && std <= s.atol + s.tol * mean.abs() {
+            break "converged";
+        }
+        if s.stall_generations.is_some_and(|g| state.stalled >= g) {
+            break "stalled";
+        }
+        if state.generation >= s.max_generations {
+            break "max_generations";
+        }
+        // Draw every trial of the generation from its own stream, then evaluate.
+        let g = state.generation + 1;
+        let mut rng = rng_for(s.seed, g);
+        let f = if s.mutation.1 > s.mutation.0 { rng.random_range(s.mutation.0..s.mutation.1) } else { s.mutation.0 };
+        let trials: Vec<Vec<f64>> = (0..np)
+            .map(|i| {
+                let pick = |rng: &mut ChaCha8Rng, not: &[usize]| loop {
+                    let r = rng.random_range(0..np);
+                    if !not.contains(&r) {
+                        break r;
+                    }
+                };
+                let r1 = pick(&mut rng, &[i]);
+                let r2 = pick(&mut rng, &[i, r1]);
+                let j_rand = rng.random_range(0..n);
+                (0..n)
+                    .map(|j| {
+                        let cross = j == j_rand || rng.random::<f64>() < s.recombination;
+                        let v = if cross {
+                            state.population[b][j] + f * (state.population[r1][j] - state.population[r2][j])
+                        } else {
+                            state.population[i][j]
+                        };
+                        if (0.0..=1.0).contains(&v) {
+                            v
+                        } else {
+                            rng.random::<f64>()
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
+        let trial_costs = evaluate(obj, space, &trials);
+        for (i, (t, c)) in trials.into_iter().zip(trial_costs).enumerate() {
+            if c <= state.costs[i] {
+                state.population[i] = t;
+                state.costs[i] = c;
+            }
+        }
+        state.evaluations += np as u64;
+        state.generation = g;
+        let nb = best_index(&state.costs);
+        state.stalled = if state.costs[nb] < best { 0 } else { state.stalled + 1 };
+        let point = HistoryPoint {
+            generation: g,
+            best: state.costs[nb],
+            median: median(&state.costs),
+            evaluations: state.evaluations,
+        };
+        progress(&Progress {
+            generation: g,
+            best: point.best,
+            median: point.median,
+            evaluations: point.evaluations,
+            seconds: started.elapsed().as_secs_f64(),
+        });
+        state.history.push(point);
+        if let Some(p) = checkpoint {
+            write_checkpoint(p, &state)?;
+        }
+    };
+    let b = best_index(&state.costs);
+    Ok(DeResult {
+        x: space.from_unit(&state.population[b]),
+        cost: state.costs[b],
+        generations: state.generation,
+        evaluations: state.evaluations,
+        reason: reason.to_string(),
+        history: state.history,
+    })
+}
