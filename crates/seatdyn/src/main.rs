@@ -2,7 +2,7 @@
 //! `seatdyn::commands`).
 
 use clap::{Parser, Subcommand};
-use seatdyn::commands::{comfort, cushion, dynamics, frf, inspect, simulate, spectrum, Failure};
+use seatdyn::commands::{comfort, cushion, dynamics, frf, identify, inspect, simulate, spectrum, Failure};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -41,6 +41,8 @@ enum Command {
     Poincare(dynamics::PoincareArgs),
     /// Orbit (bifurcation) diagram over a parameter, with regime labels.
     Bifurcation(dynamics::BifurcationArgs),
+    /// Fit model parameters to measured records (differential evolution, resumable).
+    Identify(identify::IdentifyArgs),
     /// Run a study file (one of the seed studies) and write its report.
     Study {
         /// Study name (`suspension-seat`) or study file.
@@ -80,6 +82,7 @@ fn main() -> ExitCode {
         Command::Lyapunov(a) => dynamics::lyapunov(a),
         Command::Poincare(a) => dynamics::poincare(a),
         Command::Bifurcation(a) => dynamics::bifurcation(a),
+        Command::Identify(a) => identify::identify(a),
         Command::Modes { model, set } => frf::modes(model, &set),
         Command::Study { name, out, png } => seatdyn::studies::run(&name, &out, png),
     };

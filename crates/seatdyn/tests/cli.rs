@@ -629,3 +629,162 @@ fn study_pilot_cushion_full() {
     assert!(report.contains("period-1 at every value"), "{report}");
     assert!(report.contains("0 of 50 map cells leave period 1"), "{report}");
 }
+
+/// A one-mass seat model on a base-acceleration input, for `seatdyn identify`.
+const ONE_DOF: &str = r#"[model]
+name = "one-dof"
+gravity = 9.81
+[nodes.floor]
+kind = "base"
+[nodes.body]
+mass = 60.0
+[elements.spring]
+type = "spring"
+a = "body"
+b = "floor"
+k = 20000.0
+[elements.damper]
+type = "damper"
+a = "body"
+b = "floor"
+c = 600.0
+[excitations.floor_motion]
+node = "floor"
+quantity = "acceleration"
+signal = "random"
+rms = 1.0
+f_lo = 0.5
+f_hi = 20.0
+duration = 10.0
+seed = 3
+[output]
+fs = 200.0
+"#;
+
+const IDENTIFY: &str = r#"[identify]
+model = "m.toml"
+seed = 2
+max_generations = 40
+objective = "nrms"
+[[parameters]]
+path = "spring.k"
+lo = 5000.0
+hi = 50000.0
+log = true
+[[parameters]]
+path = "damper.c"
+lo = 100.0
+hi = 3000.0
+[[records]]
+name = "random"
+file = "rec.csv"
+excitation = "floor_motion"
+input = "floor.a"
+output = "body.a"
+measured = "body.a"
+window = [2.0, 9.99]
+pad = false
+"#;
+
+fn result_values(dir: &Path) -> Vec<f64> {
+    let text = std::fs::read_to_string(dir.join("result.json")).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    v["values"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()
+}
+
+/// Identification against a record the model itself produced with k = 14 kN/m and
+/// c = 450 N s/m (the reference: the generating parameters). The fit must recover
+/// them, and a run killed part-way and resumed with `--resume` must end with the same
+/// numbers, bit for bit, as the uninterrupted run (and so must a 1-thread run).
+#[test]
+fn identify_recovers_generating_parameters_and_resumes() {
+    let dir = tmpdir("identify");
+    std::fs::write(dir.join("m.toml"), ONE_DOF).unwrap();
+    std::fs::write(dir.join("id.toml"), IDENTIFY).unwrap();
+    let truth = dir.join("truth");
+    let out = exe()
+        .args(["simulate", "m.toml", "--set", "spring.k=14000", "--set", "damper.c=450", "--out"])
+        .arg(&truth)
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    std::fs::copy(truth.join("timeseries.csv"), dir.join("rec.csv")).unwrap();
+
+    let full = dir.join("full");
+    let out = exe().args(["identify", "id.toml", "--out"]).arg(&full).current_dir(&dir).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let x = result_values(&full);
+    assert!((x[0] / 14000.0 - 1.0).abs() < 1e-3, "k = {}", x[0]);
+    assert!((x[1] / 450.0 - 1.0).abs() < 1e-3, "c = {}", x[1]);
+    let best = std::fs::read_to_string(full.join("best.toml")).unwrap();
+    assert!(best.contains("\"spring.k\" = ") && best.contains("\"damper.c\" = "), "{best}");
+
+    // One worker thread gives the same numbers as the default pool.
+    let one = dir.join("one-thread");
+    let out = exe()
+        .args(["identify", "id.toml", "--out"])
+        .arg(&one)
+        .env("RAYON_NUM_THREADS", "1")
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(result_values(&one), x, "1 thread against the default pool");
+
+    // Kill a second run once its checkpoint shows generation 5, then resume it.
+    let part = dir.join("part");
+    let mut child = exe()
+        .args(["identify", "id.toml", "--out"])
+        .arg(&part)
+        .current_dir(&dir)
+        .stderr(std::process::Stdio::null())
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let ck = part.join("checkpoint.json");
+    let generation = |ck: &Path| -> i64 {
+        let Ok(text) = std::fs::read_to_string(ck) else { return -1 };
+        serde_json::from_str::<serde_json::Value>(&text).ok().and_then(|v| v["generation"].as_i64()).unwrap_or(-1)
+    };
+    while generation(&ck) < 5 {
+        if child.try_wait().unwrap().is_some() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    let _ = child.kill();
+    let status = child.wait().unwrap();
+    let killed_at = generation(&ck);
+    assert!(!status.success() && killed_at < 40, "the run was not interrupted (generation {killed_at})");
+    let out = exe().args(["identify", "id.toml", "--resume", "--out"]).arg(&part).current_dir(&dir).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(result_values(&part), x, "resumed from generation {killed_at}");
+
+    // Bad input: exit code 2 and a message naming the file and the field.
+    let bad = |from: &str, to: &str, file: &str, expect: &str| {
+        let (name, text) = if file == "rec.csv" {
+            let rec = std::fs::read_to_string(dir.join("rec.csv")).unwrap();
+            let mut lines: Vec<String> = rec.lines().map(String::from).collect();
+            let mut cells: Vec<String> = lines[6].split(',').map(String::from).collect();
+            cells[3] = "nan".into();
+            lines[6] = cells.join(",");
+            std::fs::write(dir.join("recnan.csv"), lines.join("\n")).unwrap();
+            ("bad.toml", IDENTIFY.replace("rec.csv", "recnan.csv"))
+        } else {
+            assert!(IDENTIFY.contains(from));
+            ("bad.toml", IDENTIFY.replace(from, to))
+        };
+        std::fs::write(dir.join(name), text).unwrap();
+        let out = exe().args(["identify", name, "--out", "bad"]).current_dir(&dir).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert!(err.contains(expect), "expected `{expect}` in: {err}");
+    };
+    bad("path = \"spring.k\"", "path = \"spring.kk\"", "", "unknown parameter path");
+    bad("lo = 5000.0", "lo = 60000.0", "", "lo < hi");
+    bad("window = [2.0, 9.99]", "window = [20.0, 30.0]", "", "window starts after");
+    bad("objective = \"nrms\"", "objective = \"l2\"", "", "bad.toml:5: field `identify.objective`");
+    bad("pad = false", "pads = false", "", "unknown field `pads`");
+    bad("", "", "rec.csv", "recnan.csv:7: field `floor.a`: expected a finite number");
+}

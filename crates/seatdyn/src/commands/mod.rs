@@ -5,6 +5,7 @@ pub mod comfort;
 pub mod cushion;
 pub mod dynamics;
 pub mod frf;
+pub mod identify;
 pub mod inspect;
 pub mod simulate;
 pub mod spectrum;

@@ -1,0 +1,384 @@
+//! `seatdyn identify FILE`: fits model parameters to measured records with differential
+//! evolution, writing the best parameters (TOML, ready for `--set`), the convergence
+//! history (CSV and plot), fitted-against-measured plots and the objective per record.
+//! A checkpoint is written after every generation; `--resume` continues from it to the
+//! result an uninterrupted run gives.
+//!
+//! ```toml
+//! [identify]
+//! model = "../models/bus-seat.toml"
+//! seed = 1
+//! max_generations = 200
+//! tol = 1e-8
+//! objective = "rms"          # mae (study 1's eq. 11), rms or nrms (rms / rms(measured))
+//! [[parameters]]
+//! path = "suspension_spring.k"
+//! lo = 5000.0
+//! hi = 30000.0
+//! log = true
+//! [fixed]                    # optional: parameters set before fitting
+//! "damper.n" = 0.75
+//! [[records]]
+//! file = "half-laden.csv"    # relative to this file
+//! excitation = "floor_motion"   # the model excitation the input column drives
+//! input = "floor_a"          # column of the input
+//! output = "driver.a"        # model channel compared ...
+//! measured = "cushion_a"     # ... with this column
+//! window = [0.0, 120.0]      # s, optional
+//! band = [0.5, 80.0]         # Hz, optional: pass band for integrating the input
+//! pad = true                 # optional: false for a periodic (whole-period) input
+//! ```
+
+use super::{bad, Failure};
+use crate::output::write_atomic;
+use crate::report::{emit, html_page, Figure, Line};
+use seatdyn_identify::de::{minimize, DeSettings};
+use seatdyn_identify::{Parameter, Space};
+use seatdyn_model::doc::Source;
+use seatdyn_model::records::load_columns;
+use seatdyn_model::simulate::{prepare, RunOptions};
+use seatdyn_model::units::Dim;
+use seatdyn_model::Model;
+use seatdyn_signal::interp::Interpolation;
+use seatdyn_signal::Signal;
+use std::fmt::Write as _;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+/// Arguments of `seatdyn identify`.
+#[derive(clap::Args)]
+pub struct IdentifyArgs {
+    /// Identification file (TOML).
+    pub file: PathBuf,
+    /// Output folder (best.toml, history.csv, report.html, checkpoint.json).
+    #[arg(long, default_value = "out/identify")]
+    pub out: PathBuf,
+    /// Continue from the folder's checkpoint.
+    #[arg(long)]
+    pub resume: bool,
+    /// Also write the figures as PNG (convergence.png, fit-N.png).
+    #[arg(long)]
+    pub png: bool,
+}
+
+/// One measured record, loaded once.
+struct Record {
+    name: String,
+    /// The model with this record's input as its excitation.
+    model: Model,
+    output: String,
+    dt: f64,
+    measured: Vec<f64>,
+    /// Sample range compared.
+    range: (usize, usize),
+}
+
+#[derive(Clone, Copy, PartialEq)]
+enum Metric {
+    Mae,
+    Rms,
+    Nrms,
+}
+
+fn misfit(metric: Metric, sim: &[f64], meas: &[f64]) -> f64 {
+    let n = sim.len().min(meas.len()).max(1) as f64;
+    match metric {
+        Metric::Mae => sim.iter().zip(meas).map(|(a, b)| (a - b).abs()).sum::<f64>() / n,
+        Metric::Rms | Metric::Nrms => {
+            let r = (sim.iter().zip(meas).map(|(a, b)| (a - b).powi(2)).sum::<f64>() / n).sqrt();
+            if metric == Metric::Nrms {
+                r / (meas.iter().map(|v| v * v).sum::<f64>() / n).sqrt().max(1e-300)
+            } else {
+                r
+            }
+        }
+    }
+}
+
+/// Simulates the record's model with parameters `x`; the output channel over the window.
+fn simulate(paths: &[String], x: &[f64], rec: &Record) -> Result<Vec<f64>, String> {
+    let mut m = rec.model.clone();
+    for (p, v) in paths.iter().zip(x) {
+        m.set(p, *v, None).map_err(|e| e.to_string())?;
+    }
+    let opts =
+        RunOptions { duration: Some(rec.range.1 as f64 * rec.dt), fs: Some(1.0 / rec.dt), ..RunOptions::default() };
+    let mut prep = prepare(&m, &opts).map_err(|e| e.to_string())?;
+    let out = prep.run(&mut |_| {}).map_err(|e| e.to_string())?;
+    let y = out.channel(&rec.output).ok_or_else(|| format!("no model channel `{}`", rec.output))?;
+    Ok(y[rec.range.0..rec.range.1.min(y.len())].to_vec())
+}
+
+/// Runs `seatdyn identify`.
+pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
+    let fname = a.file.display().to_string();
+    let text = std::fs::read_to_string(&a.file)
+        .map_err(|e| bad(format!("{fname}: cannot read the identification file: {e}")))?;
+    let src = Source::parse(&fname, &text)?;
+    let root = src.root();
+    let dir = a.file.parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."));
+    let id = root.table("identify")?.ok_or_else(|| bad(format!("{fname}: missing table [identify]")))?;
+    let mut model = Model::load(&dir.join(id.req_string("model")?))?;
+    let num = |k: &str, d: f64| -> Result<f64, Failure> { Ok(id.number(k, Dim::NONE)?.map_or(d, |n| n.si)) };
+    let settings = DeSettings {
+        seed: id.integer("seed")?.unwrap_or(1),
+        max_generations: num("max_generations", 200.0)? as usize,
+        tol: num("tol", 1e-8)?,
+        atol: num("atol", 0.0)?,
+        popsize: num("popsize", 15.0)? as usize,
+        stall_generations: id.integer("stall_generations")?.map(|v| v as usize),
+        target: id.number("target", Dim::NONE)?.map(|n| n.si),
+        ..DeSettings::default()
+    };
+    let metric = match id.string("objective")?.as_deref() {
+        None | Some("rms") => Metric::Rms,
+        Some("mae") => Metric::Mae,
+        Some("nrms") => Metric::Nrms,
+        Some(o) => return Err(id.err("objective", format!("unknown objective `{o}` (mae, rms, nrms)")).into()),
+    };
+    id.finish(&[
+        "model",
+        "seed",
+        "max_generations",
+        "tol",
+        "atol",
+        "popsize",
+        "stall_generations",
+        "target",
+        "objective",
+    ])?;
+    if let Some(fx) = root.table("fixed")? {
+        for k in fx.keys() {
+            let v = fx.req_number(&k, Dim::NONE)?.si;
+            model.set(&k, v, None).map_err(|e| bad(format!("{fname}: [fixed] {k}: {}", e.message)))?;
+        }
+    }
+    // Parameters: arrays of tables.
+    let params_text = text.parse::<toml_like::Doc>().map_err(|e| bad(format!("{fname}: {e}")))?;
+    let mut params = vec![];
+    for (i, p) in params_text.tables("parameters").iter().enumerate() {
+        if let Some(k) = p.unknown_key(&["path", "lo", "hi", "log"]) {
+            return Err(bad(format!("{fname}: parameters[{i}]: unknown field `{k}` (path, lo, hi, log)")));
+        }
+        let path = p.str("path").ok_or_else(|| bad(format!("{fname}: parameters[{i}] needs `path`")))?;
+        let (lo, hi) = (p.num("lo"), p.num("hi"));
+        let (Some(lo), Some(hi)) = (lo, hi) else {
+            return Err(bad(format!("{fname}: parameter `{path}` needs numeric `lo` and `hi`")));
+        };
+        if !model.param_list().iter().any(|(q, _)| *q == path) && !model.aliases.contains_key(&path) {
+            return Err(bad(format!("{fname}: parameter `{path}`: unknown parameter path in {}", model.file)));
+        }
+        params.push(Parameter { path, lo, hi, log: p.boolean("log").unwrap_or(false) });
+    }
+    let space = Space::new(params).map_err(|e| bad(format!("{fname}: {e}")))?;
+    let paths: Vec<String> = space.params.iter().map(|p| p.path.clone()).collect();
+    let mut records = vec![];
+    for (i, r) in params_text.tables("records").iter().enumerate() {
+        let known =
+            ["name", "file", "time_column", "excitation", "input", "output", "measured", "window", "band", "pad"];
+        if let Some(k) = r.unknown_key(&known) {
+            return Err(bad(format!("{fname}: records[{i}]: unknown field `{k}` ({})", known.join(", "))));
+        }
+        let get = |k: &str| r.str(k).ok_or_else(|| bad(format!("{fname}: records[{i}] needs `{k}`")));
+        let file = dir.join(get("file")?);
+        let (input, measured) = (get("input")?, get("measured")?);
+        let tcol = r.str("time_column").unwrap_or_else(|| "t".into());
+        let tab = load_columns(&file, &tcol, &[input.as_str(), measured.as_str()])?;
+        let n = tab.columns[0].len();
+        let range = match r.nums("window") {
+            Some(w) if w.len() == 2 && w[0] < w[1] => {
+                ((w[0] / tab.dt).round() as usize, ((w[1] / tab.dt).round() as usize + 1).min(n))
+            }
+            Some(_) => {
+                return Err(bad(format!("{fname}: records[{i}]: window must be [start, end] in s with start < end")))
+            }
+            None => (0, n),
+        };
+        if range.0 >= n {
+            return Err(bad(format!(
+                "{fname}: records[{i}]: the window starts after the record's end ({:.3} s)",
+                (n - 1) as f64 * tab.dt
+            )));
+        }
+        let excitation = get("excitation")?;
+        let mut rec_model = model.clone();
+        let signal =
+            Signal::Record { t0: 0.0, dt: tab.dt, values: tab.columns[0].clone(), interpolation: Interpolation::Cubic };
+        rec_model.replace_signal(&excitation, signal)?;
+        let x = rec_model.excitations.iter_mut().find(|x| x.name == excitation).expect("replaced above");
+        match r.nums("band") {
+            Some(b) if b.len() == 2 && b[0] >= 0.0 && b[1] > b[0] => (x.band.f_lo, x.band.f_hi) = (b[0], b[1]),
+            Some(_) => {
+                return Err(bad(format!(
+                    "{fname}: records[{i}]: band must be [f_lo, f_hi] in Hz with 0 <= f_lo < f_hi"
+                )))
+            }
+            None => {}
+        }
+        if let Some(p) = r.boolean("pad") {
+            x.band.pad = p;
+        }
+        records.push(Record {
+            name: r.str("name").unwrap_or_else(|| format!("record {}", i + 1)),
+            model: rec_model,
+            output: get("output")?,
+            dt: tab.dt,
+            measured: tab.columns[1][range.0..range.1].to_vec(),
+            range,
+        });
+    }
+    if records.is_empty() {
+        return Err(bad(format!("{fname}: no [[records]]")));
+    }
+    // Check every record once with the starting values, for clear messages.
+    let mid: Vec<f64> = space.from_unit(&vec![0.5; space.dim()]);
+    for r in &records {
+        let y = simulate(&paths, &mid, r).map_err(|m| bad(format!("{fname}: {}: {m}", r.name)))?;
+        if y.len() != r.measured.len() {
+            return Err(bad(format!(
+                "{fname}: {}: the model gives {} samples over the window, the record {}",
+                r.name,
+                y.len(),
+                r.measured.len()
+            )));
+        }
+    }
+    let cost = |x: &[f64]| -> f64 {
+        records.iter().map(|r| simulate(&paths, x, r).map_or(f64::INFINITY, |y| misfit(metric, &y, &r.measured))).sum()
+    };
+    std::fs::create_dir_all(&a.out)
+        .map_err(|e| bad(format!("cannot create output folder {}: {e}", a.out.display())))?;
+    let ck = a.out.join("checkpoint.json");
+    let tty = std::io::stderr().is_terminal();
+    let result = minimize(&cost, &space, &settings, Some(&ck), a.resume, &mut |p| {
+        let line = format!(
+            "generation {:>4}: best {:.6e}, median {:.6e}, {} evaluations, {:.1} s",
+            p.generation, p.best, p.median, p.evaluations, p.seconds
+        );
+        if tty {
+            eprint!("\r{line}");
+        } else {
+            eprintln!("{line}");
+        }
+    })
+    .map_err(|e| bad(e.to_string()))?;
+    if tty {
+        eprintln!();
+    }
+    // Results.
+    let mut best = String::from("# best parameters (SI), ready for --set PATH=VALUE\n");
+    for (p, v) in paths.iter().zip(&result.x) {
+        let _ = writeln!(best, "\"{p}\" = {v:e}");
+    }
+    let mut hist = String::from("generation,best,median,evaluations\n");
+    for h in &result.history {
+        let _ = writeln!(hist, "{},{:e},{:e},{}", h.generation, h.best, h.median, h.evaluations);
+    }
+    let mut text = format!(
+        "{fname}: {} after {} generations, {} evaluations; objective {:.6e}\n",
+        result.reason, result.generations, result.evaluations, result.cost
+    );
+    for (p, v) in paths.iter().zip(&result.x) {
+        let _ = writeln!(text, "  {p} = {v:.6e}");
+    }
+    let g: Vec<f64> = result.history.iter().map(|h| h.generation as f64).collect();
+    let b: Vec<f64> = result.history.iter().map(|h| h.best).collect();
+    let m: Vec<f64> = result.history.iter().map(|h| h.median).collect();
+    let mut figs = vec![emit(
+        &Figure {
+            title: "convergence",
+            x_label: "generation",
+            y_label: "objective",
+            x_log: false,
+            y_log: true,
+            lines: vec![Line { label: "best", x: &g, y: &b }, Line { label: "median", x: &g, y: &m }],
+            points: false,
+        },
+        a.png.then(|| a.out.join("convergence.png")).as_deref(),
+    )?];
+    let mut breakdown = serde_json::Map::new();
+    for (i, r) in records.iter().enumerate() {
+        let y = simulate(&paths, &result.x, r).map_err(|m| bad(format!("{}: {m}", r.name)))?;
+        let e = misfit(metric, &y, &r.measured);
+        let _ = writeln!(text, "  {}: misfit {e:.6e}", r.name);
+        breakdown.insert(r.name.clone(), serde_json::json!(e));
+        let t: Vec<f64> = (r.range.0..r.range.0 + y.len()).map(|k| k as f64 * r.dt).collect();
+        let title = format!("{}: fitted and measured {}", r.name, r.output);
+        figs.push(emit(
+            &Figure {
+                title: &title,
+                x_label: "t (s)",
+                y_label: &r.output,
+                x_log: false,
+                y_log: false,
+                lines: vec![Line { label: "measured", x: &t, y: &r.measured }, Line { label: "fitted", x: &t, y: &y }],
+                points: false,
+            },
+            a.png.then(|| a.out.join(format!("fit-{}.png", i + 1))).as_deref(),
+        )?);
+    }
+    let json = serde_json::json!({ "parameters": paths, "values": result.x, "objective": result.cost, "reason": result.reason, "generations": result.generations, "evaluations": result.evaluations, "per_record": breakdown });
+    for (name, bytes) in [
+        ("best.toml", best.into_bytes()),
+        ("history.csv", hist.into_bytes()),
+        ("result.json", serde_json::to_string_pretty(&json).expect("json").into_bytes()),
+        ("report.html", html_page("seatdyn identify", &text, &figs).into_bytes()),
+    ] {
+        let p = a.out.join(name);
+        write_atomic(&p, &bytes)
+            .map_err(|e| Failure { code: 1, message: format!("cannot write {}: {e}", p.display()) })?;
+    }
+    print!("{text}");
+    Ok(())
+}
+
+/// The arrays of tables of an identification file (`[[parameters]]`, `[[records]]`).
+mod toml_like {
+    /// A parsed document giving access to arrays of tables.
+    pub struct Doc(toml_edit::DocumentMut);
+
+    impl std::str::FromStr for Doc {
+        type Err = String;
+        fn from_str(s: &str) -> Result<Doc, String> {
+            s.parse::<toml_edit::DocumentMut>().map(Doc).map_err(|e| e.to_string())
+        }
+    }
+
+    /// One table of an array of tables.
+    pub struct Table(toml_edit::Table);
+
+    impl Doc {
+        pub fn tables(&self, key: &str) -> Vec<Table> {
+            self.0
+                .get(key)
+                .and_then(|i| i.as_array_of_tables())
+                .map(|a| a.iter().map(|t| Table(t.clone())).collect())
+                .unwrap_or_default()
+        }
+    }
+
+    impl Table {
+        pub fn str(&self, k: &str) -> Option<String> {
+            self.0.get(k).and_then(|i| i.as_str()).map(str::to_string)
+        }
+        pub fn num(&self, k: &str) -> Option<f64> {
+            self.0
+                .get(k)
+                .and_then(|i| i.as_float().or_else(|| i.as_integer().map(|v| v as f64)))
+                .filter(|v| v.is_finite())
+        }
+        /// The first key not in `known`, if any.
+        pub fn unknown_key(&self, known: &[&str]) -> Option<String> {
+            self.0.iter().map(|(k, _)| k).find(|k| !known.contains(k)).map(str::to_string)
+        }
+        pub fn boolean(&self, k: &str) -> Option<bool> {
+            self.0.get(k).and_then(|i| i.as_bool())
+        }
+        pub fn nums(&self, k: &str) -> Option<Vec<f64>> {
+            self.0
+                .get(k)
+                .and_then(|i| i.as_array())
+                .map(|a| a.iter().filter_map(|v| v.as_float().or_else(|| v.as_integer().map(|x| x as f64))).collect())
+        }
+    }
+}
