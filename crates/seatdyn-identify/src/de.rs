@@ -10,10 +10,10 @@
 //! resumed from the checkpoint written after every generation finishes bit for bit as
 //! an uninterrupted one.
 
+use crate::run::{best_index, evaluate, median, rng_for, write_checkpoint, HistoryPoint, Outcome, Progress};
 use crate::{IdentifyError, Objective, Space};
-use rand::{Rng, SeedableRng};
+use rand::Rng;
 use rand_chacha::ChaCha8Rng;
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -51,25 +51,6 @@ impl Default for DeSettings {
     }
 }
 
-/// Reported after every generation.
-#[derive(Debug, Clone)]
-pub struct Progress {
-    pub generation: usize,
-    pub best: f64,
-    pub median: f64,
-    pub evaluations: u64,
-    pub seconds: f64,
-}
-
-/// One line of the convergence history.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct HistoryPoint {
-    pub generation: usize,
-    pub best: f64,
-    pub median: f64,
-    pub evaluations: u64,
-}
-
 /// The state written to the checkpoint after every generation.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 struct State {
@@ -84,54 +65,6 @@ struct State {
     stalled: usize,
 }
 
-/// The outcome.
-#[derive(Debug, Clone, PartialEq)]
-pub struct DeResult {
-    /// Physical values of the best member.
-    pub x: Vec<f64>,
-    pub cost: f64,
-    pub generations: usize,
-    pub evaluations: u64,
-    /// Why it stopped: "converged", "target", "stalled" or "max_generations".
-    pub reason: String,
-    pub history: Vec<HistoryPoint>,
-}
-
-fn rng_for(seed: u64, generation: usize) -> ChaCha8Rng {
-    ChaCha8Rng::seed_from_u64(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15).wrapping_add(generation as u64))
-}
-
-fn evaluate<O: Objective>(obj: &O, space: &Space, pop: &[Vec<f64>]) -> Vec<f64> {
-    pop.par_iter()
-        .map(|u| {
-            let c = obj.cost(&space.from_unit(u));
-            if c.is_nan() {
-                f64::INFINITY
-            } else {
-                c
-            }
-        })
-        .collect()
-}
-
-fn best_index(costs: &[f64]) -> usize {
-    (0..costs.len()).min_by(|&a, &b| costs[a].total_cmp(&costs[b]).then(a.cmp(&b))).unwrap_or(0)
-}
-
-fn median(costs: &[f64]) -> f64 {
-    let mut v = costs.to_vec();
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
-
-fn write_checkpoint(path: &Path, state: &State) -> Result<(), IdentifyError> {
-    let err = |m: String| IdentifyError::Checkpoint { path: path.display().to_string(), message: m };
-    let text = serde_json::to_string(state).map_err(|e| err(e.to_string()))?;
-    let tmp = path.with_extension(format!("tmp{}", std::process::id()));
-    std::fs::write(&tmp, text).map_err(|e| err(e.to_string()))?;
-    std::fs::rename(&tmp, path).map_err(|e| err(e.to_string()))
-}
-
 /// Minimizes `obj` over `space`. With `checkpoint`, the state is written there after
 /// every generation; with `resume`, a run starts from it (it must belong to the same
 /// space and settings). `progress` is called after every generation.
@@ -142,7 +75,7 @@ pub fn minimize<O: Objective>(
     checkpoint: Option<&Path>,
     resume: bool,
     progress: &mut dyn FnMut(&Progress),
-) -> Result<DeResult, IdentifyError> {
+) -> Result<Outcome, IdentifyError> {
     let started = std::time::Instant::now();
     let n = space.dim();
     let np = (s.popsize * n).max(5);
@@ -277,7 +210,7 @@ pub fn minimize<O: Objective>(
         }
     };
     let b = best_index(&state.costs);
-    Ok(DeResult {
+    Ok(Outcome {
         x: space.from_unit(&state.population[b]),
         cost: state.costs[b],
         generations: state.generation,

@@ -10,8 +10,11 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod de;
+pub mod miga;
+mod run;
 pub mod space;
 
+pub use run::{HistoryPoint, Outcome, Progress};
 pub use space::{Parameter, Space};
 
 /// A cost to minimize over physical parameter values (one per [`Space`] parameter).

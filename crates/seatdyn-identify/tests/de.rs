@@ -3,7 +3,8 @@
 
 use seatdyn_identify::de::{minimize, DeSettings};
 use seatdyn_identify::{Parameter, Space};
-use std::path::Path;
+
+mod common;
 
 fn rosenbrock(x: &[f64]) -> f64 {
     x.windows(2).map(|w| 100.0 * (w[1] - w[0] * w[0]).powi(2) + (1.0 - w[0]).powi(2)).sum()
@@ -79,97 +80,12 @@ fn resume_after_interruption_is_bit_identical() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// A linear 3-DOF chain driven by random base motion: the stiffnesses and one damping
-/// are identified from its noise-free top-mass acceleration (r.m.s. misfit) within
-/// 1e-3 of the true values.
+/// The 3-DOF chain of `common` (stiffnesses and one damping from the noise-free
+/// top-mass acceleration) recovered within 1e-3 of the true values.
 #[test]
 fn recovers_a_three_dof_model() {
-    use seatdyn_model::simulate::{prepare, RunOptions};
-    use seatdyn_model::Model;
-    let text = r#"
-[model]
-gravity = 0.0
-[nodes.base]
-kind = "base"
-[nodes.m1]
-mass = 20.0
-[nodes.m2]
-mass = 15.0
-[nodes.m3]
-mass = 50.0
-[elements.k1]
-type = "spring"
-a = "m1"
-b = "base"
-k = 40000.0
-[elements.c1]
-type = "damper"
-a = "m1"
-b = "base"
-c = 600.0
-[elements.k2]
-type = "spring"
-a = "m2"
-b = "m1"
-k = 25000.0
-[elements.c2]
-type = "damper"
-a = "m2"
-b = "m1"
-c = 300.0
-[elements.k3]
-type = "spring"
-a = "m3"
-b = "m2"
-k = 60000.0
-[elements.c3]
-type = "damper"
-a = "m3"
-b = "m2"
-c = 900.0
-[excitations.floor]
-node = "base"
-quantity = "acceleration"
-signal = "random"
-rms = 1.0
-f_lo = 0.5
-f_hi = 30.0
-duration = 4.0
-seed = 2
-[solver]
-method = "dop853"
-rtol = 1e-10
-atol = 1e-12
-[output]
-fs = 128.0
-"#;
-    let model = Model::parse("chain.toml", text, Path::new(".")).unwrap();
-    let simulate = |m: &Model| -> Vec<f64> {
-        let mut p = prepare(m, &RunOptions::default()).unwrap();
-        p.run(&mut |_| {}).unwrap().channel("m3.a").unwrap()
-    };
-    let measured = simulate(&model);
-    let paths = ["k1.k", "k2.k", "c3.c"];
-    let truth = [40000.0, 25000.0, 900.0];
-    let sp = Space::new(
-        paths
-            .iter()
-            .zip(truth)
-            .map(|(p, t)| Parameter { path: p.to_string(), lo: t * 0.5, hi: t * 2.0, log: true })
-            .collect(),
-    )
-    .unwrap();
-    let cost = |x: &[f64]| -> f64 {
-        let mut m = model.clone();
-        for (p, v) in paths.iter().zip(x) {
-            m.set(p, *v, None).unwrap();
-        }
-        let y = simulate(&m);
-        (y.iter().zip(&measured).map(|(a, b)| (a - b).powi(2)).sum::<f64>() / y.len() as f64).sqrt()
-    };
+    let (cost, sp, truth) = common::chain();
     let s = DeSettings { tol: 1e-10, atol: 1e-12, max_generations: 300, seed: 11, ..DeSettings::default() };
     let r = minimize(&cost, &sp, &s, None, false, &mut |_| {}).unwrap();
-    for ((got, want), p) in r.x.iter().zip(truth).zip(paths) {
-        assert!((got - want).abs() < 1e-3 * want, "{p}: {got} vs {want} ({}, cost {:e})", r.reason, r.cost);
-    }
+    common::assert_recovered(&r.x, &truth, &r.reason, r.cost);
 }

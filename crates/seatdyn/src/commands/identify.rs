@@ -11,6 +11,9 @@
 //! max_generations = 200
 //! tol = 1e-8
 //! objective = "rms"          # mae (study 1's eq. 11), rms or nrms (rms / rms(measured))
+//! optimizer = "de"           # de (scipy best1bin) or miga (Isight defaults; islands,
+//!                            # island_size, crossover_rate, mutation_rate, migration_rate,
+//!                            # migration_interval, elite, tournament, bits)
 //! [[parameters]]
 //! path = "suspension_spring.k"
 //! lo = 5000.0
@@ -32,8 +35,9 @@
 use super::{bad, Failure};
 use crate::output::write_atomic;
 use crate::report::{emit, html_page, Figure, Line};
-use seatdyn_identify::de::{minimize, DeSettings};
-use seatdyn_identify::{Parameter, Space};
+use seatdyn_identify::de::DeSettings;
+use seatdyn_identify::miga::MigaSettings;
+use seatdyn_identify::{Parameter, Progress, Space};
 use seatdyn_model::doc::Source;
 use seatdyn_model::records::load_columns;
 use seatdyn_model::simulate::{prepare, RunOptions};
@@ -60,6 +64,25 @@ pub struct IdentifyArgs {
     #[arg(long)]
     pub png: bool,
 }
+
+/// The optimizer and its settings (`[identify] optimizer`).
+enum Optimizer {
+    De(DeSettings),
+    Miga(MigaSettings),
+}
+
+/// `[identify]` keys of the island GA.
+const MIGA_KEYS: [&str; 9] = [
+    "islands",
+    "island_size",
+    "crossover_rate",
+    "mutation_rate",
+    "migration_rate",
+    "migration_interval",
+    "elite",
+    "tournament",
+    "bits",
+];
 
 /// One measured record, loaded once.
 struct Record {
@@ -120,15 +143,39 @@ pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
     let id = root.table("identify")?.ok_or_else(|| bad(format!("{fname}: missing table [identify]")))?;
     let mut model = Model::load(&dir.join(id.req_string("model")?))?;
     let num = |k: &str, d: f64| -> Result<f64, Failure> { Ok(id.number(k, Dim::NONE)?.map_or(d, |n| n.si)) };
-    let settings = DeSettings {
-        seed: id.integer("seed")?.unwrap_or(1),
-        max_generations: num("max_generations", 200.0)? as usize,
-        tol: num("tol", 1e-8)?,
-        atol: num("atol", 0.0)?,
-        popsize: num("popsize", 15.0)? as usize,
-        stall_generations: id.integer("stall_generations")?.map(|v| v as usize),
-        target: id.number("target", Dim::NONE)?.map(|n| n.si),
-        ..DeSettings::default()
+    let seed = id.integer("seed")?.unwrap_or(1);
+    let stall_generations = id.integer("stall_generations")?.map(|v| v as usize);
+    let target = id.number("target", Dim::NONE)?.map(|n| n.si);
+    let optimizer = match id.string("optimizer")?.as_deref() {
+        None | Some("de") => Optimizer::De(DeSettings {
+            seed,
+            max_generations: num("max_generations", 200.0)? as usize,
+            tol: num("tol", 1e-8)?,
+            atol: num("atol", 0.0)?,
+            popsize: num("popsize", 15.0)? as usize,
+            stall_generations,
+            target,
+            ..DeSettings::default()
+        }),
+        Some("miga") => {
+            let d = MigaSettings::default();
+            Optimizer::Miga(MigaSettings {
+                seed,
+                max_generations: num("max_generations", d.max_generations as f64)? as usize,
+                islands: num("islands", d.islands as f64)? as usize,
+                island_size: num("island_size", d.island_size as f64)? as usize,
+                crossover_rate: num("crossover_rate", d.crossover_rate)?,
+                mutation_rate: num("mutation_rate", d.mutation_rate)?,
+                migration_rate: num("migration_rate", d.migration_rate)?,
+                migration_interval: num("migration_interval", d.migration_interval as f64)? as usize,
+                elite: num("elite", d.elite as f64)? as usize,
+                tournament: num("tournament", d.tournament)?,
+                bits: num("bits", d.bits as f64)? as u32,
+                stall_generations,
+                target,
+            })
+        }
+        Some(o) => return Err(id.err("optimizer", format!("unknown optimizer `{o}` (de, miga)")).into()),
     };
     let metric = match id.string("objective")?.as_deref() {
         None | Some("rms") => Metric::Rms,
@@ -136,17 +183,12 @@ pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
         Some("nrms") => Metric::Nrms,
         Some(o) => return Err(id.err("objective", format!("unknown objective `{o}` (mae, rms, nrms)")).into()),
     };
-    id.finish(&[
-        "model",
-        "seed",
-        "max_generations",
-        "tol",
-        "atol",
-        "popsize",
-        "stall_generations",
-        "target",
-        "objective",
-    ])?;
+    let mut known = vec!["model", "optimizer", "seed", "max_generations", "stall_generations", "target", "objective"];
+    known.extend_from_slice(match optimizer {
+        Optimizer::De(_) => &["tol", "atol", "popsize"][..],
+        Optimizer::Miga(_) => &MIGA_KEYS[..],
+    });
+    id.finish(&known)?;
     if let Some(fx) = root.table("fixed")? {
         for k in fx.keys() {
             let v = fx.req_number(&k, Dim::NONE)?.si;
@@ -250,7 +292,7 @@ pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
         .map_err(|e| bad(format!("cannot create output folder {}: {e}", a.out.display())))?;
     let ck = a.out.join("checkpoint.json");
     let tty = std::io::stderr().is_terminal();
-    let result = minimize(&cost, &space, &settings, Some(&ck), a.resume, &mut |p| {
+    let mut report = |p: &Progress| {
         let line = format!(
             "generation {:>4}: best {:.6e}, median {:.6e}, {} evaluations, {:.1} s",
             p.generation, p.best, p.median, p.evaluations, p.seconds
@@ -260,8 +302,12 @@ pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
         } else {
             eprintln!("{line}");
         }
-    })
-    .map_err(|e| bad(e.to_string()))?;
+    };
+    let result = match &optimizer {
+        Optimizer::De(st) => seatdyn_identify::de::minimize(&cost, &space, st, Some(&ck), a.resume, &mut report),
+        Optimizer::Miga(st) => seatdyn_identify::miga::minimize(&cost, &space, st, Some(&ck), a.resume, &mut report),
+    }
+    .map_err(|e| bad(format!("{fname}: {e}")))?;
     if tty {
         eprintln!();
     }

@@ -1,0 +1,105 @@
+//! A shared identification problem: a linear 3-DOF chain driven by random base
+//! motion, whose stiffnesses k1, k2 and damping c3 are to be found from its noise-free
+//! top-mass acceleration (r.m.s. misfit). The reference is the generating values.
+
+use seatdyn_identify::{Objective, Parameter, Space};
+use seatdyn_model::simulate::{prepare, RunOptions};
+use seatdyn_model::Model;
+use std::path::Path;
+
+pub const PATHS: [&str; 3] = ["k1.k", "k2.k", "c3.c"];
+
+pub struct Chain {
+    model: Model,
+    measured: Vec<f64>,
+}
+
+fn top_acceleration(m: &Model) -> Vec<f64> {
+    let mut p = prepare(m, &RunOptions::default()).unwrap();
+    p.run(&mut |_| {}).unwrap().channel("m3.a").unwrap()
+}
+
+impl Objective for Chain {
+    fn cost(&self, x: &[f64]) -> f64 {
+        let mut m = self.model.clone();
+        for (p, v) in PATHS.iter().zip(x) {
+            m.set(p, *v, None).unwrap();
+        }
+        let y = top_acceleration(&m);
+        (y.iter().zip(&self.measured).map(|(a, b)| (a - b).powi(2)).sum::<f64>() / y.len() as f64).sqrt()
+    }
+}
+
+/// The objective, a search space from half to twice each true value (log-scaled),
+/// and the true values.
+pub fn chain() -> (Chain, Space, [f64; 3]) {
+    let text = r#"
+[model]
+gravity = 0.0
+[nodes.base]
+kind = "base"
+[nodes.m1]
+mass = 20.0
+[nodes.m2]
+mass = 15.0
+[nodes.m3]
+mass = 50.0
+[elements.k1]
+type = "spring"
+a = "m1"
+b = "base"
+k = 40000.0
+[elements.c1]
+type = "damper"
+a = "m1"
+b = "base"
+c = 600.0
+[elements.k2]
+type = "spring"
+a = "m2"
+b = "m1"
+k = 25000.0
+[elements.c2]
+type = "damper"
+a = "m2"
+b = "m1"
+c = 300.0
+[elements.k3]
+type = "spring"
+a = "m3"
+b = "m2"
+k = 60000.0
+[elements.c3]
+type = "damper"
+a = "m3"
+b = "m2"
+c = 900.0
+[excitations.floor]
+node = "base"
+quantity = "acceleration"
+signal = "random"
+rms = 1.0
+f_lo = 0.5
+f_hi = 30.0
+duration = 4.0
+seed = 2
+[solver]
+method = "dop853"
+rtol = 1e-10
+atol = 1e-12
+[output]
+fs = 128.0
+"#;
+    let model = Model::parse("chain.toml", text, Path::new(".")).unwrap();
+    let measured = top_acceleration(&model);
+    let truth = [40000.0, 25000.0, 900.0];
+    let params =
+        PATHS.iter().zip(truth).map(|(p, t)| Parameter { path: p.to_string(), lo: t * 0.5, hi: t * 2.0, log: true });
+    (Chain { model, measured }, Space::new(params.collect()).unwrap(), truth)
+}
+
+pub fn assert_recovered(x: &[f64], truth: &[f64], reason: &str, cost: f64) {
+    for ((got, want), p) in x.iter().zip(truth).zip(PATHS) {
+        assert!((got - want).abs() < 1e-3 * want, "{p}: {got} vs {want} ({reason}, cost {cost:e})");
+    }
+}
