@@ -10,7 +10,10 @@
 //! resumed from the checkpoint written after every generation finishes bit for bit as
 //! an uninterrupted one.
 
-use crate::run::{best_index, evaluate, median, rng_for, write_checkpoint, HistoryPoint, Outcome, Progress};
+use crate::run::{
+    best_index, close_generation, evaluate, limit_reached, median, read_checkpoint, rng_for, write_checkpoint,
+    HistoryPoint, Outcome, Progress,
+};
 use crate::{IdentifyError, Objective, Space};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -84,16 +87,7 @@ pub fn minimize<O: Objective>(
         return Err(IdentifyError::Invalid("recombination must be in [0, 1] and mutation a range lo <= hi".into()));
     }
     let mut state = match (resume, checkpoint) {
-        (true, Some(path)) => {
-            let err = |m: String| IdentifyError::Checkpoint { path: path.display().to_string(), message: m };
-            let text = std::fs::read_to_string(path).map_err(|e| err(format!("cannot resume: {e}")))?;
-            let st: State =
-                serde_json::from_str(&text).map_err(|e| err(format!("not a checkpoint of this optimizer: {e}")))?;
-            if st.space != *space || st.settings != *s {
-                return Err(err("it was written for other parameters or settings".into()));
-            }
-            st
-        }
+        (true, Some(path)) => read_checkpoint(path, |st: &State| st.space == *space && st.settings == *s)?,
         _ => {
             // Latin hypercube: one point in each of np strata per coordinate.
             let mut rng = rng_for(s.seed, 0);
@@ -134,19 +128,13 @@ pub fn minimize<O: Objective>(
         let best = state.costs[b];
         let mean = state.costs.iter().sum::<f64>() / np as f64;
         let std = (state.costs.iter().map(|c| (c - mean).powi(2)).sum::<f64>() / np as f64).sqrt();
-        if let Some(t) = s.target {
-            if best <= t {
-                break "target";
-            }
-        }
         if std.is_finite() && std <= s.atol + s.tol * mean.abs() {
             break "converged";
         }
-        if s.stall_generations.is_some_and(|g| state.stalled >= g) {
-            break "stalled";
-        }
-        if state.generation >= s.max_generations {
-            break "max_generations";
+        if let Some(why) =
+            limit_reached(best, s.target, state.stalled, s.stall_generations, state.generation, s.max_generations)
+        {
+            break why;
         }
         // Draw every trial of the generation from its own stream, then evaluate.
         let g = state.generation + 1;
@@ -191,19 +179,7 @@ pub fn minimize<O: Objective>(
         state.generation = g;
         let nb = best_index(&state.costs);
         state.stalled = if state.costs[nb] < best { 0 } else { state.stalled + 1 };
-        let point = HistoryPoint {
-            generation: g,
-            best: state.costs[nb],
-            median: median(&state.costs),
-            evaluations: state.evaluations,
-        };
-        progress(&Progress {
-            generation: g,
-            best: point.best,
-            median: point.median,
-            evaluations: point.evaluations,
-            seconds: started.elapsed().as_secs_f64(),
-        });
+        let point = close_generation(g, &state.costs, state.evaluations, started, progress);
         state.history.push(point);
         if let Some(p) = checkpoint {
             write_checkpoint(p, &state)?;

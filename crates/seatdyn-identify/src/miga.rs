@@ -22,7 +22,10 @@
 //! parallel: the result does not depend on the thread count, and a run resumed from the
 //! checkpoint written after every generation ends bit for bit as an uninterrupted one.
 
-use crate::run::{best_index, evaluate, median, rng_for, write_checkpoint, HistoryPoint, Outcome, Progress};
+use crate::run::{
+    best_index, close_generation, evaluate, limit_reached, median, read_checkpoint, rng_for, write_checkpoint,
+    HistoryPoint, Outcome, Progress,
+};
 use crate::{IdentifyError, Objective, Space};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -179,16 +182,7 @@ pub fn minimize<O: Objective>(
     let top: u64 = (1u64 << bits) - 1;
     let flat = |g: &[Vec<Vec<u32>>]| -> Vec<Vec<f64>> { g.iter().flatten().map(|x| decode(x, bits)).collect() };
     let mut state = match (resume, checkpoint) {
-        (true, Some(path)) => {
-            let err = |m: String| IdentifyError::Checkpoint { path: path.display().to_string(), message: m };
-            let text = std::fs::read_to_string(path).map_err(|e| err(format!("cannot resume: {e}")))?;
-            let st: State =
-                serde_json::from_str(&text).map_err(|e| err(format!("not a checkpoint of this optimizer: {e}")))?;
-            if st.space != *space || st.settings != *s {
-                return Err(err("it was written for other parameters or settings".into()));
-            }
-            st
-        }
+        (true, Some(path)) => read_checkpoint(path, |st: &State| st.space == *space && st.settings == *s)?,
         _ => {
             let mut rng = rng_for(s.seed, 0);
             let genomes: Vec<Vec<Vec<u32>>> = (0..islands)
@@ -222,14 +216,10 @@ pub fn minimize<O: Objective>(
     let reason = loop {
         let (bi, bj) = flat_best(&state.costs);
         let best = state.costs[bi][bj];
-        if s.target.is_some_and(|t| best <= t) {
-            break "target";
-        }
-        if s.stall_generations.is_some_and(|g| state.stalled >= g) {
-            break "stalled";
-        }
-        if state.generation >= s.max_generations {
-            break "max_generations";
+        if let Some(why) =
+            limit_reached(best, s.target, state.stalled, s.stall_generations, state.generation, s.max_generations)
+        {
+            break why;
         }
         let g = state.generation + 1;
         let mut rng = rng_for(s.seed, g);
@@ -301,15 +291,7 @@ pub fn minimize<O: Objective>(
         let all: Vec<f64> = state.costs.iter().flatten().copied().collect();
         let nb = all[best_index(&all)];
         state.stalled = if nb < best { 0 } else { state.stalled + 1 };
-        let point = HistoryPoint { generation: g, best: nb, median: median(&all), evaluations: state.evaluations };
-        progress(&Progress {
-            generation: g,
-            best: point.best,
-            median: point.median,
-            evaluations: point.evaluations,
-            seconds: started.elapsed().as_secs_f64(),
-        });
-        state.history.push(point);
+        state.history.push(close_generation(g, &all, state.evaluations, started, progress));
         if let Some(p) = checkpoint {
             write_checkpoint(p, &state)?;
         }

@@ -5,6 +5,7 @@ use crate::{IdentifyError, Objective, Space};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
+use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -73,4 +74,60 @@ pub(crate) fn write_checkpoint<S: Serialize>(path: &Path, state: &S) -> Result<(
     let tmp = path.with_extension(format!("tmp{}", std::process::id()));
     std::fs::write(&tmp, text).map_err(|e| err(e.to_string()))?;
     std::fs::rename(&tmp, path).map_err(|e| err(e.to_string()))
+}
+
+/// Reads the checkpoint at `path` to resume from; `belongs` says whether it was
+/// written for this run's parameters and settings.
+pub(crate) fn read_checkpoint<S: DeserializeOwned>(
+    path: &Path,
+    belongs: impl FnOnce(&S) -> bool,
+) -> Result<S, IdentifyError> {
+    let err = |m: String| IdentifyError::Checkpoint { path: path.display().to_string(), message: m };
+    let text = std::fs::read_to_string(path).map_err(|e| err(format!("cannot resume: {e}")))?;
+    let st: S = serde_json::from_str(&text).map_err(|e| err(format!("not a checkpoint of this optimizer: {e}")))?;
+    if belongs(&st) {
+        Ok(st)
+    } else {
+        Err(err("it was written for other parameters or settings".into()))
+    }
+}
+
+/// The stopping rules both optimizers share, checked before a new generation: the
+/// target cost, the stall count and the generation budget.
+pub(crate) fn limit_reached(
+    best: f64,
+    target: Option<f64>,
+    stalled: usize,
+    stall_generations: Option<usize>,
+    generation: usize,
+    max_generations: usize,
+) -> Option<&'static str> {
+    if target.is_some_and(|t| best <= t) {
+        Some("target")
+    } else if stall_generations.is_some_and(|g| stalled >= g) {
+        Some("stalled")
+    } else if generation >= max_generations {
+        Some("max_generations")
+    } else {
+        None
+    }
+}
+
+/// Closes a generation: reports it and returns its history line.
+pub(crate) fn close_generation(
+    generation: usize,
+    costs: &[f64],
+    evaluations: u64,
+    started: std::time::Instant,
+    progress: &mut dyn FnMut(&Progress),
+) -> HistoryPoint {
+    let point = HistoryPoint { generation, best: costs[best_index(costs)], median: median(costs), evaluations };
+    progress(&Progress {
+        generation,
+        best: point.best,
+        median: point.median,
+        evaluations,
+        seconds: started.elapsed().as_secs_f64(),
+    });
+    point
 }
