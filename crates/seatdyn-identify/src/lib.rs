@@ -11,6 +11,7 @@
 
 pub mod de;
 pub mod miga;
+pub mod polish;
 mod run;
 pub mod space;
 

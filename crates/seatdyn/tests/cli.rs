@@ -720,13 +720,16 @@ fn identify_recovers_generating_parameters_and_resumes() {
     let best = std::fs::read_to_string(full.join("best.toml")).unwrap();
     assert!(best.contains("\"spring.k\" = ") && best.contains("\"damper.c\" = "), "{best}");
 
-    // The island GA (Isight defaults, 30 generations) on the same record.
-    let ga = IDENTIFY.replace("max_generations = 40", "optimizer = \"miga\"\nmax_generations = 30");
+    // The island GA (Isight defaults, 30 generations) and the Nelder-Mead polish.
+    let ga = IDENTIFY.replace(
+        "max_generations = 40",
+        "optimizer = \"miga\"\nmax_generations = 30\npolish = true\npolish_xatol = 1e-8\npolish_fatol = 1e-12",
+    );
     std::fs::write(dir.join("ga.toml"), ga).unwrap();
     let out = exe().args(["identify", "ga.toml", "--out", "ga"]).current_dir(&dir).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let g = result_values(&dir.join("ga"));
-    assert!((g[0] / 14000.0 - 1.0).abs() < 1e-2 && (g[1] / 450.0 - 1.0).abs() < 1e-2, "MIGA: {g:?}");
+    assert!((g[0] / 14000.0 - 1.0).abs() < 1e-3 && (g[1] / 450.0 - 1.0).abs() < 1e-3, "MIGA + polish: {g:?}");
 
     // One worker thread gives the same numbers as the default pool.
     let one = dir.join("one-thread");

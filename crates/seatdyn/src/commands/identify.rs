@@ -11,6 +11,8 @@
 //! max_generations = 200
 //! tol = 1e-8
 //! objective = "rms"          # mae (study 1's eq. 11), rms or nrms (rms / rms(measured))
+//! polish = true              # optional: Nelder-Mead from the best point (polish_xatol,
+//!                            # polish_fatol: scipy's 1e-4 by default, unit-cube coordinates)
 //! optimizer = "de"           # de (scipy best1bin) or miga (Isight defaults; islands,
 //!                            # island_size, crossover_rate, mutation_rate, migration_rate,
 //!                            # migration_interval, elite, tournament, bits)
@@ -37,6 +39,7 @@ use crate::output::write_atomic;
 use crate::report::{emit, html_page, Figure, Line};
 use seatdyn_identify::de::DeSettings;
 use seatdyn_identify::miga::MigaSettings;
+use seatdyn_identify::polish::{nelder_mead, PolishSettings};
 use seatdyn_identify::{Parameter, Progress, Space};
 use seatdyn_model::doc::Source;
 use seatdyn_model::records::load_columns;
@@ -183,7 +186,29 @@ pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
         Some("nrms") => Metric::Nrms,
         Some(o) => return Err(id.err("objective", format!("unknown objective `{o}` (mae, rms, nrms)")).into()),
     };
-    let mut known = vec!["model", "optimizer", "seed", "max_generations", "stall_generations", "target", "objective"];
+    let polish = match id.boolean("polish")? {
+        Some(true) => {
+            let d = PolishSettings::default();
+            Some(PolishSettings {
+                xatol: num("polish_xatol", d.xatol)?,
+                fatol: num("polish_fatol", d.fatol)?,
+                max_iterations: None,
+            })
+        }
+        _ => None,
+    };
+    let mut known = vec![
+        "model",
+        "optimizer",
+        "polish",
+        "polish_xatol",
+        "polish_fatol",
+        "seed",
+        "max_generations",
+        "stall_generations",
+        "target",
+        "objective",
+    ];
     known.extend_from_slice(match optimizer {
         Optimizer::De(_) => &["tol", "atol", "popsize"][..],
         Optimizer::Miga(_) => &MIGA_KEYS[..],
@@ -303,7 +328,7 @@ pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
             eprintln!("{line}");
         }
     };
-    let result = match &optimizer {
+    let mut result = match &optimizer {
         Optimizer::De(st) => seatdyn_identify::de::minimize(&cost, &space, st, Some(&ck), a.resume, &mut report),
         Optimizer::Miga(st) => seatdyn_identify::miga::minimize(&cost, &space, st, Some(&ck), a.resume, &mut report),
     }
@@ -311,6 +336,14 @@ pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
     if tty {
         eprintln!();
     }
+    let global_cost = result.cost;
+    let polished = polish.map(|ps| {
+        let p = nelder_mead(&cost, &space, &result.x, &ps);
+        if p.cost < result.cost {
+            (result.x, result.cost) = (p.x.clone(), p.cost);
+        }
+        p
+    });
     // Results.
     let mut best = String::from("# best parameters (SI), ready for --set PATH=VALUE\n");
     for (p, v) in paths.iter().zip(&result.x) {
@@ -322,8 +355,16 @@ pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
     }
     let mut text = format!(
         "{fname}: {} after {} generations, {} evaluations; objective {:.6e}\n",
-        result.reason, result.generations, result.evaluations, result.cost
+        result.reason, result.generations, result.evaluations, global_cost
     );
+    if let Some(p) = &polished {
+        let how = if p.converged { "converged" } else { "iteration limit" };
+        let _ = writeln!(
+            text,
+            "  Nelder-Mead polish: {how} after {} iterations, {} evaluations; objective {global_cost:.6e} -> {:.6e}",
+            p.iterations, p.evaluations, result.cost
+        );
+    }
     for (p, v) in paths.iter().zip(&result.x) {
         let _ = writeln!(text, "  {p} = {v:.6e}");
     }
@@ -363,7 +404,7 @@ pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
             a.png.then(|| a.out.join(format!("fit-{}.png", i + 1))).as_deref(),
         )?);
     }
-    let json = serde_json::json!({ "parameters": paths, "values": result.x, "objective": result.cost, "reason": result.reason, "generations": result.generations, "evaluations": result.evaluations, "per_record": breakdown });
+    let json = serde_json::json!({ "parameters": paths, "values": result.x, "objective": result.cost, "reason": result.reason, "generations": result.generations, "evaluations": result.evaluations, "global_objective": global_cost, "polish": polished.as_ref().map(|p| serde_json::json!({ "iterations": p.iterations, "evaluations": p.evaluations, "converged": p.converged, "objective": p.cost })), "per_record": breakdown });
     for (name, bytes) in [
         ("best.toml", best.into_bytes()),
         ("history.csv", hist.into_bytes()),
