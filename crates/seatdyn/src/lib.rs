@@ -5,6 +5,7 @@
 //! `seatdyn-solve` (integrators) and `seatdyn-signal` (excitations).
 
 pub mod commands;
+pub mod objective;
 pub mod output;
 pub mod report;
 pub mod studies;

@@ -731,6 +731,18 @@ fn identify_recovers_generating_parameters_and_resumes() {
     let g = result_values(&dir.join("ga"));
     assert!((g[0] / 14000.0 - 1.0).abs() < 1e-3 && (g[1] / 450.0 - 1.0).abs() < 1e-3, "MIGA + polish: {g:?}");
 
+    // The PSD term alone (Welch, 256-sample segments, log misfit over 0.5-30 Hz)
+    // also identifies k and c of a linear 1-DOF seat.
+    let psd = IDENTIFY.replace(
+        "objective = \"nrms\"",
+        "time_weight = 0.0\npsd_weight = 1.0\npsd_band = [0.5, 30.0]\npsd_nperseg = 256",
+    );
+    std::fs::write(dir.join("psd.toml"), psd).unwrap();
+    let out = exe().args(["identify", "psd.toml", "--out", "psd"]).current_dir(&dir).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let p = result_values(&dir.join("psd"));
+    assert!((p[0] / 14000.0 - 1.0).abs() < 1e-2 && (p[1] / 450.0 - 1.0).abs() < 1e-2, "PSD fit: {p:?}");
+
     // One worker thread gives the same numbers as the default pool.
     let one = dir.join("one-thread");
     let out = exe()
@@ -797,5 +809,6 @@ fn identify_recovers_generating_parameters_and_resumes() {
     bad("window = [2.0, 9.99]", "window = [20.0, 30.0]", "", "window starts after");
     bad("objective = \"nrms\"", "objective = \"l2\"", "", "bad.toml:5: field `identify.objective`");
     bad("pad = false", "pads = false", "", "unknown field `pads`");
+    bad("objective = \"nrms\"", "psd_weight = 1.0\npsd_nperseg = 100000", "", "fewer than the segment length");
     bad("", "", "rec.csv", "recnan.csv:7: field `floor.a`: expected a finite number");
 }

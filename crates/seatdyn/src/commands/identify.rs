@@ -11,6 +11,11 @@
 //! max_generations = 200
 //! tol = 1e-8
 //! objective = "rms"          # mae (study 1's eq. 11), rms or nrms (rms / rms(measured))
+//! time_weight = 1.0          # weight of the time-domain term
+//! psd_weight = 0.0           # weight of the PSD term: RMS of log10(P_sim / P_meas) over
+//! psd_band = [0.5, 100.0]    # the band (Hz), Welch Hann, psd_nperseg (4096) and
+//! psd_overlap = 0.75         # overlap as study 3; psd_scale = "linear" for the relative
+//!                            # RMS difference instead
 //! polish = true              # optional: Nelder-Mead from the best point (polish_xatol,
 //!                            # polish_fatol: scipy's 1e-4 by default, unit-cube coordinates)
 //! optimizer = "de"           # de (scipy best1bin) or miga (Isight defaults; islands,
@@ -35,6 +40,7 @@
 //! ```
 
 use super::{bad, Failure};
+use crate::objective::{Metric, PsdMisfit};
 use crate::output::write_atomic;
 use crate::report::{emit, html_page, Figure, Line};
 use seatdyn_identify::de::DeSettings;
@@ -47,6 +53,7 @@ use seatdyn_model::simulate::{prepare, RunOptions};
 use seatdyn_model::units::Dim;
 use seatdyn_model::Model;
 use seatdyn_signal::interp::Interpolation;
+use seatdyn_signal::spectral::WelchConfig;
 use seatdyn_signal::Signal;
 use std::fmt::Write as _;
 use std::io::IsTerminal;
@@ -95,30 +102,10 @@ struct Record {
     output: String,
     dt: f64,
     measured: Vec<f64>,
+    /// The PSD objective at this record's rate and the measured band PSD, when used.
+    psd: Option<(PsdMisfit, Vec<f64>)>,
     /// Sample range compared.
     range: (usize, usize),
-}
-
-#[derive(Clone, Copy, PartialEq)]
-enum Metric {
-    Mae,
-    Rms,
-    Nrms,
-}
-
-fn misfit(metric: Metric, sim: &[f64], meas: &[f64]) -> f64 {
-    let n = sim.len().min(meas.len()).max(1) as f64;
-    match metric {
-        Metric::Mae => sim.iter().zip(meas).map(|(a, b)| (a - b).abs()).sum::<f64>() / n,
-        Metric::Rms | Metric::Nrms => {
-            let r = (sim.iter().zip(meas).map(|(a, b)| (a - b).powi(2)).sum::<f64>() / n).sqrt();
-            if metric == Metric::Nrms {
-                r / (meas.iter().map(|v| v * v).sum::<f64>() / n).sqrt().max(1e-300)
-            } else {
-                r
-            }
-        }
-    }
 }
 
 /// Simulates the record's model with parameters `x`; the output channel over the window.
@@ -180,11 +167,30 @@ pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
         }
         Some(o) => return Err(id.err("optimizer", format!("unknown optimizer `{o}` (de, miga)")).into()),
     };
-    let metric = match id.string("objective")?.as_deref() {
-        None | Some("rms") => Metric::Rms,
-        Some("mae") => Metric::Mae,
-        Some("nrms") => Metric::Nrms,
-        Some(o) => return Err(id.err("objective", format!("unknown objective `{o}` (mae, rms, nrms)")).into()),
+    let metric = match id.string("objective")? {
+        None => Metric::Rms,
+        Some(o) => Metric::from_name(&o)
+            .ok_or_else(|| id.err("objective", format!("unknown objective `{o}` (mae, rms, nrms)")))?,
+    };
+    let time_weight = num("time_weight", 1.0)?;
+    let psd_weight = num("psd_weight", 0.0)?;
+    if !(time_weight >= 0.0 && psd_weight >= 0.0 && time_weight + psd_weight > 0.0) {
+        return Err(id.err("psd_weight", "time_weight and psd_weight must be >= 0, not both 0").into());
+    }
+    let psd_band = match id.numbers("psd_band")? {
+        None => (0.5, 100.0),
+        Some(b) if b.len() == 2 && b[0] >= 0.0 && b[1] > b[0] => (b[0], b[1]),
+        Some(_) => return Err(id.err("psd_band", "expected [f_lo, f_hi] in Hz with 0 <= f_lo < f_hi").into()),
+    };
+    let psd_nperseg = num("psd_nperseg", 4096.0)? as usize;
+    let psd_overlap = num("psd_overlap", 0.75)?;
+    if !(0.0..1.0).contains(&psd_overlap) || psd_nperseg < 8 {
+        return Err(id.err("psd_overlap", "psd_overlap must be in [0, 1) and psd_nperseg >= 8").into());
+    }
+    let psd_log = match id.string("psd_scale")?.as_deref() {
+        None | Some("log") => true,
+        Some("linear") => false,
+        Some(o) => return Err(id.err("psd_scale", format!("unknown PSD scale `{o}` (log, linear)")).into()),
     };
     let polish = match id.boolean("polish")? {
         Some(true) => {
@@ -285,12 +291,31 @@ pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
         if let Some(p) = r.boolean("pad") {
             x.band.pad = p;
         }
+        let measured = tab.columns[1][range.0..range.1].to_vec();
+        let psd = (psd_weight > 0.0).then(|| PsdMisfit {
+            config: WelchConfig {
+                nperseg: Some(psd_nperseg),
+                noverlap: Some((psd_overlap * psd_nperseg as f64).round() as usize),
+                ..WelchConfig::new(1.0 / tab.dt)
+            },
+            band: psd_band,
+            log: psd_log,
+        });
+        let psd = match psd {
+            Some(p) => {
+                let reference =
+                    p.reference(&measured).map_err(|m| bad(format!("{fname}: records[{i}]: PSD objective: {m}")))?;
+                Some((p, reference))
+            }
+            None => None,
+        };
         records.push(Record {
+            psd,
             name: r.str("name").unwrap_or_else(|| format!("record {}", i + 1)),
             model: rec_model,
             output: get("output")?,
             dt: tab.dt,
-            measured: tab.columns[1][range.0..range.1].to_vec(),
+            measured,
             range,
         });
     }
@@ -310,8 +335,13 @@ pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
             )));
         }
     }
+    // The objective of one record: weighted time-domain and PSD terms.
+    let record_cost = |y: &[f64], r: &Record| -> f64 {
+        let time = if time_weight > 0.0 { time_weight * metric.misfit(y, &r.measured) } else { 0.0 };
+        time + r.psd.as_ref().map_or(0.0, |(p, reference)| psd_weight * p.misfit(y, reference))
+    };
     let cost = |x: &[f64]| -> f64 {
-        records.iter().map(|r| simulate(&paths, x, r).map_or(f64::INFINITY, |y| misfit(metric, &y, &r.measured))).sum()
+        records.iter().map(|r| simulate(&paths, x, r).map_or(f64::INFINITY, |y| record_cost(&y, r))).sum()
     };
     std::fs::create_dir_all(&a.out)
         .map_err(|e| bad(format!("cannot create output folder {}: {e}", a.out.display())))?;
@@ -386,7 +416,7 @@ pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
     let mut breakdown = serde_json::Map::new();
     for (i, r) in records.iter().enumerate() {
         let y = simulate(&paths, &result.x, r).map_err(|m| bad(format!("{}: {m}", r.name)))?;
-        let e = misfit(metric, &y, &r.measured);
+        let e = record_cost(&y, r);
         let _ = writeln!(text, "  {}: misfit {e:.6e}", r.name);
         breakdown.insert(r.name.clone(), serde_json::json!(e));
         let t: Vec<f64> = (r.range.0..r.range.0 + y.len()).map(|k| k as f64 * r.dt).collect();

@@ -1,0 +1,129 @@
+//! Identification objectives: how far a simulated output is from a measured one, in
+//! the time domain and in the power spectral density (study 3 fits both together).
+
+use seatdyn_signal::spectral::{welch, WelchConfig};
+
+/// Time-domain misfit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Metric {
+    /// Mean absolute error (study 1's eq. 11), in the channel's unit.
+    Mae,
+    /// Root mean square error, in the channel's unit.
+    Rms,
+    /// RMS error over the RMS of the measured signal (dimensionless).
+    Nrms,
+}
+
+impl Metric {
+    pub fn from_name(s: &str) -> Option<Metric> {
+        match s {
+            "mae" => Some(Metric::Mae),
+            "rms" => Some(Metric::Rms),
+            "nrms" => Some(Metric::Nrms),
+            _ => None,
+        }
+    }
+
+    /// The misfit of `sim` against `meas` (sample by sample).
+    pub fn misfit(self, sim: &[f64], meas: &[f64]) -> f64 {
+        let n = sim.len().min(meas.len()).max(1) as f64;
+        let mean_sq = |v: &mut dyn Iterator<Item = f64>| v.sum::<f64>() / n;
+        match self {
+            Metric::Mae => mean_sq(&mut sim.iter().zip(meas).map(|(a, b)| (a - b).abs())),
+            Metric::Rms => mean_sq(&mut sim.iter().zip(meas).map(|(a, b)| (a - b).powi(2))).sqrt(),
+            Metric::Nrms => {
+                let r = mean_sq(&mut sim.iter().zip(meas).map(|(a, b)| (a - b).powi(2))).sqrt();
+                r / mean_sq(&mut meas.iter().map(|v| v * v)).sqrt().max(1e-300)
+            }
+        }
+    }
+}
+
+/// PSD misfit over a band: Welch estimates (Hann, given segment length and overlap) of
+/// the simulated and measured outputs compared bin by bin.
+#[derive(Debug, Clone)]
+pub struct PsdMisfit {
+    pub config: WelchConfig,
+    /// Band compared, Hz (inclusive).
+    pub band: (f64, f64),
+    /// `true`: RMS of log10(P_sim / P_meas) over the bins (decades); `false`: RMS of
+    /// the difference over the RMS of the measured PSD (dimensionless).
+    pub log: bool,
+}
+
+impl PsdMisfit {
+    /// The measured PSD over the band, computed once per record.
+    pub fn reference(&self, meas: &[f64]) -> Result<Vec<f64>, String> {
+        self.band_values(meas)
+    }
+
+    fn band_values(&self, x: &[f64]) -> Result<Vec<f64>, String> {
+        let s = welch(x, &self.config).map_err(|e| e.to_string())?;
+        let v: Vec<f64> =
+            s.f.iter().zip(&s.p).filter(|(f, _)| **f >= self.band.0 && **f <= self.band.1).map(|(_, p)| *p).collect();
+        if v.is_empty() {
+            return Err(format!("no PSD bin in the band {}-{} Hz", self.band.0, self.band.1));
+        }
+        Ok(v)
+    }
+
+    /// The misfit of `sim` against the measured band PSD `reference`.
+    pub fn misfit(&self, sim: &[f64], reference: &[f64]) -> f64 {
+        let Ok(p) = self.band_values(sim) else { return f64::INFINITY };
+        let n = p.len() as f64;
+        if self.log {
+            let tiny = 1e-300;
+            (p.iter().zip(reference).map(|(a, b)| (a.max(tiny) / b.max(tiny)).log10().powi(2)).sum::<f64>() / n).sqrt()
+        } else {
+            let d = p.iter().zip(reference).map(|(a, b)| (a - b).powi(2)).sum::<f64>() / n;
+            let r = reference.iter().map(|b| b * b).sum::<f64>() / n;
+            (d / r.max(1e-300)).sqrt()
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn noise(n: usize) -> Vec<f64> {
+        // A deterministic broadband sequence (linear congruential).
+        let mut s = 12345u64;
+        (0..n)
+            .map(|_| {
+                s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+            })
+            .collect()
+    }
+
+    /// Reference: scaling a signal by `a` scales its PSD by `a^2` in every bin, so the
+    /// log misfit is exactly |log10(a^2)| and the linear one |a^2 - 1|.
+    #[test]
+    fn psd_misfit_of_a_scaled_signal() {
+        let x = noise(4096);
+        let m = PsdMisfit {
+            config: WelchConfig { nperseg: Some(512), ..WelchConfig::new(100.0) },
+            band: (1.0, 30.0),
+            log: true,
+        };
+        let r = m.reference(&x).unwrap();
+        assert!(m.misfit(&x, &r).abs() < 1e-14);
+        let y: Vec<f64> = x.iter().map(|v| 2.0 * v).collect();
+        assert!((m.misfit(&y, &r) - 4f64.log10()).abs() < 1e-12);
+        let lin = PsdMisfit { log: false, ..m.clone() };
+        assert!((lin.misfit(&y, &r) - 3.0).abs() < 1e-12);
+    }
+
+    /// Closed forms: a constant offset of 0.5 gives MAE and RMS 0.5; NRMS divides by
+    /// the measured RMS.
+    #[test]
+    fn time_metrics() {
+        let meas = [1.0, -1.0, 1.0, -1.0];
+        let sim: Vec<f64> = meas.iter().map(|v| v + 0.5).collect();
+        assert_eq!(Metric::Mae.misfit(&sim, &meas), 0.5);
+        assert_eq!(Metric::Rms.misfit(&sim, &meas), 0.5);
+        assert_eq!(Metric::Nrms.misfit(&sim, &meas), 0.5);
+        assert_eq!(Metric::from_name("l2"), None);
+    }
+}
