@@ -806,7 +806,8 @@ fn identify_recovers_generating_parameters_and_resumes() {
     };
     bad("path = \"spring.k\"", "path = \"spring.kk\"", "", "unknown parameter path");
     bad("lo = 5000.0", "lo = 60000.0", "", "lo < hi");
-    bad("window = [2.0, 9.99]", "window = [20.0, 30.0]", "", "window starts after");
+    bad("window = [2.0, 9.99]", "window = [20.0, 30.0]", "", "is not inside the record");
+    bad("window = [2.0, 9.99]", "window = [2.0, 12.0]", "", "is not inside the record (0 to 9.995 s)");
     bad("objective = \"nrms\"", "objective = \"l2\"", "", "bad.toml:5: field `identify.objective`");
     bad("pad = false", "pads = false", "", "unknown field `pads`");
     bad("objective = \"nrms\"", "psd_weight = 1.0\npsd_nperseg = 100000", "", "fewer than the segment length");

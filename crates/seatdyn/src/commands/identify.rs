@@ -34,7 +34,7 @@
 //! input = "floor_a"          # column of the input
 //! output = "driver.a"        # model channel compared ...
 //! measured = "cushion_a"     # ... with this column
-//! window = [0.0, 120.0]      # s, optional
+//! window = [0.0, 120.0]      # s in the record's time (inside it), optional
 //! band = [0.5, 80.0]         # Hz, optional: pass band for integrating the input
 //! pad = true                 # optional: false for a periodic (whole-period) input
 //! ```
@@ -101,6 +101,8 @@ struct Record {
     model: Model,
     output: String,
     dt: f64,
+    /// Time of the record's first sample, s.
+    t0: f64,
     measured: Vec<f64>,
     /// The PSD objective at this record's rate and the measured band PSD, when used.
     psd: Option<(PsdMisfit, Vec<f64>)>,
@@ -258,21 +260,26 @@ pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
         let tcol = r.str("time_column").unwrap_or_else(|| "t".into());
         let tab = load_columns(&file, &tcol, &[input.as_str(), measured.as_str()])?;
         let n = tab.columns[0].len();
+        // The window is in the record's own time (its time column); the run starts at
+        // the record's first sample.
+        let t_end = tab.t0 + (n - 1) as f64 * tab.dt;
         let range = match r.nums("window") {
             Some(w) if w.len() == 2 && w[0] < w[1] => {
-                ((w[0] / tab.dt).round() as usize, ((w[1] / tab.dt).round() as usize + 1).min(n))
+                let half = 0.5 * tab.dt;
+                if w[0] < tab.t0 - half || w[1] > t_end + half {
+                    return Err(bad(format!(
+                        "{fname}: records[{i}]: the window [{}, {}] s is not inside the record ({} to {t_end:.3} s)",
+                        w[0], w[1], tab.t0
+                    )));
+                }
+                let k = |t: f64| ((t - tab.t0) / tab.dt).round() as usize;
+                (k(w[0]), (k(w[1]) + 1).min(n))
             }
             Some(_) => {
                 return Err(bad(format!("{fname}: records[{i}]: window must be [start, end] in s with start < end")))
             }
             None => (0, n),
         };
-        if range.0 >= n {
-            return Err(bad(format!(
-                "{fname}: records[{i}]: the window starts after the record's end ({:.3} s)",
-                (n - 1) as f64 * tab.dt
-            )));
-        }
         let excitation = get("excitation")?;
         let mut rec_model = model.clone();
         let signal =
@@ -315,6 +322,7 @@ pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
             model: rec_model,
             output: get("output")?,
             dt: tab.dt,
+            t0: tab.t0,
             measured,
             range,
         });
@@ -419,7 +427,7 @@ pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
         let e = record_cost(&y, r);
         let _ = writeln!(text, "  {}: misfit {e:.6e}", r.name);
         breakdown.insert(r.name.clone(), serde_json::json!(e));
-        let t: Vec<f64> = (r.range.0..r.range.0 + y.len()).map(|k| k as f64 * r.dt).collect();
+        let t: Vec<f64> = (r.range.0..r.range.0 + y.len()).map(|k| r.t0 + k as f64 * r.dt).collect();
         let title = format!("{}: fitted and measured {}", r.name, r.output);
         figs.push(emit(
             &Figure {
