@@ -72,3 +72,23 @@ sp=$(echo "$py" | awk '{print $2}')
 python3 -c "print('ratio scipy/seatdyn per point: %.0fx' % ($sp/$per))"
 st=$(best_of 1 $bin study pilot-cushion-chaos --out "$out/study4")
 echo "seatdyn study pilot-cushion-chaos ${st} s (2 cores)"
+
+echo
+echo "== identification: DE, 10 generations (330 runs) on a one-dof record, vs scipy differential_evolution + solve_ivp"
+mkdir -p "$out/id"
+cp bench/identify/one-dof.toml bench/identify/one-dof-de.toml "$out/id/"
+$bin simulate "$out/id/one-dof.toml" --set spring.k=14000 --set damper.c=450 --out "$out/id/truth" >/dev/null 2>&1
+cp "$out/id/truth/timeseries.csv" "$out/id/rec.csv"
+s=$(date +%s.%N)
+RAYON_NUM_THREADS=1 $bin identify "$out/id/one-dof-de.toml" --out "$out/id/de" 2>/dev/null | tail -3
+e=$(date +%s.%N)
+one=$(python3 -c "print($e - $s)")
+s=$(date +%s.%N)
+$bin identify "$out/id/one-dof-de.toml" --out "$out/id/de2" >/dev/null 2>&1
+e=$(date +%s.%N)
+two=$(python3 -c "print($e - $s)")
+echo "seatdyn identify (330 runs): one thread ${one} s, 2 cores ${two} s"
+py=$(python3 bench/identify_scipy.py "$out/id/rec.csv")
+echo "$py"
+sp=$(echo "$py" | awk '/^scipy_seconds/{print $2}')
+python3 -c "print('ratio scipy/seatdyn (one thread each): %.0fx' % ($sp/$one))"
