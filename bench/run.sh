@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Benchmarks of the foundation: seatdyn against scipy's solve_ivp in the same run.
+# Benchmarks: seatdyn against scipy (solve_ivp, welch, differential_evolution) in the same run.
 # usage: bash bench/run.sh        (needs python3 with numpy and scipy)
 set -euo pipefail
 cd "$(dirname "$0")/.."
