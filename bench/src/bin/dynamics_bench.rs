@@ -2,24 +2,8 @@
 //! largest exponent to +-0.01 (1000 s averaged after a 50 s transient). Best of three.
 
 use seatdyn_dynamics::lyapunov::{spectrum, LyapunovSettings};
-use seatdyn_solve::{OdeSystem, Switching};
+use seatdyn_dynamics::reference::Lorenz;
 use std::time::Instant;
-
-struct Lorenz;
-impl OdeSystem for Lorenz {
-    fn dim(&self) -> usize {
-        3
-    }
-    fn rhs(&self, _t: f64, y: &[f64], d: &mut [f64]) {
-        d[0] = 10.0 * (y[1] - y[0]);
-        d[1] = y[0] * (28.0 - y[2]) - y[1];
-        d[2] = y[0] * y[1] - 8.0 / 3.0 * y[2];
-    }
-    fn jacobian(&self, _t: f64, y: &[f64], j: &mut [f64]) {
-        j.copy_from_slice(&[-10.0, 10.0, 0.0, 28.0 - y[2], -1.0, -y[0], y[1], y[0], -8.0 / 3.0]);
-    }
-}
-impl Switching for Lorenz {}
 
 fn main() {
     let s = LyapunovSettings {

@@ -14,6 +14,7 @@ pub mod lyapunov;
 pub mod map;
 pub mod orbit;
 pub mod poincare;
+pub mod reference;
 
 /// Why an analysis failed.
 #[derive(Debug, thiserror::Error, PartialEq)]

@@ -6,23 +6,8 @@ use seatdyn_dynamics::lyapunov::{spectrum, LyapunovSettings};
 use seatdyn_dynamics::map::{map_spectrum, Map};
 use seatdyn_dynamics::orbit::{orbit_diagram, Start};
 use seatdyn_dynamics::poincare::{stroboscopic, Integration};
+use seatdyn_dynamics::reference::Lorenz;
 use seatdyn_solve::{OdeSystem, Switching};
-
-struct Lorenz;
-impl OdeSystem for Lorenz {
-    fn dim(&self) -> usize {
-        3
-    }
-    fn rhs(&self, _t: f64, y: &[f64], d: &mut [f64]) {
-        d[0] = 10.0 * (y[1] - y[0]);
-        d[1] = y[0] * (28.0 - y[2]) - y[1];
-        d[2] = y[0] * y[1] - 8.0 / 3.0 * y[2];
-    }
-    fn jacobian(&self, _t: f64, y: &[f64], j: &mut [f64]) {
-        j.copy_from_slice(&[-10.0, 10.0, 0.0, 28.0 - y[2], -1.0, -y[0], y[1], y[0], -8.0 / 3.0]);
-    }
-}
-impl Switching for Lorenz {}
 
 /// x'' + delta x' + alpha x + beta x^3 = gamma cos(w t).
 #[derive(Clone)]

@@ -149,6 +149,26 @@ impl<'a> Reader<'a> {
         }))
     }
 
+    /// An array of tables (`[[key]]`), one reader per table, named `key[i]`; an
+    /// absent key gives none.
+    pub fn tables(&self, key: &str) -> Result<Vec<Reader<'a>>, ModelError> {
+        let Some(item) = self.get(key) else { return Ok(vec![]) };
+        let Some(arr) = item.as_array_of_tables() else {
+            return Err(self.err(key, format!("expected an array of tables [[{key}]], found {}", type_name(item))));
+        };
+        Ok(arr
+            .iter()
+            .enumerate()
+            .map(|(i, t)| Reader {
+                src: self.src,
+                table: t,
+                path: format!("{}[{i}]", self.path_of(key)),
+                line: self.src.line(t.span()).or_else(|| self.line_of(key)),
+                used: RefCell::default(),
+            })
+            .collect())
+    }
+
     /// A number in SI, or `{ value = .., unit = ".." }` converted from `unit` after
     /// checking it has dimension `dim`. Must be finite.
     pub fn number(&self, key: &str, dim: Dim) -> Result<Option<Number>, ModelError> {

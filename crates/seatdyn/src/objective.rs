@@ -52,12 +52,8 @@ pub struct PsdMisfit {
 }
 
 impl PsdMisfit {
-    /// The measured PSD over the band, computed once per record.
-    pub fn reference(&self, meas: &[f64]) -> Result<Vec<f64>, String> {
-        self.band_values(meas)
-    }
-
-    fn band_values(&self, x: &[f64]) -> Result<Vec<f64>, String> {
+    /// The PSD of `x` over the band (for the measured output: once per record).
+    pub fn reference(&self, x: &[f64]) -> Result<Vec<f64>, String> {
         let s = welch(x, &self.config).map_err(|e| e.to_string())?;
         let v: Vec<f64> =
             s.f.iter().zip(&s.p).filter(|(f, _)| **f >= self.band.0 && **f <= self.band.1).map(|(_, p)| *p).collect();
@@ -69,7 +65,7 @@ impl PsdMisfit {
 
     /// The misfit of `sim` against the measured band PSD `reference`.
     pub fn misfit(&self, sim: &[f64], reference: &[f64]) -> f64 {
-        let Ok(p) = self.band_values(sim) else { return f64::INFINITY };
+        let Ok(p) = self.reference(sim) else { return f64::INFINITY };
         let n = p.len() as f64;
         if self.log {
             let tiny = 1e-300;

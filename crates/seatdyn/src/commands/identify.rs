@@ -39,7 +39,7 @@
 //! pad = true                 # optional: false for a periodic (whole-period) input
 //! ```
 
-use super::{bad, Failure};
+use super::{bad, read_source, Failure};
 use crate::objective::{Metric, PsdMisfit};
 use crate::output::write_atomic;
 use crate::report::{emit, html_page, Figure, Line};
@@ -47,7 +47,6 @@ use seatdyn_identify::de::DeSettings;
 use seatdyn_identify::miga::MigaSettings;
 use seatdyn_identify::polish::{nelder_mead, PolishSettings};
 use seatdyn_identify::{Parameter, Progress, Space};
-use seatdyn_model::doc::Source;
 use seatdyn_model::records::load_columns;
 use seatdyn_model::simulate::{prepare, RunOptions};
 use seatdyn_model::units::Dim;
@@ -57,7 +56,7 @@ use seatdyn_signal::spectral::WelchConfig;
 use seatdyn_signal::Signal;
 use std::fmt::Write as _;
 use std::io::IsTerminal;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// Arguments of `seatdyn identify`.
 #[derive(clap::Args)]
@@ -126,12 +125,9 @@ fn simulate(paths: &[String], x: &[f64], rec: &Record) -> Result<Vec<f64>, Strin
 
 /// Runs `seatdyn identify`.
 pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
-    let fname = a.file.display().to_string();
-    let text = std::fs::read_to_string(&a.file)
-        .map_err(|e| bad(format!("{fname}: cannot read the identification file: {e}")))?;
-    let src = Source::parse(&fname, &text)?;
+    let (src, dir) = read_source(&a.file, "identification file")?;
+    let fname = src.file.clone();
     let root = src.root();
-    let dir = a.file.parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."));
     let id = root.table("identify")?.ok_or_else(|| bad(format!("{fname}: missing table [identify]")))?;
     let mut model = Model::load(&dir.join(id.req_string("model")?))?;
     let num = |k: &str, d: f64| -> Result<f64, Failure> { Ok(id.number(k, Dim::NONE)?.map_or(d, |n| n.si)) };
@@ -228,74 +224,57 @@ pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
             model.set(&k, v, None).map_err(|e| bad(format!("{fname}: [fixed] {k}: {}", e.message)))?;
         }
     }
-    // Parameters: arrays of tables.
-    let params_text = text.parse::<toml_like::Doc>().map_err(|e| bad(format!("{fname}: {e}")))?;
     let mut params = vec![];
-    for (i, p) in params_text.tables("parameters").iter().enumerate() {
-        if let Some(k) = p.unknown_key(&["path", "lo", "hi", "log"]) {
-            return Err(bad(format!("{fname}: parameters[{i}]: unknown field `{k}` (path, lo, hi, log)")));
-        }
-        let path = p.str("path").ok_or_else(|| bad(format!("{fname}: parameters[{i}] needs `path`")))?;
-        let (lo, hi) = (p.num("lo"), p.num("hi"));
-        let (Some(lo), Some(hi)) = (lo, hi) else {
-            return Err(bad(format!("{fname}: parameter `{path}` needs numeric `lo` and `hi`")));
-        };
+    for p in root.tables("parameters")? {
+        let path = p.req_string("path")?;
+        let (lo, hi) = (p.req_number("lo", Dim::NONE)?.si, p.req_number("hi", Dim::NONE)?.si);
         if !model.param_list().iter().any(|(q, _)| *q == path) && !model.aliases.contains_key(&path) {
-            return Err(bad(format!("{fname}: parameter `{path}`: unknown parameter path in {}", model.file)));
+            return Err(p.err("path", format!("`{path}`: unknown parameter path in {}", model.file)).into());
         }
-        params.push(Parameter { path, lo, hi, log: p.boolean("log").unwrap_or(false) });
+        let log = p.boolean("log")?.unwrap_or(false);
+        p.finish(&["path", "lo", "hi", "log"])?;
+        params.push(Parameter { path, lo, hi, log });
     }
     let space = Space::new(params).map_err(|e| bad(format!("{fname}: {e}")))?;
     let paths: Vec<String> = space.params.iter().map(|p| p.path.clone()).collect();
     let mut records = vec![];
-    for (i, r) in params_text.tables("records").iter().enumerate() {
-        let known =
-            ["name", "file", "time_column", "excitation", "input", "output", "measured", "window", "band", "pad"];
-        if let Some(k) = r.unknown_key(&known) {
-            return Err(bad(format!("{fname}: records[{i}]: unknown field `{k}` ({})", known.join(", "))));
-        }
-        let get = |k: &str| r.str(k).ok_or_else(|| bad(format!("{fname}: records[{i}] needs `{k}`")));
-        let file = dir.join(get("file")?);
-        let (input, measured) = (get("input")?, get("measured")?);
-        let tcol = r.str("time_column").unwrap_or_else(|| "t".into());
+    for (i, r) in root.tables("records")?.iter().enumerate() {
+        let file = dir.join(r.req_string("file")?);
+        let (input, measured) = (r.req_string("input")?, r.req_string("measured")?);
+        let tcol = r.string("time_column")?.unwrap_or_else(|| "t".into());
         let tab = load_columns(&file, &tcol, &[input.as_str(), measured.as_str()])?;
         let n = tab.columns[0].len();
         // The window is in the record's own time (its time column); the run starts at
         // the record's first sample.
         let t_end = tab.t0 + (n - 1) as f64 * tab.dt;
-        let range = match r.nums("window") {
+        let range = match r.numbers("window")? {
             Some(w) if w.len() == 2 && w[0] < w[1] => {
                 let half = 0.5 * tab.dt;
                 if w[0] < tab.t0 - half || w[1] > t_end + half {
-                    return Err(bad(format!(
-                        "{fname}: records[{i}]: the window [{}, {}] s is not inside the record ({} to {t_end:.3} s)",
+                    let msg = format!(
+                        "the window [{}, {}] s is not inside the record ({} to {t_end:.3} s)",
                         w[0], w[1], tab.t0
-                    )));
+                    );
+                    return Err(r.err("window", msg).into());
                 }
                 let k = |t: f64| ((t - tab.t0) / tab.dt).round() as usize;
                 (k(w[0]), (k(w[1]) + 1).min(n))
             }
-            Some(_) => {
-                return Err(bad(format!("{fname}: records[{i}]: window must be [start, end] in s with start < end")))
-            }
+            Some(_) => return Err(r.err("window", "expected [start, end] in s with start < end").into()),
             None => (0, n),
         };
-        let excitation = get("excitation")?;
+        let excitation = r.req_string("excitation")?;
         let mut rec_model = model.clone();
         let signal =
             Signal::Record { t0: 0.0, dt: tab.dt, values: tab.columns[0].clone(), interpolation: Interpolation::Cubic };
         rec_model.replace_signal(&excitation, signal)?;
         let x = rec_model.excitations.iter_mut().find(|x| x.name == excitation).expect("replaced above");
-        match r.nums("band") {
+        match r.numbers("band")? {
             Some(b) if b.len() == 2 && b[0] >= 0.0 && b[1] > b[0] => (x.band.f_lo, x.band.f_hi) = (b[0], b[1]),
-            Some(_) => {
-                return Err(bad(format!(
-                    "{fname}: records[{i}]: band must be [f_lo, f_hi] in Hz with 0 <= f_lo < f_hi"
-                )))
-            }
+            Some(_) => return Err(r.err("band", "expected [f_lo, f_hi] in Hz with 0 <= f_lo < f_hi").into()),
             None => {}
         }
-        if let Some(p) = r.boolean("pad") {
+        if let Some(p) = r.boolean("pad")? {
             x.band.pad = p;
         }
         let measured = tab.columns[1][range.0..range.1].to_vec();
@@ -310,22 +289,26 @@ pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
         });
         let psd = match psd {
             Some(p) => {
-                let reference =
-                    p.reference(&measured).map_err(|m| bad(format!("{fname}: records[{i}]: PSD objective: {m}")))?;
+                let reference = p.reference(&measured).map_err(|m| r.err_table(format!("PSD objective: {m}")))?;
                 Some((p, reference))
             }
             None => None,
         };
-        records.push(Record {
-            psd,
-            name: r.str("name").unwrap_or_else(|| format!("record {}", i + 1)),
-            model: rec_model,
-            output: get("output")?,
-            dt: tab.dt,
-            t0: tab.t0,
-            measured,
-            range,
-        });
+        let name = r.string("name")?.unwrap_or_else(|| format!("record {}", i + 1));
+        let output = r.req_string("output")?;
+        r.finish(&[
+            "name",
+            "file",
+            "time_column",
+            "excitation",
+            "input",
+            "output",
+            "measured",
+            "window",
+            "band",
+            "pad",
+        ])?;
+        records.push(Record { psd, name, model: rec_model, output, dt: tab.dt, t0: tab.t0, measured, range });
     }
     if records.is_empty() {
         return Err(bad(format!("{fname}: no [[records]]")));
@@ -455,55 +438,4 @@ pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
     }
     print!("{text}");
     Ok(())
-}
-
-/// The arrays of tables of an identification file (`[[parameters]]`, `[[records]]`).
-mod toml_like {
-    /// A parsed document giving access to arrays of tables.
-    pub struct Doc(toml_edit::DocumentMut);
-
-    impl std::str::FromStr for Doc {
-        type Err = String;
-        fn from_str(s: &str) -> Result<Doc, String> {
-            s.parse::<toml_edit::DocumentMut>().map(Doc).map_err(|e| e.to_string())
-        }
-    }
-
-    /// One table of an array of tables.
-    pub struct Table(toml_edit::Table);
-
-    impl Doc {
-        pub fn tables(&self, key: &str) -> Vec<Table> {
-            self.0
-                .get(key)
-                .and_then(|i| i.as_array_of_tables())
-                .map(|a| a.iter().map(|t| Table(t.clone())).collect())
-                .unwrap_or_default()
-        }
-    }
-
-    impl Table {
-        pub fn str(&self, k: &str) -> Option<String> {
-            self.0.get(k).and_then(|i| i.as_str()).map(str::to_string)
-        }
-        pub fn num(&self, k: &str) -> Option<f64> {
-            self.0
-                .get(k)
-                .and_then(|i| i.as_float().or_else(|| i.as_integer().map(|v| v as f64)))
-                .filter(|v| v.is_finite())
-        }
-        /// The first key not in `known`, if any.
-        pub fn unknown_key(&self, known: &[&str]) -> Option<String> {
-            self.0.iter().map(|(k, _)| k).find(|k| !known.contains(k)).map(str::to_string)
-        }
-        pub fn boolean(&self, k: &str) -> Option<bool> {
-            self.0.get(k).and_then(|i| i.as_bool())
-        }
-        pub fn nums(&self, k: &str) -> Option<Vec<f64>> {
-            self.0
-                .get(k)
-                .and_then(|i| i.as_array())
-                .map(|a| a.iter().filter_map(|v| v.as_float().or_else(|| v.as_integer().map(|x| x as f64))).collect())
-        }
-    }
 }

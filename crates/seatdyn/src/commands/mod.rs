@@ -10,8 +10,9 @@ pub mod inspect;
 pub mod simulate;
 pub mod spectrum;
 
+use seatdyn_model::doc::Source;
 use seatdyn_model::{Model, ModelError};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// A failure and the exit code it maps to (2: bad input, 1: the run failed).
 pub struct Failure {
@@ -60,4 +61,13 @@ pub fn load(model: &Path, set: &[String]) -> Result<Model, Failure> {
         m.set(&p, v, u.as_deref())?;
     }
     Ok(m)
+}
+
+/// Reads and parses a TOML input file (`what` names it in errors: "study file"); also
+/// gives the folder its relative paths are taken from.
+pub fn read_source(file: &Path, what: &str) -> Result<(Source, PathBuf), Failure> {
+    let fname = file.display().to_string();
+    let text = std::fs::read_to_string(file).map_err(|e| bad(format!("{fname}: cannot read the {what}: {e}")))?;
+    let dir = file.parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."));
+    Ok((Source::parse(&fname, &text)?, dir))
 }

@@ -7,7 +7,7 @@
 //! source's cascade).
 
 use crate::commands::dynamics::{channel_states, diagnose, diagnosis_figures, dyn_failure, setup};
-use crate::commands::{bad, Failure};
+use crate::commands::{bad, read_source, Failure};
 use crate::output::write_atomic;
 use crate::report::{emit, html_page, Figure, Line};
 use nalgebra::Complex;
@@ -17,7 +17,7 @@ use seatdyn_dynamics::lyapunov::{spectrum, LyapunovSettings};
 use seatdyn_dynamics::orbit::{orbit_diagram, Start};
 use seatdyn_dynamics::poincare::{stroboscopic, Integration};
 use seatdyn_dynamics::DynamicsError;
-use seatdyn_model::doc::{Reader, Source};
+use seatdyn_model::doc::Reader;
 use seatdyn_model::linear::{Input, Kind, Linear, Response};
 use seatdyn_model::model::ExcitationSource;
 use seatdyn_model::simulate::{prepare, RunOptions};
@@ -25,7 +25,7 @@ use seatdyn_model::sine::{stepped_sine, SineSettings};
 use seatdyn_model::{Model, System};
 use seatdyn_signal::Signal;
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// Label, seat-to-head transmissibility, impedance and apparent mass moduli per frequency.
 type FrfCurves = (String, Vec<f64>, Vec<f64>, Vec<f64>);
@@ -56,11 +56,9 @@ fn label(points: &[f64]) -> String {
 /// Runs the study described by `file`, writing its report into `out`.
 pub fn run(file: &Path, out: &Path, png: bool) -> Result<(), Failure> {
     let started = std::time::Instant::now();
-    let fname = file.display().to_string();
-    let text = std::fs::read_to_string(file).map_err(|e| bad(format!("{fname}: cannot read the study file: {e}")))?;
-    let src = Source::parse(&fname, &text)?;
+    let (src, dir) = read_source(file, "study file")?;
+    let fname = src.file.clone();
     let root = src.root();
-    let dir = file.parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."));
     let need = |key: &str| -> Result<Reader, Failure> {
         root.table(key)?.ok_or_else(|| bad(format!("{fname}: missing table [{key}]")))
     };

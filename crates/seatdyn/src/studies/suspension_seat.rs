@@ -4,10 +4,10 @@
 //! 5 Hz excitation (Figure 9), and the linear comparison model's exact transmissibility
 //! checked by a stepped sine.
 
-use crate::commands::{bad, Failure};
+use crate::commands::{bad, read_source, Failure};
 use crate::output::write_atomic;
 use crate::report::{emit, html_page, Figure, Line};
-use seatdyn_model::doc::{Reader, Source};
+use seatdyn_model::doc::Reader;
 use seatdyn_model::elements::Law;
 use seatdyn_model::linear::{Input, Kind, Linear, Response};
 use seatdyn_model::simulate::{prepare, RunOptions};
@@ -16,7 +16,7 @@ use seatdyn_model::units::Dim;
 use seatdyn_model::{Model, ModelError};
 use seatdyn_signal::spectral::WelchConfig;
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 struct Section {
     model: Model,
@@ -152,11 +152,9 @@ fn cushion_loop(
 /// Runs the study described by `file` and writes its report into `out`.
 pub fn run(file: &Path, out: &Path, png: bool) -> Result<(), Failure> {
     let started = std::time::Instant::now();
-    let fname = file.display().to_string();
-    let text = std::fs::read_to_string(file).map_err(|e| bad(format!("{fname}: cannot read the study file: {e}")))?;
-    let src = Source::parse(&fname, &text)?;
+    let (src, dir) = read_source(file, "study file")?;
+    let fname = src.file.clone();
     let root = src.root();
-    let dir = file.parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."));
     let need = |key: &str| -> Result<Reader, Failure> {
         root.table(key)?.ok_or_else(|| bad(format!("{fname}: missing table [{key}]")))
     };
