@@ -12,6 +12,8 @@ use seatdyn_model::Model;
 use seatdyn_solve::Method;
 use std::path::Path;
 
+mod common;
+
 const METHODS: [Method; 3] = [Method::Dopri5, Method::Dop853, Method::Radau5];
 
 fn run(text: &str, method: Method) -> Output {
@@ -116,39 +118,10 @@ fn sdof_harmonic_base_excitation() {
 
 // ---- 2-DOF chain: base - k1,c1 - m1 - k2,c2 - m2 ----
 
-const TWO_DOF: &str = r#"
-[model]
-gravity = 0.0
-[nodes.base]
-kind = "base"
-[nodes.m1]
-mass = 14.6
-[nodes.m2]
-mass = 70.0
-[elements.k1]
-type = "spring"
-a = "m1"
-b = "base"
-k = 32300.0
-[elements.c1]
-type = "damper"
-a = "m1"
-b = "base"
-c = 514.0
-[elements.k2]
-type = "spring"
-a = "m2"
-b = "m1"
-k = 50000.0
-[elements.c2]
-type = "damper"
-a = "m2"
-b = "m1"
-c = 677.6
-[output]
-fs = 400.0
-duration = 2.0
-"#;
+/// The shared chain without gravity, sampled at 400 Hz for 2 s.
+fn two_dof() -> String {
+    format!("{}[output]\nfs = 400.0\nduration = 2.0\n", common::two_dof_chain(0.0))
+}
 
 /// State matrix of the 2-DOF chain, state (x1, v1, x2, v2), and the base input matrix
 /// (columns: base displacement, base velocity).
@@ -216,7 +189,7 @@ fn apply(m: &[[f64; 4]; 4], x: &[f64; 4]) -> [f64; 4] {
 
 #[test]
 fn two_dof_free_response() {
-    let text = format!("{TWO_DOF}\n[initial]\n\"m1.x\" = 0.002\n\"m2.x\" = -0.01\n\"m2.v\" = 0.05\n");
+    let text = format!("{}\n[initial]\n\"m1.x\" = 0.002\n\"m2.x\" = -0.01\n\"m2.v\" = 0.05\n", two_dof());
     let (a, _) = two_dof_matrices();
     let x0 = [0.002, 0.0, -0.01, 0.05];
     for method in METHODS {
@@ -235,7 +208,8 @@ fn two_dof_free_response() {
 fn two_dof_harmonic_base_excitation() {
     let (xa, f) = (0.004, 6.5);
     let text = format!(
-        "{TWO_DOF}\n[excitations.floor]\nnode = \"base\"\nquantity = \"displacement\"\nsignal = \"harmonic\"\namplitude = {xa}\nfrequency = {f}\n"
+        "{}\n[excitations.floor]\nnode = \"base\"\nquantity = \"displacement\"\nsignal = \"harmonic\"\namplitude = {xa}\nfrequency = {f}\n",
+        two_dof()
     );
     let (a, b) = two_dof_matrices();
     let w = 2.0 * std::f64::consts::PI * f;

@@ -8,6 +8,8 @@ use seatdyn_model::Model;
 use seatdyn_signal::spectral::{frequency_response, WelchConfig};
 use std::path::Path;
 
+mod common;
+
 type C64 = Complex<f64>;
 
 fn models() -> std::path::PathBuf {
@@ -48,44 +50,13 @@ fn linear_suspension_model_matches_closed_form() {
     }
 }
 
-const TWO_DOF: &str = r#"
-[model]
-gravity = 9.81
-[nodes.base]
-kind = "base"
-[nodes.m1]
-mass = 14.6
-[nodes.m2]
-mass = 70.0
-[elements.k1]
-type = "spring"
-a = "m1"
-b = "base"
-k = 32300.0
-[elements.c1]
-type = "damper"
-a = "m1"
-b = "base"
-c = 514.0
-[elements.k2]
-type = "spring"
-a = "m2"
-b = "m1"
-k = 50000.0
-[elements.c2]
-type = "damper"
-a = "m2"
-b = "m1"
-c = 677.6
-"#;
-
 /// Reference: the 2x2 complex equations of motion of the chain solved by Cramer's
 /// rule: [-w^2 m1 + z1 + z2, -z2; -z2, -w^2 m2 + z2] X = [z1; 0] X0, z = k + i w c.
 /// Also the apparent mass at the base, F / a0 = -(z1 (1 - X1)) / w^2... computed from
 /// the same solution: F = z1 (X0 - X1).
 #[test]
 fn two_dof_chain_matches_closed_form() {
-    let model = Model::parse("2dof.toml", TWO_DOF, Path::new(".")).unwrap();
+    let model = Model::parse("2dof.toml", &common::two_dof_chain(9.81), Path::new(".")).unwrap();
     let prep = prepare(&model, &RunOptions { duration: Some(1.0), ..Default::default() }).unwrap();
     let lin = Linear::new(&prep.system, 0.0, &prep.start);
     let (base, m1n, m2n) = (model.node("base").unwrap(), model.node("m1").unwrap(), model.node("m2").unwrap());
