@@ -1,0 +1,209 @@
+//! Co-simulation of two subsystems that exchange coupling variables only at
+//! communication points `t_k = k H` (study 2's ADAMS ⇄ MARC coupling through ACIS).
+//!
+//! Between communication points a subsystem sees its inputs as a polynomial in time:
+//! *extrapolated* from the other side's past outputs (constant, linear or quadratic:
+//! the last 1, 2 or 3 communicated values), or, for the second subsystem of a
+//! Gauss–Seidel step, *interpolated* through the first side's outputs including the
+//! new one at `t + H`. At every step the master logs the coupling error: the
+//! difference between the output of the second subsystem predicted by extrapolation
+//! and the one it then computed (`|f_p − f_c|` in the source). Each subsystem keeps its
+//! own internal step size (asynchronous stepping), and the communication step can be
+//! adapted from the coupling error.
+//!
+//! The master is generic over [`Subsystem`]; it knows nothing of what the subsystems
+//! model, so an FMI 2.0 co-simulation unit can be added as one more implementation.
+
+pub mod ode;
+
+use std::collections::VecDeque;
+
+/// A unit that advances in time with inputs given as functions of time.
+pub trait Subsystem {
+    fn n_inputs(&self) -> usize;
+    fn n_outputs(&self) -> usize;
+    /// The current time, s.
+    fn time(&self) -> f64;
+    /// Writes the outputs at the current time (after the last `advance`, with its
+    /// inputs at the end of the step for direct feed-through).
+    fn outputs(&self, out: &mut [f64]);
+    /// Advances from `time()` to `time() + h`; `inputs(t, u)` writes the inputs at any
+    /// `t` in that interval.
+    fn advance(&mut self, h: f64, inputs: &dyn Fn(f64, &mut [f64])) -> Result<(), String>;
+}
+
+/// The order in which the two subsystems advance over a communication step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Scheme {
+    /// Both advance at once with extrapolated inputs.
+    Jacobi,
+    /// The first advances with extrapolated inputs, then the second with the first's
+    /// outputs interpolated over the step (the source's Figure 8).
+    GaussSeidel,
+}
+
+/// Master settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Settings {
+    pub scheme: Scheme,
+    /// Polynomial degree of the extrapolation: 0 constant, 1 linear, 2 quadratic.
+    pub extrapolation: usize,
+    /// Communication step, s (the first step when adaptive).
+    pub step: f64,
+    /// Adapt the communication step to keep the coupling error near this value (in the
+    /// units of the second subsystem's outputs); `None` for a fixed step.
+    pub error_target: Option<f64>,
+    pub min_step: f64,
+    pub max_step: f64,
+}
+
+impl Settings {
+    pub fn fixed(scheme: Scheme, extrapolation: usize, step: f64) -> Settings {
+        Settings { scheme, extrapolation, step, error_target: None, min_step: step, max_step: step }
+    }
+}
+
+/// Why a co-simulation stopped.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CosimError {
+    #[error("extrapolation degree {0}; expected 0, 1 or 2")]
+    Degree(usize),
+    #[error("communication step {0} s; expected a positive finite step")]
+    Step(f64),
+    #[error("subsystem {side} has {outputs} outputs but its partner takes {inputs} inputs")]
+    Mismatch { side: usize, outputs: usize, inputs: usize },
+    #[error("subsystem {side} failed at t = {t} s: {message}")]
+    Subsystem { side: usize, t: f64, message: String },
+}
+
+/// One logged communication step.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CouplingRecord {
+    /// Time at the end of the step, s.
+    pub t: f64,
+    pub step: f64,
+    /// Outputs of subsystem 1 and 2 at `t`.
+    pub outputs_1: Vec<f64>,
+    pub outputs_2: Vec<f64>,
+    /// The second subsystem's outputs predicted by extrapolation to `t`.
+    pub predicted_2: Vec<f64>,
+    /// `max_i |predicted_2 − outputs_2|`.
+    pub error: f64,
+}
+
+/// Communicated samples of one side: (time, outputs), newest last.
+#[derive(Debug, Clone, Default)]
+struct History {
+    samples: VecDeque<(f64, Vec<f64>)>,
+}
+
+impl History {
+    fn push(&mut self, t: f64, y: Vec<f64>) {
+        self.samples.push_back((t, y));
+        while self.samples.len() > 3 {
+            self.samples.pop_front();
+        }
+    }
+
+    /// The Lagrange polynomial through the newest `degree + 1` samples (fewer at the
+    /// start), evaluated at `t`.
+    fn eval(&self, degree: usize, t: f64, out: &mut [f64]) {
+        let n = self.samples.len().min(degree + 1);
+        let pts: Vec<&(f64, Vec<f64>)> = self.samples.iter().skip(self.samples.len() - n).collect();
+        out.iter_mut().for_each(|v| *v = 0.0);
+        for (i, (ti, yi)) in pts.iter().enumerate() {
+            let mut w = 1.0;
+            for (j, (tj, _)) in pts.iter().enumerate() {
+                if i != j {
+                    w *= (t - tj) / (ti - tj);
+                }
+            }
+            for (o, y) in out.iter_mut().zip(yi) {
+                *o += w * y;
+            }
+        }
+    }
+}
+
+/// Runs the coupled pair from their common current time to `t_end`, calling
+/// `on_step` after every communication step. Subsystem 1's outputs are subsystem 2's
+/// inputs and vice versa.
+pub fn run<A: Subsystem, B: Subsystem>(
+    a: &mut A,
+    b: &mut B,
+    settings: &Settings,
+    t_end: f64,
+    mut on_step: impl FnMut(&CouplingRecord, &A, &B),
+) -> Result<Vec<CouplingRecord>, CosimError> {
+    if settings.extrapolation > 2 {
+        return Err(CosimError::Degree(settings.extrapolation));
+    }
+    if !(settings.step.is_finite() && settings.step > 0.0) {
+        return Err(CosimError::Step(settings.step));
+    }
+    if a.n_outputs() != b.n_inputs() {
+        return Err(CosimError::Mismatch { side: 1, outputs: a.n_outputs(), inputs: b.n_inputs() });
+    }
+    if b.n_outputs() != a.n_inputs() {
+        return Err(CosimError::Mismatch { side: 2, outputs: b.n_outputs(), inputs: a.n_inputs() });
+    }
+    let degree = settings.extrapolation;
+    let (mut ha, mut hb) = (History::default(), History::default());
+    let mut ya = vec![0.0; a.n_outputs()];
+    let mut yb = vec![0.0; b.n_outputs()];
+    // The first communication: subsystem 2's outputs need subsystem 1's at t0, and the
+    // other way round; take both as the subsystems report them initially.
+    a.outputs(&mut ya);
+    b.outputs(&mut yb);
+    ha.push(a.time(), ya.clone());
+    hb.push(b.time(), yb.clone());
+    let mut log = Vec::new();
+    let mut h = settings.step;
+    let fail = |side: usize, t: f64| move |message: String| CosimError::Subsystem { side, t, message };
+    while a.time() < t_end - 1e-12 * t_end.abs().max(1.0) {
+        let t = a.time();
+        h = h.min(t_end - t);
+        let predicted_b = {
+            let mut p = vec![0.0; yb.len()];
+            hb.eval(degree, t + h, &mut p);
+            p
+        };
+        let extrap_b = |s: f64, u: &mut [f64]| hb.eval(degree, s, u);
+        match settings.scheme {
+            Scheme::Jacobi => {
+                let extrap_a = |s: f64, u: &mut [f64]| ha.eval(degree, s, u);
+                a.advance(h, &extrap_b).map_err(fail(1, t))?;
+                b.advance(h, &extrap_a).map_err(fail(2, t))?;
+                a.outputs(&mut ya);
+            }
+            Scheme::GaussSeidel => {
+                a.advance(h, &extrap_b).map_err(fail(1, t))?;
+                a.outputs(&mut ya);
+                let mut ha_new = ha.clone();
+                ha_new.push(a.time(), ya.clone());
+                let interp_a = |s: f64, u: &mut [f64]| ha_new.eval(degree.max(1), s, u);
+                b.advance(h, &interp_a).map_err(fail(2, t))?;
+            }
+        }
+        b.outputs(&mut yb);
+        ha.push(a.time(), ya.clone());
+        hb.push(b.time(), yb.clone());
+        let error = predicted_b.iter().zip(&yb).map(|(p, c)| (p - c).abs()).fold(0.0, f64::max);
+        let record = CouplingRecord {
+            t: a.time(),
+            step: h,
+            outputs_1: ya.clone(),
+            outputs_2: yb.clone(),
+            predicted_2: predicted_b,
+            error,
+        };
+        on_step(&record, a, b);
+        log.push(record);
+        if let Some(target) = settings.error_target {
+            // The coupling error of degree-p extrapolation scales as H^(p+1).
+            let ratio = if error > 0.0 { (target / error).powf(1.0 / (degree as f64 + 1.0)) } else { 2.0 };
+            h = (h * ratio.clamp(0.5, 2.0)).clamp(settings.min_step, settings.max_step);
+        }
+    }
+    Ok(log)
+}

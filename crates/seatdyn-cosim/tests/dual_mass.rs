@@ -1,0 +1,122 @@
+//! The dual mass oscillator of the OMSimulator test suite (references.md): the
+//! co-simulated solution converges to the monolithic one, and the coupling error
+//! falls as H^1, H^2, H^3 for constant, linear and quadratic extrapolation.
+
+use seatdyn_cosim::ode::{InputOde, OdeSubsystem};
+use seatdyn_cosim::{run, Scheme, Settings};
+use seatdyn_solve::{integrate, Method, OdeSystem, Options, Stats};
+
+const M1: f64 = 1.0;
+const M2: f64 = 1.0;
+const K1: f64 = 10.0;
+const C1: f64 = 0.2;
+const K2: f64 = 10.0;
+const C2: f64 = 0.5;
+const K3: f64 = 20.0;
+const C3: f64 = 0.3;
+
+/// Input F, outputs x1, v1.
+struct Mass1;
+impl InputOde for Mass1 {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn n_inputs(&self) -> usize {
+        1
+    }
+    fn n_outputs(&self) -> usize {
+        2
+    }
+    fn rhs(&self, _t: f64, y: &[f64], u: &[f64], d: &mut [f64]) {
+        d[0] = y[1];
+        d[1] = (-K1 * y[0] - C1 * y[1] + u[0]) / M1;
+    }
+    fn outputs(&self, _t: f64, y: &[f64], _u: &[f64], out: &mut [f64]) {
+        out.copy_from_slice(y);
+    }
+}
+
+/// Inputs x1, v1, output F.
+struct Mass2;
+impl InputOde for Mass2 {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn n_inputs(&self) -> usize {
+        2
+    }
+    fn n_outputs(&self) -> usize {
+        1
+    }
+    fn rhs(&self, _t: f64, y: &[f64], u: &[f64], d: &mut [f64]) {
+        let f = K2 * (y[0] - u[0]) + C2 * (y[1] - u[1]);
+        d[0] = y[1];
+        d[1] = (-K3 * y[0] - C3 * y[1] - f) / M2;
+    }
+    fn outputs(&self, _t: f64, y: &[f64], u: &[f64], out: &mut [f64]) {
+        out[0] = K2 * (y[0] - u[0]) + C2 * (y[1] - u[1]);
+    }
+}
+
+struct Monolithic;
+impl OdeSystem for Monolithic {
+    fn dim(&self) -> usize {
+        4
+    }
+    fn rhs(&self, _t: f64, y: &[f64], d: &mut [f64]) {
+        let f = K2 * (y[2] - y[0]) + C2 * (y[3] - y[1]);
+        d[0] = y[1];
+        d[1] = (-K1 * y[0] - C1 * y[1] + f) / M1;
+        d[2] = y[3];
+        d[3] = (-K3 * y[2] - C3 * y[3] - f) / M2;
+    }
+    fn jacobian(&self, _t: f64, _y: &[f64], _j: &mut [f64]) {
+        unreachable!("explicit method")
+    }
+}
+
+fn tight() -> Options {
+    Options { rtol: 1e-12, atol: 1e-14, ..Options::default() }
+}
+
+const T_END: f64 = 10.0;
+
+fn monolithic_end() -> [f64; 4] {
+    let mut y = [0.0, 0.0, 0.5, 0.0];
+    let (mut t, mut h, mut st) = (0.0, 0.0, Stats::default());
+    integrate(&Monolithic, Method::Dop853, &mut t, &mut y, T_END, &tight(), &mut h, &mut st, |_| {}).unwrap();
+    y
+}
+
+/// (max coupling error on t in [1, T], |x1 - x1_mono| at T).
+fn cosim(scheme: Scheme, degree: usize, step: f64) -> (f64, f64) {
+    let x2_0 = 0.5;
+    let mut a = OdeSubsystem::new(Mass1, 0.0, vec![0.0, 0.0], vec![K2 * x2_0], Method::Dop853, tight());
+    let mut b = OdeSubsystem::new(Mass2, 0.0, vec![x2_0, 0.0], vec![0.0, 0.0], Method::Dop853, tight());
+    let log = run(&mut a, &mut b, &Settings::fixed(scheme, degree, step), T_END, |_, _, _| {}).unwrap();
+    let coupling = log.iter().filter(|r| r.t >= 1.0).map(|r| r.error).fold(0.0, f64::max);
+    let mono = monolithic_end();
+    (coupling, (a.state()[0] - mono[0]).abs())
+}
+
+fn slope(e_coarse: f64, e_fine: f64) -> f64 {
+    (e_coarse / e_fine).log2()
+}
+
+#[test]
+fn coupling_error_falls_with_the_extrapolation_order() {
+    for scheme in [Scheme::GaussSeidel, Scheme::Jacobi] {
+        for degree in 0..=2 {
+            let (c1, g1) = cosim(scheme, degree, 0.004);
+            let (c2, g2) = cosim(scheme, degree, 0.002);
+            let expect = degree as f64 + 1.0;
+            let s = slope(c1, c2);
+            assert!(
+                (s - expect).abs() < 0.2,
+                "{scheme:?} degree {degree}: coupling-error slope {s:.3} (errors {c1:e}, {c2:e})"
+            );
+            // The co-simulated solution converges to the monolithic one.
+            assert!(g2 < g1 && g2 < 0.05, "{scheme:?} degree {degree}: global error {g1:e} -> {g2:e}");
+        }
+    }
+}

@@ -1,0 +1,668 @@
+//! The FE cushion between two rigid plates: the `bottom` face follows the platform
+//! (prescribed vertical displacement), the `top` face is the indenter plate with one
+//! vertical degree of freedom, either held at a position (the co-simulation input) or
+//! loaded by a force (the preload). Faces are glued (no lateral motion) or, for
+//! material checks, sliding (lateral motion free, rigid modes removed).
+//!
+//! Sign conventions: z up, displacements in m, positive upwards. The indenter force is
+//! the compressive force the cushion exerts on the indenter plate, N (positive when
+//! the cushion is squeezed); the base force likewise on the platform.
+//!
+//! Each step solves the equilibrium at its end by Newton's method with the consistent
+//! tangent, a backtracking line search on the residual norm, and step cutting (halving
+//! the step, the boundary motion interpolated linearly over it) when an element would
+//! invert or Newton does not converge. Quasi-static steps (the study's MARC analysis)
+//! or dynamic steps (Newmark average acceleration, lumped mass).
+
+use crate::element::{evaluate, ElementOut, Tet4, Viscous};
+use crate::material::Hyperfoam;
+use crate::mesh::{Mesh, MeshError};
+use crate::sparse::Pattern;
+use crate::viscous::Prony;
+use rayon::prelude::*;
+
+/// How the glued faces hold the cushion laterally.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Support {
+    /// Both faces bonded to the plates: no lateral displacement (the study).
+    Glued,
+    /// Faces slide freely on the plates; one bottom node is pinned in x and y and a
+    /// second in y, removing the rigid in-plane modes.
+    Sliding,
+}
+
+/// Quasi-static or dynamic analysis.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Analysis {
+    QuasiStatic,
+    /// Newmark average acceleration with the lumped mass of `density`, kg/m³.
+    Dynamic {
+        density: f64,
+    },
+}
+
+/// What holds the indenter plate over a step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Indenter {
+    /// Plate displacement at the end of the step, m.
+    Position(f64),
+    /// Downward force on the plate at the end of the step, N (a preload).
+    Force(f64),
+}
+
+/// Newton settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NewtonOptions {
+    /// Converged when the residual norm is below `rtol` times the reference force
+    /// (the larger of the internal-force norm and the plate load) plus `atol` N.
+    pub rtol: f64,
+    pub atol: f64,
+    pub max_iterations: usize,
+    /// Halvings of a step before giving up.
+    pub max_cuts: usize,
+}
+
+impl Default for NewtonOptions {
+    fn default() -> Self {
+        NewtonOptions { rtol: 1e-10, atol: 1e-9, max_iterations: 25, max_cuts: 12 }
+    }
+}
+
+/// Why a step failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FeError {
+    #[error(transparent)]
+    Mesh(#[from] MeshError),
+    #[error("node {node} is in both the bottom and the top face")]
+    BothFaces { node: usize },
+    #[error("the step from t = {t} s could not be solved after {cuts} halvings ({reason})")]
+    NoConvergence { t: f64, cuts: usize, reason: String },
+    #[error("density {0} kg/m^3; expected a positive value")]
+    Density(f64),
+}
+
+/// Per-step statistics.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct StepReport {
+    /// Residual norm before each Newton iteration of the last (sub)step, N.
+    pub residuals: Vec<f64>,
+    pub iterations: usize,
+    pub substeps: usize,
+    pub assemblies: usize,
+    pub factorizations: usize,
+}
+
+/// Time spent, s, accumulated over the run.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Timing {
+    pub assembly: f64,
+    pub solve: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Dof {
+    Eq(usize),
+    Fixed,
+    Base,
+}
+
+/// The cushion state that a step advances; copied to retry a cut step.
+#[derive(Debug, Clone)]
+struct State {
+    t: f64,
+    /// Unknowns (free components, then the plate).
+    x: Vec<f64>,
+    v: Vec<f64>,
+    a: Vec<f64>,
+    base: f64,
+    /// Per element: elastic stress S0 at the last converged state, Voigt.
+    s0: Vec<[f64; 6]>,
+    /// Per element and Prony term: the history stress H_n, Voigt.
+    h: Vec<[f64; 6]>,
+}
+
+/// The FE cushion.
+pub struct Cushion {
+    tets: Vec<Tet4>,
+    conn: Vec<[usize; 4]>,
+    material: Hyperfoam,
+    prony: Prony,
+    analysis: Analysis,
+    dofs: Vec<Dof>,
+    n_eq: usize,
+    plate: usize,
+    mass: Vec<f64>,
+    pattern: Pattern,
+    /// Per element, per 12×12 entry: value position, or `usize::MAX` when not an unknown pair.
+    scatter: Vec<[usize; 144]>,
+    state: State,
+    work: Vec<ElementOut>,
+    pub options: NewtonOptions,
+    timing: Timing,
+    top_area: f64,
+    /// The downward plate force of the last force-controlled step, N.
+    load: Option<f64>,
+    /// Value positions of the diagonal, for the inertia term.
+    diagonal: Vec<usize>,
+}
+
+/// The outcome of one assembly.
+struct Assembled {
+    residual: Vec<f64>,
+    /// Internal force on the plate and on the base, N (upwards on the cushion's faces).
+    plate_internal: f64,
+    base_internal: f64,
+    reference: f64,
+}
+
+impl Cushion {
+    pub fn new(
+        mesh: &Mesh,
+        material: Hyperfoam,
+        prony: Prony,
+        support: Support,
+        analysis: Analysis,
+    ) -> Result<Cushion, FeError> {
+        mesh.validate()?;
+        if let Analysis::Dynamic { density } = analysis {
+            if !(density.is_finite() && density > 0.0) {
+                return Err(FeError::Density(density));
+            }
+        }
+        let bottom = mesh.node_set("bottom")?;
+        let top = mesh.node_set("top")?;
+        let nn = mesh.nodes.len();
+        let mut role = vec![0u8; nn];
+        for &n in bottom {
+            role[n] = 1;
+        }
+        for &n in top {
+            if role[n] == 1 {
+                return Err(FeError::BothFaces { node: n });
+            }
+            role[n] = 2;
+        }
+        let mut dofs = vec![Dof::Fixed; 3 * nn];
+        let mut n_eq = 0;
+        let lateral_free = support == Support::Sliding;
+        let pin = bottom.iter().copied().min_by(|&a, &b| key(&mesh.nodes[a]).total_cmp(&key(&mesh.nodes[b])));
+        let pin_y = bottom.iter().copied().max_by(|&a, &b| {
+            mesh.nodes[a][0].total_cmp(&mesh.nodes[b][0]).then(mesh.nodes[b][1].total_cmp(&mesh.nodes[a][1]))
+        });
+        for n in 0..nn {
+            for c in 0..3 {
+                let free = match (role[n], c) {
+                    (0, _) => true,
+                    (_, 2) => false,
+                    (1, 0) => lateral_free && Some(n) != pin,
+                    (1, _) => lateral_free && Some(n) != pin && Some(n) != pin_y,
+                    (_, _) => lateral_free,
+                };
+                if free {
+                    dofs[3 * n + c] = Dof::Eq(n_eq);
+                    n_eq += 1;
+                } else if role[n] == 1 && c == 2 {
+                    dofs[3 * n + c] = Dof::Base;
+                }
+            }
+        }
+        let plate = n_eq;
+        n_eq += 1;
+        for &n in top {
+            dofs[3 * n + 2] = Dof::Eq(plate);
+        }
+        let tets: Vec<Tet4> = (0..mesh.tets.len()).map(|e| Tet4::new(&mesh.element_nodes(e))).collect();
+        let conn = mesh.tets.clone();
+        let eq_of = |e: usize, k: usize| match dofs[3 * conn[e][k / 3] + k % 3] {
+            Dof::Eq(i) => Some(i),
+            _ => None,
+        };
+        let mut pairs = Vec::with_capacity(conn.len() * 144 + n_eq);
+        for i in 0..n_eq {
+            pairs.push((i, i));
+        }
+        for e in 0..conn.len() {
+            for r in 0..12 {
+                for c in 0..12 {
+                    if let (Some(i), Some(j)) = (eq_of(e, r), eq_of(e, c)) {
+                        pairs.push((i, j));
+                    }
+                }
+            }
+        }
+        let pattern = Pattern::new(n_eq, pairs);
+        let scatter = (0..conn.len())
+            .map(|e| {
+                let mut s = [usize::MAX; 144];
+                for r in 0..12 {
+                    for c in 0..12 {
+                        if let (Some(i), Some(j)) = (eq_of(e, r), eq_of(e, c)) {
+                            s[r * 12 + c] = pattern.position(i, j).expect("pattern holds every element pair");
+                        }
+                    }
+                }
+                s
+            })
+            .collect();
+        let diagonal = (0..n_eq).map(|i| pattern.position(i, i).expect("diagonal in pattern")).collect();
+        let mut mass = vec![0.0; n_eq];
+        if let Analysis::Dynamic { density } = analysis {
+            for e in 0..conn.len() {
+                for k in 0..12 {
+                    if let Some(i) = eq_of(e, k) {
+                        mass[i] += density * tets[e].volume / 4.0;
+                    }
+                }
+            }
+        }
+        let top_area = face_area(mesh, top);
+        let ne = conn.len();
+        let state = State {
+            t: 0.0,
+            x: vec![0.0; n_eq],
+            v: vec![0.0; n_eq],
+            a: vec![0.0; n_eq],
+            base: 0.0,
+            s0: vec![[0.0; 6]; ne],
+            h: vec![[0.0; 6]; ne * prony.len()],
+        };
+        Ok(Cushion {
+            tets,
+            conn,
+            material,
+            prony,
+            analysis,
+            dofs,
+            n_eq,
+            plate,
+            mass,
+            pattern,
+            scatter,
+            state,
+            work: vec![ElementOut::default(); ne],
+            options: NewtonOptions::default(),
+            timing: Timing::default(),
+            top_area,
+            load: None,
+            diagonal,
+        })
+    }
+
+    /// Number of unknowns (free displacement components plus the plate).
+    pub fn unknowns(&self) -> usize {
+        self.n_eq
+    }
+
+    pub fn elements(&self) -> usize {
+        self.tets.len()
+    }
+
+    /// Nonzeros of the tangent pattern.
+    pub fn nonzeros(&self) -> usize {
+        self.pattern.nnz()
+    }
+
+    pub fn time(&self) -> f64 {
+        self.state.t
+    }
+
+    /// Indenter plate displacement, m (negative when compressed from above).
+    pub fn plate_position(&self) -> f64 {
+        self.state.x[self.plate]
+    }
+
+    /// Platform (bottom plate) displacement, m.
+    pub fn base_position(&self) -> f64 {
+        self.state.base
+    }
+
+    /// Area of the top face in the reference configuration, m².
+    pub fn top_area(&self) -> f64 {
+        self.top_area
+    }
+
+    pub fn timing(&self) -> Timing {
+        self.timing
+    }
+
+    /// Displacement of every node, m.
+    pub fn displacements(&self) -> Vec<[f64; 3]> {
+        let nn = self.dofs.len() / 3;
+        (0..nn).map(|n| [0, 1, 2].map(|c| self.value(&self.state, 3 * n + c))).collect()
+    }
+
+    /// Compressive forces on the indenter plate and on the platform at the current
+    /// state, N (quasi-static: equal; dynamic: the indenter force includes the plate's
+    /// inertia).
+    pub fn forces(&mut self) -> (f64, f64) {
+        let state = self.state.clone();
+        let asm = self
+            .residual(&state, &state, &self.prony.step_factors(0.0), 0.0, true, 0.0, false)
+            .expect("a converged state has no inverted element");
+        (-(asm.plate_internal + self.mass[self.plate] * state.a[self.plate]), asm.base_internal)
+    }
+
+    /// Compressive force on the indenter plate at the current state, N.
+    pub fn indenter_force(&mut self) -> f64 {
+        self.forces().0
+    }
+
+    fn value(&self, s: &State, dof: usize) -> f64 {
+        match self.dofs[dof] {
+            Dof::Eq(i) => s.x[i],
+            Dof::Fixed => 0.0,
+            Dof::Base => s.base,
+        }
+    }
+
+    /// Advances to `t + dt` with the platform at `base` and the plate held as `indenter`
+    /// at the end of the step (both reached linearly over the step). The state is
+    /// unchanged on error.
+    pub fn step(&mut self, dt: f64, base: f64, indenter: Indenter) -> Result<StepReport, FeError> {
+        let start = self.state.clone();
+        let plate0 = start.x[self.plate];
+        let force0 = match self.load {
+            Some(p) => p,
+            None => self.indenter_force(),
+        };
+        let mut report = StepReport::default();
+        let (mut pieces, mut done, mut cuts) = (1usize, 0usize, 0usize);
+        loop {
+            let frac = (done + 1) as f64 / pieces as f64;
+            let target = match indenter {
+                Indenter::Position(w) => Indenter::Position(plate0 + (w - plate0) * frac),
+                Indenter::Force(p) => Indenter::Force(force0 + (p - force0) * frac),
+            };
+            let b = start.base + (base - start.base) * frac;
+            match self.substep(dt / pieces as f64, b, target, &mut report) {
+                Ok(()) => {
+                    done += 1;
+                    report.substeps += 1;
+                    if done == pieces {
+                        self.load = match indenter {
+                            Indenter::Force(p) => Some(p),
+                            Indenter::Position(_) => None,
+                        };
+                        return Ok(report);
+                    }
+                }
+                Err(reason) => {
+                    cuts += 1;
+                    if cuts > self.options.max_cuts {
+                        let t = start.t;
+                        self.state = start;
+                        return Err(FeError::NoConvergence { t, cuts: cuts - 1, reason });
+                    }
+                    // The remaining part of the step in twice as many pieces.
+                    pieces *= 2;
+                    done *= 2;
+                }
+            }
+        }
+    }
+
+    /// One Newton solve to the end of a (sub)step; on success the state is committed.
+    fn substep(&mut self, dt: f64, base: f64, target: Indenter, report: &mut StepReport) -> Result<(), String> {
+        let old = self.state.clone();
+        let mut s = old.clone();
+        s.t += dt;
+        s.base = base;
+        let (prescribed, load) = match target {
+            Indenter::Position(w) => {
+                s.x[self.plate] = w;
+                (true, 0.0)
+            }
+            Indenter::Force(p) => (false, p),
+        };
+        let factors = self.prony.step_factors(dt);
+        report.residuals.clear();
+        for _ in 0..self.options.max_iterations {
+            let asm = self.residual(&s, &old, &factors, dt, prescribed, load, true).ok_or("an element inverted")?;
+            let norm = norm2(&asm.residual);
+            report.residuals.push(norm);
+            report.assemblies += 1;
+            if norm <= self.options.rtol * asm.reference + self.options.atol {
+                self.commit(s, &old, &factors, dt);
+                return Ok(());
+            }
+            let mut dx: Vec<f64> = asm.residual.iter().map(|r| -r).collect();
+            let t0 = std::time::Instant::now();
+            self.pattern.solve(&mut dx).map_err(|e| e.to_string())?;
+            self.timing.solve += t0.elapsed().as_secs_f64();
+            report.factorizations += 1;
+            report.iterations += 1;
+            // Backtracking on the residual norm; a trial that inverts an element is cut too.
+            let mut alpha = 1.0;
+            let mut accepted = None;
+            for _ in 0..12 {
+                let mut trial = s.clone();
+                for (x, d) in trial.x.iter_mut().zip(&dx) {
+                    *x += alpha * d;
+                }
+                if let Some(t_asm) = self.residual(&trial, &old, &factors, dt, prescribed, load, false) {
+                    report.assemblies += 1;
+                    let t_norm = norm2(&t_asm.residual);
+                    if t_norm < (1.0 - 1e-4 * alpha) * norm
+                        || t_norm <= self.options.rtol * t_asm.reference + self.options.atol
+                    {
+                        accepted = Some((trial, t_norm, t_asm.reference));
+                        break;
+                    }
+                }
+                alpha *= 0.5;
+            }
+            let (trial, t_norm, reference) = accepted.ok_or("the line search found no decrease")?;
+            s = trial;
+            if t_norm <= self.options.rtol * reference + self.options.atol {
+                report.residuals.push(t_norm);
+                self.commit(s, &old, &factors, dt);
+                return Ok(());
+            }
+        }
+        Err(format!("Newton did not converge in {} iterations", self.options.max_iterations))
+    }
+
+    /// Updates the viscous history and the dynamic rates from the element results in
+    /// `self.work` (evaluated at `s`), and makes `s` the state.
+    fn commit(&mut self, mut s: State, old: &State, factors: &[(f64, f64)], dt: f64) {
+        let np = factors.len();
+        for (e, out) in self.work.iter().enumerate() {
+            for (n, &(decay, gain)) in factors.iter().enumerate() {
+                let h = &mut s.h[e * np + n];
+                for k in 0..6 {
+                    h[k] = decay * h[k] + gain * (out.elastic_stress[k] - old.s0[e][k]);
+                }
+            }
+            s.s0[e] = out.elastic_stress;
+        }
+        if matches!(self.analysis, Analysis::Dynamic { .. }) && dt > 0.0 {
+            for i in 0..self.n_eq {
+                let a = newmark_acceleration(s.x[i], old, i, dt);
+                s.v[i] = old.v[i] + 0.5 * dt * (old.a[i] + a);
+                s.a[i] = a;
+            }
+        }
+        self.state = s;
+    }
+
+    /// Residual `M a + f_int − f_ext` at `s` (and the tangent into the pattern when
+    /// `with_tangent`); `None` if an element is inverted. A prescribed plate has its
+    /// row and column replaced by the identity.
+    #[allow(clippy::too_many_arguments)]
+    fn residual(
+        &mut self,
+        s: &State,
+        old: &State,
+        factors: &[(f64, f64)],
+        dt: f64,
+        prescribed: bool,
+        load: f64,
+        with_tangent: bool,
+    ) -> Option<Assembled> {
+        let asm_start = std::time::Instant::now();
+        let g_inf = self.prony.long_term();
+        let gain_sum: f64 = factors.iter().map(|f| f.1).sum();
+        let np = factors.len();
+        {
+            let mut work = std::mem::take(&mut self.work);
+            let (tets, conn, material) = (&self.tets, &self.conn, &self.material);
+            let this = &*self;
+            work.par_iter_mut().enumerate().for_each(|(e, out)| {
+                let u = conn[e].map(|n| [0, 1, 2].map(|c| this.value(s, 3 * n + c)));
+                let mut offset = [0.0; 6];
+                for (n, &(decay, gain)) in factors.iter().enumerate() {
+                    let h = &s.h[e * np + n];
+                    for k in 0..6 {
+                        offset[k] += decay * h[k] - gain * s.s0[e][k];
+                    }
+                }
+                let viscous = Viscous { scale: g_inf + gain_sum, offset, tangent_scale: g_inf + gain_sum };
+                evaluate(&tets[e], &u, material, &viscous, with_tangent, out);
+            });
+            self.work = work;
+        }
+        if self.work.iter().any(|o| o.inverted) {
+            self.timing.assembly += asm_start.elapsed().as_secs_f64();
+            return None;
+        }
+        let mut residual = vec![0.0; self.n_eq];
+        let mut base_internal = 0.0;
+        let values = self.pattern.values_mut();
+        if with_tangent {
+            values.iter_mut().for_each(|v| *v = 0.0);
+        }
+        for (e, out) in self.work.iter().enumerate() {
+            for k in 0..12 {
+                match self.dofs[3 * self.conn[e][k / 3] + k % 3] {
+                    Dof::Eq(i) => residual[i] += out.force[k],
+                    Dof::Base => base_internal += out.force[k],
+                    Dof::Fixed => {}
+                }
+            }
+            if with_tangent {
+                for (pos, v) in self.scatter[e].iter().zip(out.tangent.iter()) {
+                    if *pos != usize::MAX {
+                        values[*pos] += v;
+                    }
+                }
+            }
+        }
+        let plate_internal = residual[self.plate];
+        if matches!(self.analysis, Analysis::Dynamic { .. }) && dt > 0.0 {
+            for i in 0..self.n_eq {
+                residual[i] += self.mass[i] * newmark_acceleration(s.x[i], old, i, dt);
+                if with_tangent {
+                    values[self.diagonal[i]] += 4.0 * self.mass[i] / (dt * dt);
+                }
+            }
+        }
+        residual[self.plate] += load;
+        let reference = plate_internal.abs().max(base_internal.abs()).max(load.abs());
+        if prescribed {
+            residual[self.plate] = 0.0;
+            if with_tangent {
+                let p = self.plate;
+                // Zero row and column p; the pattern is symmetric, so visit column p and
+                // clear the mirrored entries through their positions.
+                for i in 0..self.n_eq {
+                    if let Some(k) = self.pattern.position(i, p) {
+                        let values = self.pattern.values_mut();
+                        values[k] = 0.0;
+                        let m = self.pattern.position(p, i).expect("symmetric pattern");
+                        self.pattern.values_mut()[m] = 0.0;
+                    }
+                }
+                let d = self.diagonal[p];
+                self.pattern.values_mut()[d] = 1.0;
+            }
+        }
+        self.timing.assembly += asm_start.elapsed().as_secs_f64();
+        Some(Assembled { residual, plate_internal, base_internal, reference })
+    }
+}
+
+/// Newmark average acceleration (β = 1/4, γ = 1/2): the acceleration at the end of a
+/// step of length `dt` that reaches displacement `x` for unknown `i`.
+fn newmark_acceleration(x: f64, old: &State, i: usize, dt: f64) -> f64 {
+    4.0 * (x - old.x[i] - dt * old.v[i]) / (dt * dt) - old.a[i]
+}
+
+fn norm2(v: &[f64]) -> f64 {
+    v.iter().map(|x| x * x).sum::<f64>().sqrt()
+}
+
+/// Sorting key that puts the node nearest the origin corner first.
+fn key(x: &[f64; 3]) -> f64 {
+    x[0] + x[1]
+}
+
+/// Total area of the boundary triangles whose nodes all lie in `set`, m².
+fn face_area(mesh: &Mesh, set: &[usize]) -> f64 {
+    let mut in_set = vec![false; mesh.nodes.len()];
+    for &n in set {
+        in_set[n] = true;
+    }
+    let mut faces: std::collections::HashMap<[usize; 3], usize> = std::collections::HashMap::new();
+    for t in &mesh.tets {
+        for skip in 0..4 {
+            let mut f: Vec<usize> = (0..4).filter(|&i| i != skip).map(|i| t[i]).collect();
+            f.sort_unstable();
+            *faces.entry([f[0], f[1], f[2]]).or_insert(0) += 1;
+        }
+    }
+    faces
+        .iter()
+        .filter(|(f, &c)| c == 1 && f.iter().all(|&n| in_set[n]))
+        .map(|(f, _)| {
+            let p = f.map(|n| nalgebra::Vector3::from(mesh.nodes[n]));
+            0.5 * (p[1] - p[0]).cross(&(p[2] - p[0])).norm()
+        })
+        .sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{OgdenTerm, PronyTerm};
+
+    #[test]
+    fn tangent_equals_differences_of_the_residual() {
+        // Reference: central differences of the assembled residual (elastic, viscous
+        // and inertial parts) at a general state of a distorted mesh.
+        let mesh = crate::testing::distorted_block();
+        let foam = Hyperfoam::new(vec![
+            OgdenTerm { mu: 1.6e4, alpha: 8.0, beta: 0.1 },
+            OgdenTerm { mu: 2.0e3, alpha: -2.5, beta: 0.1 },
+        ])
+        .unwrap();
+        let prony = Prony::new(vec![PronyTerm { g: 0.3, tau: 0.05 }]).unwrap();
+        let mut c = Cushion::new(&mesh, foam, prony, Support::Glued, Analysis::Dynamic { density: 60.0 }).unwrap();
+        c.step(0.01, 0.001, Indenter::Force(40.0)).unwrap();
+        let old = c.state.clone();
+        let mut s = old.clone();
+        let dt = 0.004;
+        for (i, x) in s.x.iter_mut().enumerate() {
+            *x += 2e-4 * ((i as f64 * 0.7).sin());
+        }
+        s.base = 0.0015;
+        let factors = c.prony.step_factors(dt);
+        let n = c.n_eq;
+        c.residual(&s, &old, &factors, dt, false, 55.0, true).unwrap();
+        let dense: Vec<f64> =
+            (0..n * n).map(|k| c.pattern.position(k / n, k % n).map_or(0.0, |p| c.pattern.values()[p])).collect();
+        let scale = dense.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let h = 1e-8;
+        for j in 0..n {
+            let mut sp = s.clone();
+            sp.x[j] += h;
+            let rp = c.residual(&sp, &old, &factors, dt, false, 55.0, false).unwrap().residual;
+            let mut sm = s.clone();
+            sm.x[j] -= h;
+            let rm = c.residual(&sm, &old, &factors, dt, false, 55.0, false).unwrap().residual;
+            for i in 0..n {
+                let fd = (rp[i] - rm[i]) / (2.0 * h);
+                assert!((dense[i * n + j] - fd).abs() < 1e-6 * scale, "K[{i},{j}] = {} vs {fd}", dense[i * n + j]);
+            }
+        }
+    }
+}

@@ -1,0 +1,24 @@
+//! Meshes shared by this crate's tests (not part of the API).
+
+use crate::mesh::{block, Mesh};
+
+/// A 4 × 3 × 2 cm block with interior and face nodes moved off the grid (a
+/// deterministic pattern), so no element is a right-angled Kuhn tet.
+pub fn distorted_block() -> Mesh {
+    let mut mesh = block(0.04, 0.03, 0.02, 0.01).unwrap();
+    let top: std::collections::BTreeSet<usize> = mesh.node_sets["top"].iter().copied().collect();
+    let bottom: std::collections::BTreeSet<usize> = mesh.node_sets["bottom"].iter().copied().collect();
+    for (n, x) in mesh.nodes.iter_mut().enumerate() {
+        let w = |k: f64| 0.0015 * ((n as f64 + 1.0) * k).sin();
+        let on_side = x[0] == 0.0 || x[1] == 0.0 || (x[0] - 0.04).abs() < 1e-12 || (x[1] - 0.03).abs() < 1e-12;
+        if !on_side {
+            x[0] += w(1.3);
+            x[1] += w(2.1);
+        }
+        if !top.contains(&n) && !bottom.contains(&n) {
+            x[2] += w(0.9);
+        }
+    }
+    mesh.validate().unwrap();
+    mesh
+}
