@@ -55,11 +55,24 @@ pub struct Settings {
     pub error_target: Option<f64>,
     pub min_step: f64,
     pub max_step: f64,
+    /// Both subsystems start from rest (a static equilibrium): the extrapolation may
+    /// treat their outputs as constant before the start instead of falling back to
+    /// lower degrees over the first steps. Without it the start-up steps limit the
+    /// global error to O(H^2).
+    pub start_at_rest: bool,
 }
 
 impl Settings {
     pub fn fixed(scheme: Scheme, extrapolation: usize, step: f64) -> Settings {
-        Settings { scheme, extrapolation, step, error_target: None, min_step: step, max_step: step }
+        Settings {
+            scheme,
+            extrapolation,
+            step,
+            error_target: None,
+            min_step: step,
+            max_step: step,
+            start_at_rest: false,
+        }
     }
 }
 
@@ -87,8 +100,13 @@ pub struct CouplingRecord {
     pub outputs_2: Vec<f64>,
     /// The second subsystem's outputs predicted by extrapolation to `t`.
     pub predicted_2: Vec<f64>,
-    /// `max_i |predicted_2 − outputs_2|`.
+    /// `max_i |predicted_2 − outputs_2|`: the local coupling error of this step.
     pub error: f64,
+    /// The running sum of `error` over the steps so far: a conservative bound on the
+    /// accumulated (global) coupling error of the second subsystem's outputs for a
+    /// stable coupled system, where each local defect is carried forward at most
+    /// undiminished.
+    pub accumulated: f64,
 }
 
 /// Communicated samples of one side: (time, outputs), newest last.
@@ -155,9 +173,15 @@ pub fn run<A: Subsystem, B: Subsystem>(
     // other way round; take both as the subsystems report them initially.
     a.outputs(&mut ya);
     b.outputs(&mut yb);
+    if settings.start_at_rest {
+        for k in (1..=2).rev() {
+            ha.push(a.time() - k as f64 * settings.step, ya.clone());
+            hb.push(b.time() - k as f64 * settings.step, yb.clone());
+        }
+    }
     ha.push(a.time(), ya.clone());
     hb.push(b.time(), yb.clone());
-    let mut log = Vec::new();
+    let mut log: Vec<CouplingRecord> = Vec::new();
     let mut h = settings.step;
     let fail = |side: usize, t: f64| move |message: String| CosimError::Subsystem { side, t, message };
     while a.time() < t_end - 1e-12 * t_end.abs().max(1.0) {
@@ -189,7 +213,9 @@ pub fn run<A: Subsystem, B: Subsystem>(
         ha.push(a.time(), ya.clone());
         hb.push(b.time(), yb.clone());
         let error = predicted_b.iter().zip(&yb).map(|(p, c)| (p - c).abs()).fold(0.0, f64::max);
+        let accumulated = log.last().map_or(0.0, |r| r.accumulated) + error;
         let record = CouplingRecord {
+            accumulated,
             t: a.time(),
             step: h,
             outputs_1: ya.clone(),

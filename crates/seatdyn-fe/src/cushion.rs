@@ -50,6 +50,16 @@ pub enum Indenter {
     Force(f64),
 }
 
+/// A lumped indenter attached to the plate (the rig's mass-on-spring option, and the
+/// monolithic reference for co-simulation): mass, kg, and a spring to the frame,
+/// N/m, neutral at plate displacement `neutral`, m.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PlateRig {
+    pub mass: f64,
+    pub stiffness: f64,
+    pub neutral: f64,
+}
+
 /// Newton settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NewtonOptions {
@@ -60,11 +70,16 @@ pub struct NewtonOptions {
     pub max_iterations: usize,
     /// Halvings of a step before giving up.
     pub max_cuts: usize,
+    /// Keep the factorized tangent across iterations and steps (modified Newton) and
+    /// refresh it only when an iteration reduces the residual by less than 10x, the
+    /// step length or the plate control changes, or the line search fails. With
+    /// `false`, full Newton (a fresh tangent every iteration).
+    pub reuse_tangent: bool,
 }
 
 impl Default for NewtonOptions {
     fn default() -> Self {
-        NewtonOptions { rtol: 1e-10, atol: 1e-9, max_iterations: 25, max_cuts: 12 }
+        NewtonOptions { rtol: 1e-10, atol: 1e-9, max_iterations: 25, max_cuts: 12, reuse_tangent: true }
     }
 }
 
@@ -144,6 +159,10 @@ pub struct Cushion {
     load: Option<f64>,
     /// Value positions of the diagonal, for the inertia term.
     diagonal: Vec<usize>,
+    rig: PlateRig,
+    /// What the factorized tangent was assembled for: (plate prescribed, step length);
+    /// `None` when there is no valid factorization.
+    factored: Option<(bool, f64)>,
 }
 
 /// The outcome of one assembly.
@@ -285,7 +304,16 @@ impl Cushion {
             top_area,
             load: None,
             diagonal,
+            rig: PlateRig::default(),
+            factored: None,
         })
+    }
+
+    /// Attaches a lumped indenter to the plate (its mass joins the plate's inertia).
+    pub fn set_rig(&mut self, rig: PlateRig) {
+        self.mass[self.plate] += rig.mass - self.rig.mass;
+        self.rig = rig;
+        self.factored = None;
     }
 
     /// Number of unknowns (free displacement components plus the plate).
@@ -339,12 +367,18 @@ impl Cushion {
         let asm = self
             .residual(&state, &state, &self.prony.step_factors(0.0), 0.0, true, 0.0, false)
             .expect("a converged state has no inverted element");
-        (-(asm.plate_internal + self.mass[self.plate] * state.a[self.plate]), asm.base_internal)
+        // The foam's own share of the plate inertia (not an attached rig's).
+        let foam_mass = self.mass[self.plate] - self.rig.mass;
+        (-(asm.plate_internal + foam_mass * state.a[self.plate]), asm.base_internal)
     }
 
     /// Compressive force on the indenter plate at the current state, N.
     pub fn indenter_force(&mut self) -> f64 {
         self.forces().0
+    }
+
+    fn has_inertia(&self) -> bool {
+        matches!(self.analysis, Analysis::Dynamic { .. }) || self.rig.mass > 0.0
     }
 
     fn value(&self, s: &State, dof: usize) -> f64 {
@@ -416,8 +450,14 @@ impl Cushion {
         };
         let factors = self.prony.step_factors(dt);
         report.residuals.clear();
+        let key = (prescribed, dt);
+        let reuse = self.options.reuse_tangent;
+        if self.factored.is_some_and(|k| k != key) || !reuse {
+            self.factored = None;
+        }
         for _ in 0..self.options.max_iterations {
-            let asm = self.residual(&s, &old, &factors, dt, prescribed, load, true).ok_or("an element inverted")?;
+            let fresh = self.factored.is_none();
+            let asm = self.residual(&s, &old, &factors, dt, prescribed, load, fresh).ok_or("an element inverted")?;
             let norm = norm2(&asm.residual);
             report.residuals.push(norm);
             report.assemblies += 1;
@@ -425,11 +465,15 @@ impl Cushion {
                 self.commit(s, &old, &factors, dt);
                 return Ok(());
             }
-            let mut dx: Vec<f64> = asm.residual.iter().map(|r| -r).collect();
             let t0 = std::time::Instant::now();
+            if fresh {
+                self.pattern.factorize().map_err(|e| e.to_string())?;
+                self.factored = Some(key);
+                report.factorizations += 1;
+            }
+            let mut dx: Vec<f64> = asm.residual.iter().map(|r| -r).collect();
             self.pattern.solve(&mut dx).map_err(|e| e.to_string())?;
             self.timing.solve += t0.elapsed().as_secs_f64();
-            report.factorizations += 1;
             report.iterations += 1;
             // Backtracking on the residual norm; a trial that inverts an element is cut too.
             let mut alpha = 1.0;
@@ -450,15 +494,29 @@ impl Cushion {
                     }
                 }
                 alpha *= 0.5;
+                if !fresh {
+                    // An old tangent that gives no full-step decrease: refresh it first.
+                    break;
+                }
             }
-            let (trial, t_norm, reference) = accepted.ok_or("the line search found no decrease")?;
+            let Some((trial, t_norm, reference)) = accepted.filter(|a| fresh || a.1 < 0.5 * norm) else {
+                if fresh {
+                    return Err("the line search found no decrease".into());
+                }
+                self.factored = None;
+                continue;
+            };
             s = trial;
             if t_norm <= self.options.rtol * reference + self.options.atol {
                 report.residuals.push(t_norm);
                 self.commit(s, &old, &factors, dt);
                 return Ok(());
             }
+            if !reuse || t_norm > 0.1 * norm {
+                self.factored = None;
+            }
         }
+        self.factored = None;
         Err(format!("Newton did not converge in {} iterations", self.options.max_iterations))
     }
 
@@ -475,7 +533,7 @@ impl Cushion {
             }
             s.s0[e] = out.elastic_stress;
         }
-        if matches!(self.analysis, Analysis::Dynamic { .. }) && dt > 0.0 {
+        if self.has_inertia() && dt > 0.0 {
             for i in 0..self.n_eq {
                 let a = newmark_acceleration(s.x[i], old, i, dt);
                 s.v[i] = old.v[i] + 0.5 * dt * (old.a[i] + a);
@@ -527,6 +585,7 @@ impl Cushion {
         }
         let mut residual = vec![0.0; self.n_eq];
         let mut base_internal = 0.0;
+        let inertia = self.has_inertia();
         let values = self.pattern.values_mut();
         if with_tangent {
             values.iter_mut().for_each(|v| *v = 0.0);
@@ -548,7 +607,11 @@ impl Cushion {
             }
         }
         let plate_internal = residual[self.plate];
-        if matches!(self.analysis, Analysis::Dynamic { .. }) && dt > 0.0 {
+        residual[self.plate] += self.rig.stiffness * (s.x[self.plate] - self.rig.neutral);
+        if with_tangent {
+            values[self.diagonal[self.plate]] += self.rig.stiffness;
+        }
+        if inertia && dt > 0.0 {
             for i in 0..self.n_eq {
                 residual[i] += self.mass[i] * newmark_acceleration(s.x[i], old, i, dt);
                 if with_tangent {

@@ -18,7 +18,7 @@ pub mod sparse;
 pub mod testing;
 pub mod viscous;
 
-pub use cushion::{Analysis, Cushion, FeError, Indenter, NewtonOptions, StepReport, Support, Timing};
+pub use cushion::{Analysis, Cushion, FeError, Indenter, NewtonOptions, PlateRig, StepReport, Support, Timing};
 pub use material::{Hyperfoam, MaterialError, OgdenTerm};
 pub use mesh::{Mesh, MeshError, Quality};
 pub use viscous::{Prony, PronyError, PronyTerm};

@@ -14,6 +14,15 @@ pub struct Pattern {
     matrix: SparseColMat<usize, f64>,
     llt: Option<SymbolicLlt<usize>>,
     lu: Option<SymbolicLu<usize>>,
+    factor: Option<Factor>,
+}
+
+/// The numeric factorization of the values at the last [`Pattern::factorize`].
+// One factorization is held at a time; boxing the larger LU would buy nothing.
+#[allow(clippy::large_enum_variant)]
+enum Factor {
+    Llt(Llt<usize, f64>),
+    Lu(Lu<usize, f64>),
 }
 
 /// Why a linear solve failed.
@@ -42,7 +51,7 @@ impl Pattern {
         }
         let symbolic = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, rows);
         let nnz = pairs.len();
-        Pattern { n, matrix: SparseColMat::new(symbolic, vec![0.0; nnz]), llt: None, lu: None }
+        Pattern { n, matrix: SparseColMat::new(symbolic, vec![0.0; nnz]), llt: None, lu: None, factor: None }
     }
 
     /// Position of entry `(row, col)` in the value array, if it is in the pattern.
@@ -65,9 +74,10 @@ impl Pattern {
         self.matrix.val_mut()
     }
 
-    /// Solves `A x = b` in place (b becomes x), factorizing the current values.
-    pub fn solve(&mut self, b: &mut [f64]) -> Result<(), SolveFailure> {
-        let n = b.len();
+    /// Factorizes the current values (Cholesky; LU from then on if they are not
+    /// positive definite).
+    pub fn factorize(&mut self) -> Result<(), SolveFailure> {
+        self.factor = None;
         if self.lu.is_none() {
             if self.llt.is_none() {
                 self.llt = Some(
@@ -76,15 +86,27 @@ impl Pattern {
             }
             let symbolic = self.llt.clone().expect("set above");
             if let Ok(f) = Llt::try_new_with_symbolic(symbolic, self.matrix.as_ref(), Side::Lower) {
-                f.solve_in_place_with_conj(Conj::No, MatMut::from_column_major_slice_mut(b, n, 1));
-                return finite(b);
+                self.factor = Some(Factor::Llt(f));
+                return Ok(());
             }
-            // Not positive definite (a buckling foam): switch to LU for the rest of the run.
+            // Not positive definite (a buckling foam): LU for the rest of the run.
             self.lu = Some(SymbolicLu::try_new(self.matrix.symbolic()).map_err(|_| SolveFailure::Singular)?);
         }
         let symbolic = self.lu.clone().expect("set above");
         let f = Lu::try_new_with_symbolic(symbolic, self.matrix.as_ref()).map_err(|_| SolveFailure::Singular)?;
-        f.solve_in_place_with_conj(Conj::No, MatMut::from_column_major_slice_mut(b, n, 1));
+        self.factor = Some(Factor::Lu(f));
+        Ok(())
+    }
+
+    /// Solves with the last factorization, `b` becoming `x`.
+    pub fn solve(&self, b: &mut [f64]) -> Result<(), SolveFailure> {
+        let n = b.len();
+        let rhs = MatMut::from_column_major_slice_mut(b, n, 1);
+        match &self.factor {
+            Some(Factor::Llt(f)) => f.solve_in_place_with_conj(Conj::No, rhs),
+            Some(Factor::Lu(f)) => f.solve_in_place_with_conj(Conj::No, rhs),
+            None => return Err(SolveFailure::Singular),
+        }
         finite(b)
     }
 }
@@ -119,6 +141,7 @@ mod tests {
             }
         }
         let mut b = vec![1.0; n];
+        p.factorize().unwrap();
         p.solve(&mut b).unwrap();
         for (i, x) in b.iter().enumerate() {
             let k = (i + 1) as f64;
@@ -128,6 +151,7 @@ mod tests {
         let k = p.position(0, 0).unwrap();
         p.values_mut()[k] = -2.0;
         let mut x = vec![1.0; n];
+        p.factorize().unwrap();
         p.solve(&mut x).unwrap();
         let r0 = -2.0 * x[0] - x[1];
         assert!((r0 - 1.0).abs() < 1e-12);

@@ -13,6 +13,7 @@ fn newton_converges_quadratically_on_a_distorted_mesh() {
     .unwrap();
     let mut c = Cushion::new(&mesh, foam, Prony::default(), Support::Glued, Analysis::QuasiStatic).unwrap();
     c.options.rtol = 1e-14;
+    c.options.reuse_tangent = false;
     // About 15 % compression in one load step.
     let report = c.step(1.0, 0.0, Indenter::Force(15.0)).unwrap();
     assert_eq!(report.substeps, 1, "{report:?}");

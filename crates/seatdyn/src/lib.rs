@@ -8,6 +8,7 @@ pub mod commands;
 pub mod objective;
 pub mod output;
 pub mod report;
+pub mod rig;
 pub mod studies;
 
 pub use seatdyn_model as model;
