@@ -160,6 +160,10 @@ pub struct Cushion {
     /// Value positions of the diagonal, for the inertia term.
     diagonal: Vec<usize>,
     rig: PlateRig,
+    /// The unknowns' increment over the last step and its length, for the predictor.
+    last_increment: Option<(Vec<f64>, f64)>,
+    /// Start each step from the extrapolated increment of the last one.
+    pub predictor: bool,
     /// What the factorized tangent was assembled for: (plate prescribed, step length);
     /// `None` when there is no valid factorization.
     factored: Option<(bool, f64)>,
@@ -305,6 +309,8 @@ impl Cushion {
             load: None,
             diagonal,
             rig: PlateRig::default(),
+            last_increment: None,
+            predictor: true,
             factored: None,
         })
     }
@@ -393,6 +399,10 @@ impl Cushion {
     /// at the end of the step (both reached linearly over the step). The state is
     /// unchanged on error.
     pub fn step(&mut self, dt: f64, base: f64, indenter: Indenter) -> Result<StepReport, FeError> {
+        if self.load.is_some() != matches!(indenter, Indenter::Force(_)) {
+            // The plate control changed: the last increment predicts nothing.
+            self.last_increment = None;
+        }
         let start = self.state.clone();
         let plate0 = start.x[self.plate];
         let force0 = match self.load {
@@ -442,12 +452,22 @@ impl Cushion {
         s.t += dt;
         s.base = base;
         let (prescribed, load) = match target {
-            Indenter::Position(w) => {
-                s.x[self.plate] = w;
-                (true, 0.0)
-            }
+            Indenter::Position(_) => (true, 0.0),
             Indenter::Force(p) => (false, p),
         };
+        // Predictor: continue the last step's increment of every unknown (scaled to this
+        // step); smooth boundary motion then starts Newton close to the solution.
+        if let Some((ref dx, dt_prev)) = self.last_increment {
+            if self.predictor && dt_prev > 0.0 {
+                let r = dt / dt_prev;
+                for (x, d) in s.x.iter_mut().zip(dx) {
+                    *x += r * d;
+                }
+            }
+        }
+        if let Indenter::Position(w) = target {
+            s.x[self.plate] = w;
+        }
         let factors = self.prony.step_factors(dt);
         report.residuals.clear();
         let key = (prescribed, dt);
@@ -455,30 +475,35 @@ impl Cushion {
         if self.factored.is_some_and(|k| k != key) || !reuse {
             self.factored = None;
         }
+        let converged = |a: &Assembled, norm: f64, o: &NewtonOptions| norm <= o.rtol * a.reference + o.atol;
+        let mut asm = self
+            .residual(&s, &old, &factors, dt, prescribed, load, self.factored.is_none())
+            .ok_or("an element inverted")?;
+        report.assemblies += 1;
+        let mut with_tangent = self.factored.is_none();
         for _ in 0..self.options.max_iterations {
-            let fresh = self.factored.is_none();
-            let asm = self.residual(&s, &old, &factors, dt, prescribed, load, fresh).ok_or("an element inverted")?;
             let norm = norm2(&asm.residual);
             report.residuals.push(norm);
-            report.assemblies += 1;
-            if norm <= self.options.rtol * asm.reference + self.options.atol {
+            if converged(&asm, norm, &self.options) {
                 self.commit(s, &old, &factors, dt);
                 return Ok(());
             }
             let t0 = std::time::Instant::now();
-            if fresh {
+            if with_tangent {
                 self.pattern.factorize().map_err(|e| e.to_string())?;
                 self.factored = Some(key);
                 report.factorizations += 1;
             }
+            let fresh = with_tangent;
             let mut dx: Vec<f64> = asm.residual.iter().map(|r| -r).collect();
             self.pattern.solve(&mut dx).map_err(|e| e.to_string())?;
             self.timing.solve += t0.elapsed().as_secs_f64();
             report.iterations += 1;
-            // Backtracking on the residual norm; a trial that inverts an element is cut too.
+            // Backtracking on the residual norm; a trial that inverts an element is cut
+            // too. An old tangent that gives no decrease at the full step is refreshed.
             let mut alpha = 1.0;
             let mut accepted = None;
-            for _ in 0..12 {
+            for _ in 0..if fresh { 12 } else { 1 } {
                 let mut trial = s.clone();
                 for (x, d) in trial.x.iter_mut().zip(&dx) {
                     *x += alpha * d;
@@ -486,34 +511,38 @@ impl Cushion {
                 if let Some(t_asm) = self.residual(&trial, &old, &factors, dt, prescribed, load, false) {
                     report.assemblies += 1;
                     let t_norm = norm2(&t_asm.residual);
-                    if t_norm < (1.0 - 1e-4 * alpha) * norm
-                        || t_norm <= self.options.rtol * t_asm.reference + self.options.atol
-                    {
-                        accepted = Some((trial, t_norm, t_asm.reference));
+                    if t_norm < (1.0 - 1e-4 * alpha) * norm || converged(&t_asm, t_norm, &self.options) {
+                        accepted = Some((trial, t_asm, t_norm));
                         break;
                     }
                 }
                 alpha *= 0.5;
-                if !fresh {
-                    // An old tangent that gives no full-step decrease: refresh it first.
-                    break;
-                }
             }
-            let Some((trial, t_norm, reference)) = accepted.filter(|a| fresh || a.1 < 0.5 * norm) else {
-                if fresh {
-                    return Err("the line search found no decrease".into());
+            match accepted.filter(|a| fresh || a.2 < 0.5 * norm) {
+                Some((trial, t_asm, t_norm)) => {
+                    s = trial;
+                    if converged(&t_asm, t_norm, &self.options) {
+                        report.residuals.push(t_norm);
+                        self.commit(s, &old, &factors, dt);
+                        return Ok(());
+                    }
+                    // Slow contraction: refresh the tangent at the new point.
+                    with_tangent = !reuse || t_norm > 0.1 * norm;
+                    if with_tangent {
+                        asm = self
+                            .residual(&s, &old, &factors, dt, prescribed, load, true)
+                            .ok_or("an element inverted")?;
+                        report.assemblies += 1;
+                    } else {
+                        asm = t_asm;
+                    }
                 }
-                self.factored = None;
-                continue;
-            };
-            s = trial;
-            if t_norm <= self.options.rtol * reference + self.options.atol {
-                report.residuals.push(t_norm);
-                self.commit(s, &old, &factors, dt);
-                return Ok(());
-            }
-            if !reuse || t_norm > 0.1 * norm {
-                self.factored = None;
+                None if fresh => return Err("the line search found no decrease".into()),
+                None => {
+                    asm = self.residual(&s, &old, &factors, dt, prescribed, load, true).ok_or("an element inverted")?;
+                    report.assemblies += 1;
+                    with_tangent = true;
+                }
             }
         }
         self.factored = None;
@@ -523,6 +552,7 @@ impl Cushion {
     /// Updates the viscous history and the dynamic rates from the element results in
     /// `self.work` (evaluated at `s`), and makes `s` the state.
     fn commit(&mut self, mut s: State, old: &State, factors: &[(f64, f64)], dt: f64) {
+        self.last_increment = Some((s.x.iter().zip(&old.x).map(|(a, b)| a - b).collect(), dt));
         let np = factors.len();
         for (e, out) in self.work.iter().enumerate() {
             for (n, &(decay, gain)) in factors.iter().enumerate() {

@@ -18,6 +18,7 @@ impl Dim {
     pub const VELOCITY: Dim = Dim { mass: 0.0, length: 1.0, time: -1.0 };
     pub const ACCELERATION: Dim = Dim { mass: 0.0, length: 1.0, time: -2.0 };
     pub const FREQUENCY: Dim = Dim { mass: 0.0, length: 0.0, time: -1.0 };
+    pub const PRESSURE: Dim = Dim { mass: 1.0, length: -1.0, time: -2.0 };
 
     pub fn times(self, o: Dim) -> Dim {
         Dim { mass: self.mass + o.mass, length: self.length + o.length, time: self.time + o.time }
@@ -100,6 +101,9 @@ fn symbol(s: &str) -> Option<(f64, i32, Dim)> {
         "MN" => (1.0, 6, Dim::FORCE),
         "mN" => (1.0, -3, Dim::FORCE),
         "kgf" => (9.80665, 0, Dim::FORCE),
+        "Pa" => (1.0, 0, Dim::PRESSURE),
+        "kPa" => (1.0, 3, Dim::PRESSURE),
+        "MPa" => (1.0, 6, Dim::PRESSURE),
         "g0" => (9.80665, 0, Dim::ACCELERATION),
         "rad" | "1" => (1.0, 0, Dim::NONE),
         _ => return None,
@@ -120,30 +124,34 @@ pub fn parse_unit(expr: &str) -> Result<(f64, Dim), String> {
     let mut dim = Dim::NONE;
     let mut sign = 1.0;
     let mut token = String::new();
-    let flush =
-        |token: &mut String, sign: f64, factor: &mut f64, exp10: &mut f64, dim: &mut Dim| -> Result<(), String> {
-            if token.is_empty() {
-                return Ok(());
+    let flush = |token: &mut String,
+                 sign: f64,
+                 factor: &mut f64,
+                 exp10: &mut f64,
+                 dim: &mut Dim|
+     -> Result<(), String> {
+        if token.is_empty() {
+            return Ok(());
+        }
+        let (sym, pow) = match token.split_once('^') {
+            Some((s, p)) => {
+                let p: f64 = p
+                    .trim_matches(|c| c == '(' || c == ')')
+                    .parse()
+                    .map_err(|_| format!("bad exponent `{p}` in unit `{token}`"))?;
+                (s, p)
             }
-            let (sym, pow) = match token.split_once('^') {
-                Some((s, p)) => {
-                    let p: f64 = p
-                        .trim_matches(|c| c == '(' || c == ')')
-                        .parse()
-                        .map_err(|_| format!("bad exponent `{p}` in unit `{token}`"))?;
-                    (s, p)
-                }
-                None => (token.as_str(), 1.0),
-            };
-            let (f, e, d) = symbol(sym).ok_or_else(|| {
-                format!("unknown unit symbol `{sym}` (known: kg g t m cm mm um km s ms min Hz N kN MN mN kgf g0 rad)")
-            })?;
-            *factor *= f.powf(sign * pow);
-            *exp10 += e as f64 * sign * pow;
-            *dim = dim.times(d.pow(sign * pow));
-            token.clear();
-            Ok(())
+            None => (token.as_str(), 1.0),
         };
+        let (f, e, d) = symbol(sym).ok_or_else(|| {
+                format!("unknown unit symbol `{sym}` (known: kg g t m cm mm um km s ms min Hz N kN MN mN kgf Pa kPa MPa g0 rad)")
+            })?;
+        *factor *= f.powf(sign * pow);
+        *exp10 += e as f64 * sign * pow;
+        *dim = dim.times(d.pow(sign * pow));
+        token.clear();
+        Ok(())
+    };
     for ch in e.chars() {
         match ch {
             '*' | '.' | ' ' | '·' => flush(&mut token, sign, &mut factor, &mut exp10, &mut dim)?,

@@ -63,17 +63,20 @@ impl Subsystem for CushionUnit {
     }
 }
 
-/// The rig with the indenter held at `position` (m): outputs the platform track and
-/// the fixed indenter position whatever the force.
+/// The rig with the indenter held at `position` (m): outputs the platform track
+/// (relative to its value at the start, so the platform starts where the preload left
+/// it) and the fixed indenter position whatever the force.
 pub struct HeldRig {
     pub platform: Track,
     pub position: f64,
+    origin: f64,
     t: f64,
 }
 
 impl HeldRig {
     pub fn new(platform: Track, position: f64, t0: f64) -> HeldRig {
-        HeldRig { platform, position, t: t0 }
+        let origin = platform.eval(t0).x;
+        HeldRig { platform, position, origin, t: t0 }
     }
 }
 
@@ -88,7 +91,7 @@ impl Subsystem for HeldRig {
         self.t
     }
     fn outputs(&self, out: &mut [f64]) {
-        out[0] = self.platform.eval(self.t).x;
+        out[0] = self.platform.eval(self.t).x - self.origin;
         out[1] = self.position;
     }
     fn advance(&mut self, h: f64, _inputs: &dyn Fn(f64, &mut [f64])) -> Result<(), String> {
@@ -99,9 +102,11 @@ impl Subsystem for HeldRig {
 
 /// The indenter of mass `mass` (kg) on a spring `stiffness` (N/m, neutral at the
 /// preloaded position `neutral`, m) under the constant downward `preload` (N) and the
-/// cushion force: `m w'' = −k (w − w_n) − P + F`. States `(w, w')`.
+/// cushion force: `m w'' = −k (w − w_n) − P + F`. States `(w, w')`. The platform
+/// output is the track minus `origin` (its value at the start).
 pub struct SprungIndenter {
     pub platform: Track,
+    pub origin: f64,
     pub mass: f64,
     pub stiffness: f64,
     pub neutral: f64,
@@ -123,7 +128,7 @@ impl InputOde for SprungIndenter {
         dydt[1] = (-self.stiffness * (y[0] - self.neutral) - self.preload + u[0]) / self.mass;
     }
     fn outputs(&self, t: f64, y: &[f64], _u: &[f64], out: &mut [f64]) {
-        out[0] = self.platform.eval(t).x;
+        out[0] = self.platform.eval(t).x - self.origin;
         out[1] = y[0];
     }
 }

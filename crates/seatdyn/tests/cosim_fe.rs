@@ -64,7 +64,14 @@ fn cosim(degree: usize, step: f64, substeps: usize) -> (Series, Series) {
     let c = preloaded();
     let w0 = c.plate_position();
     let mut fe = CushionUnit::new(c, substeps, 0.0);
-    let rig = SprungIndenter { platform: platform(), mass: MASS, stiffness: SPRING, neutral: w0, preload: PRELOAD };
+    let rig = SprungIndenter {
+        platform: platform(),
+        origin: 0.0,
+        mass: MASS,
+        stiffness: SPRING,
+        neutral: w0,
+        preload: PRELOAD,
+    };
     let opts = Options { rtol: 1e-11, atol: 1e-13, ..Options::default() };
     let mut a = OdeSubsystem::new(rig, 0.0, vec![w0, 0.0], vec![PRELOAD], Method::Dopri5, opts);
     let log = run(

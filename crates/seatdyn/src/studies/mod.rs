@@ -1,6 +1,7 @@
 //! Study files: each of the seed studies as one command that runs every step and
 //! writes one report (`seatdyn study NAME`).
 
+pub mod cushion_stiffness;
 pub mod pilot_cushion;
 pub mod suspension_seat;
 
@@ -19,7 +20,7 @@ pub fn locate(name: &str) -> Result<PathBuf, Failure> {
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../../studies").join(format!("{name}.toml")),
     ];
     candidates.into_iter().find(|p| p.is_file()).ok_or_else(|| {
-        bad(format!("no study `{name}`: give a study file or one of: suspension-seat, pilot-cushion-chaos"))
+        bad(format!("no study `{name}`: give a study file or one of: suspension-seat, cushion-dynamic-stiffness, pilot-cushion-chaos"))
     })
 }
 
@@ -30,8 +31,9 @@ pub fn run(name: &str, out: &Path, png: bool) -> Result<(), Failure> {
     match stem {
         "suspension-seat" => suspension_seat::run(&file, out, png),
         "pilot-cushion-chaos" => pilot_cushion::run(&file, out, png),
+        "cushion-dynamic-stiffness" => cushion_stiffness::run(&file, out, png),
         _ => Err(bad(format!(
-            "{}: unknown study kind `{stem}` (known: suspension-seat, pilot-cushion-chaos)",
+            "{}: unknown study kind `{stem}` (known: suspension-seat, cushion-dynamic-stiffness, pilot-cushion-chaos)",
             file.display()
         ))),
     }

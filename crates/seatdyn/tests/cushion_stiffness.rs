@@ -1,0 +1,73 @@
+//! Study 2's dynamic-stiffness pipeline (preload, co-simulated random test, H1) on a
+//! glued block, against the closed form: a glued block with beta = 0 deforms
+//! homogeneously, so about the relaxed preload state lambda0 its small-amplitude
+//! dynamic stiffness is
+//! `K(w) = (A/h) [g_inf S0(lambda0) + lambda0 S0'(lambda0) G*(w)]`,
+//! `G*(w) = g_inf + sum g_n i w tau_n / (1 + i w tau_n)`,
+//! with `S0(lambda) = sum (2 mu/alpha)(lambda^(alpha-2) - lambda^(-2))` the elastic
+//! second Piola-Kirchhoff stress of uniaxial strain.
+
+use nalgebra::Complex;
+use seatdyn::studies::cushion_stiffness::{run_case, Case, Setup};
+use seatdyn_cosim::Scheme;
+use seatdyn_fe::mesh::block;
+use seatdyn_fe::{Hyperfoam, OgdenTerm, Prony, PronyTerm};
+
+#[test]
+fn small_amplitude_dynamic_stiffness_matches_linear_viscoelasticity() {
+    let (a, h) = (0.2 * 0.2, 0.08);
+    let foam = Hyperfoam::new(vec![
+        OgdenTerm { mu: 7.0e3, alpha: 4.0, beta: 0.0 },
+        OgdenTerm { mu: 1.5e3, alpha: -2.0, beta: 0.0 },
+    ])
+    .unwrap();
+    let prony = Prony::new(vec![PronyTerm { g: 0.25, tau: 0.02 }, PronyTerm { g: 0.15, tau: 0.2 }]).unwrap();
+    let setup = Setup {
+        mesh: block(0.2, 0.2, h, 0.04).unwrap(),
+        foam: foam.clone(),
+        prony: prony.clone(),
+        sprung: None,
+        preload_steps: 4,
+        preload_step_time: 5.0,
+        duration: 32.0,
+        fs: 256.0,
+        band: (0.5, 25.0),
+        seed: 3,
+        scheme: Scheme::GaussSeidel,
+        extrapolation: 2,
+        fe_substeps: 1,
+        rtol: 1e-9,
+        nperseg: 1024,
+    };
+    let r = run_case(&setup, Case { preload: 200.0, magnitude: 0.02 }).unwrap();
+    let lam = 1.0 - r.deflection / h;
+    let s0 =
+        |l: f64| foam.terms().iter().map(|t| 2.0 * t.mu / t.alpha * (l.powf(t.alpha - 2.0) - l.powi(-2))).sum::<f64>();
+    let ds0 = (s0(lam + 1e-6) - s0(lam - 1e-6)) / 2e-6;
+    let g_inf = prony.long_term();
+    let mut worst: f64 = 0.0;
+    for (i, &f) in r.f.iter().enumerate().filter(|(_, &f)| (2.0..=20.0).contains(&f)) {
+        let w = 2.0 * std::f64::consts::PI * f;
+        let g_star = prony.terms().iter().fold(Complex::new(g_inf, 0.0), |acc, p| {
+            let iwt = Complex::new(0.0, w * p.tau);
+            acc + p.g * iwt / (1.0 + iwt)
+        });
+        let k = (a / h) * (g_inf * s0(lam) + lam * ds0 * g_star);
+        let dev = (r.modulus[i] - k.norm()).abs() / k.norm();
+        let dphase = (r.phase[i] - k.arg().to_degrees()).abs();
+        // Random-estimation scatter with 15 segments is below 1 %.
+        assert!(
+            dev < 0.02 && dphase < 1.0,
+            "{f} Hz: |K| {} vs {}, phase {} vs {} deg",
+            r.modulus[i],
+            k.norm(),
+            r.phase[i],
+            k.arg().to_degrees()
+        );
+        assert!(r.coherence[i] > 0.998, "{f} Hz: coherence {}", r.coherence[i]);
+
+        worst = worst.max(dev);
+    }
+    // The pipeline is not trivially exact: the estimate carries random error.
+    assert!(worst > 0.0);
+}
