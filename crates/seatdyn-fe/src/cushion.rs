@@ -130,7 +130,12 @@ struct State {
     v: Vec<f64>,
     a: Vec<f64>,
     base: f64,
-    /// Per element: elastic stress S0 at the last converged state, Voigt.
+}
+
+/// The viscous history at the last converged state (not part of trial states).
+#[derive(Debug, Clone)]
+struct History {
+    /// Per element: elastic stress S0, Voigt.
     s0: Vec<[f64; 6]>,
     /// Per element and Prony term: the history stress H_n, Voigt.
     h: Vec<[f64; 6]>,
@@ -139,19 +144,25 @@ struct State {
 /// The FE cushion.
 pub struct Cushion {
     tets: Vec<Tet4>,
-    conn: Vec<[usize; 4]>,
     material: Hyperfoam,
     prony: Prony,
     analysis: Analysis,
     dofs: Vec<Dof>,
+    /// Per element, its 12 components' unknowns (node-major).
+    element_dofs: Vec<[Dof; 12]>,
     n_eq: usize,
     plate: usize,
     mass: Vec<f64>,
     pattern: Pattern,
-    /// Per element, per 12×12 entry: value position, or `usize::MAX` when not an unknown pair.
-    scatter: Vec<[usize; 144]>,
+    /// Per element, per 12×12 entry: value position, or `u32::MAX` when not an unknown pair.
+    scatter: Vec<[u32; 144]>,
     state: State,
+    history: History,
+    /// Compressive plate and base forces of the foam at the converged state, N (the
+    /// plate's without its inertia).
+    converged_forces: (f64, f64),
     work: Vec<ElementOut>,
+    tangents: Vec<[f64; 144]>,
     pub options: NewtonOptions,
     timing: Timing,
     top_area: f64,
@@ -256,11 +267,12 @@ impl Cushion {
         let pattern = Pattern::new(n_eq, pairs);
         let scatter = (0..conn.len())
             .map(|e| {
-                let mut s = [usize::MAX; 144];
+                let mut s = [u32::MAX; 144];
                 for r in 0..12 {
                     for c in 0..12 {
                         if let (Some(i), Some(j)) = (eq_of(e, r), eq_of(e, c)) {
-                            s[r * 12 + c] = pattern.position(i, j).expect("pattern holds every element pair");
+                            let p = pattern.position(i, j).expect("pattern holds every element pair");
+                            s[r * 12 + c] = u32::try_from(p).expect("fewer than 2^32 nonzeros");
                         }
                     }
                 }
@@ -279,30 +291,27 @@ impl Cushion {
             }
         }
         let top_area = face_area(mesh, top);
+        let element_dofs = conn.iter().map(|t| std::array::from_fn(|k| dofs[3 * t[k / 3] + k % 3])).collect();
         let ne = conn.len();
-        let state = State {
-            t: 0.0,
-            x: vec![0.0; n_eq],
-            v: vec![0.0; n_eq],
-            a: vec![0.0; n_eq],
-            base: 0.0,
-            s0: vec![[0.0; 6]; ne],
-            h: vec![[0.0; 6]; ne * prony.len()],
-        };
+        let state = State { t: 0.0, x: vec![0.0; n_eq], v: vec![0.0; n_eq], a: vec![0.0; n_eq], base: 0.0 };
+        let history = History { s0: vec![[0.0; 6]; ne], h: vec![[0.0; 6]; ne * prony.len()] };
         Ok(Cushion {
             tets,
-            conn,
             material,
             prony,
             analysis,
             dofs,
+            element_dofs,
             n_eq,
             plate,
             mass,
             pattern,
             scatter,
             state,
+            history,
+            converged_forces: (0.0, 0.0),
             work: vec![ElementOut::default(); ne],
+            tangents: vec![[0.0; 144]; ne],
             options: NewtonOptions::default(),
             timing: Timing::default(),
             top_area,
@@ -368,18 +377,14 @@ impl Cushion {
     /// Compressive forces on the indenter plate and on the platform at the current
     /// state, N (quasi-static: equal; dynamic: the indenter force includes the plate's
     /// inertia).
-    pub fn forces(&mut self) -> (f64, f64) {
-        let state = self.state.clone();
-        let asm = self
-            .residual(&state, &state, &self.prony.step_factors(0.0), 0.0, true, 0.0, false)
-            .expect("a converged state has no inverted element");
+    pub fn forces(&self) -> (f64, f64) {
         // The foam's own share of the plate inertia (not an attached rig's).
         let foam_mass = self.mass[self.plate] - self.rig.mass;
-        (-(asm.plate_internal + foam_mass * state.a[self.plate]), asm.base_internal)
+        (self.converged_forces.0 - foam_mass * self.state.a[self.plate], self.converged_forces.1)
     }
 
     /// Compressive force on the indenter plate at the current state, N.
-    pub fn indenter_force(&mut self) -> f64 {
+    pub fn indenter_force(&self) -> f64 {
         self.forces().0
     }
 
@@ -485,7 +490,7 @@ impl Cushion {
             let norm = norm2(&asm.residual);
             report.residuals.push(norm);
             if converged(&asm, norm, &self.options) {
-                self.commit(s, &old, &factors, dt);
+                self.commit(s, &old, &factors, dt, &asm);
                 return Ok(());
             }
             let t0 = std::time::Instant::now();
@@ -523,7 +528,7 @@ impl Cushion {
                     s = trial;
                     if converged(&t_asm, t_norm, &self.options) {
                         report.residuals.push(t_norm);
-                        self.commit(s, &old, &factors, dt);
+                        self.commit(s, &old, &factors, dt, &t_asm);
                         return Ok(());
                     }
                     // Slow contraction: refresh the tangent at the new point.
@@ -551,17 +556,19 @@ impl Cushion {
 
     /// Updates the viscous history and the dynamic rates from the element results in
     /// `self.work` (evaluated at `s`), and makes `s` the state.
-    fn commit(&mut self, mut s: State, old: &State, factors: &[(f64, f64)], dt: f64) {
+    fn commit(&mut self, mut s: State, old: &State, factors: &[(f64, f64)], dt: f64, asm: &Assembled) {
+        self.converged_forces = (-asm.plate_internal, asm.base_internal);
         self.last_increment = Some((s.x.iter().zip(&old.x).map(|(a, b)| a - b).collect(), dt));
         let np = factors.len();
+        let hist = &mut self.history;
         for (e, out) in self.work.iter().enumerate() {
             for (n, &(decay, gain)) in factors.iter().enumerate() {
-                let h = &mut s.h[e * np + n];
+                let h = &mut hist.h[e * np + n];
                 for k in 0..6 {
-                    h[k] = decay * h[k] + gain * (out.elastic_stress[k] - old.s0[e][k]);
+                    h[k] = decay * h[k] + gain * (out.elastic_stress[k] - hist.s0[e][k]);
                 }
             }
-            s.s0[e] = out.elastic_stress;
+            hist.s0[e] = out.elastic_stress;
         }
         if self.has_inertia() && dt > 0.0 {
             for i in 0..self.n_eq {
@@ -593,21 +600,39 @@ impl Cushion {
         let np = factors.len();
         {
             let mut work = std::mem::take(&mut self.work);
-            let (tets, conn, material) = (&self.tets, &self.conn, &self.material);
+            let mut tangents = std::mem::take(&mut self.tangents);
+            let (tets, material) = (&self.tets, &self.material);
             let this = &*self;
-            work.par_iter_mut().enumerate().for_each(|(e, out)| {
-                let u = conn[e].map(|n| [0, 1, 2].map(|c| this.value(s, 3 * n + c)));
+            let kernel = |e: usize, out: &mut ElementOut, tangent: Option<&mut [f64; 144]>| {
+                let d = &this.element_dofs[e];
+                let mut u = [[0.0; 3]; 4];
+                for k in 0..12 {
+                    u[k / 3][k % 3] = match d[k] {
+                        Dof::Eq(i) => s.x[i],
+                        Dof::Fixed => 0.0,
+                        Dof::Base => s.base,
+                    };
+                }
                 let mut offset = [0.0; 6];
                 for (n, &(decay, gain)) in factors.iter().enumerate() {
-                    let h = &s.h[e * np + n];
+                    let h = &this.history.h[e * np + n];
                     for k in 0..6 {
-                        offset[k] += decay * h[k] - gain * s.s0[e][k];
+                        offset[k] += decay * h[k] - gain * this.history.s0[e][k];
                     }
                 }
                 let viscous = Viscous { scale: g_inf + gain_sum, offset, tangent_scale: g_inf + gain_sum };
-                evaluate(&tets[e], &u, material, &viscous, with_tangent, out);
-            });
+                evaluate(&tets[e], &u, material, &viscous, tangent, out);
+            };
+            if with_tangent {
+                work.par_iter_mut()
+                    .zip(tangents.par_iter_mut())
+                    .enumerate()
+                    .for_each(|(e, (out, k))| kernel(e, out, Some(k)));
+            } else {
+                work.par_iter_mut().enumerate().for_each(|(e, out)| kernel(e, out, None));
+            }
             self.work = work;
+            self.tangents = tangents;
         }
         if self.work.iter().any(|o| o.inverted) {
             self.timing.assembly += asm_start.elapsed().as_secs_f64();
@@ -622,16 +647,16 @@ impl Cushion {
         }
         for (e, out) in self.work.iter().enumerate() {
             for k in 0..12 {
-                match self.dofs[3 * self.conn[e][k / 3] + k % 3] {
+                match self.element_dofs[e][k] {
                     Dof::Eq(i) => residual[i] += out.force[k],
                     Dof::Base => base_internal += out.force[k],
                     Dof::Fixed => {}
                 }
             }
             if with_tangent {
-                for (pos, v) in self.scatter[e].iter().zip(out.tangent.iter()) {
-                    if *pos != usize::MAX {
-                        values[*pos] += v;
+                for (&pos, v) in self.scatter[e].iter().zip(self.tangents[e].iter()) {
+                    if pos != u32::MAX {
+                        values[pos as usize] += v;
                     }
                 }
             }

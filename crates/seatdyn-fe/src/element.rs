@@ -45,16 +45,12 @@ pub struct Viscous {
     pub tangent_scale: f64,
 }
 
-impl Viscous {
-    pub const ELASTIC: Viscous = Viscous { scale: 1.0, offset: [0.0; 6], tangent_scale: 1.0 };
-}
-
-/// One element's contribution: force (12, node-major), tangent (12×12 row-major) and
-/// its elastic stress `S0` in Voigt form (kept for the viscous history).
+/// One element's contribution: force (12, node-major) and its elastic stress `S0` in
+/// Voigt form (kept for the viscous history). The tangent (12×12 row-major) goes to
+/// a separate buffer, touched only when it is asked for.
 #[derive(Debug, Clone, Copy)]
 pub struct ElementOut {
     pub force: [f64; 12],
-    pub tangent: [f64; 144],
     pub elastic_stress: [f64; 6],
     /// `det F ≤ 0`: the element is inverted and nothing else is valid.
     pub inverted: bool,
@@ -62,19 +58,20 @@ pub struct ElementOut {
 
 impl Default for ElementOut {
     fn default() -> Self {
-        ElementOut { force: [0.0; 12], tangent: [0.0; 144], elastic_stress: [0.0; 6], inverted: false }
+        ElementOut { force: [0.0; 12], elastic_stress: [0.0; 6], inverted: false }
     }
 }
 
-/// Evaluates one element at displacements `u`; the tangent only when `with_tangent`.
+/// Evaluates one element at displacements `u`; the tangent only when a buffer is given.
 pub fn evaluate(
     tet: &Tet4,
     u: &[[f64; 3]; 4],
     material: &Hyperfoam,
     viscous: &Viscous,
-    with_tangent: bool,
+    tangent: Option<&mut [f64; 144]>,
     out: &mut ElementOut,
 ) {
+    let with_tangent = tangent.is_some();
     let f = tet.deformation_gradient(u);
     let det = f.determinant();
     out.inverted = det.is_nan() || det <= 0.0;
@@ -96,9 +93,9 @@ pub fn evaluate(
         let fa = p * tet.grads[a] * v0;
         out.force[3 * a..3 * a + 3].copy_from_slice(fa.as_slice());
     }
-    if !with_tangent {
+    let Some(tangent) = tangent else {
         return;
-    }
+    };
     let d = d0 * viscous.tangent_scale;
     // B_a: 6×3, rows E11, E22, E33, 2E12, 2E23, 2E13; column i is the displacement component.
     let b: [nalgebra::Matrix6x3<f64>; 4] = tet.grads.map(|g| {
@@ -124,7 +121,7 @@ pub fn evaluate(
                     if i == k {
                         v += geo;
                     }
-                    out.tangent[(3 * a + i) * 12 + 3 * bb + k] = v0 * v;
+                    tangent[(3 * a + i) * 12 + 3 * bb + k] = v0 * v;
                 }
             }
         }

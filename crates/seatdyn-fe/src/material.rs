@@ -14,7 +14,7 @@
 //! nearly equal powers). Stresses in Pa when μ is in Pa; small-strain Young's modulus
 //! `E0 = 2 Σ μ_i`.
 
-use nalgebra::{Matrix3, Matrix6, SymmetricEigen};
+use nalgebra::{Matrix3, Matrix6, Vector3};
 
 /// One term of the energy.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -32,11 +32,12 @@ pub struct OgdenTerm {
 pub enum MaterialError {
     #[error("hyperfoam needs at least one term")]
     NoTerms,
-    #[error("hyperfoam term {index}: mu = {value} Pa; expected a positive finite shear coefficient")]
+    #[error("hyperfoam term {}: mu = {value} Pa; expected a positive finite shear coefficient", index + 1)]
+    /// `index` counts from 0; messages count terms from 1.
     Mu { index: usize, value: f64 },
-    #[error("hyperfoam term {index}: alpha = {value}; expected a finite nonzero exponent")]
+    #[error("hyperfoam term {}: alpha = {value}; expected a finite nonzero exponent", index + 1)]
     Alpha { index: usize, value: f64 },
-    #[error("hyperfoam term {index}: beta = {value}; expected a finite value >= 0")]
+    #[error("hyperfoam term {}: beta = {value}; expected a finite value >= 0", index + 1)]
     Beta { index: usize, value: f64 },
 }
 
@@ -102,13 +103,13 @@ impl Hyperfoam {
 
     /// Strain energy per reference volume, J/m³, at `C` (positive definite).
     pub fn energy(&self, c: &Matrix3<f64>) -> f64 {
-        let eig = SymmetricEigen::new(*c);
-        let j = eig.eigenvalues.iter().product::<f64>().sqrt();
+        let (lam, _) = symmetric_eigen3(c);
+        let j = lam.iter().product::<f64>().sqrt();
         self.terms
             .iter()
             .map(|t| {
                 let a = t.alpha;
-                let sum: f64 = eig.eigenvalues.iter().map(|&ci| ci.powf(a / 2.0)).sum();
+                let sum: f64 = lam.iter().map(|&ci| ci.powf(a / 2.0)).sum();
                 let vol = if t.beta == 0.0 { -a * j.ln() } else { (j.powf(-a * t.beta) - 1.0) / t.beta };
                 2.0 * t.mu / (a * a) * (sum - 3.0 + vol)
             })
@@ -126,45 +127,56 @@ impl Hyperfoam {
     }
 
     fn evaluate(&self, c: &Matrix3<f64>, with_tangent: bool) -> StressTangent {
-        let eig = SymmetricEigen::new(*c);
-        let q_basis = eig.eigenvectors;
-        let lam = eig.eigenvalues;
-        let j = (lam[0] * lam[1] * lam[2]).sqrt();
-        let c_inv = q_basis * Matrix3::from_diagonal(&lam.map(|x| 1.0 / x)) * q_basis.transpose();
-        let mut stress = Matrix3::zeros();
-        let mut tangent = Matrix6::zeros();
+        // Everything is diagonal or elementwise in the eigenbasis of C: with c_i the
+        // eigenvalues, S = Q diag(s) Qᵀ, s_i = Σ a (c_i^q − J^(−αβ)/c_i), a = 2μ/α.
+        let (lam, q_basis) = symmetric_eigen3(c);
+        let ln_c = lam.map(f64::ln);
+        let ln_j = 0.5 * ln_c.sum();
+        let mut s_diag = Vector3::zeros();
+        // Tangent in the eigenbasis: dS_local = Φ ∘ dC_local + ψ tr(dC_local ./ c) diag(1/c).
+        let mut phi = Matrix3::zeros();
+        let mut psi = 0.0;
         for t in &self.terms {
             let a = 2.0 * t.mu / t.alpha;
             let q = t.alpha / 2.0 - 1.0;
-            let jb = j.powf(-t.alpha * t.beta);
-            let power = q_basis * Matrix3::from_diagonal(&lam.map(|x| x.powf(q))) * q_basis.transpose();
-            stress += a * (power - jb * c_inv);
-            if !with_tangent {
-                continue;
-            }
-            // Divided differences of c^q in the eigenbasis (Daleckii–Krein).
-            let mut theta = Matrix3::zeros();
+            let jb = if t.beta == 0.0 { 1.0 } else { (-t.alpha * t.beta * ln_j).exp() };
             for i in 0..3 {
-                for k in 0..3 {
-                    theta[(i, k)] = power_divided_difference(lam[i], lam[k], q);
-                }
+                s_diag[i] += a * ((q * ln_c[i]).exp() - jb / lam[i]);
             }
-            for (col, &(m, n)) in VOIGT.iter().enumerate() {
-                // dE with a unit Voigt component (engineering shear), dC = 2 dE.
-                let mut dc = Matrix3::zeros();
-                if m == n {
-                    dc[(m, m)] = 2.0;
-                } else {
-                    dc[(m, n)] = 1.0;
-                    dc[(n, m)] = 1.0;
+            if with_tangent {
+                for i in 0..3 {
+                    for k in 0..3 {
+                        let theta = power_divided_difference(ln_c[i], ln_c[k], q);
+                        phi[(i, k)] += a * (theta + jb / (lam[i] * lam[k]));
+                    }
                 }
-                let local = q_basis.transpose() * dc * q_basis;
-                let d_power = q_basis * local.component_mul(&theta) * q_basis.transpose();
-                let trace = (c_inv * dc).trace();
-                let d_vol = jb * (0.5 * t.alpha * t.beta * trace * c_inv + c_inv * dc * c_inv);
-                let ds = a * (d_power + d_vol);
+                psi += a * jb * 0.5 * t.alpha * t.beta;
+            }
+        }
+        let stress = q_basis * Matrix3::from_diagonal(&s_diag) * q_basis.transpose();
+        let mut tangent = Matrix6::zeros();
+        if with_tangent {
+            for (col, &(m, n)) in VOIGT.iter().enumerate() {
+                // dE with a unit Voigt component (engineering shear), dC = 2 dE:
+                // dC_local = Qᵀ dC Q from the rows m, n of Q.
+                let mut local = Matrix3::zeros();
+                for i in 0..3 {
+                    for k in 0..3 {
+                        local[(i, k)] = if m == n {
+                            2.0 * q_basis[(m, i)] * q_basis[(m, k)]
+                        } else {
+                            q_basis[(m, i)] * q_basis[(n, k)] + q_basis[(n, i)] * q_basis[(m, k)]
+                        };
+                    }
+                }
+                let trace = (0..3).map(|i| local[(i, i)] / lam[i]).sum::<f64>();
+                let mut ds_local = local.component_mul(&phi);
+                for i in 0..3 {
+                    ds_local[(i, i)] += psi * trace / lam[i];
+                }
+                let ds = q_basis * ds_local * q_basis.transpose();
                 for (row, &(i, k)) in VOIGT.iter().enumerate() {
-                    tangent[(row, col)] += ds[(i, k)];
+                    tangent[(row, col)] = ds[(i, k)];
                 }
             }
         }
@@ -172,13 +184,63 @@ impl Hyperfoam {
     }
 }
 
-/// `(x^q − y^q)/(x − y)` for `x, y > 0`, continuous into `q x^(q−1)` at `x = y`.
-fn power_divided_difference(x: f64, y: f64, q: f64) -> f64 {
-    let r = (x / y).ln();
-    if r == 0.0 {
-        return q * y.powf(q - 1.0);
+/// Eigenvalues and orthonormal eigenvectors (columns) of a symmetric 3×3 matrix by
+/// cyclic Jacobi rotations: eigenvalues to high relative accuracy also when two or
+/// three coincide (a glued or homogeneous foam's usual state), and several times
+/// faster than a general symmetric QR for this size. Written here because the
+/// general-purpose solvers are the hot spot of the element loop.
+pub fn symmetric_eigen3(m: &Matrix3<f64>) -> (Vector3<f64>, Matrix3<f64>) {
+    let mut a = *m;
+    let mut v = Matrix3::identity();
+    let scale = a.norm();
+    for _ in 0..32 {
+        let off = a[(0, 1)] * a[(0, 1)] + a[(0, 2)] * a[(0, 2)] + a[(1, 2)] * a[(1, 2)];
+        if off <= (f64::EPSILON * scale) * (f64::EPSILON * scale) {
+            break;
+        }
+        for (p, q) in [(0, 1), (0, 2), (1, 2)] {
+            let apq = a[(p, q)];
+            if apq == 0.0 {
+                continue;
+            }
+            let theta = (a[(q, q)] - a[(p, p)]) / (2.0 * apq);
+            let t = if theta.abs() > 1e150 {
+                0.5 / theta
+            } else {
+                theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt())
+            };
+            let c = 1.0 / (t * t + 1.0).sqrt();
+            let s = t * c;
+            let tau = s / (1.0 + c);
+            a[(p, p)] -= t * apq;
+            a[(q, q)] += t * apq;
+            a[(p, q)] = 0.0;
+            a[(q, p)] = 0.0;
+            let r = 3 - p - q;
+            let (g, h) = (a[(r, p)], a[(r, q)]);
+            a[(r, p)] = g - s * (h + g * tau);
+            a[(p, r)] = a[(r, p)];
+            a[(r, q)] = h + s * (g - h * tau);
+            a[(q, r)] = a[(r, q)];
+            for k in 0..3 {
+                let (g, h) = (v[(k, p)], v[(k, q)]);
+                v[(k, p)] = g - s * (h + g * tau);
+                v[(k, q)] = h + s * (g - h * tau);
+            }
+        }
     }
-    y.powf(q - 1.0) * (q * r).exp_m1() / r.exp_m1()
+    (Vector3::new(a[(0, 0)], a[(1, 1)], a[(2, 2)]), v)
+}
+
+/// `(x^q − y^q)/(x − y)` for `x, y > 0` given their logarithms, continuous into
+/// `q x^(q−1)` at `x = y`.
+fn power_divided_difference(ln_x: f64, ln_y: f64, q: f64) -> f64 {
+    let r = ln_x - ln_y;
+    let base = ((q - 1.0) * ln_y).exp();
+    if r == 0.0 {
+        return q * base;
+    }
+    base * (q * r).exp_m1() / r.exp_m1()
 }
 
 #[cfg(test)]
@@ -194,13 +256,33 @@ mod tests {
     }
 
     #[test]
+    fn jacobi_eigen_reconstructs_the_matrix() {
+        // Reference: Q diag(l) Q^T = C and Q^T Q = I, for general, axisymmetric and
+        // isotropic C; and the eigenvalues of a diagonal matrix are its entries.
+        let f = Matrix3::new(0.8, 0.1, -0.05, 0.02, 1.1, 0.07, 0.03, -0.04, 0.7);
+        for c in [
+            f.transpose() * f,
+            Matrix3::from_diagonal(&Vector3::new(0.49, 1.0, 1.0)),
+            Matrix3::identity() * 0.3,
+            Matrix3::new(2.0, 1e-9, 0.0, 1e-9, 2.0, 0.0, 0.0, 0.0, 5.0),
+        ] {
+            let (l, q) = symmetric_eigen3(&c);
+            assert!((q * Matrix3::from_diagonal(&l) * q.transpose() - c).norm() < 1e-14 * c.norm());
+            assert!((q.transpose() * q - Matrix3::identity()).norm() < 1e-14);
+        }
+        let (l, _) = symmetric_eigen3(&Matrix3::from_diagonal(&Vector3::new(0.25, 1.0, 4.0)));
+        assert_eq!(l, Vector3::new(0.25, 1.0, 4.0));
+    }
+
+    #[test]
     fn divided_difference_is_continuous() {
         let q = 2.7;
         let exact = q * 1.3f64.powf(q - 1.0);
-        assert_eq!(power_divided_difference(1.3, 1.3, q), exact);
-        let near = power_divided_difference(1.3 * (1.0 + 1e-12), 1.3, q);
+        let l = 1.3f64.ln();
+        assert!((power_divided_difference(l, l, q) - exact).abs() < 1e-15 * exact);
+        let near = power_divided_difference((1.3f64 * (1.0 + 1e-12)).ln(), l, q);
         assert!((near - exact).abs() < 1e-10 * exact);
-        let far = power_divided_difference(2.0, 1.3, q);
+        let far = power_divided_difference(2f64.ln(), l, q);
         assert!((far - (2f64.powf(q) - 1.3f64.powf(q)) / 0.7).abs() < 1e-13);
     }
 
@@ -233,7 +315,7 @@ mod tests {
         // Reference: central differences of S; at C = I and at an axisymmetric C the
         // tangent must come out of the same formula (the equal-eigenvalue limit).
         let m = foam();
-        let cases = [Matrix3::identity(), Matrix3::from_diagonal(&nalgebra::Vector3::new(0.49, 1.0, 1.0)), {
+        let cases = [Matrix3::identity(), Matrix3::from_diagonal(&Vector3::new(0.49, 1.0, 1.0)), {
             let f = Matrix3::new(0.8, 0.1, -0.05, 0.02, 1.1, 0.07, 0.03, -0.04, 0.7);
             f.transpose() * f
         }];

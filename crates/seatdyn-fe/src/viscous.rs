@@ -22,9 +22,9 @@ pub struct PronyTerm {
 /// Why a Prony series was refused.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum PronyError {
-    #[error("Prony term {index}: g = {value}; expected 0 < g < 1")]
+    #[error("Prony term {}: g = {value}; expected 0 < g < 1", index + 1)]
     Modulus { index: usize, value: f64 },
-    #[error("Prony term {index}: tau = {value} s; expected a positive finite time")]
+    #[error("Prony term {}: tau = {value} s; expected a positive finite time", index + 1)]
     Time { index: usize, value: f64 },
     #[error("the Prony moduli sum to {sum}; expected less than 1 (a positive long-term modulus)")]
     Sum { sum: f64 },

@@ -107,6 +107,50 @@ pub enum Law {
     /// Unilateral contact: compression-only spring-damper for `u < gap`; the nodes
     /// separate freely (lift-off) otherwise.
     Contact { gap: f64, k: f64, c: f64 },
+    /// A hyperfoam column (study 2's cushion reduced to one dimension): loaded `area`
+    /// (m²) and free `thickness` h (m) in uniaxial strain, stretch `λ = 1 + u/h`, the
+    /// Ogden–Storåkers terms `(μ_i Pa, α_i, β_i)` and Prony terms `(g_n, τ_n s)` on the
+    /// whole stress, as seatdyn-fe's material. States `H_n` (Pa):
+    /// `dH_n/dt = −H_n/τ_n + g_n S0'(λ) dλ/dt`; force `f = A λ (g∞ S0(λ) + Σ H_n)`
+    /// with `S0(λ) = Σ (2μ/α)(λ^(α−2) − λ^(−αβ−2))`. A glued block with β = 0 deforms
+    /// homogeneously, so this equals its FE model exactly. λ is floored at 1e-3.
+    Foam(FoamColumn),
+}
+
+/// The parameters of [`Law::Foam`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct FoamColumn {
+    pub area: f64,
+    pub thickness: f64,
+    pub mu: Vec<f64>,
+    pub alpha: Vec<f64>,
+    pub beta: Vec<f64>,
+    pub g: Vec<f64>,
+    pub tau: Vec<f64>,
+}
+
+impl FoamColumn {
+    fn stretch(&self, u: f64) -> f64 {
+        (1.0 + u / self.thickness).max(1e-3)
+    }
+
+    /// `S0`, `dS0/dλ` and `d²S0/dλ²` at `λ`, Pa.
+    fn elastic(&self, lam: f64) -> (f64, f64, f64) {
+        let mut out = (0.0, 0.0, 0.0);
+        for i in 0..self.mu.len() {
+            let a = 2.0 * self.mu[i] / self.alpha[i];
+            for (p, sign) in [(self.alpha[i] - 2.0, 1.0), (-self.alpha[i] * self.beta[i] - 2.0, -1.0)] {
+                out.0 += sign * a * lam.powf(p);
+                out.1 += sign * a * p * lam.powf(p - 1.0);
+                out.2 += sign * a * p * (p - 1.0) * lam.powf(p - 2.0);
+            }
+        }
+        out
+    }
+
+    fn long_term(&self) -> f64 {
+        1.0 - self.g.iter().sum::<f64>()
+    }
 }
 
 /// Partial derivatives of an element at one state: of `f` and of each `dz_i/dt`.
@@ -147,6 +191,7 @@ impl Law {
         match self {
             Law::BoucWen { .. } | Law::Maxwell { .. } | Law::SeriesDamper { .. } => 1,
             Law::Kernel { a, .. } => a.len(),
+            Law::Foam(c) => c.g.len(),
             _ => 0,
         }
     }
@@ -158,6 +203,7 @@ impl Law {
             Law::Maxwell { .. } => vec![("stroke".into(), "m")],
             Law::SeriesDamper { .. } => vec![("bushing".into(), "m")],
             Law::Kernel { a, .. } => (1..=a.len()).map(|i| (format!("s{i}"), "m s")).collect(),
+            Law::Foam(c) => (1..=c.g.len()).map(|i| (format!("h{i}"), "Pa")).collect(),
             _ => vec![],
         }
     }
@@ -216,6 +262,17 @@ impl Law {
                 } else {
                     0.0
                 }
+            }
+            Law::Foam(col) => {
+                let lam = col.stretch(u);
+                let (s0, ds0, _) = col.elastic(lam);
+                let rate = v / col.thickness;
+                let mut s = col.long_term() * s0;
+                for i in 0..col.g.len() {
+                    dz[i] = -z[i] / col.tau[i] + col.g[i] * ds0 * rate;
+                    s += z[i];
+                }
+                col.area * lam * s
             }
         }
     }
@@ -282,6 +339,22 @@ impl Law {
                     j.f_v = *c;
                 }
             }
+            Law::Foam(col) => {
+                let lam = col.stretch(u);
+                let floored = 1.0 + u / col.thickness < 1e-3;
+                let dlam = if floored { 0.0 } else { 1.0 / col.thickness };
+                let (s0, ds0, d2s0) = col.elastic(lam);
+                let rate = v / col.thickness;
+                let m = col.g.len();
+                let s = col.long_term() * s0 + z.iter().sum::<f64>();
+                j.f_u = col.area * dlam * (s + lam * col.long_term() * ds0);
+                for i in 0..m {
+                    j.f_z[i] = col.area * lam;
+                    j.g_u[i] = col.g[i] * d2s0 * dlam * rate;
+                    j.g_v[i] = col.g[i] * ds0 / col.thickness;
+                    j.g_z[i * m + i] = -1.0 / col.tau[i];
+                }
+            }
         }
     }
 
@@ -304,6 +377,13 @@ impl Law {
                 self.jacobian(u, 0.0, &[], &mut j);
                 (self.eval(u, 0.0, &[], &mut [], FrictionPhase::Stick), j.f_u)
             }
+            // Relaxed: the history stresses have decayed.
+            Law::Foam(col) => {
+                let lam = col.stretch(u);
+                let (s0, ds0, _) = col.elastic(lam);
+                let g = col.long_term();
+                (col.area * lam * g * s0, col.area / col.thickness * g * (s0 + lam * ds0))
+            }
             // Dampers, friction, relaxed Maxwell and series dampers, held Bouc-Wen state,
             // and a kernel on the dynamic deflection carry no static force.
             _ => (0.0, 0.0),
@@ -322,6 +402,7 @@ impl Law {
             }
             Law::Maxwell { .. } => z[0] = u,
             Law::SeriesDamper { .. } => z[0] = 0.0,
+            Law::Foam(_) => z.iter_mut().for_each(|v| *v = 0.0),
             _ => {}
         }
     }

@@ -25,7 +25,7 @@
 //! `seat.mass`, `floor.rms`, `model.gravity`, `solver.rtol`).
 
 use crate::doc::{Reader, Source};
-use crate::elements::{FrictionModel, Law, PowerLaw};
+use crate::elements::{FoamColumn, FrictionModel, Law, PowerLaw};
 use crate::error::ModelError;
 use crate::units::Dim;
 use seatdyn_signal::fdint::Band;
@@ -142,6 +142,7 @@ const ELEMENT_TYPES: &[&str] = &[
     "friction",
     "end_stop",
     "contact",
+    "hyperfoam",
 ];
 
 fn stiffness() -> Dim {
@@ -591,6 +592,21 @@ fn law_fields(law: &mut Law) -> Vec<(String, &mut f64)> {
             vec![("u_min".into(), u_min), ("u_max".into(), u_max), ("k".into(), k), ("c".into(), c)]
         }
         Law::Contact { gap, k, c } => vec![("gap".into(), gap), ("k".into(), k), ("c".into(), c)],
+        Law::Foam(col) => {
+            let mut v: Vec<(String, &mut f64)> =
+                vec![("area".into(), &mut col.area), ("thickness".into(), &mut col.thickness)];
+            let terms = col.mu.iter_mut().zip(col.alpha.iter_mut()).zip(col.beta.iter_mut());
+            for (i, ((m, a), b)) in terms.enumerate() {
+                v.push((format!("mu{}", i + 1), m));
+                v.push((format!("alpha{}", i + 1), a));
+                v.push((format!("beta{}", i + 1), b));
+            }
+            for (i, (g, tau)) in col.g.iter_mut().zip(col.tau.iter_mut()).enumerate() {
+                v.push((format!("g{}", i + 1), g));
+                v.push((format!("tau{}", i + 1), tau));
+            }
+            v
+        }
     }
 }
 
@@ -762,6 +778,42 @@ fn parse_law(t: &Reader, ty: &str, ctx: &mut Ctx) -> Result<Law, ModelError> {
             let c = ctx.num(t, "c", damping())?.unwrap_or(0.0);
             finish(t, &["gap", "k", "c"])?;
             Law::Contact { gap, k, c }
+        }
+        "hyperfoam" => {
+            let area = ctx.positive(t, "area", Dim::LENGTH.pow(2.0))?;
+            let thickness = ctx.positive(t, "thickness", Dim::LENGTH)?;
+            let (mut mu, mut alpha, mut beta) = (vec![], vec![], vec![]);
+            let mut i = 1;
+            while t.has(&format!("mu{i}")) || t.has(&format!("alpha{i}")) {
+                mu.push(ctx.positive(t, &format!("mu{i}"), Dim::PRESSURE)?);
+                let a = ctx.req(t, &format!("alpha{i}"), Dim::NONE)?;
+                if a == 0.0 {
+                    return Err(t.err(&format!("alpha{i}"), "expected a nonzero exponent"));
+                }
+                alpha.push(a);
+                beta.push(ctx.bounded(t, &format!("beta{i}"), Dim::NONE, Bound::NonNegative)?.unwrap_or(0.0));
+                i += 1;
+            }
+            if mu.is_empty() {
+                return Err(t.err_table(
+                    "a hyperfoam column needs terms mu1 (Pa), alpha1 (and mu2, alpha2, ...; beta_i default 0)",
+                ));
+            }
+            let (mut g, mut tau) = (vec![], vec![]);
+            let mut i = 1;
+            while t.has(&format!("g{i}")) || t.has(&format!("tau{i}")) {
+                g.push(ctx.positive(t, &format!("g{i}"), Dim::NONE)?);
+                tau.push(ctx.positive(t, &format!("tau{i}"), Dim::TIME)?);
+                i += 1;
+            }
+            if g.iter().sum::<f64>() >= 1.0 {
+                return Err(t.err(
+                    "g1",
+                    format!("the Prony moduli g_i sum to {}; expected less than 1", g.iter().sum::<f64>()),
+                ));
+            }
+            finish(t, &["area", "thickness", "mu1", "alpha1", "beta1", "...", "g1", "tau1", "..."])?;
+            Law::Foam(FoamColumn { area, thickness, mu, alpha, beta, g, tau })
         }
         other => {
             return Err(t.err("type", format!("unknown element type `{other}` (known: {})", ELEMENT_TYPES.join(", "))))

@@ -6,7 +6,7 @@
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use seatdyn_model::elements::{FrictionModel, FrictionPhase, Law, LocalJac, PowerLaw};
+use seatdyn_model::elements::{FoamColumn, FrictionModel, FrictionPhase, Law, LocalJac, PowerLaw};
 use seatdyn_model::simulate::{prepare, RunOptions};
 use seatdyn_model::Model;
 use seatdyn_solve::OdeSystem;
@@ -32,6 +32,15 @@ fn laws() -> Vec<Law> {
         Law::Friction { f0: 25.0, v_eps: 0.005, model: FrictionModel::Regularized },
         Law::EndStop { u_min: -0.05, u_max: 0.05, k: 1e6, c: 300.0 },
         Law::Contact { gap: 0.0, k: 5e4, c: 200.0 },
+        Law::Foam(FoamColumn {
+            area: 0.04,
+            thickness: 0.1,
+            mu: vec![7000.0, 1500.0],
+            alpha: vec![4.0, -2.0],
+            beta: vec![0.0, 0.1],
+            g: vec![0.25, 0.15],
+            tau: vec![0.02, 0.2],
+        }),
     ]
 }
 

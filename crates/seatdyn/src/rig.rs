@@ -24,7 +24,7 @@ pub struct CushionUnit {
 
 impl CushionUnit {
     /// The unit starts at co-simulation time `t0`.
-    pub fn new(mut cushion: Cushion, substeps: usize, t0: f64) -> CushionUnit {
+    pub fn new(cushion: Cushion, substeps: usize, t0: f64) -> CushionUnit {
         let force = cushion.indenter_force();
         let offset = t0 - cushion.time();
         CushionUnit { cushion, substeps: substeps.max(1), force, offset, newton: StepReport::default() }

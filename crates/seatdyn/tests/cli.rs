@@ -146,6 +146,29 @@ fn malformed_models_give_clear_errors() {
         ("duplicate key", GOOD.replace("k = 50000.0", "k = 50000.0\nk = 1.0"), 12, "TOML syntax error"),
         ("unknown field", GOOD.replace("k = 50000.0", "k = 50000.0\nstiffness = 3"), 12, "unknown field `stiffness`"),
         (
+            "foam alpha 0",
+            GOOD.replace("type = \"spring\"", "type = \"hyperfoam\"")
+                .replace("k = 50000.0", "area = 0.1\nthickness = 0.08\nmu1 = 5e3\nalpha1 = 0.0"),
+            14,
+            "nonzero exponent",
+        ),
+        (
+            "foam prony sum",
+            GOOD.replace("type = \"spring\"", "type = \"hyperfoam\"").replace(
+                "k = 50000.0",
+                "area = 0.1\nthickness = 0.08\nmu1 = 5e3\nalpha1 = 4.0\ng1 = 0.6\ntau1 = 0.1\ng2 = 0.5\ntau2 = 1.0",
+            ),
+            15,
+            "sum to 1.1",
+        ),
+        (
+            "foam negative mu",
+            GOOD.replace("type = \"spring\"", "type = \"hyperfoam\"")
+                .replace("k = 50000.0", "area = 0.1\nthickness = 0.08\nmu1 = -5e3\nalpha1 = 4.0"),
+            13,
+            "must be > 0",
+        ),
+        (
             "unknown quantity",
             GOOD.replace("quantity = \"acceleration\"", "quantity = \"jerk\""),
             14,
@@ -812,4 +835,66 @@ fn identify_recovers_generating_parameters_and_resumes() {
     bad("pad = false", "pads = false", "", "unknown field `pads`");
     bad("objective = \"nrms\"", "psd_weight = 1.0\npsd_nperseg = 100000", "", "fewer than the segment length");
     bad("", "", "rec.csv", "recnan.csv:7: field `floor.a`: expected a finite number");
+}
+
+/// Study 2 on a coarse mesh and short records: the report and its files; then bad
+/// cushion and foam data in the study file give one clear message and exit code 2.
+#[test]
+fn study_cushion_stiffness_smoke_and_bad_input() {
+    let dir = tmpdir("study2");
+    let text = std::fs::read_to_string(repo().join("studies/cushion-dynamic-stiffness.toml")).unwrap();
+    let small = text
+        .replace("element_size = 0.025 ", "element_size = 0.2 ")
+        .replace("duration = 60.0 ", "duration = 8.0 ")
+        .replace("resolution = 0.25 ", "resolution = 1.0 ");
+    let file = dir.join("cushion-dynamic-stiffness.toml");
+    std::fs::write(&file, &small).unwrap();
+    let out = exe().arg("study").arg(&file).arg("--out").arg(dir.join("o")).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let report = std::fs::read_to_string(dir.join("o/report.html")).unwrap();
+    assert!(report.contains("Figure 2") && report.contains("Coupling error"), "report");
+    let csv = std::fs::read_to_string(dir.join("o/dynamic-stiffness.csv")).unwrap();
+    assert!(csv.starts_with("f_hz,K_400N_0.25ms2_n_per_m"), "{}", &csv[..80]);
+
+    let msh = dir.join("bad.msh");
+    // One tet, inverted (nodes 2 and 1 swapped), with both faces named.
+    std::fs::write(
+        &msh,
+        "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$PhysicalNames\n2\n2 1 \"bottom\"\n2 2 \"top\"\n$EndPhysicalNames\n$Nodes\n4\n1 0 0 0\n2 1 0 0\n3 0 1 0\n4 0 0 1\n$EndNodes\n$Elements\n3\n1 2 2 1 1 1 2 3\n2 2 2 2 1 2 3 4\n3 4 2 1 1 2 1 3 4\n$EndElements\n",
+    )
+    .unwrap();
+    let no_top = dir.join("no-top.msh");
+    std::fs::write(
+        &no_top,
+        "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$PhysicalNames\n1\n2 1 \"bottom\"\n$EndPhysicalNames\n$Nodes\n4\n1 0 0 0\n2 1 0 0\n3 0 1 0\n4 0 0 1\n$EndNodes\n$Elements\n2\n1 2 2 1 1 1 2 3\n2 4 2 1 1 1 2 3 4\n$EndElements\n",
+    )
+    .unwrap();
+    let gmsh = |m: &str| {
+        small.replace("shape = \"block\" ", &format!("shape = \"gmsh\"\nmesh = \"{}\"\n#", dir.join(m).display()))
+    };
+    let cases: Vec<(String, &str)> = vec![
+        (
+            small.replace("alpha = [4.0, -2.0]", "alpha = [0.0, -2.0]"),
+            "toml:22: field `foam.alpha`: hyperfoam term 1: alpha = 0",
+        ),
+        (
+            small.replace("mu = [7000.0, 1500.0]", "mu = [-7000.0, 1500.0]"),
+            "field `foam.mu`: hyperfoam term 1: mu = -7000",
+        ),
+        (small.replace("prony_g = [0.25, 0.15]", "prony_g = [0.75, 0.5]"), "sum to 1.25"),
+        (small.replace("beta = [0.0, 0.0]", "beta = [0.0]"), "one value per term"),
+        (gmsh("missing.msh"), "missing.msh"),
+        (gmsh("bad.msh"), "inverted"),
+        (gmsh("no-top.msh"), "no node set 'top'"),
+    ];
+    for (k, (text, expect)) in cases.iter().enumerate() {
+        // A study is known by its file name.
+        let f = dir.join(format!("bad{k}")).join("cushion-dynamic-stiffness.toml");
+        std::fs::create_dir_all(f.parent().unwrap()).unwrap();
+        std::fs::write(&f, text).unwrap();
+        let out = exe().arg("study").arg(&f).arg("--out").arg(dir.join("x")).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "case {k}: {err}");
+        assert!(err.contains(expect) && err.contains(&format!("bad{k}")), "case {k}: expected `{expect}` in: {err}");
+    }
 }

@@ -9,11 +9,15 @@ use crate::commands::{bad, read_source, Failure};
 use crate::output::write_atomic;
 use crate::report::{emit, escape, html_page, Figure, Line};
 use crate::rig::{CushionUnit, HeldRig, SprungIndenter};
+use crate::studies::foam_fit::{self, Block, Target};
+use nalgebra::Complex;
 use rayon::prelude::*;
 use seatdyn_cosim::ode::OdeSubsystem;
 use seatdyn_cosim::{run as cosimulate, CouplingRecord, Scheme, Settings};
 use seatdyn_fe::mesh::{block, seat_cushion};
-use seatdyn_fe::{Analysis, Cushion, Hyperfoam, Indenter, Mesh, OgdenTerm, Prony, PronyTerm, Support};
+use seatdyn_fe::{
+    Analysis, Cushion, Hyperfoam, Indenter, MaterialError, Mesh, OgdenTerm, Prony, PronyError, PronyTerm, Support,
+};
 use seatdyn_model::doc::Reader;
 use seatdyn_model::units::Dim;
 use seatdyn_signal::excitation::{Quantity, Signal, TrackOptions};
@@ -41,6 +45,16 @@ pub struct Setup {
     pub fe_substeps: usize,
     pub rtol: f64,
     pub nperseg: usize,
+}
+
+/// The calibration step: start values, search range and budget.
+pub struct FitConfig {
+    /// Start vector in the order of [`foam_fit::to_vector`].
+    pub initial: Vec<f64>,
+    /// Each parameter may move by this factor either way (log scale).
+    pub range: f64,
+    pub seed: u64,
+    pub max_generations: usize,
 }
 
 /// One preload/magnitude case.
@@ -80,8 +94,10 @@ pub fn run_case(s: &Setup, case: Case) -> Result<CaseResult, String> {
     let mut cushion = Cushion::new(&s.mesh, s.foam.clone(), s.prony.clone(), Support::Glued, Analysis::QuasiStatic)
         .map_err(|e| e.to_string())?;
     cushion.options.rtol = s.rtol;
-    for k in 1..=s.preload_steps {
-        let p = case.preload * k as f64 / s.preload_steps as f64;
+    // Load steps, then two hold steps at the preload so that the viscous overstress of
+    // the ramp relaxes before the test (a step of length dt leaves the fraction tau/dt).
+    for k in 1..=s.preload_steps + 2 {
+        let p = case.preload * k.min(s.preload_steps) as f64 / s.preload_steps as f64;
         cushion.step(s.preload_step_time, 0.0, Indenter::Force(p)).map_err(|e| format!("preload to {p} N: {e}"))?;
     }
     let w0 = cushion.plate_position();
@@ -142,29 +158,29 @@ pub fn run_case(s: &Setup, case: Case) -> Result<CaseResult, String> {
 }
 
 fn list(r: &Reader, key: &str) -> Result<Vec<f64>, Failure> {
-    r.numbers(key)?.ok_or_else(|| bad(format!("{}: missing `{key}`", r.path_of(key))))
+    r.numbers(key)?.ok_or_else(|| Failure::from(r.err_table(format!("missing `{key}` (a list of numbers)"))))
 }
 
 fn positive(r: &Reader, key: &str, dim: Dim, default: Option<f64>) -> Result<f64, Failure> {
     let v = match (r.number(key, dim)?, default) {
         (Some(n), _) => n.si,
         (None, Some(d)) => d,
-        (None, None) => return Err(bad(format!("{}: missing `{key}`", r.path_of(key)))),
+        (None, None) => return Err(Failure::from(r.err_table(format!("missing `{key}`")))),
     };
     if !(v.is_finite() && v > 0.0) {
-        return Err(bad(format!("{}: `{key}` = {v}; expected a positive number", r.path_of(key))));
+        return Err(Failure::from(r.err(key, format!("{v}; expected a positive number"))));
     }
     Ok(v)
 }
 
 /// Reads the study file's cushion, foam, rig and co-simulation tables.
-fn read_setup(root: &Reader, dir: &Path, fname: &str) -> Result<(Setup, Vec<Case>, String), Failure> {
+fn read_study(root: &Reader, dir: &Path, fname: &str) -> Result<Study, Failure> {
     let need = |key: &str| -> Result<Reader, Failure> {
         root.table(key)?.ok_or_else(|| bad(format!("{fname}: missing table [{key}]")))
     };
     let title = need("study")?.req_string("title")?;
     let c = need("cushion")?;
-    let mesh_err = |e: seatdyn_fe::MeshError| bad(format!("{}: {e}", c.path_of("shape")));
+    let mesh_err = |e: seatdyn_fe::MeshError| Failure::from(c.err("shape", format!("{e}")));
     let shape = c.req_string("shape")?;
     let mesh = match shape.as_str() {
         "block" | "seat" => {
@@ -185,29 +201,38 @@ fn read_setup(root: &Reader, dir: &Path, fname: &str) -> Result<(Setup, Vec<Case
         "gmsh" => {
             let file = dir.join(c.req_string("mesh")?);
             let scale = c.number("mesh_scale", Dim::NONE)?.map_or(1.0, |n| n.si);
-            seatdyn_fe::gmsh::read(&file, scale)
-                .map_err(|e| bad(format!("{} (from {}): {e}", file.display(), c.path_of("mesh"))))?
+            seatdyn_fe::gmsh::read(&file, scale).map_err(|e| Failure::from(c.err("mesh", e)))?
         }
-        other => return Err(bad(format!("{}: shape `{other}`; expected block, seat or gmsh", c.path_of("shape")))),
+        other => return Err(Failure::from(c.err("shape", format!("shape `{other}`; expected block, seat or gmsh")))),
     };
+    for face in ["bottom", "top"] {
+        mesh.node_set(face).map_err(|e| Failure::from(c.err("shape", format!("{e} (the glued faces)"))))?;
+    }
     let f = need("foam")?;
     let (mu, alpha) = (list(&f, "mu")?, list(&f, "alpha")?);
     let beta = f.numbers("beta")?.unwrap_or_else(|| vec![0.0; mu.len()]);
     if alpha.len() != mu.len() || beta.len() != mu.len() {
-        return Err(bad(format!(
-            "{}: mu, alpha and beta need one value per term ({} given for mu)",
-            f.path_of("alpha"),
-            mu.len()
-        )));
+        return Err(Failure::from(
+            f.err("alpha", format!("mu, alpha and beta need one value per term ({} given for mu)", mu.len())),
+        ));
     }
     let terms = (0..mu.len()).map(|i| OgdenTerm { mu: mu[i], alpha: alpha[i], beta: beta[i] }).collect();
-    let foam = Hyperfoam::new(terms).map_err(|e| bad(format!("{}: {e}", f.path_of("mu"))))?;
+    let foam = Hyperfoam::new(terms).map_err(|e| {
+        let key = match e {
+            MaterialError::Alpha { .. } => "alpha",
+            MaterialError::Beta { .. } => "beta",
+            _ => "mu",
+        };
+        Failure::from(f.err(key, e.to_string()))
+    })?;
     let (g, tau) = (f.numbers("prony_g")?.unwrap_or_default(), f.numbers("prony_tau")?.unwrap_or_default());
     if g.len() != tau.len() {
-        return Err(bad(format!("{}: prony_g and prony_tau need the same length", f.path_of("prony_tau"))));
+        return Err(Failure::from(f.err("prony_tau", "prony_g and prony_tau need the same length")));
     }
-    let prony = Prony::new(g.iter().zip(&tau).map(|(&g, &tau)| PronyTerm { g, tau }).collect())
-        .map_err(|e| bad(format!("{}: {e}", f.path_of("prony_g"))))?;
+    let prony = Prony::new(g.iter().zip(&tau).map(|(&g, &tau)| PronyTerm { g, tau }).collect()).map_err(|e| {
+        let key = if matches!(e, PronyError::Time { .. }) { "prony_tau" } else { "prony_g" };
+        Failure::from(f.err(key, e.to_string()))
+    })?;
     let r = need("rig")?;
     let sprung = match r.req_string("indenter")?.as_str() {
         "held" => None,
@@ -215,11 +240,11 @@ fn read_setup(root: &Reader, dir: &Path, fname: &str) -> Result<(Setup, Vec<Case
             positive(&r, "indenter_mass", Dim::MASS, None)?,
             positive(&r, "indenter_stiffness", Dim::FORCE.per(Dim::LENGTH), None)?,
         )),
-        other => return Err(bad(format!("{}: indenter `{other}`; expected held or sprung", r.path_of("indenter")))),
+        other => return Err(Failure::from(r.err("indenter", format!("indenter `{other}`; expected held or sprung")))),
     };
     let band = list(&r, "band")?;
     if band.len() != 2 || !(band[0] > 0.0 && band[1] > band[0]) {
-        return Err(bad(format!("{}: band = [f_lo, f_hi] Hz with 0 < f_lo < f_hi", r.path_of("band"))));
+        return Err(Failure::from(r.err("band", "band = [f_lo, f_hi] Hz with 0 < f_lo < f_hi")));
     }
     let fs = positive(&r, "fs", Dim::FREQUENCY, None)?;
     let co = need("cosim")?;
@@ -227,12 +252,14 @@ fn read_setup(root: &Reader, dir: &Path, fname: &str) -> Result<(Setup, Vec<Case
         "gauss-seidel" => Scheme::GaussSeidel,
         "jacobi" => Scheme::Jacobi,
         other => {
-            return Err(bad(format!("{}: scheme `{other}`; expected gauss-seidel or jacobi", co.path_of("scheme"))))
+            return Err(Failure::from(co.err("scheme", format!("scheme `{other}`; expected gauss-seidel or jacobi"))))
         }
     };
     let extrapolation = co.integer("extrapolation")?.unwrap_or(2) as usize;
     if extrapolation > 2 {
-        return Err(bad(format!("{}: extrapolation {extrapolation}; expected 0, 1 or 2", co.path_of("extrapolation"))));
+        return Err(Failure::from(
+            co.err("extrapolation", format!("extrapolation {extrapolation}; expected 0, 1 or 2")),
+        ));
     }
     let setup = Setup {
         mesh,
@@ -251,6 +278,59 @@ fn read_setup(root: &Reader, dir: &Path, fname: &str) -> Result<(Setup, Vec<Case
         rtol: positive(&co, "newton_rtol", Dim::NONE, Some(1e-8))?,
         nperseg: (fs / positive(&r, "resolution", Dim::FREQUENCY, Some(0.25))?).round() as usize,
     };
+    let fit = match root.table("fit")? {
+        None => None,
+        Some(t) => {
+            let (mu, alpha) = (list(&t, "mu")?, list(&t, "alpha")?);
+            let (g, tau) = (list(&t, "prony_g")?, list(&t, "prony_tau")?);
+            if mu.len() != setup.foam.terms().len()
+                || alpha.len() != mu.len()
+                || g.len() != setup.prony.len()
+                || tau.len() != g.len()
+            {
+                return Err(Failure::from(t.err(
+                    "mu",
+                    format!(
+                        "the start values need as many terms as [foam] ({} hyperfoam, {} Prony)",
+                        setup.foam.terms().len(),
+                        setup.prony.len()
+                    ),
+                )));
+            }
+            let mut initial: Vec<f64> = mu.iter().zip(&alpha).flat_map(|(&m, &a)| [m, a]).collect();
+            initial.extend(g.iter().zip(&tau).flat_map(|(&g, &t)| [g, t]));
+            if foam_fit::from_vector(&initial, &setup.foam.terms().iter().map(|t| t.beta).collect::<Vec<_>>(), g.len())
+                .is_none()
+            {
+                return Err(Failure::from(t.err(
+                    "mu",
+                    "the start values are not an admissible foam (mu > 0, alpha != 0, 0 < g, sum g < 1, tau > 0)",
+                )));
+            }
+            if !matches!(shape.as_str(), "block") {
+                return Err(Failure::from(
+                    t.err("mu", "the fit's reduced model is the glued block; use shape = \"block\""),
+                ));
+            }
+            let range = positive(&t, "range", Dim::NONE, Some(4.0))?;
+            if range <= 1.0 {
+                return Err(Failure::from(t.err("range", "range must exceed 1")));
+            }
+            Some(FitConfig {
+                initial,
+                range,
+                seed: t.integer("seed")?.unwrap_or(1),
+                max_generations: t.integer("max_generations")?.unwrap_or(300) as usize,
+            })
+        }
+    };
+    let block_dims = match shape.as_str() {
+        "block" => Some(Block {
+            area: positive(&c, "length", Dim::LENGTH, None)? * positive(&c, "width", Dim::LENGTH, None)?,
+            thickness: positive(&c, "thickness", Dim::LENGTH, None)?,
+        }),
+        _ => None,
+    };
     let mut cases = Vec::new();
     for t in root.tables("cases")? {
         cases.push(Case {
@@ -261,7 +341,16 @@ fn read_setup(root: &Reader, dir: &Path, fname: &str) -> Result<(Setup, Vec<Case
     if cases.is_empty() {
         return Err(bad(format!("{fname}: no [[cases]]")));
     }
-    Ok((setup, cases, title))
+    Ok(Study { setup, cases, title, fit, block: block_dims })
+}
+
+/// A parsed study file.
+struct Study {
+    setup: Setup,
+    cases: Vec<Case>,
+    title: String,
+    fit: Option<FitConfig>,
+    block: Option<Block>,
 }
 
 /// Runs the study described by `file`, writing its report into `out`.
@@ -269,7 +358,8 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<(), Failure> {
     let started = std::time::Instant::now();
     let (src, dir) = read_source(file, "study file")?;
     let fname = src.file.clone();
-    let (setup, cases, title) = read_setup(&src.root(), &dir, &fname)?;
+    let study = read_study(&src.root(), &dir, &fname)?;
+    let (setup, cases, title) = (&study.setup, &study.cases, &study.title);
     std::fs::create_dir_all(out).map_err(|e| Failure { code: 1, message: format!("{}: {e}", out.display()) })?;
     let q = setup.mesh.quality();
     eprintln!(
@@ -283,7 +373,7 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<(), Failure> {
     let results: Vec<CaseResult> = cases
         .par_iter()
         .map(|&c| {
-            let r = run_case(&setup, c).map_err(|e| Failure {
+            let r = run_case(setup, c).map_err(|e| Failure {
                 code: 1,
                 message: format!("case {} N, {} m/s^2: {e}", c.preload, c.magnitude),
             })?;
@@ -297,12 +387,113 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<(), Failure> {
             Ok(r)
         })
         .collect::<Result<_, Failure>>()?;
-    write_outputs(&setup, &results, &title, out, png, started.elapsed().as_secs_f64())
+    let fit = match (&study.fit, study.block) {
+        (Some(cfg), Some(block)) => Some(calibrate(setup, cfg, block, &results)?),
+        _ => None,
+    };
+    write_outputs(setup, &results, fit.as_ref(), title, out, png, started.elapsed().as_secs_f64())
+}
+
+/// The outcome of the calibration.
+pub struct FitResult {
+    pub seed: u64,
+    pub initial: Vec<f64>,
+    pub fitted: Vec<f64>,
+    /// The parameters the target was computed with.
+    pub truth: Vec<f64>,
+    pub cost: f64,
+    pub evaluations: u64,
+    /// The reduced model's |K| with the fitted parameters at the validation preload.
+    pub model_modulus: Vec<f64>,
+    /// The FE co-simulation with the fitted parameters (the validation run).
+    pub validation: CaseResult,
+}
+
+/// Fits the foam to the lowest-magnitude dynamic stiffness of every preload with the
+/// reduced block model (differential evolution, then Nelder–Mead), then validates the
+/// fit with an FE co-simulation at the middle preload.
+fn calibrate(setup: &Setup, cfg: &FitConfig, block: Block, results: &[CaseResult]) -> Result<FitResult, Failure> {
+    use seatdyn_identify::{de, polish, Parameter, Space};
+    let lowest = results.iter().map(|r| r.case.magnitude).fold(f64::INFINITY, f64::min);
+    let targets: Vec<Target> = results
+        .iter()
+        .filter(|r| r.case.magnitude == lowest)
+        .map(|r| Target {
+            preload: r.case.preload,
+            deflection: r.deflection,
+            f: r.f.clone(),
+            k: r.modulus.iter().zip(&r.phase).map(|(&m, &p)| Complex::from_polar(m, p.to_radians())).collect(),
+        })
+        .collect();
+    let betas: Vec<f64> = setup.foam.terms().iter().map(|t| t.beta).collect();
+    let n_prony = setup.prony.len();
+    let n_hyper = betas.len();
+    // Search magnitudes on a log scale; the signs (of alpha) are kept.
+    let signs: Vec<f64> = cfg.initial.iter().map(|v| v.signum()).collect();
+    let names: Vec<String> = (0..n_hyper)
+        .flat_map(|i| [format!("mu{}", i + 1), format!("alpha{}", i + 1)])
+        .chain((0..n_prony).flat_map(|i| [format!("g{}", i + 1), format!("tau{}", i + 1)]))
+        .collect();
+    let params = cfg
+        .initial
+        .iter()
+        .zip(&names)
+        .enumerate()
+        .map(|(k, (&v, name))| {
+            let m = v.abs();
+            let is_g = k >= 2 * n_hyper && (k - 2 * n_hyper) % 2 == 0;
+            let hi = if is_g { (m * cfg.range).min(0.95) } else { m * cfg.range };
+            Parameter { path: name.clone(), lo: m / cfg.range, hi, log: true }
+        })
+        .collect();
+    let space = Space::new(params).map_err(|e| bad(format!("[fit]: {e}")))?;
+    let phys = |y: &[f64]| -> Vec<f64> { y.iter().zip(&signs).map(|(v, s)| v * s).collect() };
+    let objective = |y: &[f64]| foam_fit::misfit(&phys(y), &betas, n_prony, block, &targets);
+    let settings =
+        de::DeSettings { seed: cfg.seed, max_generations: cfg.max_generations, tol: 1e-10, ..Default::default() };
+    let outcome = de::minimize(&objective, &space, &settings, None, false, &mut |_| {})
+        .map_err(|e| Failure { code: 1, message: format!("fit: {e}") })?;
+    let polished = polish::nelder_mead(
+        &objective,
+        &space,
+        &outcome.x,
+        &polish::PolishSettings { xatol: 1e-9, fatol: 1e-14, max_iterations: None },
+    );
+    let (y, cost) = if polished.cost < outcome.cost { (polished.x, polished.cost) } else { (outcome.x, outcome.cost) };
+    let fitted = phys(&y);
+    let (foam, prony) = foam_fit::from_vector(&fitted, &betas, n_prony)
+        .ok_or_else(|| Failure { code: 1, message: "fit: the optimum is not an admissible foam".into() })?;
+    let mut preloads: Vec<f64> = targets.iter().map(|t| t.preload).collect();
+    preloads.sort_by(f64::total_cmp);
+    let preload = preloads[preloads.len() / 2];
+    let lam0 = foam_fit::relaxed_stretch(&foam, &prony, block, preload)
+        .ok_or_else(|| Failure { code: 1, message: "fit: the fitted foam cannot carry the preload".into() })?;
+    let f = &results.iter().find(|r| r.case.preload == preload && r.case.magnitude == lowest).expect("target case").f;
+    let model_modulus = f.iter().map(|&f| foam_fit::dynamic_stiffness(&foam, &prony, block, lam0, f).norm()).collect();
+    let fitted_setup = Setup { foam, prony, mesh: setup.mesh.clone(), ..*setup };
+    let validation = run_case(&fitted_setup, Case { preload, magnitude: lowest })
+        .map_err(|e| Failure { code: 1, message: format!("fit validation run: {e}") })?;
+    eprintln!(
+        "fit: misfit {cost:.3e} after {} evaluations; validation run {:.1} s",
+        outcome.evaluations + polished.evaluations,
+        validation.seconds
+    );
+    Ok(FitResult {
+        seed: cfg.seed,
+        initial: cfg.initial.clone(),
+        fitted,
+        truth: foam_fit::to_vector(&setup.foam, &setup.prony),
+        cost,
+        evaluations: outcome.evaluations + polished.evaluations,
+        model_modulus,
+        validation,
+    })
 }
 
 fn write_outputs(
     setup: &Setup,
     results: &[CaseResult],
+    fit: Option<&FitResult>,
     title: &str,
     out: &Path,
     png: bool,
@@ -431,6 +622,71 @@ fn write_outputs(
         png_path("force").as_deref(),
     )?);
 
+    let mut fit_html = String::new();
+    if let Some(fr) = fit {
+        let v = &fr.validation;
+        let target = results.iter().find(|r| r.case == v.case).expect("target case");
+        let lines = vec![
+            Line { label: "target (FE, study foam)", x: &target.f, y: &target.modulus },
+            Line { label: "fitted, reduced block model", x: &v.f, y: &fr.model_modulus },
+            Line { label: "fitted, FE co-simulation", x: &v.f, y: &v.modulus },
+        ];
+        let heading = format!(
+            "Calibration at {} N, {} m/s² r.m.s.: target and fitted dynamic stiffness (source Figure 7)",
+            v.case.preload, v.case.magnitude
+        );
+        figures.push(emit(
+            &Figure {
+                title: &heading,
+                x_label: "frequency, Hz",
+                y_label: "dynamic stiffness, N/m",
+                x_log: false,
+                y_log: false,
+                lines,
+                points: false,
+            },
+            png_path("calibration").as_deref(),
+        )?);
+        let n_h = setup.foam.terms().len();
+        write!(
+            fit_html,
+            "<h2>Calibration</h2><p>Target: this study's FE dynamic stiffness at the lowest magnitude and the static deflection for every preload, computed with the foam above (the measured curves of the source are not available). \
+             Reduced model: the glued block about its relaxed preload (exact at small amplitude for beta = 0). Differential evolution (seatdyn-identify, scipy's best1bin defaults, seed {}) then Nelder–Mead over the log magnitudes, each within the study file's range of its start value; misfit (per preload, mean |ln K_model/K_target|² plus the squared log error of the static deflection) {:.3e} after {} evaluations. \
+             The FE co-simulation with the fitted foam validates it at {} N.</p><table><tr><th>parameter</th><th>start</th><th>fitted</th><th>target's</th><th>deviation</th></tr>",
+            fr.seed,
+            fr.cost,
+            fr.evaluations,
+            v.case.preload
+        )
+        .unwrap();
+        for k in 0..fr.fitted.len() {
+            let name = if k < 2 * n_h {
+                if k % 2 == 0 {
+                    format!("mu{} (Pa)", k / 2 + 1)
+                } else {
+                    format!("alpha{}", k / 2 + 1)
+                }
+            } else {
+                let j = k - 2 * n_h;
+                if j % 2 == 0 {
+                    format!("g{}", j / 2 + 1)
+                } else {
+                    format!("tau{} (s)", j / 2 + 1)
+                }
+            };
+            write!(
+                fit_html,
+                "<tr><td>{name}</td><td>{:.4}</td><td>{:.4}</td><td>{:.4}</td><td>{:+.1} %</td></tr>",
+                fr.initial[k],
+                fr.fitted[k],
+                fr.truth[k],
+                100.0 * (fr.fitted[k] / fr.truth[k] - 1.0)
+            )
+            .unwrap();
+        }
+        let dev = v.modulus.iter().zip(&target.modulus).map(|(a, b)| (a / b - 1.0).abs()).fold(0.0f64, f64::max);
+        write!(fit_html, "</table><p>Validation: the FE dynamic stiffness with the fitted foam is within {:.1} % of the target at every frequency of the band.</p>", 100.0 * dev).unwrap();
+    }
     let q = setup.mesh.quality();
     let mut summary = String::new();
     write!(
@@ -488,7 +744,10 @@ fn write_outputs(
         )
         .unwrap();
     }
-    write!(summary, "</table><p>Total {seconds:.1} s. The measured curves of the source are not available; the foam parameters are the study file's (see its comments for their origin).</p>").unwrap();
+    summary.push_str("</table>");
+    summary.push_str(&fit_html);
+    write!(summary, "<p>Total {seconds:.1} s. The measured curves of the source are not available; the foam parameters are the study file's (see its comments for their origin). \
+         Where this agrees with the source: the dynamic stiffness rises with preload and with frequency (the Prony terms). Where it does not: the source measured a stiffness that falls as the magnitude grows; a hyperfoam stiffening in compression with Prony viscoelasticity gives the opposite (larger motions reach the stiffer part of the curve), and no choice of its parameters reverses that.</p>").unwrap();
     let html = html_page(&escape(title), &summary, &figures);
     let p = out.join("report.html");
     write_atomic(&p, html.as_bytes()).map_err(io(&p))?;
@@ -508,6 +767,9 @@ fn write_outputs(
             "factorizations": r.factorizations,
             "max_coupling_error_n": r.coupling.iter().skip(1).fold(0.0f64, |m, &e| m.max(e)),
         })).collect::<Vec<_>>(),
+        "fit": fit.map(|f| serde_json::json!({
+            "initial": f.initial, "fitted": f.fitted, "target_parameters": f.truth, "misfit": f.cost, "evaluations": f.evaluations,
+        })),
     });
     let p = out.join("summary.json");
     write_atomic(&p, serde_json::to_string_pretty(&json).unwrap_or_default().as_bytes()).map_err(io(&p))?;

@@ -2,6 +2,7 @@
 //! writes one report (`seatdyn study NAME`).
 
 pub mod cushion_stiffness;
+pub mod foam_fit;
 pub mod pilot_cushion;
 pub mod suspension_seat;
 

@@ -1,0 +1,89 @@
+//! The one-dimensional hyperfoam column element (seatdyn-model's `hyperfoam`) against
+//! the FE cushion it reduces: a glued block with beta = 0 deforms homogeneously, so an
+//! indenter mass resting on the column under gravity, with the platform vibrating,
+//! must move as the mass on the FE block (monolithic Newmark solve, fine step).
+
+use seatdyn_fe::mesh::block;
+use seatdyn_fe::{Analysis, Cushion, Hyperfoam, Indenter, OgdenTerm, PlateRig, Prony, PronyTerm, Support};
+use seatdyn_model::simulate::{prepare, RunOptions};
+use seatdyn_model::Model;
+use std::path::Path;
+
+const MASS: f64 = 20.0;
+const G: f64 = 9.81;
+
+const COLUMN: &str = r#"
+[model]
+gravity = 9.81
+[nodes.platform]
+kind = "base"
+[nodes.indenter]
+mass = 20.0
+[elements.foam]
+type = "hyperfoam"
+a = "indenter"
+b = "platform"
+area = 0.04
+thickness = 0.08
+mu1 = { value = 7.0, unit = "kPa" }
+alpha1 = 4.0
+mu2 = 1500.0
+alpha2 = -2.0
+g1 = 0.25
+tau1 = 0.02
+g2 = 0.15
+tau2 = 0.2
+[excitations.vibration]
+node = "platform"
+quantity = "displacement"
+signal = "harmonic"
+amplitude = 0.002
+frequency = 3.0
+[solver]
+rtol = 1e-11
+atol = 1e-14
+[output]
+fs = 512.0
+duration = 1.0
+"#;
+
+#[test]
+fn foam_column_moves_as_the_glued_fe_block() {
+    let model = Model::parse("column.toml", COLUMN, Path::new(".")).unwrap();
+    let mut prep = prepare(&model, &RunOptions::default()).unwrap();
+    let out = prep.run(&mut |_| {}).unwrap();
+    let x = out.channel("indenter.x").unwrap();
+
+    // The FE block: relaxed under the weight, then the same platform motion.
+    let foam = Hyperfoam::new(vec![
+        OgdenTerm { mu: 7.0e3, alpha: 4.0, beta: 0.0 },
+        OgdenTerm { mu: 1.5e3, alpha: -2.0, beta: 0.0 },
+    ])
+    .unwrap();
+    let prony = Prony::new(vec![PronyTerm { g: 0.25, tau: 0.02 }, PronyTerm { g: 0.15, tau: 0.2 }]).unwrap();
+    let mut c = Cushion::new(&block(0.2, 0.2, 0.08, 0.04).unwrap(), foam, prony, Support::Glued, Analysis::QuasiStatic)
+        .unwrap();
+    for k in 1..=6 {
+        // Four load steps, then two holds: the ramp's viscous overstress relaxes (each
+        // step of length dt leaves a fraction tau/dt of its increment's overstress).
+        c.step(20.0, 0.0, Indenter::Force(MASS * G * k.min(4) as f64 / 4.0)).unwrap();
+    }
+    let w0 = c.plate_position();
+    // The column model starts from its static equilibrium too.
+    assert!((x[0] - w0).abs() < 1e-9, "static deflection: column {} m, FE {w0} m", x[0]);
+    c.set_rig(PlateRig { mass: MASS, stiffness: 0.0, neutral: w0 });
+    let per_sample = 16;
+    let h = 1.0 / (out.fs * per_sample as f64);
+    let w = 2.0 * std::f64::consts::PI * 3.0;
+    let mut worst: f64 = 0.0;
+    let amplitude = x.iter().fold(0.0f64, |m, v| m.max((v - x[0]).abs()));
+    for (k, xk) in x.iter().enumerate().skip(1) {
+        for j in 1..=per_sample {
+            let t = ((k - 1) * per_sample + j) as f64 * h;
+            c.step(h, 0.002 * (w * t).sin(), Indenter::Force(MASS * G)).unwrap();
+        }
+        worst = worst.max((c.plate_position() - xk).abs());
+    }
+    // Newmark's O(h^2) phase error at 8192 steps per second is below 1e-4 of the motion.
+    assert!(worst < 2e-3 * amplitude, "largest difference {worst:e} m of {amplitude:e} m");
+}
