@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Benchmarks: seatdyn against scipy (solve_ivp, welch, differential_evolution) in the same run.
+# Benchmarks: seatdyn against scipy (solve_ivp, welch, differential_evolution) in the same run,
+# and the FE cushion against the issue goals (no scipy counterpart).
 # usage: bash bench/run.sh        (needs python3 with numpy and scipy)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -92,3 +93,11 @@ py=$(python3 bench/identify_scipy.py "$out/id/rec.csv")
 echo "$py"
 sp=$(echo "$py" | awk '/^scipy_seconds/{print $2}')
 python3 -c "print('ratio scipy/seatdyn (one thread each): %.0fx' % ($sp/$one))"
+
+echo
+echo "== FE cushion (study 2): static 600 N preload of 36 864 tet4; one 60 s dynamic-stiffness run with 4 608 tet4"
+echo "   (the 36 864-element dynamic run takes about 20 minutes: target/release/fe_bench dynamic 0.0125 60)"
+target/release/fe_bench preload
+target/release/fe_bench dynamic 0.025 60
+st=$(best_of 1 $bin study cushion-dynamic-stiffness --out "$out/study2")
+echo "seatdyn study cushion-dynamic-stiffness ${st} s (2 cores)"

@@ -120,3 +120,31 @@ fn coupling_error_falls_with_the_extrapolation_order() {
         }
     }
 }
+
+#[test]
+fn adaptive_communication_step_holds_the_coupling_error_near_its_target() {
+    // The step is resized after every communication from the measured coupling error
+    // (which scales as H^(p+1)); the error then stays near the target, and the step
+    // follows the motion instead of staying fixed.
+    let target = 1e-4;
+    let x2_0 = 0.5;
+    let mut a = OdeSubsystem::new(Mass1, 0.0, vec![0.0, 0.0], vec![K2 * x2_0], Method::Dop853, tight());
+    let mut b = OdeSubsystem::new(Mass2, 0.0, vec![x2_0, 0.0], vec![0.0, 0.0], Method::Dop853, tight());
+    let settings = Settings {
+        error_target: Some(target),
+        min_step: 1e-5,
+        max_step: 0.1,
+        ..Settings::fixed(Scheme::GaussSeidel, 1, 0.01)
+    };
+    let log = run(&mut a, &mut b, &settings, T_END, |_, _, _| {}).unwrap();
+    let late: Vec<_> = log.iter().filter(|r| r.t >= 1.0).collect();
+    let worst = late.iter().map(|r| r.error).fold(0.0, f64::max);
+    let mean = late.iter().map(|r| r.error).sum::<f64>() / late.len() as f64;
+    // No step is rejected (the subsystems cannot step back), so single steps overshoot;
+    // the mean sits at the target.
+    let ok = worst < 10.0 * target && mean > 0.5 * target && mean < 2.0 * target;
+    assert!(ok, "coupling error mean {mean:e}, worst {worst:e}, target {target:e}");
+    let (hmin, hmax) = late.iter().fold((f64::MAX, 0.0f64), |(lo, hi), r| (lo.min(r.step), hi.max(r.step)));
+    assert!(hmax > 1.5 * hmin, "steps {hmin} .. {hmax}");
+    assert!((log.last().unwrap().t - T_END).abs() < 1e-9);
+}

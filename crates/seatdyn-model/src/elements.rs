@@ -134,8 +134,8 @@ impl FoamColumn {
         (1.0 + u / self.thickness).max(1e-3)
     }
 
-    /// `S0`, `dS0/dλ` and `d²S0/dλ²` at `λ`, Pa.
-    fn elastic(&self, lam: f64) -> (f64, f64, f64) {
+    /// `S0`, `dS0/dλ` and `d²S0/dλ²` at `λ`, Pa (uniaxial strain).
+    pub fn elastic(&self, lam: f64) -> (f64, f64, f64) {
         let mut out = (0.0, 0.0, 0.0);
         for i in 0..self.mu.len() {
             let a = 2.0 * self.mu[i] / self.alpha[i];
@@ -148,7 +148,8 @@ impl FoamColumn {
         out
     }
 
-    fn long_term(&self) -> f64 {
+    /// The long-term fraction `g∞ = 1 − Σ g_n`.
+    pub fn long_term(&self) -> f64 {
         1.0 - self.g.iter().sum::<f64>()
     }
 }

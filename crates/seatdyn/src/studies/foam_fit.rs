@@ -5,7 +5,7 @@
 //! `K(ω) = (A/h) [g∞ S0(λ0) + λ0 S0'(λ0) G*(ω)]`,  `G*(ω) = g∞ + Σ g_n iωτ_n/(1 + iωτ_n)`,
 //!
 //! with `S0(λ) = Σ (2μ/α)(λ^(α−2) − λ^(−αβ−2))` the elastic second Piola–Kirchhoff
-//! stress of uniaxial strain and λ0 the stretch that carries the preload once the foam
+//! stress of uniaxial strain (the `hyperfoam` column element's) and λ0 the stretch that carries the preload once the foam
 //! has relaxed, `P = −A λ0 g∞ S0(λ0)`. The FE co-simulation reproduces it within its
 //! random-estimation error at small magnitudes (tests/cushion_stiffness.rs), and it
 //! costs microseconds, so the optimizers of seatdyn-identify can search the foam
@@ -13,6 +13,7 @@
 
 use nalgebra::Complex;
 use seatdyn_fe::{Hyperfoam, OgdenTerm, Prony, PronyTerm};
+use seatdyn_model::elements::FoamColumn;
 
 /// A glued block: loaded area, m², and free thickness, m.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -21,22 +22,24 @@ pub struct Block {
     pub thickness: f64,
 }
 
-/// `S0(λ)` and `dS0/dλ` of uniaxial strain, Pa.
-fn uniaxial_strain_stress(foam: &Hyperfoam, lam: f64) -> (f64, f64) {
-    foam.terms().iter().fold((0.0, 0.0), |(s, ds), t| {
-        let a = 2.0 * t.mu / t.alpha;
-        let e = -t.alpha * t.beta - 2.0;
-        (
-            s + a * (lam.powf(t.alpha - 2.0) - lam.powf(e)),
-            ds + a * ((t.alpha - 2.0) * lam.powf(t.alpha - 3.0) - e * lam.powf(e - 1.0)),
-        )
-    })
+/// The column element with the same foam (its `S0` is the uniaxial-strain stress).
+fn column(foam: &Hyperfoam, prony: &Prony, block: Block) -> FoamColumn {
+    FoamColumn {
+        area: block.area,
+        thickness: block.thickness,
+        mu: foam.terms().iter().map(|t| t.mu).collect(),
+        alpha: foam.terms().iter().map(|t| t.alpha).collect(),
+        beta: foam.terms().iter().map(|t| t.beta).collect(),
+        g: prony.terms().iter().map(|p| p.g).collect(),
+        tau: prony.terms().iter().map(|p| p.tau).collect(),
+    }
 }
 
 /// The relaxed stretch that carries `preload` (N), by bisection on (0, 1]; `None` if
 /// the foam cannot carry it before crushing to 1 % of its thickness.
 pub fn relaxed_stretch(foam: &Hyperfoam, prony: &Prony, block: Block, preload: f64) -> Option<f64> {
-    let force = |lam: f64| -block.area * lam * prony.long_term() * uniaxial_strain_stress(foam, lam).0;
+    let col = column(foam, prony, block);
+    let force = |lam: f64| -block.area * lam * col.long_term() * col.elastic(lam).0;
     let (mut lo, mut hi) = (0.01, 1.0);
     if force(lo) < preload {
         return None;
@@ -61,7 +64,7 @@ pub fn dynamic_stiffness(foam: &Hyperfoam, prony: &Prony, block: Block, lam0: f6
         let iwt = Complex::new(0.0, w * p.tau);
         acc + p.g * iwt / (1.0 + iwt)
     });
-    let (s0, ds0) = uniaxial_strain_stress(foam, lam0);
+    let (s0, ds0, _) = column(foam, prony, block).elastic(lam0);
     (block.area / block.thickness) * (g_inf * s0 + lam0 * ds0 * g_star)
 }
 
