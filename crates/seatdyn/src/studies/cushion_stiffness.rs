@@ -7,7 +7,7 @@
 
 use crate::commands::{bad, read_source, Failure};
 use crate::output::write_atomic;
-use crate::report::{emit, escape, html_page, Figure, Line};
+use crate::report::{emit, html_page, Figure, Line};
 use crate::rig::{CushionUnit, HeldRig, SprungIndenter};
 use crate::studies::foam_fit::{self, Block, Target};
 use nalgebra::Complex;
@@ -490,6 +490,34 @@ fn calibrate(setup: &Setup, cfg: &FitConfig, block: Block, results: &[CaseResult
     })
 }
 
+/// Wraps the long (prose) lines of a plain-text report at `width` characters; table
+/// rows, shorter than 120 characters, are left as they are.
+fn wrap_prose(text: &str, width: usize) -> String {
+    let mut out = String::new();
+    for line in text.lines() {
+        if line.chars().count() <= 120 {
+            out.push_str(line);
+            out.push('\n');
+            continue;
+        }
+        let mut len = 0;
+        for word in line.split_whitespace() {
+            let n = word.chars().count();
+            if len > 0 && len + 1 + n > width {
+                out.push('\n');
+                len = 0;
+            } else if len > 0 {
+                out.push(' ');
+                len += 1;
+            }
+            out.push_str(word);
+            len += n;
+        }
+        out.push('\n');
+    }
+    out
+}
+
 fn write_outputs(
     setup: &Setup,
     results: &[CaseResult],
@@ -650,13 +678,18 @@ fn write_outputs(
         let n_h = setup.foam.terms().len();
         write!(
             fit_html,
-            "<h2>Calibration</h2><p>Target: this study's FE dynamic stiffness at the lowest magnitude and the static deflection for every preload, computed with the foam above (the measured curves of the source are not available). \
+            "\n\nCalibration\n\nTarget: this study's FE dynamic stiffness at the lowest magnitude and the static deflection for every preload, computed with the foam above (the measured curves of the source are not available). \
              Reduced model: the glued block about its relaxed preload (exact at small amplitude for beta = 0). Differential evolution (seatdyn-identify, scipy's best1bin defaults, seed {}) then Nelder–Mead over the log magnitudes, each within the study file's range of its start value; misfit (per preload, mean |ln K_model/K_target|² plus the squared log error of the static deflection) {:.3e} after {} evaluations. \
-             The FE co-simulation with the fitted foam validates it at {} N.</p><table><tr><th>parameter</th><th>start</th><th>fitted</th><th>target's</th><th>deviation</th></tr>",
+             The FE co-simulation with the fitted foam validates it at {} N.\n\n{:<12} {:>12} {:>12} {:>12} {:>10}\n",
             fr.seed,
             fr.cost,
             fr.evaluations,
-            v.case.preload
+            v.case.preload,
+            "parameter",
+            "start",
+            "fitted",
+            "target's",
+            "deviation"
         )
         .unwrap();
         for k in 0..fr.fitted.len() {
@@ -676,7 +709,7 @@ fn write_outputs(
             };
             write!(
                 fit_html,
-                "<tr><td>{name}</td><td>{:.4}</td><td>{:.4}</td><td>{:.4}</td><td>{:+.1} %</td></tr>",
+                "{name:<12} {:>12.4} {:>12.4} {:>12.4} {:>+9.1}%\n",
                 fr.initial[k],
                 fr.fitted[k],
                 fr.truth[k],
@@ -685,15 +718,20 @@ fn write_outputs(
             .unwrap();
         }
         let dev = v.modulus.iter().zip(&target.modulus).map(|(a, b)| (a / b - 1.0).abs()).fold(0.0f64, f64::max);
-        write!(fit_html, "</table><p>Validation: the FE dynamic stiffness with the fitted foam is within {:.1} % of the target at every frequency of the band.</p>", 100.0 * dev).unwrap();
+        write!(fit_html, "\nValidation: the FE dynamic stiffness with the fitted foam is within {:.1} % of the target at every frequency of the band. \
+             The reduced model is the small-amplitude linearization; at the test magnitudes the FE stiffness of a foam \
+             that stiffens in compression already exceeds it by several per cent (about 5 % at 0.25 m/s² on a 200 N block, \
+             tests/cushion_stiffness.rs at 0.02 m/s² agrees within 2 %), so the fitted parameters carry that bias and \
+             the validation run shows its size. The Prony terms are the best determined; the split between the \
+             hyperfoam terms is weakly determined by three preloads.", 100.0 * dev).unwrap();
     }
     let q = setup.mesh.quality();
     let mut summary = String::new();
     write!(
         summary,
-        "<p>Foam: hyperfoam N = {}, mu = {:?} Pa, alpha = {:?}, beta = {:?}; Prony g = {:?}, tau = {:?} s. Mesh: {} linear tetrahedra, {} nodes, minimum dihedral angle {:.1}°, largest aspect ratio {:.2}, volume {:.4} m³. \
+        "Foam: hyperfoam N = {}, mu = {:?} Pa, alpha = {:?}, beta = {:?}; Prony g = {:?}, tau = {:?} s. Mesh: {} linear tetrahedra, {} nodes, minimum dihedral angle {:.1}°, largest aspect ratio {:.2}, volume {:.4} m³. \
          Both cushion faces glued to rigid plates; indenter {}; quasi-static FE steps; co-simulation {:?} with degree-{} extrapolation, communication step 1/{} s, {} FE step(s) per communication step. \
-         Random platform acceleration {}–{} Hz, {} s per run at {} samples/s; H1 dynamic stiffness K(f) = G_xF/G_xx with {}-sample Welch segments ({} Hz resolution).</p>",
+         Random platform acceleration {}–{} Hz, {} s per run at {} samples/s; H1 dynamic stiffness K(f) = G_xF/G_xx with {}-sample Welch segments ({} Hz resolution).",
         setup.foam.terms().len(),
         setup.foam.terms().iter().map(|t| t.mu).collect::<Vec<_>>(),
         setup.foam.terms().iter().map(|t| t.alpha).collect::<Vec<_>>(),
@@ -721,13 +759,13 @@ fn write_outputs(
         setup.fs / setup.nperseg as f64,
     )
     .unwrap();
-    summary.push_str("<table><tr><th>preload, N</th><th>magnitude, m/s²</th><th>static deflection, mm</th><th>|K| at 2 / 5 / 10 / 20 Hz, kN/m</th><th>max coupling error, N</th><th>Newton iterations / factorizations</th><th>time, s (assembly / solves)</th></tr>");
+    summary.push_str("\n\npreload  magnitude  static defl.  |K| at 2 / 5 / 10 / 20 Hz     max coupling  Newton its /    time, s\n   N       m/s²        mm        kN/m                           error, N      factorizations  (assembly / solves)\n");
     for r in results {
         let at = |f: f64| r.f.iter().position(|&x| x >= f).map_or(f64::NAN, |i| r.modulus[i] / 1e3);
         let max_c = r.coupling.iter().skip(1).fold(0.0f64, |m, &e| m.max(e));
         write!(
             summary,
-            "<tr><td>{}</td><td>{}</td><td>{:.2}</td><td>{:.2} / {:.2} / {:.2} / {:.2}</td><td>{:.3e}</td><td>{} / {}</td><td>{:.1} ({:.1} / {:.1})</td></tr>",
+            "{:>7} {:>9} {:>12.2}   {:>6.2} / {:>6.2} / {:>6.2} / {:>6.2}   {:>10.3e}   {:>6} / {:<5}   {:.1} ({:.1} / {:.1})\n",
             r.case.preload,
             r.case.magnitude,
             1e3 * r.deflection,
@@ -744,11 +782,10 @@ fn write_outputs(
         )
         .unwrap();
     }
-    summary.push_str("</table>");
     summary.push_str(&fit_html);
-    write!(summary, "<p>Total {seconds:.1} s. The measured curves of the source are not available; the foam parameters are the study file's (see its comments for their origin). \
-         Where this agrees with the source: the dynamic stiffness rises with preload and with frequency (the Prony terms). Where it does not: the source measured a stiffness that falls as the magnitude grows; a hyperfoam stiffening in compression with Prony viscoelasticity gives the opposite (larger motions reach the stiffer part of the curve), and no choice of its parameters reverses that.</p>").unwrap();
-    let html = html_page(&escape(title), &summary, &figures);
+    write!(summary, "\n\nTotal {seconds:.1} s. The measured curves of the source are not available; the foam parameters are the study file's (see its comments for their origin). \
+         Where this agrees with the source: the dynamic stiffness rises with preload and with frequency (the Prony terms). Where it does not: the source measured a stiffness that falls as the magnitude grows; a hyperfoam stiffening in compression with Prony viscoelasticity gives the opposite (larger motions reach the stiffer part of the curve), and no choice of its parameters reverses that.").unwrap();
+    let html = html_page(title, &wrap_prose(&summary, 90), &figures);
     let p = out.join("report.html");
     write_atomic(&p, html.as_bytes()).map_err(io(&p))?;
     let json = serde_json::json!({
