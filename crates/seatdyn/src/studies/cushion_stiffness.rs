@@ -707,9 +707,9 @@ fn write_outputs(
                     format!("tau{} (s)", j / 2 + 1)
                 }
             };
-            write!(
+            writeln!(
                 fit_html,
-                "{name:<12} {:>12.4} {:>12.4} {:>12.4} {:>+9.1}%\n",
+                "{name:<12} {:>12.4} {:>12.4} {:>12.4} {:>+9.1}%",
                 fr.initial[k],
                 fr.fitted[k],
                 fr.truth[k],
@@ -763,9 +763,9 @@ fn write_outputs(
     for r in results {
         let at = |f: f64| r.f.iter().position(|&x| x >= f).map_or(f64::NAN, |i| r.modulus[i] / 1e3);
         let max_c = r.coupling.iter().skip(1).fold(0.0f64, |m, &e| m.max(e));
-        write!(
+        writeln!(
             summary,
-            "{:>7} {:>9} {:>12.2}   {:>6.2} / {:>6.2} / {:>6.2} / {:>6.2}   {:>10.3e}   {:>6} / {:<5}   {:.1} ({:.1} / {:.1})\n",
+            "{:>7} {:>9} {:>12.2}   {:>6.2} / {:>6.2} / {:>6.2} / {:>6.2}   {:>10.3e}   {:>6} / {:<5}   {:.1} ({:.1} / {:.1})",
             r.case.preload,
             r.case.magnitude,
             1e3 * r.deflection,
