@@ -855,6 +855,16 @@ fn study_cushion_stiffness_smoke_and_bad_input() {
     assert!(report.contains("Figure 2") && report.contains("Coupling error"), "report");
     let csv = std::fs::read_to_string(dir.join("o/dynamic-stiffness.csv")).unwrap();
     assert!(csv.starts_with("f_hz,K_400N_0.25ms2_n_per_m"), "{}", &csv[..80]);
+    // Resuming: a second run into the same folder reuses every finished case and writes
+    // the same numbers; a changed setting re-runs the cases.
+    let again = exe().arg("study").arg(&file).arg("--out").arg(dir.join("o")).output().unwrap();
+    let err = String::from_utf8_lossy(&again.stderr);
+    assert!(again.status.success() && err.matches("reused").count() == 8, "{err}");
+    assert_eq!(std::fs::read_to_string(dir.join("o/dynamic-stiffness.csv")).unwrap(), csv);
+    std::fs::write(&file, small.replace("seed = 1\n", "seed = 2\n")).unwrap();
+    let changed = exe().arg("study").arg(&file).arg("--out").arg(dir.join("o")).output().unwrap();
+    assert!(String::from_utf8_lossy(&changed.stderr).matches("reused").count() == 0);
+    std::fs::write(&file, &small).unwrap();
 
     let msh = dir.join("bad.msh");
     // One tet, inverted (nodes 2 and 1 swapped), with both faces named.

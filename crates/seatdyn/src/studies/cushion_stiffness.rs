@@ -370,13 +370,23 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<(), Failure> {
         q.max_aspect_ratio,
         cases.len()
     );
+    let cache = out.join("cases");
+    std::fs::create_dir_all(&cache).map_err(|e| Failure { code: 1, message: format!("{}: {e}", cache.display()) })?;
     let results: Vec<CaseResult> = cases
         .par_iter()
         .map(|&c| {
+            let file = cache.join(format!("{}N-{}ms2.json", c.preload, c.magnitude));
+            let key = case_key(setup, c);
+            if let Some(r) = read_case(&file, &key, c) {
+                eprintln!("case {:>4} N {:>5} m/s^2: reused {}", c.preload, c.magnitude, file.display());
+                return Ok(r);
+            }
             let r = run_case(setup, c).map_err(|e| Failure {
                 code: 1,
                 message: format!("case {} N, {} m/s^2: {e}", c.preload, c.magnitude),
             })?;
+            write_case(&file, &key, &r)
+                .map_err(|e| Failure { code: 1, message: format!("{}: {e}", file.display()) })?;
             eprintln!(
                 "case {:>4} N {:>5} m/s^2: static deflection {:.1} mm, {:.1} s",
                 c.preload,
@@ -392,6 +402,72 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<(), Failure> {
         _ => None,
     };
     write_outputs(setup, &results, fit.as_ref(), title, out, png, started.elapsed().as_secs_f64())
+}
+
+/// Everything a case's result depends on, as text: a cached result is reused only when
+/// its key is equal (a resumed study re-runs exactly the cases that are missing or
+/// whose settings changed).
+fn case_key(s: &Setup, c: Case) -> String {
+    let mesh_sum: f64 = s.mesh.nodes.iter().map(|x| x[0] + 2.0 * x[1] + 3.0 * x[2]).sum();
+    format!(
+        "v1 mesh {} {} {:e} foam {:?} prony {:?} sprung {:?} preload {} steps of {} s, run {} s at {} Hz, band {:?}, seed {}, {:?} degree {} substeps {} rtol {:e} nperseg {} case {} N {} m/s2",
+        s.mesh.nodes.len(),
+        s.mesh.tets.len(),
+        mesh_sum,
+        s.foam.terms(),
+        s.prony.terms(),
+        s.sprung,
+        s.preload_steps,
+        s.preload_step_time,
+        s.duration,
+        s.fs,
+        s.band,
+        s.seed,
+        s.scheme,
+        s.extrapolation,
+        s.fe_substeps,
+        s.rtol,
+        s.nperseg,
+        c.preload,
+        c.magnitude
+    )
+}
+
+/// Writes a finished case (temp file + rename).
+fn write_case(file: &Path, key: &str, r: &CaseResult) -> std::io::Result<()> {
+    let json = serde_json::json!({
+        "key": key,
+        "deflection": r.deflection, "f": r.f, "modulus": r.modulus, "phase": r.phase, "coherence": r.coherence,
+        "platform": r.platform, "force": r.force, "coupling": r.coupling, "seconds": r.seconds,
+        "newton_iterations": r.newton_iterations, "factorizations": r.factorizations,
+        "assembly_s": r.assembly_s, "solve_s": r.solve_s,
+    });
+    write_atomic(file, json.to_string().as_bytes())
+}
+
+/// A cached case, if present, readable and made with the same key.
+fn read_case(file: &Path, key: &str, case: Case) -> Option<CaseResult> {
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(file).ok()?).ok()?;
+    if v["key"].as_str()? != key {
+        return None;
+    }
+    let vec = |k: &str| -> Option<Vec<f64>> { v[k].as_array()?.iter().map(|x| x.as_f64()).collect() };
+    Some(CaseResult {
+        case,
+        deflection: v["deflection"].as_f64()?,
+        f: vec("f")?,
+        modulus: vec("modulus")?,
+        phase: vec("phase")?,
+        coherence: vec("coherence")?,
+        platform: vec("platform")?,
+        force: vec("force")?,
+        coupling: vec("coupling")?,
+        seconds: v["seconds"].as_f64()?,
+        newton_iterations: v["newton_iterations"].as_u64()? as usize,
+        factorizations: v["factorizations"].as_u64()? as usize,
+        assembly_s: v["assembly_s"].as_f64()?,
+        solve_s: v["solve_s"].as_f64()?,
+    })
 }
 
 /// The outcome of the calibration.
