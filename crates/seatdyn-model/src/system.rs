@@ -620,6 +620,18 @@ impl System {
         }
     }
 
+    /// Replaces the track of the force excitation on node `node` (the first one there),
+    /// so that a co-simulation master can drive it; false if the node has none.
+    pub fn set_node_force(&mut self, node: usize, track: Track) -> bool {
+        match self.forces.iter_mut().find(|(n, _)| *n == node) {
+            Some(f) => {
+                f.1 = track;
+                true
+            }
+            None => false,
+        }
+    }
+
     /// True if node `node` has prescribed motion (a base).
     pub fn is_base(&self, node: usize) -> bool {
         matches!(self.slots[node], Slot::Base(_))

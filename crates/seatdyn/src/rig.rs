@@ -132,3 +132,101 @@ impl InputOde for SprungIndenter {
         out[1] = y[0];
     }
 }
+
+/// A seatdyn-model system as a co-simulation unit: the coupling force `F` (the one
+/// input, N) acts as `sign·F` on each listed node through that node's force
+/// excitation (whose track is replaced every communication step by the quadratic
+/// through the input at the start, middle and end of the step, exact for the master's
+/// extrapolation polynomials of degree ≤ 2); the outputs are node displacements
+/// relative to the start plus an offset each, m. This is how the lumped suspension and
+/// occupant meet the FE cushion (the seat model study 2 proposes as its next step).
+pub struct ModelUnit {
+    pub system: seatdyn_model::System,
+    y: Vec<f64>,
+    t: f64,
+    h: f64,
+    loads: Vec<(usize, f64)>,
+    /// `(state index, value at the start, offset)` per output.
+    outputs: Vec<(usize, f64, f64)>,
+    pub options: seatdyn_solve::Options,
+    pub stats: seatdyn_solve::Stats,
+}
+
+impl ModelUnit {
+    /// `loads`: `(node, sign)`, each node with a force excitation in the model;
+    /// `outputs`: `(node, offset)`, mass nodes. Starts at `(t0, y0)`.
+    pub fn new(
+        system: seatdyn_model::System,
+        t0: f64,
+        y0: Vec<f64>,
+        loads: Vec<(usize, f64)>,
+        outputs: Vec<(usize, f64)>,
+        options: seatdyn_solve::Options,
+    ) -> Result<ModelUnit, String> {
+        let mut outs = Vec::new();
+        for (node, offset) in outputs {
+            let (ix, _) = system.mass_state(node).ok_or(format!("output node {node} is not a mass node"))?;
+            outs.push((ix, y0[ix], offset));
+        }
+        let mut unit =
+            ModelUnit { system, y: y0, t: t0, h: 0.0, loads, outputs: outs, options, stats: Default::default() };
+        for &(node, _) in &unit.loads.clone() {
+            if !unit.system.set_node_force(node, Track::Polynomial([0.0; 3])) {
+                return Err(format!("load node {node} has no force excitation to drive"));
+            }
+        }
+        Ok(unit)
+    }
+
+    pub fn state(&self) -> &[f64] {
+        &self.y
+    }
+}
+
+impl Subsystem for ModelUnit {
+    fn n_inputs(&self) -> usize {
+        1
+    }
+    fn n_outputs(&self) -> usize {
+        self.outputs.len()
+    }
+    fn time(&self) -> f64 {
+        self.t
+    }
+    fn outputs(&self, out: &mut [f64]) {
+        for (o, &(ix, y0, offset)) in out.iter_mut().zip(&self.outputs) {
+            *o = self.y[ix] - y0 + offset;
+        }
+    }
+    fn advance(&mut self, h: f64, inputs: &dyn Fn(f64, &mut [f64])) -> Result<(), String> {
+        let (t0, t1, t2) = (self.t, self.t + 0.5 * h, self.t + h);
+        let mut u = [0.0];
+        let mut at = |t: f64| {
+            inputs(t, &mut u);
+            u[0]
+        };
+        let (f0, f1, f2) = (at(t0), at(t1), at(t2));
+        // Newton form, then monomial coefficients in absolute time.
+        let b = (f1 - f0) / (t1 - t0);
+        let c = ((f2 - f1) / (t2 - t1) - b) / (t2 - t0);
+        let coef = [f0 - b * t0 + c * t0 * t1, b - c * (t0 + t1), c];
+        for &(node, sign) in &self.loads {
+            self.system.set_node_force(node, Track::Polynomial(coef.map(|x| sign * x)));
+        }
+        let mut t = self.t;
+        seatdyn_solve::integrate(
+            &self.system,
+            seatdyn_solve::Method::Dopri5,
+            &mut t,
+            &mut self.y,
+            t2,
+            &self.options,
+            &mut self.h,
+            &mut self.stats,
+            |_| {},
+        )
+        .map_err(|e| e.to_string())?;
+        self.t = t2;
+        Ok(())
+    }
+}
