@@ -7,21 +7,15 @@
 use seatdyn::studies::cushion_stiffness::{run_case, Case, Setup};
 use seatdyn_cosim::Scheme;
 use seatdyn_fe::mesh::block;
-use seatdyn_fe::{Analysis, Cushion, Hyperfoam, Indenter, OgdenTerm, Prony, PronyTerm, Support};
+use seatdyn_fe::testing::study_foam;
+use seatdyn_fe::{Analysis, Cushion, Indenter, Prony, Support};
 use std::time::Instant;
-
-fn foam() -> Hyperfoam {
-    Hyperfoam::new(vec![
-        OgdenTerm { mu: 7.0e3, alpha: 4.0, beta: 0.0 },
-        OgdenTerm { mu: 1.5e3, alpha: -2.0, beta: 0.0 },
-    ])
-    .expect("foam")
-}
 
 fn preload(size: f64) {
     let t0 = Instant::now();
     let mesh = block(0.4, 0.4, 0.08, size).expect("mesh");
-    let mut c = Cushion::new(&mesh, foam(), Prony::default(), Support::Glued, Analysis::QuasiStatic).expect("cushion");
+    let mut c =
+        Cushion::new(&mesh, study_foam().0, Prony::default(), Support::Glued, Analysis::QuasiStatic).expect("cushion");
     let setup = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
     let (mut iterations, mut factorizations) = (0, 0);
@@ -43,10 +37,11 @@ fn preload(size: f64) {
 }
 
 fn dynamic(size: f64, duration: f64) {
+    let (foam, prony) = study_foam();
     let setup = Setup {
         mesh: block(0.4, 0.4, 0.08, size).expect("mesh"),
-        foam: foam(),
-        prony: Prony::new(vec![PronyTerm { g: 0.25, tau: 0.02 }, PronyTerm { g: 0.15, tau: 0.2 }]).expect("prony"),
+        foam,
+        prony,
         sprung: None,
         preload_steps: 8,
         preload_step_time: 5.0,

@@ -165,11 +165,12 @@ pub struct Cushion {
     tangents: Vec<[f64; 144]>,
     pub options: NewtonOptions,
     timing: Timing,
-    top_area: f64,
     /// The downward plate force of the last force-controlled step, N.
     load: Option<f64>,
     /// Value positions of the diagonal, for the inertia term.
     diagonal: Vec<usize>,
+    /// Value positions of the plate's row and column, cleared when the plate is held.
+    plate_entries: Vec<usize>,
     rig: PlateRig,
     /// The unknowns' increment over the last step and its length, for the predictor.
     last_increment: Option<(Vec<f64>, f64)>,
@@ -280,6 +281,10 @@ impl Cushion {
             })
             .collect();
         let diagonal = (0..n_eq).map(|i| pattern.position(i, i).expect("diagonal in pattern")).collect();
+        let plate_entries = (0..n_eq)
+            .filter_map(|i| Some([pattern.position(i, plate)?, pattern.position(plate, i).expect("symmetric pattern")]))
+            .flatten()
+            .collect();
         let mut mass = vec![0.0; n_eq];
         if let Analysis::Dynamic { density } = analysis {
             for e in 0..conn.len() {
@@ -290,7 +295,6 @@ impl Cushion {
                 }
             }
         }
-        let top_area = face_area(mesh, top);
         let element_dofs = conn.iter().map(|t| std::array::from_fn(|k| dofs[3 * t[k / 3] + k % 3])).collect();
         let ne = conn.len();
         let state = State { t: 0.0, x: vec![0.0; n_eq], v: vec![0.0; n_eq], a: vec![0.0; n_eq], base: 0.0 };
@@ -314,9 +318,9 @@ impl Cushion {
             tangents: vec![[0.0; 144]; ne],
             options: NewtonOptions::default(),
             timing: Timing::default(),
-            top_area,
             load: None,
             diagonal,
+            plate_entries,
             rig: PlateRig::default(),
             last_increment: None,
             predictor: true,
@@ -357,11 +361,6 @@ impl Cushion {
     /// Platform (bottom plate) displacement, m.
     pub fn base_position(&self) -> f64 {
         self.state.base
-    }
-
-    /// Area of the top face in the reference configuration, m².
-    pub fn top_area(&self) -> f64 {
-        self.top_area
     }
 
     pub fn timing(&self) -> Timing {
@@ -679,19 +678,11 @@ impl Cushion {
         if prescribed {
             residual[self.plate] = 0.0;
             if with_tangent {
-                let p = self.plate;
-                // Zero row and column p; the pattern is symmetric, so visit column p and
-                // clear the mirrored entries through their positions.
-                for i in 0..self.n_eq {
-                    if let Some(k) = self.pattern.position(i, p) {
-                        let values = self.pattern.values_mut();
-                        values[k] = 0.0;
-                        let m = self.pattern.position(p, i).expect("symmetric pattern");
-                        self.pattern.values_mut()[m] = 0.0;
-                    }
+                let values = self.pattern.values_mut();
+                for &k in &self.plate_entries {
+                    values[k] = 0.0;
                 }
-                let d = self.diagonal[p];
-                self.pattern.values_mut()[d] = 1.0;
+                values[self.diagonal[self.plate]] = 1.0;
             }
         }
         self.timing.assembly += asm_start.elapsed().as_secs_f64();
@@ -712,30 +703,6 @@ fn norm2(v: &[f64]) -> f64 {
 /// Sorting key that puts the node nearest the origin corner first.
 fn key(x: &[f64; 3]) -> f64 {
     x[0] + x[1]
-}
-
-/// Total area of the boundary triangles whose nodes all lie in `set`, m².
-fn face_area(mesh: &Mesh, set: &[usize]) -> f64 {
-    let mut in_set = vec![false; mesh.nodes.len()];
-    for &n in set {
-        in_set[n] = true;
-    }
-    let mut faces: std::collections::HashMap<[usize; 3], usize> = std::collections::HashMap::new();
-    for t in &mesh.tets {
-        for skip in 0..4 {
-            let mut f: Vec<usize> = (0..4).filter(|&i| i != skip).map(|i| t[i]).collect();
-            f.sort_unstable();
-            *faces.entry([f[0], f[1], f[2]]).or_insert(0) += 1;
-        }
-    }
-    faces
-        .iter()
-        .filter(|(f, &c)| c == 1 && f.iter().all(|&n| in_set[n]))
-        .map(|(f, _)| {
-            let p = f.map(|n| nalgebra::Vector3::from(mesh.nodes[n]));
-            0.5 * (p[1] - p[0]).cross(&(p[2] - p[0])).norm()
-        })
-        .sum()
 }
 
 #[cfg(test)]

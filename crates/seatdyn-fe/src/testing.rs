@@ -1,4 +1,4 @@
-//! Meshes shared by this crate's tests (not part of the API).
+//! Meshes and materials shared by the tests and benchmarks (not part of the API).
 
 use crate::mesh::{block, Mesh};
 
@@ -21,4 +21,18 @@ pub fn distorted_block() -> Mesh {
     }
     mesh.validate().unwrap();
     mesh
+}
+
+/// The study 2 file's foam (hyperfoam mu = 7 / 1.5 kPa, alpha = 4 / -2, beta = 0;
+/// Prony g = 0.25 / 0.15, tau = 0.02 / 0.2 s), shared by tests and benchmarks.
+pub fn study_foam() -> (crate::Hyperfoam, crate::Prony) {
+    use crate::{Hyperfoam, OgdenTerm, Prony, PronyTerm};
+    let foam = Hyperfoam::new(vec![
+        OgdenTerm { mu: 7.0e3, alpha: 4.0, beta: 0.0 },
+        OgdenTerm { mu: 1.5e3, alpha: -2.0, beta: 0.0 },
+    ])
+    .expect("valid foam");
+    let prony =
+        Prony::new(vec![PronyTerm { g: 0.25, tau: 0.02 }, PronyTerm { g: 0.15, tau: 0.2 }]).expect("valid series");
+    (foam, prony)
 }

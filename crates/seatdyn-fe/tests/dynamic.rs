@@ -5,17 +5,12 @@
 
 use nalgebra::Complex;
 use seatdyn_fe::mesh::block;
-use seatdyn_fe::{Analysis, Cushion, Hyperfoam, Indenter, OgdenTerm, Prony, PronyTerm, Support};
+use seatdyn_fe::{Analysis, Cushion, Indenter, Support};
 
 #[test]
 fn column_transmits_force_as_a_viscoelastic_rod() {
     let (a, h, rho) = (0.02 * 0.02, 0.16, 50.0);
-    let foam = Hyperfoam::new(vec![
-        OgdenTerm { mu: 7.0e3, alpha: 4.0, beta: 0.0 },
-        OgdenTerm { mu: 1.5e3, alpha: -2.0, beta: 0.0 },
-    ])
-    .unwrap();
-    let prony = Prony::new(vec![PronyTerm { g: 0.25, tau: 0.02 }, PronyTerm { g: 0.15, tau: 0.2 }]).unwrap();
+    let (foam, prony) = seatdyn_fe::testing::study_foam();
     let mesh = block(0.02, 0.02, h, 0.01).unwrap();
     let mut c =
         Cushion::new(&mesh, foam.clone(), prony.clone(), Support::Glued, Analysis::Dynamic { density: rho }).unwrap();

@@ -168,14 +168,13 @@ impl ModelUnit {
             let (ix, _) = system.mass_state(node).ok_or(format!("output node {node} is not a mass node"))?;
             outs.push((ix, y0[ix], offset));
         }
-        let mut unit =
-            ModelUnit { system, y: y0, t: t0, h: 0.0, loads, outputs: outs, options, stats: Default::default() };
-        for &(node, _) in &unit.loads.clone() {
-            if !unit.system.set_node_force(node, Track::Polynomial([0.0; 3])) {
+        let mut system = system;
+        for &(node, _) in &loads {
+            if !system.set_node_force(node, Track::Polynomial([0.0; 3])) {
                 return Err(format!("load node {node} has no force excitation to drive"));
             }
         }
-        Ok(unit)
+        Ok(ModelUnit { system, y: y0, t: t0, h: 0.0, loads, outputs: outs, options, stats: Default::default() })
     }
 
     pub fn state(&self) -> &[f64] {

@@ -11,17 +11,11 @@ use nalgebra::Complex;
 use seatdyn::studies::cushion_stiffness::{run_case, Case, Setup};
 use seatdyn_cosim::Scheme;
 use seatdyn_fe::mesh::block;
-use seatdyn_fe::{Hyperfoam, OgdenTerm, Prony, PronyTerm};
 
 #[test]
 fn small_amplitude_dynamic_stiffness_matches_linear_viscoelasticity() {
     let (a, h) = (0.2 * 0.2, 0.08);
-    let foam = Hyperfoam::new(vec![
-        OgdenTerm { mu: 7.0e3, alpha: 4.0, beta: 0.0 },
-        OgdenTerm { mu: 1.5e3, alpha: -2.0, beta: 0.0 },
-    ])
-    .unwrap();
-    let prony = Prony::new(vec![PronyTerm { g: 0.25, tau: 0.02 }, PronyTerm { g: 0.15, tau: 0.2 }]).unwrap();
+    let (foam, prony) = seatdyn_fe::testing::study_foam();
     let setup = Setup {
         mesh: block(0.2, 0.2, h, 0.04).unwrap(),
         foam: foam.clone(),

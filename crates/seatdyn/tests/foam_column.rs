@@ -4,7 +4,7 @@
 //! must move as the mass on the FE block (monolithic Newmark solve, fine step).
 
 use seatdyn_fe::mesh::block;
-use seatdyn_fe::{Analysis, Cushion, Hyperfoam, Indenter, OgdenTerm, PlateRig, Prony, PronyTerm, Support};
+use seatdyn_fe::{Analysis, Cushion, Indenter, PlateRig, Support};
 use seatdyn_model::simulate::{prepare, RunOptions};
 use seatdyn_model::Model;
 use std::path::Path;
@@ -55,12 +55,7 @@ fn foam_column_moves_as_the_glued_fe_block() {
     let x = out.channel("indenter.x").unwrap();
 
     // The FE block: relaxed under the weight, then the same platform motion.
-    let foam = Hyperfoam::new(vec![
-        OgdenTerm { mu: 7.0e3, alpha: 4.0, beta: 0.0 },
-        OgdenTerm { mu: 1.5e3, alpha: -2.0, beta: 0.0 },
-    ])
-    .unwrap();
-    let prony = Prony::new(vec![PronyTerm { g: 0.25, tau: 0.02 }, PronyTerm { g: 0.15, tau: 0.2 }]).unwrap();
+    let (foam, prony) = seatdyn_fe::testing::study_foam();
     let mut c = Cushion::new(&block(0.2, 0.2, 0.08, 0.04).unwrap(), foam, prony, Support::Glued, Analysis::QuasiStatic)
         .unwrap();
     for k in 1..=6 {

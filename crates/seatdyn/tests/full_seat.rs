@@ -6,7 +6,7 @@
 use seatdyn::rig::{CushionUnit, ModelUnit};
 use seatdyn_cosim::{run, Scheme, Settings};
 use seatdyn_fe::mesh::block;
-use seatdyn_fe::{Analysis, Cushion, Hyperfoam, Indenter, OgdenTerm, Prony, PronyTerm, Support};
+use seatdyn_fe::{Analysis, Cushion, Indenter, Support};
 use seatdyn_model::simulate::{prepare, RunOptions};
 use seatdyn_model::Model;
 use std::path::Path;
@@ -86,12 +86,7 @@ fn fe_cushion_cosimulated_with_the_lumped_seat_matches_the_monolithic_model() {
     let x_mono = out.channel("occupant.x").unwrap();
     let pan_mono = out.channel("pan.x").unwrap();
 
-    let foam = Hyperfoam::new(vec![
-        OgdenTerm { mu: 7.0e3, alpha: 4.0, beta: 0.0 },
-        OgdenTerm { mu: 1.5e3, alpha: -2.0, beta: 0.0 },
-    ])
-    .unwrap();
-    let prony = Prony::new(vec![PronyTerm { g: 0.25, tau: 0.02 }, PronyTerm { g: 0.15, tau: 0.2 }]).unwrap();
+    let (foam, prony) = seatdyn_fe::testing::study_foam();
     let mut c =
         Cushion::new(&block(0.4, 0.4, 0.08, 0.1).unwrap(), foam, prony, Support::Glued, Analysis::QuasiStatic).unwrap();
     for k in 1..=6 {

@@ -175,9 +175,7 @@ fn positive(r: &Reader, key: &str, dim: Dim, default: Option<f64>) -> Result<f64
 
 /// Reads the study file's cushion, foam, rig and co-simulation tables.
 fn read_study(root: &Reader, dir: &Path, fname: &str) -> Result<Study, Failure> {
-    let need = |key: &str| -> Result<Reader, Failure> {
-        root.table(key)?.ok_or_else(|| bad(format!("{fname}: missing table [{key}]")))
-    };
+    let need = |key: &str| super::need(root, fname, key);
     let title = need("study")?.req_string("title")?;
     let c = need("cushion")?;
     let mesh_err = |e: seatdyn_fe::MeshError| Failure::from(c.err("shape", format!("{e}")));
@@ -542,10 +540,11 @@ fn calibrate(setup: &Setup, cfg: &FitConfig, block: Block, results: &[CaseResult
     let mut preloads: Vec<f64> = targets.iter().map(|t| t.preload).collect();
     preloads.sort_by(f64::total_cmp);
     let preload = preloads[preloads.len() / 2];
-    let lam0 = foam_fit::relaxed_stretch(&foam, &prony, block, preload)
+    let col = foam_fit::column(&foam, &prony, block);
+    let lam0 = foam_fit::relaxed_stretch(&col, preload)
         .ok_or_else(|| Failure { code: 1, message: "fit: the fitted foam cannot carry the preload".into() })?;
     let f = &results.iter().find(|r| r.case.preload == preload && r.case.magnitude == lowest).expect("target case").f;
-    let model_modulus = f.iter().map(|&f| foam_fit::dynamic_stiffness(&foam, &prony, block, lam0, f).norm()).collect();
+    let model_modulus = f.iter().map(|&f| foam_fit::dynamic_stiffness(&col, lam0, f).norm()).collect();
     let fitted_setup = Setup { foam, prony, mesh: setup.mesh.clone(), ..*setup };
     let validation = run_case(&fitted_setup, Case { preload, magnitude: lowest })
         .map_err(|e| Failure { code: 1, message: format!("fit validation run: {e}") })?;

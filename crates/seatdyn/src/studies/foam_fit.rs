@@ -22,8 +22,9 @@ pub struct Block {
     pub thickness: f64,
 }
 
-/// The column element with the same foam (its `S0` is the uniaxial-strain stress).
-fn column(foam: &Hyperfoam, prony: &Prony, block: Block) -> FoamColumn {
+/// The column element with the same foam (its `S0` is the uniaxial-strain stress): the
+/// reduced model, built once per parameter set.
+pub fn column(foam: &Hyperfoam, prony: &Prony, block: Block) -> FoamColumn {
     FoamColumn {
         area: block.area,
         thickness: block.thickness,
@@ -37,9 +38,8 @@ fn column(foam: &Hyperfoam, prony: &Prony, block: Block) -> FoamColumn {
 
 /// The relaxed stretch that carries `preload` (N), by bisection on (0, 1]; `None` if
 /// the foam cannot carry it before crushing to 1 % of its thickness.
-pub fn relaxed_stretch(foam: &Hyperfoam, prony: &Prony, block: Block, preload: f64) -> Option<f64> {
-    let col = column(foam, prony, block);
-    let force = |lam: f64| -block.area * lam * col.long_term() * col.elastic(lam).0;
+pub fn relaxed_stretch(col: &FoamColumn, preload: f64) -> Option<f64> {
+    let force = |lam: f64| -col.area * lam * col.long_term() * col.elastic(lam).0;
     let (mut lo, mut hi) = (0.01, 1.0);
     if force(lo) < preload {
         return None;
@@ -57,15 +57,15 @@ pub fn relaxed_stretch(foam: &Hyperfoam, prony: &Prony, block: Block, preload: f
 
 /// Small-amplitude dynamic stiffness at `f` (Hz) about the relaxed preload, N/m
 /// (force on the indenter over platform displacement, both positive in compression).
-pub fn dynamic_stiffness(foam: &Hyperfoam, prony: &Prony, block: Block, lam0: f64, f: f64) -> Complex<f64> {
+pub fn dynamic_stiffness(col: &FoamColumn, lam0: f64, f: f64) -> Complex<f64> {
     let w = 2.0 * std::f64::consts::PI * f;
-    let g_inf = prony.long_term();
-    let g_star = prony.terms().iter().fold(Complex::new(g_inf, 0.0), |acc, p| {
-        let iwt = Complex::new(0.0, w * p.tau);
-        acc + p.g * iwt / (1.0 + iwt)
+    let g_inf = col.long_term();
+    let g_star = col.g.iter().zip(&col.tau).fold(Complex::new(g_inf, 0.0), |acc, (&g, &tau)| {
+        let iwt = Complex::new(0.0, w * tau);
+        acc + g * iwt / (1.0 + iwt)
     });
-    let (s0, ds0, _) = column(foam, prony, block).elastic(lam0);
-    (block.area / block.thickness) * (g_inf * s0 + lam0 * ds0 * g_star)
+    let (s0, ds0, _) = col.elastic(lam0);
+    (col.area / col.thickness) * (g_inf * s0 + lam0 * ds0 * g_star)
 }
 
 /// The parameter vector `[μ_1, α_1, …, μ_N, α_N, g_1, τ_1, …, g_M, τ_M]` (β kept) as
@@ -107,16 +107,14 @@ pub fn misfit(x: &[f64], betas: &[f64], n_prony: usize, block: Block, targets: &
     let Some((foam, prony)) = from_vector(x, betas, n_prony) else {
         return BAD;
     };
+    let col = column(&foam, &prony, block);
     let mut sum = 0.0;
     for t in targets {
-        let Some(lam0) = relaxed_stretch(&foam, &prony, block, t.preload) else {
+        let Some(lam0) = relaxed_stretch(&col, t.preload) else {
             return BAD;
         };
         let dynamic: f64 =
-            t.f.iter()
-                .zip(&t.k)
-                .map(|(&f, &k)| (dynamic_stiffness(&foam, &prony, block, lam0, f) / k).ln().norm_sqr())
-                .sum();
+            t.f.iter().zip(&t.k).map(|(&f, &k)| (dynamic_stiffness(&col, lam0, f) / k).ln().norm_sqr()).sum();
         let deflection = ((1.0 - lam0) * block.thickness / t.deflection).ln();
         sum += dynamic / t.f.len().max(1) as f64 + deflection * deflection;
     }
@@ -142,23 +140,19 @@ mod tests {
         .unwrap();
         let prony = Prony::new(vec![PronyTerm { g: 0.3, tau: 0.05 }]).unwrap();
         let b = Block { area: 0.16, thickness: 0.08 };
-        let lam = relaxed_stretch(&foam, &prony, b, 600.0).unwrap();
+        let col = column(&foam, &prony, b);
+        let lam = relaxed_stretch(&col, 600.0).unwrap();
         let dp = 1.0;
-        let l1 = relaxed_stretch(&foam, &prony, b, 600.0 + dp).unwrap();
-        let l0 = relaxed_stretch(&foam, &prony, b, 600.0 - dp).unwrap();
+        let l1 = relaxed_stretch(&col, 600.0 + dp).unwrap();
+        let l0 = relaxed_stretch(&col, 600.0 - dp).unwrap();
         let slope = 2.0 * dp / ((l0 - l1) * b.thickness);
-        let k0 = dynamic_stiffness(&foam, &prony, b, lam, 0.0);
+        let k0 = dynamic_stiffness(&col, lam, 0.0);
         assert!((k0.re - slope).abs() < 1e-5 * slope && k0.im == 0.0, "{k0} vs {slope}");
         // Round trip of the parameter vector.
         let x = to_vector(&foam, &prony);
         let (f2, p2) = from_vector(&x, &[0.0, 0.1], 1).unwrap();
         assert_eq!((f2, p2), (foam, prony));
-        assert!(relaxed_stretch(
-            &Hyperfoam::new(vec![OgdenTerm { mu: 1.0, alpha: 2.0, beta: 0.0 }]).unwrap(),
-            &Prony::default(),
-            b,
-            600.0
-        )
-        .is_none());
+        let weak = Hyperfoam::new(vec![OgdenTerm { mu: 1.0, alpha: 2.0, beta: 0.0 }]).unwrap();
+        assert!(relaxed_stretch(&column(&weak, &Prony::default(), b), 600.0).is_none());
     }
 }

@@ -7,6 +7,7 @@ pub mod pilot_cushion;
 pub mod suspension_seat;
 
 use crate::commands::{bad, Failure};
+use seatdyn_model::doc::Reader;
 use std::path::{Path, PathBuf};
 
 /// Finds a study file: a path as given, or `studies/NAME.toml` in the current folder
@@ -23,6 +24,11 @@ pub fn locate(name: &str) -> Result<PathBuf, Failure> {
     candidates.into_iter().find(|p| p.is_file()).ok_or_else(|| {
         bad(format!("no study `{name}`: give a study file or one of: suspension-seat, cushion-dynamic-stiffness, pilot-cushion-chaos"))
     })
+}
+
+/// The table `[key]` of a study file, or the error naming the file and the table.
+pub fn need<'a>(root: &Reader<'a>, file: &str, key: &str) -> Result<Reader<'a>, Failure> {
+    root.table(key)?.ok_or_else(|| bad(format!("{file}: missing table [{key}]")))
 }
 
 /// Runs the study named by its file.

@@ -59,9 +59,7 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<(), Failure> {
     let (src, dir) = read_source(file, "study file")?;
     let fname = src.file.clone();
     let root = src.root();
-    let need = |key: &str| -> Result<Reader, Failure> {
-        root.table(key)?.ok_or_else(|| bad(format!("{fname}: missing table [{key}]")))
-    };
+    let need = |key: &str| super::need(&root, &fname, key);
     let title = need("study")?.req_string("title")?;
     let body_t = need("body")?;
     let body = Model::load(&dir.join(body_t.req_string("model")?))?;

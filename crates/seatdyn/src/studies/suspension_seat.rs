@@ -155,9 +155,7 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<(), Failure> {
     let (src, dir) = read_source(file, "study file")?;
     let fname = src.file.clone();
     let root = src.root();
-    let need = |key: &str| -> Result<Reader, Failure> {
-        root.table(key)?.ok_or_else(|| bad(format!("{fname}: missing table [{key}]")))
-    };
+    let need = |key: &str| super::need(&root, &fname, key);
     let title = need("study")?.req_string("title")?;
     let seat_t = need("seat")?;
     let seat = section(&seat_t, &dir)?;
