@@ -1,8 +1,8 @@
 """Study 4 pilot-cushion model (models/pilot-cushion-5dof.toml, cushion law in kN/mm)
-with scipy solve_ivp DOP853: 300 transient + 100 sampled forcing periods at one beta1,
-the work of one point of the orbit diagram. Prints seconds per point.
+with scipy solve_ivp: 300 transient + 100 sampled forcing periods at one beta1, the
+work of one point of the orbit diagram. Prints seconds per point.
 
-usage: python3 pilot_scipy.py RTOL
+usage: python3 pilot_scipy.py RTOL [METHOD]   (METHOD: DOP853, the default, or Radau)
 """
 import sys
 import time
@@ -33,9 +33,27 @@ def rhs(t, y, b1):
             (f4c - fc + F0 * np.sin(2 * np.pi * f * t)) / mc]
 
 
+def jac(t, y, b1):
+    """The exact Jacobian (given to Radau, as seatdyn's model provides its own)."""
+    j = np.zeros((10, 10))
+    j[:5, 5:] = np.eye(5)
+    m = np.array([m1, m2, m3, m4, mc])
+    for (a, b, k, c) in [(0, 1, k1, c1), (1, 2, k2, c2), (2, 3, k3, c3), (1, 3, k5, c5), (3, 4, k4, c4)]:
+        for (r, s) in [(a, 1.0), (b, -1.0)]:
+            j[5 + r, a] -= s * k / m[r]
+            j[5 + r, b] += s * k / m[r]
+            j[5 + r, 5 + a] -= s * c / m[r]
+            j[5 + r, 5 + b] += s * c / m[r]
+    j[9, 4] -= (a1 + 3 * b1 * 1e12 * y[4] ** 2) / mc
+    return j
+
+
 rtol = float(sys.argv[1]) if len(sys.argv) > 1 else 1e-6
+method = sys.argv[2] if len(sys.argv) > 2 else "DOP853"
+extra = {"jac": jac} if method == "Radau" else {}
 T = 1 / f
 t0 = time.perf_counter()
-sol = solve_ivp(rhs, (0, 400 * T), np.zeros(10), method="DOP853", rtol=rtol, atol=1e-12, args=(0.25,), t_eval=(300 + np.arange(100)) * T)
+sol = solve_ivp(rhs, (0, 400 * T), np.zeros(10), method=method, rtol=rtol, atol=1e-12, args=(0.25,),
+                t_eval=(300 + np.arange(100)) * T, **extra)
 el = time.perf_counter() - t0
-print(f"scipy_seconds_per_point {el:.3f}  (rhs evaluations {sol.nfev}, m1 section spread {np.ptp(sol.y[0]):.3e} m)")
+print(f"scipy_{method}_seconds_per_point {el:.3f}  (rhs evaluations {sol.nfev}, m1 section spread {np.ptp(sol.y[0]):.3e} m)")

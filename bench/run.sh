@@ -56,21 +56,25 @@ st=$(best_of 3 $bin study suspension-seat --out "$out/study")
 echo "seatdyn study suspension-seat ${st} s (2 cores)"
 
 echo
-echo "== dynamics: Lorenz largest exponent; study 4 orbit diagram (400 beta1 values, 300 + 100 periods) vs scipy DOP853 per point"
+echo "== dynamics: Lorenz largest exponent; study 4 orbit diagram (400 beta1 values, 300 + 100 periods) vs scipy per point"
 target/release/dynamics_bench
 s=$(date +%s.%N)
 $bin bifurcation models/pilot-cushion-5dof.toml --param cushion.beta1 --from 0 --to 0.8 --steps 399 --channel m1 --samples 100 --rtol 1e-6 --out "$out/bif" >/dev/null
 e=$(date +%s.%N)
-echo "seatdyn bifurcation, 400 values, 2 cores: $(python3 -c "print(round($e - $s, 2))") s"
-s=$(date +%s.%N)
-RAYON_NUM_THREADS=1 $bin bifurcation models/pilot-cushion-5dof.toml --param cushion.beta1 --from 0.25 --to 0.26 --steps 3 --channel m1 --samples 100 --rtol 1e-6 --out "$out/bif1" >/dev/null
-e=$(date +%s.%N)
-per=$(python3 -c "print(($e - $s) / 4)")
-echo "seatdyn per point (one thread): $per s"
-py=$(python3 bench/pilot_scipy.py 1e-6)
-echo "$py"
-sp=$(echo "$py" | awk '{print $2}')
-python3 -c "print('ratio scipy/seatdyn per point: %.0fx' % ($sp/$per))"
+echo "seatdyn bifurcation (the model's radau5), 400 values, 2 cores: $(python3 -c "print(round($e - $s, 2))") s"
+for m in radau5 dop853; do
+  s=$(date +%s.%N)
+  RAYON_NUM_THREADS=1 $bin bifurcation models/pilot-cushion-5dof.toml --method $m --param cushion.beta1 --from 0.25 --to 0.26 --steps 7 --channel m1 --samples 100 --rtol 1e-6 --out "$out/bif1" >/dev/null
+  e=$(date +%s.%N)
+  declare "per_$m=$(python3 -c "print(($e - $s) / 8)")"
+done
+echo "seatdyn per point (one thread): radau5 $per_radau5 s, dop853 $per_dop853 s"
+for m in DOP853 Radau; do
+  py=$(python3 bench/pilot_scipy.py 1e-6 $m)
+  echo "$py"
+  sp=$(echo "$py" | awk '{print $2}')
+  python3 -c "print('ratio scipy $m / seatdyn radau5 per point: %.0fx' % ($sp/$per_radau5))"
+done
 st=$(best_of 1 $bin study pilot-cushion-chaos --out "$out/study4")
 echo "seatdyn study pilot-cushion-chaos ${st} s (2 cores)"
 

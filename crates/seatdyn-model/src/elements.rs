@@ -215,7 +215,7 @@ impl Law {
         match self {
             Law::Spring { k, l0 } => k * (u - l0),
             Law::Damper { c } => c * v,
-            Law::Polynomial { terms } => terms.iter().map(|&(p, k)| k * u.powi(p)).sum(),
+            Law::Polynomial { terms } => terms.iter().map(|&(p, k)| k * int_pow(u, p)).sum(),
             Law::BoucWen { a, gamma, beta, n, kappa } => {
                 let r = z[0];
                 let ar = r.abs();
@@ -286,7 +286,7 @@ impl Law {
             Law::Spring { k, .. } => j.f_u = *k,
             Law::Damper { c } => j.f_v = *c,
             Law::Polynomial { terms } => {
-                j.f_u = terms.iter().map(|&(p, k)| if p == 0 { 0.0 } else { k * p as f64 * u.powi(p - 1) }).sum()
+                j.f_u = terms.iter().map(|&(p, k)| if p == 0 { 0.0 } else { k * p as f64 * int_pow(u, p - 1) }).sum()
             }
             Law::BoucWen { a, gamma, beta, n, kappa } => {
                 let r = z[0];
@@ -419,6 +419,19 @@ impl Law {
             Law::Friction { model: FrictionModel::StickSlip, .. } => 1,
             _ => 0,
         }
+    }
+}
+
+/// `u^p` for the small integer powers of polynomial laws, without the library call
+/// `powi` makes for a power known only at run time.
+#[inline]
+fn int_pow(u: f64, p: i32) -> f64 {
+    match p {
+        0 => 1.0,
+        1 => u,
+        2 => u * u,
+        3 => u * u * u,
+        _ => u.powi(p),
     }
 }
 

@@ -50,11 +50,10 @@ pub struct System {
     phases: Vec<FrictionPhase>,
     node_names: Vec<String>,
     elem_names: Vec<String>,
-    /// Springs and dampers between mass or fixed nodes, summed once into sparse force
-    /// rows `(v row, state column, coefficient)` plus constant terms, so the right-hand
-    /// side does not visit them one by one (they are still visited for channels).
-    linear: Vec<(usize, usize, f64)>,
-    linear_const: Vec<(usize, f64)>,
+    /// Springs and dampers between mass or fixed nodes, summed once into one sparse
+    /// force row per mass node, so the right-hand side does not visit them one by one
+    /// (they are still visited for channels).
+    linear: LinearRows,
     /// The other elements, visited one by one on every evaluation; and all elements.
     nonlinear: Vec<usize>,
     every_element: Vec<usize>,
@@ -62,6 +61,45 @@ pub struct System {
     /// `(state index of x, track index)`, for the right-hand side's hot loop.
     mass_rows: Vec<(usize, f64, f64)>,
     force_rows: Vec<(usize, usize)>,
+}
+
+/// The net force of the linear springs and dampers on each mass node, N, in the order
+/// of [`System::mass_rows`]: `constant[m] + sum_j coef[j] y[cols[j]]` over
+/// `j in start[m]..start[m + 1]` (compressed rows, so a row is summed in a register).
+#[derive(Debug, Clone, Default)]
+struct LinearRows {
+    start: Vec<usize>,
+    cols: Vec<usize>,
+    coef: Vec<f64>,
+    constant: Vec<f64>,
+}
+
+impl LinearRows {
+    /// Compresses entries `(v row, state column, coefficient)` and constants `(v row,
+    /// force)` into one row per mass node (`rows`: the v row of each, in order).
+    fn new(rows: &[usize], entries: &[(usize, usize, f64)], consts: &[(usize, f64)]) -> LinearRows {
+        let mut out = LinearRows { start: vec![0], ..Default::default() };
+        for &r in rows {
+            for &(_, c, v) in entries.iter().filter(|e| e.0 == r) {
+                out.cols.push(c);
+                out.coef.push(v);
+            }
+            out.start.push(out.cols.len());
+            out.constant.push(consts.iter().filter(|e| e.0 == r).map(|e| e.1).sum());
+        }
+        out
+    }
+
+    /// The linear force on mass row `m`, N.
+    #[inline]
+    fn force(&self, m: usize, y: &[f64]) -> f64 {
+        let (s, e) = (self.start[m], self.start[m + 1]);
+        let mut f = self.constant[m];
+        for (&c, &k) in self.cols[s..e].iter().zip(&self.coef[s..e]) {
+            f += k * y[c];
+        }
+        f
+    }
 }
 
 /// The sparse force rows of the linear springs and dampers between mass or fixed nodes.
@@ -143,16 +181,18 @@ impl System {
             ne += e.law.n_events();
         }
         let phases = vec![FrictionPhase::Slip(1); elems.len()];
-        let (linear, linear_const, is_linear) = linear_rows(&slots, &elems);
+        let (entries, consts, is_linear) = linear_rows(&slots, &elems);
         let nonlinear = (0..elems.len()).filter(|&i| !is_linear[i]).collect();
         let every_element = (0..elems.len()).collect();
-        let mass_rows = slots
+        let mass_rows: Vec<(usize, f64, f64)> = slots
             .iter()
             .filter_map(|s| match s {
                 Slot::Mass { ix, inv_m, load, .. } => Some((*ix, *inv_m, *load)),
                 _ => None,
             })
             .collect();
+        let v_rows: Vec<usize> = mass_rows.iter().map(|r| r.0 + 1).collect();
+        let linear = LinearRows::new(&v_rows, &entries, &consts);
         let force_rows = forces
             .iter()
             .enumerate()
@@ -172,7 +212,6 @@ impl System {
             node_names: model.nodes.iter().map(|n| n.name.clone()).collect(),
             elem_names: model.elements.iter().map(|e| e.name.clone()).collect(),
             linear,
-            linear_const,
             nonlinear,
             every_element,
             mass_rows,
@@ -231,23 +270,15 @@ impl System {
     /// from the no-slip condition.
     fn assemble(&self, t: f64, y: &[f64], dy: &mut [f64], mut fe: Option<&mut [f64]>) {
         dy.iter_mut().for_each(|v| *v = 0.0);
-        for &(ix, _, load) in &self.mass_rows {
-            dy[ix] = y[ix + 1];
-            dy[ix + 1] = load;
-        }
-        for &(ix, k) in &self.force_rows {
-            dy[ix + 1] += self.forces[k].1.value(t);
-        }
         // Without element forces to report, the linear springs and dampers come from
         // their summed rows.
         let fast = fe.is_none();
-        if fast {
-            for &(r, c, k) in &self.linear {
-                dy[r] += k * y[c];
-            }
-            for &(r, k) in &self.linear_const {
-                dy[r] += k;
-            }
+        for (m, &(ix, _, load)) in self.mass_rows.iter().enumerate() {
+            dy[ix] = y[ix + 1];
+            dy[ix + 1] = if fast { load + self.linear.force(m, y) } else { load };
+        }
+        for &(ix, k) in &self.force_rows {
+            dy[ix + 1] += self.forces[k].1.value(t);
         }
         let mut any_stuck = false;
         let visit: &[usize] = if fast { &self.nonlinear } else { &self.every_element };

@@ -189,13 +189,14 @@ where
                     factor = factor.min(1.0);
                 }
                 last_rejected = false;
-                if let Some(hr) = resume_h.take() {
-                    factor = hr / step;
-                }
                 let t_old = *t;
                 let t_new = if last { t_end } else { t_old + step };
                 st.accept(sys, stats);
                 stats.steps_accepted += 1;
+                factor = st.accepted_factor(factor);
+                if let Some(hr) = resume_h.take() {
+                    factor = hr / step;
+                }
                 if st.y().iter().any(|v| !v.is_finite()) {
                     return Err(SolveError::NonFinite { t: t_new });
                 }

@@ -15,6 +15,7 @@ mod dopri5;
 mod integrate;
 pub mod linalg;
 mod radau5;
+mod shifted;
 mod stepper;
 mod system;
 

@@ -70,6 +70,12 @@ pub(crate) trait Stepper {
         -> Attempt;
     /// Commits the last attempt: the current state becomes its end state.
     fn accept<S: OdeSystem + ?Sized>(&mut self, sys: &S, stats: &mut Stats);
+    /// The step-size factor after an accepted step, given the controller's (called
+    /// after [`Stepper::accept`]); implicit methods keep the step to reuse a
+    /// factorization.
+    fn accepted_factor(&self, factor: f64) -> f64 {
+        factor
+    }
     /// Prepares the dense output of the last accepted step (extra stages if needed).
     fn prepare_dense<S: OdeSystem + ?Sized>(&mut self, sys: &S, stats: &mut Stats);
     /// Dense output at `theta = (t - t_old) / h` in `[0, 1]` of the last accepted step.

@@ -471,6 +471,41 @@ fn study_suspension_seat_writes_its_report() {
     assert_eq!(out.status.code(), Some(2));
 }
 
+/// Study 4's pilot model integrated by its own method (Radau IIA, accuracy-limited
+/// steps) and by DOP853 (stability-limited, far more accurate than asked): the section
+/// points agree within the tolerance the classifier allows for `rtol`, and both runs
+/// label the response period 1 (DOP853's scatter is 1e-12 of the amplitude, Radau's
+/// about rtol; a classifier tolerance finer than rtol once labelled it period 2).
+#[test]
+fn pilot_orbit_radau_agrees_with_dop853() {
+    let dir = tmpdir("pilot_methods");
+    let m = repo().join("models/pilot-cushion-5dof.toml");
+    let mut sections = vec![];
+    for method in ["radau5", "dop853"] {
+        let out = exe()
+            .arg("bifurcation")
+            .arg(&m)
+            .args(["--method", method, "--param", "cushion.beta1", "--from", "0.4", "--to", "0.4", "--steps", "1"])
+            .args(["--transient", "200", "--samples", "32", "--rtol", "1e-6", "--channel", "m1", "--out"])
+            .arg(dir.join(method))
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let j: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join(method).join("bifurcation.json")).unwrap()).unwrap();
+        for r in j["regimes"].as_array().unwrap() {
+            assert_eq!(r["regime"], "period-1", "{method}");
+        }
+        let csv = std::fs::read_to_string(dir.join(method).join("bifurcation.csv")).unwrap();
+        let x: Vec<f64> = csv.lines().skip(1).map(|l| l.rsplit(',').next().unwrap().parse().unwrap()).collect();
+        sections.push(x);
+    }
+    let amp = sections[1].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    for (a, b) in sections[0].iter().zip(&sections[1]) {
+        assert!((a - b).abs() < 20.0 * 1e-6 * amp, "{a} vs {b}");
+    }
+}
+
 /// The dynamics commands on the Duffing reference model: exponents sum to -delta,
 /// the orbit diagram labels period 1 at the low end, bad arguments exit 2.
 #[test]

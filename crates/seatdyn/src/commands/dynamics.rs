@@ -31,6 +31,10 @@ pub struct Common {
     /// Forcing periods discarded before sampling.
     #[arg(long, default_value_t = 300)]
     pub transient: usize,
+    /// Integration method: dopri5, dop853 or radau5 (default: the model file's
+    /// `[solver] method`; radau5 for models with stiff modes, such as a light cushion mass).
+    #[arg(long)]
+    pub method: Option<String>,
     #[arg(long, default_value_t = 1e-9)]
     pub rtol: f64,
     #[arg(long, default_value_t = 1e-12)]
@@ -161,11 +165,24 @@ pub fn channel_states(sys: &System, model: &Model, ch: &str) -> Result<(usize, O
     })
 }
 
-fn integration(c: &Common) -> Result<Integration, Failure> {
+/// Section points closer than this (the channel's unit) count as one point: a small
+/// fraction of the response amplitude, and never finer than the integration resolves
+/// (the section points of a periodic response scatter by about `rtol` times the
+/// amplitude with an accuracy-limited method such as Radau IIA).
+pub(crate) fn section_tolerance(amplitude: f64, rtol: f64) -> f64 {
+    1e-6f64.max(20.0 * rtol) * amplitude
+}
+
+fn integration(c: &Common, model: &Model) -> Result<Integration, Failure> {
     if c.rtol.is_nan() || c.rtol <= 0.0 || c.atol.is_nan() || c.atol <= 0.0 {
         return Err(bad("--rtol and --atol must be > 0"));
     }
-    Ok(Integration { method: seatdyn_solve::Method::Dop853, rtol: c.rtol, atol: c.atol })
+    let method = match &c.method {
+        Some(m) => seatdyn_solve::Method::from_name(m)
+            .ok_or_else(|| bad(format!("--method `{m}`: expected dopri5, dop853 or radau5")))?,
+        None => model.solver.method,
+    };
+    Ok(Integration { method, rtol: c.rtol, atol: c.atol })
 }
 
 fn write_files(out: &Path, files: &[(&str, Vec<u8>)]) -> Result<(), Failure> {
@@ -193,7 +210,7 @@ pub fn lyapunov(a: LyapunovArgs) -> Result<(), Failure> {
     reject_stick_slip(&model)?;
     let (mut sys, y0, period) = setup(&model, c.period)?;
     let n = sys.dim();
-    let int = integration(c)?;
+    let int = integration(c, &model)?;
     let s = LyapunovSettings {
         exponents: a.exponents.unwrap_or(n),
         transient: c.transient as f64 * period,
@@ -339,7 +356,7 @@ pub fn diagnose(
     } else {
         None
     };
-    let regime = classify(&sec_x, 16, 1e-6 * amplitude, exponent, 1e-3 / period);
+    let regime = classify(&sec_x, 16, section_tolerance(amplitude, int.rtol), exponent, 1e-3 / period);
     let peaks = dominant_frequencies(&x, fs, 5);
     Ok(Diagnosis { sections, x, v, fs, sec_x, sec_v, regime, exponent, peaks })
 }
@@ -410,7 +427,7 @@ pub fn poincare(a: PoincareArgs) -> Result<(), Failure> {
     let model = load(&c.model, &c.set)?;
     let (mut sys, y0, period) = setup(&model, c.period)?;
     let states = channel_states(&sys, &model, &a.channel)?;
-    let int = integration(c)?;
+    let int = integration(c, &model)?;
     if !(0.0..1.0).contains(&a.phase) || a.points < 2 {
         return Err(bad("--phase must be in [0, 1) and --points at least 2"));
     }
@@ -491,7 +508,7 @@ pub fn bifurcation(a: BifurcationArgs) -> Result<(), Failure> {
     probe.set(&a.param, params[0], None)?;
     let (sys0, _, _) = setup(&probe, c.period)?;
     let (ix, _) = channel_states(&sys0, &model, &a.channel)?;
-    let int = integration(c)?;
+    let int = integration(c, &model)?;
     let build = |p: f64| -> Result<(System, Vec<f64>, f64), DynamicsError> {
         let mut m = model.clone();
         m.set(&a.param, p, None).map_err(|e| DynamicsError::Invalid(e.to_string()))?;
@@ -535,7 +552,7 @@ pub fn bifurcation(a: BifurcationArgs) -> Result<(), Failure> {
             px.push(o.parameter);
             py.push(*v);
         }
-        let regime = classify(&xs, 16, 1e-6 * amplitude, *l, 1e-3 / period);
+        let regime = classify(&xs, 16, section_tolerance(amplitude, int.rtol), *l, 1e-3 / period);
         regimes.push(serde_json::json!({ "parameter": o.parameter, "forward": o.forward, "regime": regime.label(), "largest_exponent_per_s": l }));
     }
     let title = format!("{}: orbit diagram of {} over {}", model.name, a.channel, a.param);

@@ -44,10 +44,11 @@ fn numbers(r: &Reader, key: &str) -> Result<Vec<f64>, Failure> {
     r.numbers(key)?.ok_or_else(|| bad(format!("{}: missing `{key}`", r.path_of(key))))
 }
 
-/// Regime from section points alone (period k within a tolerance, else "not periodic").
-fn label(points: &[f64]) -> String {
+/// Regime from section points alone (period k within the commands' tolerance for
+/// points integrated at `rtol`, else "not periodic").
+fn label(points: &[f64], rtol: f64) -> String {
     let amp = points.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-300);
-    match period_of(points, 16, 1e-6 * amp) {
+    match period_of(points, 16, crate::commands::dynamics::section_tolerance(amp, rtol)) {
         Some(k) => format!("P{k}"),
         None => "NP".into(),
     }
@@ -87,7 +88,7 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<(), Failure> {
     if steps < 1 || samples < 2 || rtol.is_nan() || rtol <= 0.0 {
         return Err(bad(format!("{fname}: [pilot] needs steps >= 1, samples >= 2, rtol > 0")));
     }
-    let int = Integration { method: seatdyn_solve::Method::Dop853, rtol, atol: 1e-12 };
+    let int = Integration { method: pilot.solver.method, rtol, atol: 1e-12 };
     let (f0, freq) = harmonic(&pilot, &exc)?;
     let unit = pilot
         .units
@@ -139,7 +140,7 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<(), Failure> {
         .collect::<Result<_, _>>()
         .map_err(dyn_failure)?;
     let regimes: Vec<String> =
-        orbit.iter().map(|o| label(&o.section.iter().map(|s| s[ih]).collect::<Vec<_>>())).collect();
+        orbit.iter().map(|o| label(&o.section.iter().map(|s| s[ih]).collect::<Vec<_>>(), rtol)).collect();
 
     // 3. Diagnostics and 4. per-value FRFs at the chosen parameter values.
     let mut figs = vec![];
@@ -257,7 +258,7 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<(), Failure> {
         m.set(&format!("{exc}.frequency"), fr, None)?;
         let (mut sys, y0, per) = setup(&m, None)?;
         let s = stroboscopic(&mut sys, 0.0, &y0, per, map_tr, map_samples, 0.0, &int).map_err(dyn_failure)?;
-        Ok(label(&s.points.iter().map(|p| p[ih]).collect::<Vec<_>>()))
+        Ok(label(&s.points.iter().map(|p| p[ih]).collect::<Vec<_>>(), rtol))
     };
     let grid_a: Vec<(f64, f64)> = betas.iter().flat_map(|b| amps.iter().map(move |a| (*b, *a))).collect();
     let grid_f: Vec<(f64, f64)> = betas.iter().flat_map(|b| freqs.iter().map(move |f| (*b, *f))).collect();
