@@ -44,11 +44,10 @@ impl PowerLaw {
     /// `(v, dv/df)` with `force(v) = f`.
     pub fn inverse(&self, f: f64) -> (f64, f64) {
         let c = self.c(f > 0.0);
-        let f_eps = c * self.v_eps.powf(self.n);
         let af = f.abs();
-        if af >= f_eps {
-            let r = af / c;
-            let v = r.powf(1.0 / self.n);
+        // The law is monotonic: |f| >= c v_eps^n exactly when (|f| / c)^(1/n) >= v_eps.
+        let v = (af / c).powf(1.0 / self.n);
+        if v >= self.v_eps {
             (f.signum() * v, v / (self.n * af))
         } else {
             let s = c * self.v_eps.powf(self.n - 1.0);

@@ -4,7 +4,7 @@
 
 use crate::equilibrium::{self, Equilibrium};
 use crate::error::ModelError;
-use crate::model::{ExcitationSource, Model};
+use crate::model::{Excitation, ExcitationSource, Model};
 use crate::records::load_column;
 use crate::system::System;
 use seatdyn_signal::excitation::TrackOptions;
@@ -25,6 +25,10 @@ pub struct RunOptions {
     pub method: Option<Method>,
     pub rtol: Option<f64>,
     pub atol: Option<f64>,
+    /// Tracks built beforehand by [`excitation_track`], by excitation name, used instead
+    /// of building them from the model's signals (an identification builds each
+    /// record's track once, not once per run).
+    pub prebuilt: BTreeMap<String, Track>,
 }
 
 /// A model assembled with its excitations and start state, ready to run.
@@ -84,43 +88,16 @@ pub fn prepare(model: &Model, opts: &RunOptions) -> Result<Prepared, ModelError>
     let mut forces = vec![];
     let mut natural_duration: Option<f64> = None;
     for ex in &model.excitations {
-        let (signal, dur) = match &ex.source {
-            ExcitationSource::Generated(s) => {
-                let d = match s {
-                    Signal::Random { duration, .. }
-                    | Signal::Sweep { duration, .. }
-                    | Signal::Iso7096 { duration, .. }
-                    | Signal::Shaped { duration, .. } => Some(*duration),
-                    _ => None,
-                };
-                (s.clone(), d)
-            }
-            ExcitationSource::Record { file: f, column, time_column, interpolation, scale } => {
-                let path = match opts.inputs.get(&ex.name) {
-                    Some(p) => p.clone(),
-                    None => match f {
-                        Some(f) => model.dir.join(f),
-                        None => {
-                            return Err(ModelError::new(&file, None, Some(&format!("excitations.{}", ex.name)), format!(
-                                "this excitation reads a record: give its file with `--input {}=FILE` (a CSV with columns `{time_column},{column}`)",
-                                ex.name
-                            )))
-                        }
-                    },
-                };
-                let rec = load_column(&path, time_column, column)?;
-                let dur = rec.dt * rec.values.len() as f64;
-                let values = rec.values.iter().map(|v| v * scale).collect();
-                (Signal::Record { t0: rec.t0, dt: rec.dt, values, interpolation: *interpolation }, Some(dur))
+        let track = match opts.prebuilt.get(&ex.name) {
+            Some(t) => t.clone(),
+            None => {
+                let (track, dur) = build_track(model, ex, opts)?;
+                if let Some(d) = dur {
+                    natural_duration = Some(natural_duration.map_or(d, |n: f64| n.max(d)));
+                }
+                track
             }
         };
-        if let Some(d) = dur {
-            natural_duration = Some(natural_duration.map_or(d, |n: f64| n.max(d)));
-        }
-        let to = TrackOptions { fs: ex.fs, band: ex.band };
-        let track: Track = signal
-            .track(ex.quantity, &to)
-            .map_err(|e| ModelError::new(&file, None, Some(&format!("excitations.{}", ex.name)), e.to_string()))?;
         if ex.quantity == Quantity::Force {
             forces.push((ex.node, track));
         } else {
@@ -190,6 +167,56 @@ pub fn prepare(model: &Model, opts: &RunOptions) -> Result<Prepared, ModelError>
         options,
         file,
     })
+}
+
+/// The track of excitation `name` of `model` (its signal, or its record read from the
+/// file `--input` or the model gives), to pass back in [`RunOptions::prebuilt`].
+pub fn excitation_track(model: &Model, name: &str, opts: &RunOptions) -> Result<Track, ModelError> {
+    let ex = model.excitations.iter().find(|e| e.name == name).ok_or_else(|| {
+        ModelError::new(&model.file, None, Some(name), format!("no excitation `{name}` in {}", model.file))
+    })?;
+    Ok(build_track(model, ex, opts)?.0)
+}
+
+/// An excitation's track and its natural duration (a generated signal's or a
+/// record's), s.
+fn build_track(model: &Model, ex: &Excitation, opts: &RunOptions) -> Result<(Track, Option<f64>), ModelError> {
+    let file = &model.file;
+    let (signal, dur) = match &ex.source {
+        ExcitationSource::Generated(s) => {
+            let d = match s {
+                Signal::Random { duration, .. }
+                | Signal::Sweep { duration, .. }
+                | Signal::Iso7096 { duration, .. }
+                | Signal::Shaped { duration, .. } => Some(*duration),
+                _ => None,
+            };
+            (s.clone(), d)
+        }
+        ExcitationSource::Record { file: f, column, time_column, interpolation, scale } => {
+            let path = match opts.inputs.get(&ex.name) {
+                Some(p) => p.clone(),
+                None => match f {
+                    Some(f) => model.dir.join(f),
+                    None => {
+                        return Err(ModelError::new(file, None, Some(&format!("excitations.{}", ex.name)), format!(
+                            "this excitation reads a record: give its file with `--input {}=FILE` (a CSV with columns `{time_column},{column}`)",
+                            ex.name
+                        )))
+                    }
+                },
+            };
+            let rec = load_column(&path, time_column, column)?;
+            let dur = rec.dt * rec.values.len() as f64;
+            let values = rec.values.iter().map(|v| v * scale).collect();
+            (Signal::Record { t0: rec.t0, dt: rec.dt, values, interpolation: *interpolation }, Some(dur))
+        }
+    };
+    let to = TrackOptions { fs: ex.fs, band: ex.band };
+    let track: Track = signal
+        .track(ex.quantity, &to)
+        .map_err(|e| ModelError::new(file, None, Some(&format!("excitations.{}", ex.name)), e.to_string()))?;
+    Ok((track, dur))
 }
 
 impl Prepared {

@@ -37,6 +37,9 @@ struct Elem {
     e0: usize,
 }
 
+/// Up to this many prescribed motions are evaluated once per right-hand side.
+const BASE_CACHE: usize = 4;
+
 /// An assembled model, ready to integrate.
 #[derive(Debug, Clone)]
 pub struct System {
@@ -229,6 +232,17 @@ impl System {
         }
     }
 
+    /// Kinematics of node `i` with the prescribed motions already evaluated (`base[k]`
+    /// for motion track `k`).
+    #[inline]
+    fn kin_cached(&self, y: &[f64], i: usize, base: &[Kinematics]) -> Kinematics {
+        match &self.slots[i] {
+            Slot::Mass { ix, .. } => Kinematics { x: y[*ix], v: y[ix + 1], a: 0.0 },
+            Slot::Base(Some(k)) => base[*k],
+            Slot::Base(None) | Slot::Fixed => Kinematics::default(),
+        }
+    }
+
     fn uv(&self, t: f64, y: &[f64], e: &Elem) -> (f64, f64) {
         let ka = self.kin(t, y, e.a);
         let kb = self.kin(t, y, e.b);
@@ -280,6 +294,15 @@ impl System {
         for &(ix, k) in &self.force_rows {
             dy[ix + 1] += self.forces[k].1.value(t);
         }
+        // The prescribed motions once per evaluation: several elements usually share a
+        // base node, and a record's interpolation is the costliest part of a small model.
+        let mut base = [Kinematics::default(); BASE_CACHE];
+        let cached = self.motion.len() <= BASE_CACHE;
+        if cached {
+            for (b, track) in base.iter_mut().zip(&self.motion) {
+                *b = track.eval(t);
+            }
+        }
         let mut any_stuck = false;
         let visit: &[usize] = if fast { &self.nonlinear } else { &self.every_element };
         for &i in visit {
@@ -288,7 +311,12 @@ impl System {
                 any_stuck = true;
                 continue;
             }
-            let (u, v) = self.uv(t, y, e);
+            let (u, v) = if cached {
+                let (ka, kb) = (self.kin_cached(y, e.a, &base), self.kin_cached(y, e.b, &base));
+                (ka.x - kb.x, ka.v - kb.v)
+            } else {
+                self.uv(t, y, e)
+            };
             let (zs, dzs) = (&y[e.z0..e.z0 + e.nz], e.z0..e.z0 + e.nz);
             let f = e.law.eval(u, v, zs, &mut dy[dzs], self.phases[i]);
             if let Some(fe) = fe.as_deref_mut() {

@@ -11,6 +11,7 @@ use crate::interp::{upsample, Hermite5, Interpolation, SampledChannel};
 use crate::standard::{shaped_multisine, shaped_random, Iso7096};
 use rand_distr::{Distribution, StandardNormal};
 use std::f64::consts::PI;
+use std::sync::Arc;
 
 /// The physical quantity a signal defines.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -109,8 +110,9 @@ pub enum Track {
         comps: Vec<(f64, f64, f64)>,
         offset: f64,
     },
-    Motion(Hermite5),
-    Channel(SampledChannel),
+    /// Interpolated samples (shared: a clone of the track does not copy them).
+    Motion(Arc<Hermite5>),
+    Channel(Arc<SampledChannel>),
 }
 
 impl Track {
@@ -206,7 +208,7 @@ impl Signal {
                 Track::Polynomial([0.0; 3])
             }
             Signal::Record { t0, dt, values, interpolation } => {
-                Track::Channel(SampledChannel::new(*t0, *dt, values, *interpolation))
+                Track::Channel(Arc::new(SampledChannel::new(*t0, *dt, values, *interpolation)))
             }
         }
     }
@@ -381,7 +383,7 @@ fn sampled_track(
     periodic: bool,
 ) -> Result<Track, SignalError> {
     if quantity == Quantity::Force {
-        return Ok(Track::Channel(SampledChannel::new(t0, dt, vals, how)));
+        return Ok(Track::Channel(Arc::new(SampledChannel::new(t0, dt, vals, how))));
     }
     if how == Interpolation::Linear {
         return Err(SignalError::Invalid(
@@ -402,9 +404,9 @@ fn sampled_track(
         // Band-limited reconstruction of all three on an 8x finer grid, then Hermite.
         const UP: usize = 8;
         let (x, v, a) = (upsample(&x, UP), upsample(&v, UP), upsample(&a, UP));
-        return Ok(Track::Motion(Hermite5::new(t0, dt / UP as f64, x, v, a)));
+        return Ok(Track::Motion(Arc::new(Hermite5::new(t0, dt / UP as f64, x, v, a))));
     }
-    Ok(Track::Motion(Hermite5::new(t0, dt, x, v, a)))
+    Ok(Track::Motion(Arc::new(Hermite5::new(t0, dt, x, v, a))))
 }
 
 /// Band-limited Gaussian noise: complex normal amplitudes on the FFT bins inside

@@ -9,66 +9,61 @@
 pub struct Hermite5 {
     t0: f64,
     dt: f64,
-    x: Vec<f64>,
-    v: Vec<f64>,
-    a: Vec<f64>,
+    /// End samples (x, v, a), held outside the record.
+    first: (f64, f64, f64),
+    last: (f64, f64, f64),
+    /// Per interval `k`, the quintic `x = sum_j c_j s^j` in `s = (t - t_k) / dt`
+    /// (evaluated by Horner's rule: no basis functions per call).
+    coef: Vec<[f64; 6]>,
 }
 
 impl Hermite5 {
     /// Samples at `t0 + k dt`; the three slices have equal length >= 2.
     pub fn new(t0: f64, dt: f64, x: Vec<f64>, v: Vec<f64>, a: Vec<f64>) -> Hermite5 {
         assert!(x.len() >= 2 && x.len() == v.len() && v.len() == a.len());
-        Hermite5 { t0, dt, x, v, a }
+        let n = x.len();
+        let coef = (0..n - 1)
+            .map(|k| {
+                // End values with the derivatives scaled to the unit interval.
+                let (x0, v0, a0) = (x[k], v[k] * dt, a[k] * dt * dt);
+                let (x1, v1, a1) = (x[k + 1], v[k + 1] * dt, a[k + 1] * dt * dt);
+                let d = x1 - x0;
+                [
+                    x0,
+                    v0,
+                    0.5 * a0,
+                    10.0 * d - 6.0 * v0 - 4.0 * v1 - 1.5 * a0 + 0.5 * a1,
+                    -15.0 * d + 8.0 * v0 + 7.0 * v1 + 1.5 * a0 - a1,
+                    6.0 * d - 3.0 * v0 - 3.0 * v1 - 0.5 * a0 + 0.5 * a1,
+                ]
+            })
+            .collect();
+        Hermite5 { t0, dt, first: (x[0], v[0], a[0]), last: (x[n - 1], v[n - 1], a[n - 1]), coef }
     }
 
     /// Time of the last sample, s.
     pub fn t_end(&self) -> f64 {
-        self.t0 + self.dt * (self.x.len() - 1) as f64
+        self.t0 + self.dt * self.coef.len() as f64
     }
 
     /// Displacement, velocity and acceleration at `t`.
     pub fn eval(&self, t: f64) -> (f64, f64, f64) {
-        let n = self.x.len();
+        let segments = self.coef.len();
         let pos = (t - self.t0) / self.dt;
         if pos <= 0.0 {
-            return if pos == 0.0 { (self.x[0], self.v[0], self.a[0]) } else { (self.x[0], 0.0, 0.0) };
+            return if pos == 0.0 { self.first } else { (self.first.0, 0.0, 0.0) };
         }
-        if pos >= (n - 1) as f64 {
-            return if pos == (n - 1) as f64 {
-                (self.x[n - 1], self.v[n - 1], self.a[n - 1])
-            } else {
-                (self.x[n - 1], 0.0, 0.0)
-            };
+        if pos >= segments as f64 {
+            return if pos == segments as f64 { self.last } else { (self.last.0, 0.0, 0.0) };
         }
-        let k = (pos.floor() as usize).min(n - 2);
+        // pos > 0 here, so truncation is the floor (and no library call).
+        let k = (pos as usize).min(segments - 1);
         let s = pos - k as f64;
+        let [c0, c1, c2, c3, c4, c5] = self.coef[k];
+        let x = c0 + s * (c1 + s * (c2 + s * (c3 + s * (c4 + s * c5))));
+        let v = c1 + s * (2.0 * c2 + s * (3.0 * c3 + s * (4.0 * c4 + s * 5.0 * c5)));
+        let a = 2.0 * c2 + s * (6.0 * c3 + s * (12.0 * c4 + s * 20.0 * c5));
         let h = self.dt;
-        let (x0, v0, a0) = (self.x[k], self.v[k] * h, self.a[k] * h * h);
-        let (x1, v1, a1) = (self.x[k + 1], self.v[k + 1] * h, self.a[k + 1] * h * h);
-        let s2 = s * s;
-        let s3 = s2 * s;
-        let s4 = s3 * s;
-        let s5 = s4 * s;
-        // Basis: value, slope and curvature at s = 0 (h0, h1, h2) and s = 1 (h5, h4, h3).
-        let h0 = 1.0 - 10.0 * s3 + 15.0 * s4 - 6.0 * s5;
-        let h1 = s - 6.0 * s3 + 8.0 * s4 - 3.0 * s5;
-        let h2 = 0.5 * (s2 - 3.0 * s3 + 3.0 * s4 - s5);
-        let h3 = 0.5 * (s3 - 2.0 * s4 + s5);
-        let h4 = -4.0 * s3 + 7.0 * s4 - 3.0 * s5;
-        let h5 = 10.0 * s3 - 15.0 * s4 + 6.0 * s5;
-        let d0 = -30.0 * s2 + 60.0 * s3 - 30.0 * s4;
-        let d1 = 1.0 - 18.0 * s2 + 32.0 * s3 - 15.0 * s4;
-        let d2 = 0.5 * (2.0 * s - 9.0 * s2 + 12.0 * s3 - 5.0 * s4);
-        let d3 = 0.5 * (3.0 * s2 - 8.0 * s3 + 5.0 * s4);
-        let d4 = -12.0 * s2 + 28.0 * s3 - 15.0 * s4;
-        let dd0 = -60.0 * s + 180.0 * s2 - 120.0 * s3;
-        let dd1 = -36.0 * s + 96.0 * s2 - 60.0 * s3;
-        let dd2 = 0.5 * (2.0 - 18.0 * s + 36.0 * s2 - 20.0 * s3);
-        let dd3 = 0.5 * (6.0 * s - 24.0 * s2 + 20.0 * s3);
-        let dd4 = -24.0 * s + 84.0 * s2 - 60.0 * s3;
-        let x = x0 * h0 + v0 * h1 + a0 * h2 + a1 * h3 + v1 * h4 + x1 * h5;
-        let v = x0 * d0 + v0 * d1 + a0 * d2 + a1 * d3 + v1 * d4 - x1 * d0;
-        let a = x0 * dd0 + v0 * dd1 + a0 * dd2 + a1 * dd3 + v1 * dd4 - x1 * dd0;
         (x, v / h, a / (h * h))
     }
 }

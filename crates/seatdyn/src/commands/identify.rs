@@ -48,12 +48,13 @@ use seatdyn_identify::miga::MigaSettings;
 use seatdyn_identify::polish::{nelder_mead, PolishSettings};
 use seatdyn_identify::{Parameter, Progress, Space};
 use seatdyn_model::records::load_columns;
-use seatdyn_model::simulate::{prepare, RunOptions};
+use seatdyn_model::simulate::{excitation_track, prepare, RunOptions};
 use seatdyn_model::units::Dim;
 use seatdyn_model::Model;
 use seatdyn_signal::interp::Interpolation;
 use seatdyn_signal::spectral::WelchConfig;
-use seatdyn_signal::Signal;
+use seatdyn_signal::{Signal, Track};
+use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -96,8 +97,10 @@ const MIGA_KEYS: [&str; 9] = [
 /// One measured record, loaded once.
 struct Record {
     name: String,
-    /// The model with this record's input as its excitation.
+    /// The model with this record's input as its excitation, and that input's track
+    /// (built once: it does not depend on the fitted parameters).
     model: Model,
+    input: BTreeMap<String, Track>,
     output: String,
     dt: f64,
     /// Time of the record's first sample, s.
@@ -115,8 +118,12 @@ fn simulate(paths: &[String], x: &[f64], rec: &Record) -> Result<Vec<f64>, Strin
     for (p, v) in paths.iter().zip(x) {
         m.set(p, *v, None).map_err(|e| e.to_string())?;
     }
-    let opts =
-        RunOptions { duration: Some(rec.range.1 as f64 * rec.dt), fs: Some(1.0 / rec.dt), ..RunOptions::default() };
+    let opts = RunOptions {
+        duration: Some(rec.range.1 as f64 * rec.dt),
+        fs: Some(1.0 / rec.dt),
+        prebuilt: rec.input.clone(),
+        ..RunOptions::default()
+    };
     let mut prep = prepare(&m, &opts).map_err(|e| e.to_string())?;
     let out = prep.run(&mut |_| {}).map_err(|e| e.to_string())?;
     let y = out.channel(&rec.output).ok_or_else(|| format!("no model channel `{}`", rec.output))?;
@@ -308,7 +315,9 @@ pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
             "band",
             "pad",
         ])?;
-        records.push(Record { psd, name, model: rec_model, output, dt: tab.dt, t0: tab.t0, measured, range });
+        let track = excitation_track(&rec_model, &excitation, &RunOptions::default())?;
+        let input = BTreeMap::from([(excitation.clone(), track)]);
+        records.push(Record { psd, name, model: rec_model, input, output, dt: tab.dt, t0: tab.t0, measured, range });
     }
     if records.is_empty() {
         return Err(bad(format!("{fname}: no [[records]]")));

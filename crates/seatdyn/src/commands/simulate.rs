@@ -65,7 +65,7 @@ pub fn run(args: SimulateArgs) -> Result<(), Failure> {
             }
         }
     }
-    let opts = RunOptions { duration, fs, inputs, method, rtol, atol };
+    let opts = RunOptions { duration, fs, inputs, method, rtol, atol, ..RunOptions::default() };
     let mut prep = prepare(&model, &opts)?;
     std::fs::create_dir_all(&out).map_err(|e| bad(format!("cannot create output folder {}: {e}", out.display())))?;
     let t_end = (prep.n_samples - 1) as f64 / prep.fs;
