@@ -9,7 +9,10 @@
 // Population kernels index members and coordinates in step.
 #![allow(clippy::needless_range_loop)]
 
+pub mod cmaes;
 pub mod de;
+pub mod identifiability;
+pub mod lm;
 pub mod miga;
 pub mod polish;
 mod run;

@@ -24,6 +24,18 @@ impl Metric {
         }
     }
 
+    /// The residual vector whose sum of squares is the square of this misfit (the
+    /// least-squares form), or `None` for MAE (not a sum of squares).
+    pub fn residuals(self, sim: &[f64], meas: &[f64]) -> Option<Vec<f64>> {
+        let n = sim.len().min(meas.len()).max(1) as f64;
+        let scale = match self {
+            Metric::Mae => return None,
+            Metric::Rms => n.sqrt(),
+            Metric::Nrms => (meas.iter().map(|v| v * v).sum::<f64>()).sqrt().max(1e-300),
+        };
+        Some(sim.iter().zip(meas).map(|(a, b)| (a - b) / scale).collect())
+    }
+
     /// The misfit of `sim` against `meas` (sample by sample).
     pub fn misfit(self, sim: &[f64], meas: &[f64]) -> f64 {
         let n = sim.len().min(meas.len()).max(1) as f64;
@@ -61,6 +73,20 @@ impl PsdMisfit {
             return Err(format!("no PSD bin in the band {}-{} Hz", self.band.0, self.band.1));
         }
         Ok(v)
+    }
+
+    /// The residual vector (one per bin) whose sum of squares is the square of
+    /// [`PsdMisfit::misfit`]; `None` if the PSD cannot be formed.
+    pub fn residuals(&self, sim: &[f64], reference: &[f64]) -> Option<Vec<f64>> {
+        let p = self.reference(sim).ok()?;
+        let n = (p.len() as f64).sqrt();
+        let tiny = 1e-300;
+        if self.log {
+            Some(p.iter().zip(reference).map(|(a, b)| (a.max(tiny) / b.max(tiny)).log10() / n).collect())
+        } else {
+            let r = (reference.iter().map(|b| b * b).sum::<f64>()).sqrt().max(tiny);
+            Some(p.iter().zip(reference).map(|(a, b)| (a - b) / r).collect())
+        }
     }
 
     /// The misfit of `sim` against the measured band PSD `reference`.
@@ -109,6 +135,29 @@ mod tests {
         assert!((m.misfit(&y, &r) - 4f64.log10()).abs() < 1e-12);
         let lin = PsdMisfit { log: false, ..m.clone() };
         assert!((lin.misfit(&y, &r) - 3.0).abs() < 1e-12);
+    }
+
+    /// Reference: the definitions; the residual forms' sums of squares equal the
+    /// squared misfits.
+    #[test]
+    fn residual_forms_square_to_the_misfits() {
+        let x = noise(4096);
+        let y: Vec<f64> = x.iter().enumerate().map(|(k, v)| 1.3 * v + 0.01 * (k as f64 * 0.1).sin()).collect();
+        for m in [Metric::Rms, Metric::Nrms] {
+            let ss: f64 = m.residuals(&y, &x).unwrap().iter().map(|r| r * r).sum();
+            assert!((ss.sqrt() / m.misfit(&y, &x) - 1.0).abs() < 1e-12, "{m:?}");
+        }
+        assert!(Metric::Mae.residuals(&y, &x).is_none());
+        for log in [true, false] {
+            let p = PsdMisfit {
+                config: WelchConfig { nperseg: Some(512), ..WelchConfig::new(100.0) },
+                band: (1.0, 30.0),
+                log,
+            };
+            let r = p.reference(&x).unwrap();
+            let ss: f64 = p.residuals(&y, &r).unwrap().iter().map(|v| v * v).sum();
+            assert!((ss.sqrt() / p.misfit(&y, &r) - 1.0).abs() < 1e-12, "log {log}");
+        }
     }
 
     /// Closed forms: a constant offset of 0.5 gives MAE and RMS 0.5; NRMS divides by

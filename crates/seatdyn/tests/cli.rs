@@ -801,6 +801,52 @@ fn identify_recovers_generating_parameters_and_resumes() {
     let p = result_values(&dir.join("psd"));
     assert!((p[0] / 14000.0 - 1.0).abs() < 1e-2 && (p[1] / 450.0 - 1.0).abs() < 1e-2, "PSD fit: {p:?}");
 
+    // CMA-ES (pycma defaults) from the middle of the box.
+    let cma = IDENTIFY.replace("max_generations = 40", "optimizer = \"cmaes\"\ntolfun = 1e-12");
+    std::fs::write(dir.join("cma.toml"), cma).unwrap();
+    let out = exe().args(["identify", "cma.toml", "--out", "cma"]).current_dir(&dir).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let c = result_values(&dir.join("cma"));
+    assert!((c[0] / 14000.0 - 1.0).abs() < 1e-3 && (c[1] / 450.0 - 1.0).abs() < 1e-3, "CMA-ES: {c:?}");
+
+    // Levenberg-Marquardt from start values a factor 1.5-3 off, with the
+    // identifiability report: recovers the generating values, and the true values lie
+    // inside the reported 95 % intervals (noise-free data: the intervals are tiny).
+    let lm = IDENTIFY
+        .replace("seed = 2\nmax_generations = 40", "optimizer = \"lm\"\nidentifiability = true\ndiff_step = 1e-4")
+        .replace("log = true", "log = true\nstart = 8000.0")
+        .replace("hi = 3000.0", "hi = 3000.0\nstart = 1500.0");
+    std::fs::write(dir.join("lm.toml"), lm).unwrap();
+    let out = exe().args(["identify", "lm.toml", "--out", "lm"]).current_dir(&dir).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let l = result_values(&dir.join("lm"));
+    assert!((l[0] / 14000.0 - 1.0).abs() < 1e-3 && (l[1] / 450.0 - 1.0).abs() < 1e-3, "LM: {l:?}");
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("lm/result.json")).unwrap()).unwrap();
+    let ident = &j["identifiability"];
+    assert!(ident["redundant"].as_array().unwrap().is_empty(), "{ident}");
+    assert!(ident["condition_number"].as_f64().unwrap() < 1e3, "{ident}");
+    // A second damper in parallel: only the sum of the two is determined, and the
+    // report flags both (reference: the model's own structure).
+    let two = ONE_DOF.replace(
+        "[excitations",
+        "[elements.damper2]\ntype = \"damper\"\na = \"body\"\nb = \"floor\"\nc = 300.0\n[excitations",
+    );
+    std::fs::write(dir.join("m2.toml"), two).unwrap();
+    let red = std::fs::read_to_string(dir.join("lm.toml"))
+        .unwrap()
+        .replace("model = \"m.toml\"", "model = \"m2.toml\"")
+        .replace(
+            "[[records]]",
+            "[[parameters]]\npath = \"damper2.c\"\nlo = 100.0\nhi = 3000.0\nstart = 200.0\n[[records]]",
+        );
+    std::fs::write(dir.join("red.toml"), red).unwrap();
+    let out = exe().args(["identify", "red.toml", "--out", "red"]).current_dir(&dir).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8_lossy(&out.stdout);
+    let line = text.lines().find(|l| l.contains("REDUNDANT")).unwrap_or_else(|| panic!("{text}"));
+    assert!(line.contains("damper.c,") && line.contains("damper2.c") && !line.contains("spring.k"), "{text}");
+
     // One worker thread gives the same numbers as the default pool.
     let one = dir.join("one-thread");
     let out = exe()
@@ -870,6 +916,9 @@ fn identify_recovers_generating_parameters_and_resumes() {
     bad("pad = false", "pads = false", "", "unknown field `pads`");
     bad("objective = \"nrms\"", "psd_weight = 1.0\npsd_nperseg = 100000", "", "fewer than the segment length");
     bad("", "", "rec.csv", "recnan.csv:7: field `floor.a`: expected a finite number");
+    bad("objective = \"nrms\"", "objective = \"mae\"\noptimizer = \"lm\"", "", "need a sum of squares");
+    bad("hi = 50000.0", "hi = 50000.0\nstart = 60000.0", "", "field `parameters[0].start`: 60000 is outside");
+    bad("objective = \"nrms\"", "polish = true\npolish_method = \"newton\"", "", "unknown polish method");
 }
 
 /// Study 2 on a coarse mesh and short records: the report and its files; then bad

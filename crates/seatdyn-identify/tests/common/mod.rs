@@ -2,6 +2,7 @@
 //! motion, whose stiffnesses k1, k2 and damping c3 are to be found from its noise-free
 //! top-mass acceleration (r.m.s. misfit). The reference is the generating values.
 
+use seatdyn_identify::lm::Residuals;
 use seatdyn_identify::{Objective, Parameter, Space};
 use seatdyn_model::simulate::{prepare, RunOptions};
 use seatdyn_model::Model;
@@ -19,14 +20,29 @@ fn top_acceleration(m: &Model) -> Vec<f64> {
     p.run(&mut |_| {}).unwrap().channel("m3.a").unwrap()
 }
 
-impl Objective for Chain {
-    fn cost(&self, x: &[f64]) -> f64 {
+impl Chain {
+    /// The simulated minus the measured top-mass acceleration over `sqrt(N)`.
+    fn residuals_at(&self, x: &[f64]) -> Vec<f64> {
         let mut m = self.model.clone();
         for (p, v) in PATHS.iter().zip(x) {
             m.set(p, *v, None).unwrap();
         }
         let y = top_acceleration(&m);
-        (y.iter().zip(&self.measured).map(|(a, b)| (a - b).powi(2)).sum::<f64>() / y.len() as f64).sqrt()
+        let scale = (y.len() as f64).sqrt();
+        y.iter().zip(&self.measured).map(|(a, b)| (a - b) / scale).collect()
+    }
+}
+
+impl Objective for Chain {
+    /// The r.m.s. misfit.
+    fn cost(&self, x: &[f64]) -> f64 {
+        self.residuals_at(x).iter().map(|r| r * r).sum::<f64>().sqrt()
+    }
+}
+
+impl Residuals for Chain {
+    fn residuals(&self, x: &[f64]) -> Option<Vec<f64>> {
+        Some(self.residuals_at(x))
     }
 }
 

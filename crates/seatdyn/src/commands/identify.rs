@@ -1,6 +1,8 @@
-//! `seatdyn identify FILE`: fits model parameters to measured records with differential
-//! evolution, writing the best parameters (TOML, ready for `--set`), the convergence
-//! history (CSV and plot), fitted-against-measured plots and the objective per record.
+//! `seatdyn identify FILE`: fits model parameters to measured records (differential
+//! evolution, the island GA, CMA-ES or Levenberg–Marquardt), writing the best
+//! parameters (TOML, ready for `--set`), the convergence history (CSV and plot),
+//! fitted-against-measured plots, the objective per record and, on request, the
+//! identifiability report.
 //! A checkpoint is written after every generation; `--resume` continues from it to the
 //! result an uninterrupted run gives.
 //!
@@ -20,12 +22,19 @@
 //!                            # polish_fatol: scipy's 1e-4 by default, unit-cube coordinates)
 //! optimizer = "de"           # de (scipy best1bin) or miga (Isight defaults; islands,
 //!                            # island_size, crossover_rate, mutation_rate, migration_rate,
-//!                            # migration_interval, elite, tournament, bits)
+//!                            # migration_interval, elite, tournament, bits), cmaes
+//!                            # (pycma defaults from the `start` values; sigma0, popsize,
+//!                            # tolfun, tolx), or lm
+//!                            # (Levenberg-Marquardt from the `start` values; keys
+//!                            # max_iterations, diff_step, ftol, xtol)
+//! polish_method = "lm"       # with polish = true: nelder-mead (default) or lm
+//! identifiability = true     # Jacobian, condition number, intervals, redundancy
 //! [[parameters]]
 //! path = "suspension_spring.k"
 //! lo = 5000.0
 //! hi = 30000.0
 //! log = true
+//! start = 12000.0            # optional: the start value for lm and cmaes
 //! [fixed]                    # optional: parameters set before fitting
 //! "damper.n" = 0.75
 //! [[records]]
@@ -43,10 +52,13 @@ use super::{bad, read_source, Failure};
 use crate::objective::{Metric, PsdMisfit};
 use crate::output::write_atomic;
 use crate::report::{emit, html_page, Figure, Line};
+use seatdyn_identify::cmaes::CmaSettings;
 use seatdyn_identify::de::DeSettings;
+use seatdyn_identify::identifiability::{analyze, Identifiability};
+use seatdyn_identify::lm::{jacobian_at, levenberg_marquardt, LmSettings};
 use seatdyn_identify::miga::MigaSettings;
 use seatdyn_identify::polish::{nelder_mead, PolishSettings};
-use seatdyn_identify::{Parameter, Progress, Space};
+use seatdyn_identify::{Outcome, Parameter, Progress, Space};
 use seatdyn_model::records::load_columns;
 use seatdyn_model::simulate::{excitation_track, prepare, RunOptions};
 use seatdyn_model::units::Dim;
@@ -79,7 +91,23 @@ pub struct IdentifyArgs {
 enum Optimizer {
     De(DeSettings),
     Miga(MigaSettings),
+    /// Levenberg–Marquardt from the parameters' `start` values (local).
+    Lm(LmSettings),
+    /// CMA-ES (pycma defaults) from the `start` values.
+    Cma(CmaSettings),
 }
+
+/// The local refinement after a global optimizer (`polish_method`).
+enum Polish {
+    NelderMead(PolishSettings),
+    Lm(LmSettings),
+}
+
+/// `[identify]` keys of CMA-ES.
+const CMA_KEYS: [&str; 4] = ["sigma0", "popsize", "tolfun", "tolx"];
+
+/// `[identify]` keys of Levenberg–Marquardt (as optimizer or polish).
+const LM_KEYS: [&str; 4] = ["max_iterations", "diff_step", "ftol", "xtol"];
 
 /// `[identify]` keys of the island GA.
 const MIGA_KEYS: [&str; 9] = [
@@ -170,7 +198,29 @@ pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
                 target,
             })
         }
-        Some(o) => return Err(id.err("optimizer", format!("unknown optimizer `{o}` (de, miga)")).into()),
+        Some("lm") => Optimizer::Lm(lm_settings(&num)?),
+        Some("cmaes") => {
+            let d = CmaSettings::default();
+            let max_generations = id.integer("max_generations")?.map(|v| v as usize);
+            let popsize = id.integer("popsize")?.map(|v| v as usize);
+            let sigma0 = num("sigma0", d.sigma0)?;
+            if !(sigma0 > 0.0 && sigma0 <= 1.0) || popsize.is_some_and(|p| p < 2) {
+                return Err(id
+                    .err("sigma0", "sigma0 must be in (0, 1] (of each parameter's range), popsize >= 2")
+                    .into());
+            }
+            Optimizer::Cma(CmaSettings {
+                sigma0,
+                popsize,
+                max_generations,
+                tolfun: num("tolfun", d.tolfun)?,
+                tolx: num("tolx", d.tolx)?,
+                seed,
+                target,
+                stall_generations,
+            })
+        }
+        Some(o) => return Err(id.err("optimizer", format!("unknown optimizer `{o}` (de, miga, cmaes, lm)")).into()),
     };
     let metric = match id.string("objective")? {
         None => Metric::Rms,
@@ -197,21 +247,37 @@ pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
         Some("linear") => false,
         Some(o) => return Err(id.err("psd_scale", format!("unknown PSD scale `{o}` (log, linear)")).into()),
     };
-    let polish = match id.boolean("polish")? {
-        Some(true) => {
+    let polish = match (id.boolean("polish")?, id.string("polish_method")?.as_deref()) {
+        (Some(true), None | Some("nelder-mead")) => {
             let d = PolishSettings::default();
-            Some(PolishSettings {
+            Some(Polish::NelderMead(PolishSettings {
                 xatol: num("polish_xatol", d.xatol)?,
                 fatol: num("polish_fatol", d.fatol)?,
                 max_iterations: None,
-            })
+            }))
+        }
+        (Some(true), Some("lm")) => Some(Polish::Lm(lm_settings(&num)?)),
+        (Some(true), Some(o)) => {
+            return Err(id.err("polish_method", format!("unknown polish method `{o}` (nelder-mead, lm)")).into())
         }
         _ => None,
     };
+    let least_squares = matches!(optimizer, Optimizer::Lm(_)) || matches!(polish, Some(Polish::Lm(_)));
+    let identifiability = id.boolean("identifiability")?.unwrap_or(false);
+    if (least_squares || identifiability) && metric == Metric::Mae {
+        return Err(id
+            .err(
+                "objective",
+                "Levenberg-Marquardt and the identifiability report need a sum of squares: use rms or nrms",
+            )
+            .into());
+    }
     let mut known = vec![
         "model",
         "optimizer",
         "polish",
+        "polish_method",
+        "identifiability",
         "polish_xatol",
         "polish_fatol",
         "seed",
@@ -223,7 +289,12 @@ pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
     known.extend_from_slice(match optimizer {
         Optimizer::De(_) => &["tol", "atol", "popsize"][..],
         Optimizer::Miga(_) => &MIGA_KEYS[..],
+        Optimizer::Lm(_) => &LM_KEYS[..],
+        Optimizer::Cma(_) => &CMA_KEYS[..],
     });
+    if matches!(polish, Some(Polish::Lm(_))) && !matches!(optimizer, Optimizer::Lm(_)) {
+        known.extend_from_slice(&LM_KEYS);
+    }
     id.finish(&known)?;
     if let Some(fx) = root.table("fixed")? {
         for k in fx.keys() {
@@ -232,6 +303,7 @@ pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
         }
     }
     let mut params = vec![];
+    let mut starts = vec![];
     for p in root.tables("parameters")? {
         let path = p.req_string("path")?;
         let (lo, hi) = (p.req_number("lo", Dim::NONE)?.si, p.req_number("hi", Dim::NONE)?.si);
@@ -239,11 +311,21 @@ pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
             return Err(p.err("path", format!("`{path}`: unknown parameter path in {}", model.file)).into());
         }
         let log = p.boolean("log")?.unwrap_or(false);
-        p.finish(&["path", "lo", "hi", "log"])?;
+        let start = p.number("start", Dim::NONE)?.map(|n| n.si);
+        if let Some(v) = start {
+            if !(v >= lo && v <= hi) {
+                return Err(p.err("start", format!("{v} is outside [{lo}, {hi}]")).into());
+            }
+        }
+        p.finish(&["path", "lo", "hi", "log", "start"])?;
+        starts.push(start);
         params.push(Parameter { path, lo, hi, log });
     }
     let space = Space::new(params).map_err(|e| bad(format!("{fname}: {e}")))?;
     let paths: Vec<String> = space.params.iter().map(|p| p.path.clone()).collect();
+    // Start values (LM): given, or the middle of the search box.
+    let middle = space.from_unit(&vec![0.5; space.dim()]);
+    let start: Vec<f64> = starts.iter().zip(&middle).map(|(s, m)| s.unwrap_or(*m)).collect();
     let mut records = vec![];
     for (i, r) in root.tables("records")?.iter().enumerate() {
         let file = dir.join(r.req_string("file")?);
@@ -343,6 +425,23 @@ pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
     let cost = |x: &[f64]| -> f64 {
         records.iter().map(|r| simulate(&paths, x, r).map_or(f64::INFINITY, |y| record_cost(&y, r))).sum()
     };
+    // The least-squares form: weighted residuals whose sum of squares is the sum over
+    // records of time_weight misfit^2 + psd_weight psd_misfit^2.
+    let residuals = |x: &[f64]| -> Option<Vec<f64>> {
+        let mut out = vec![];
+        for r in &records {
+            let y = simulate(&paths, x, r).ok()?;
+            if time_weight > 0.0 {
+                let w = time_weight.sqrt();
+                out.extend(metric.residuals(&y, &r.measured)?.into_iter().map(|v| v * w));
+            }
+            if let Some((p, reference)) = &r.psd {
+                let w = psd_weight.sqrt();
+                out.extend(p.residuals(&y, reference)?.into_iter().map(|v| v * w));
+            }
+        }
+        Some(out)
+    };
     std::fs::create_dir_all(&a.out)
         .map_err(|e| bad(format!("cannot create output folder {}: {e}", a.out.display())))?;
     let ck = a.out.join("checkpoint.json");
@@ -358,22 +457,63 @@ pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
             eprintln!("{line}");
         }
     };
+    let lm_outcome = |st: &LmSettings, x0: &[f64]| -> Result<(Outcome, f64), Failure> {
+        let fit = levenberg_marquardt(&residuals, &space, x0, st).map_err(|e| bad(format!("{fname}: {e}")))?;
+        let outcome = Outcome {
+            cost: cost(&fit.x),
+            x: fit.x,
+            generations: fit.iterations,
+            evaluations: fit.evaluations,
+            reason: format!("Levenberg-Marquardt: {}", fit.reason),
+            history: vec![],
+        };
+        Ok((outcome, fit.cost))
+    };
     let mut result = match &optimizer {
-        Optimizer::De(st) => seatdyn_identify::de::minimize(&cost, &space, st, Some(&ck), a.resume, &mut report),
-        Optimizer::Miga(st) => seatdyn_identify::miga::minimize(&cost, &space, st, Some(&ck), a.resume, &mut report),
-    }
-    .map_err(|e| bad(format!("{fname}: {e}")))?;
+        Optimizer::De(st) => seatdyn_identify::de::minimize(&cost, &space, st, Some(&ck), a.resume, &mut report)
+            .map_err(|e| bad(format!("{fname}: {e}")))?,
+        Optimizer::Miga(st) => seatdyn_identify::miga::minimize(&cost, &space, st, Some(&ck), a.resume, &mut report)
+            .map_err(|e| bad(format!("{fname}: {e}")))?,
+        Optimizer::Lm(st) => lm_outcome(st, &start)?.0,
+        Optimizer::Cma(st) => {
+            seatdyn_identify::cmaes::minimize(&cost, &space, &start, st, Some(&ck), a.resume, &mut report)
+                .map_err(|e| bad(format!("{fname}: {e}")))?
+        }
+    };
     if tty {
         eprintln!();
     }
     let global_cost = result.cost;
-    let polished = polish.map(|ps| {
-        let p = nelder_mead(&cost, &space, &result.x, &ps);
-        if p.cost < result.cost {
-            (result.x, result.cost) = (p.x.clone(), p.cost);
+    // (method, iterations, evaluations, converged, objective)
+    let polished: Option<(&str, usize, u64, bool, f64)> = match &polish {
+        None => None,
+        Some(Polish::NelderMead(ps)) => {
+            let p = nelder_mead(&cost, &space, &result.x, ps);
+            if p.cost < result.cost {
+                (result.x, result.cost) = (p.x.clone(), p.cost);
+            }
+            Some(("Nelder-Mead", p.iterations, p.evaluations, p.converged, p.cost))
         }
-        p
-    });
+        Some(Polish::Lm(st)) => {
+            let (p, _) = lm_outcome(st, &result.x)?;
+            let converged = !p.reason.ends_with("iteration limit");
+            let summary = ("Levenberg-Marquardt", p.generations, p.evaluations, converged, p.cost);
+            if p.cost < result.cost {
+                (result.x, result.cost) = (p.x, p.cost);
+            }
+            Some(summary)
+        }
+    };
+    let ident: Option<Identifiability> = if identifiability {
+        let step = match (&optimizer, &polish) {
+            (Optimizer::Lm(st), _) | (_, Some(Polish::Lm(st))) => st.diff_step,
+            _ => LmSettings::default().diff_step,
+        };
+        let (r, jac) = jacobian_at(&residuals, &space, &result.x, step).map_err(|e| bad(format!("{fname}: {e}")))?;
+        Some(analyze(&result.x, &jac, &r).map_err(|e| bad(format!("{fname}: {e}")))?)
+    } else {
+        None
+    };
     // Results.
     let mut best = String::from("# best parameters (SI), ready for --set PATH=VALUE\n");
     for (p, v) in paths.iter().zip(&result.x) {
@@ -383,20 +523,24 @@ pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
     for h in &result.history {
         let _ = writeln!(hist, "{},{:e},{:e},{}", h.generation, h.best, h.median, h.evaluations);
     }
+    let steps = if matches!(optimizer, Optimizer::Lm(_)) { "iterations" } else { "generations" };
     let mut text = format!(
-        "{fname}: {} after {} generations, {} evaluations; objective {:.6e}\n",
+        "{fname}: {} after {} {steps}, {} evaluations; objective {:.6e}\n",
         result.reason, result.generations, result.evaluations, global_cost
     );
-    if let Some(p) = &polished {
-        let how = if p.converged { "converged" } else { "iteration limit" };
+    if let Some((method, iterations, evaluations, converged, _)) = &polished {
+        let how = if *converged { "converged" } else { "iteration limit" };
         let _ = writeln!(
             text,
-            "  Nelder-Mead polish: {how} after {} iterations, {} evaluations; objective {global_cost:.6e} -> {:.6e}",
-            p.iterations, p.evaluations, result.cost
+            "  {method} polish: {how} after {iterations} iterations, {evaluations} evaluations; objective {global_cost:.6e} -> {:.6e}",
+            result.cost
         );
     }
     for (p, v) in paths.iter().zip(&result.x) {
         let _ = writeln!(text, "  {p} = {v:.6e}");
+    }
+    if let Some(idr) = &ident {
+        text.push_str(&identifiability_text(&paths, idr));
     }
     let g: Vec<f64> = result.history.iter().map(|h| h.generation as f64).collect();
     let b: Vec<f64> = result.history.iter().map(|h| h.best).collect();
@@ -434,7 +578,7 @@ pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
             a.png.then(|| a.out.join(format!("fit-{}.png", i + 1))).as_deref(),
         )?);
     }
-    let json = serde_json::json!({ "parameters": paths, "values": result.x, "objective": result.cost, "reason": result.reason, "generations": result.generations, "evaluations": result.evaluations, "global_objective": global_cost, "polish": polished.as_ref().map(|p| serde_json::json!({ "iterations": p.iterations, "evaluations": p.evaluations, "converged": p.converged, "objective": p.cost })), "per_record": breakdown });
+    let json = serde_json::json!({ "parameters": paths, "values": result.x, "objective": result.cost, "reason": result.reason, "generations": result.generations, "evaluations": result.evaluations, "global_objective": global_cost, "polish": polished.as_ref().map(|p| serde_json::json!({ "method": p.0, "iterations": p.1, "evaluations": p.2, "converged": p.3, "objective": p.4 })), "per_record": breakdown, "identifiability": ident.as_ref().map(|i| identifiability_json(&paths, i)) });
     for (name, bytes) in [
         ("best.toml", best.into_bytes()),
         ("history.csv", hist.into_bytes()),
@@ -447,4 +591,72 @@ pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
     }
     print!("{text}");
     Ok(())
+}
+
+/// The `[identify]` settings of Levenberg–Marquardt.
+fn lm_settings(num: &dyn Fn(&str, f64) -> Result<f64, Failure>) -> Result<LmSettings, Failure> {
+    let d = LmSettings::default();
+    Ok(LmSettings {
+        max_iterations: num("max_iterations", d.max_iterations as f64)? as usize,
+        diff_step: num("diff_step", d.diff_step)?,
+        ftol: num("ftol", d.ftol)?,
+        xtol: num("xtol", d.xtol)?,
+        gtol: d.gtol,
+    })
+}
+
+/// The identifiability report as text: condition number, standard errors and 95 %
+/// intervals, strong correlations, redundant parameters.
+fn identifiability_text(paths: &[String], r: &Identifiability) -> String {
+    let n = paths.len();
+    let mut t = format!(
+        "Identifiability (linearized at the optimum; {} residuals - {n} parameters = {} degrees of freedom):\n  condition number of the relative sensitivities {:.3e} (singular values {})\n",
+        r.dof + n,
+        r.dof,
+        r.condition,
+        r.singular_values.iter().map(|v| format!("{v:.3e}")).collect::<Vec<_>>().join(", ")
+    );
+    for (j, p) in paths.iter().enumerate() {
+        let rel = r.std_errors[j] / r.values[j].abs().max(1e-300);
+        let _ = writeln!(
+            t,
+            "  {p} = {:.6e} +- {:.3e} (standard error, {:.2} %), 95 % interval [{:.6e}, {:.6e}]",
+            r.values[j],
+            r.std_errors[j],
+            100.0 * rel,
+            r.ci95[j].0,
+            r.ci95[j].1
+        );
+    }
+    for a in 0..n {
+        for b in a + 1..n {
+            let c = r.correlations[a * n + b];
+            if c.abs() > 0.9 {
+                let _ = writeln!(t, "  strongly correlated: {} and {} ({c:+.3})", paths[a], paths[b]);
+            }
+        }
+    }
+    if r.redundant.is_empty() {
+        t.push_str("  no redundant parameter\n");
+    } else {
+        let names: Vec<&str> = r.redundant.iter().map(|&j| paths[j].as_str()).collect();
+        let _ =
+            writeln!(t, "  REDUNDANT (the data determine only a combination of them; fix one): {}", names.join(", "));
+    }
+    t
+}
+
+fn identifiability_json(paths: &[String], r: &Identifiability) -> serde_json::Value {
+    let n = paths.len();
+    let finite = |v: f64| if v.is_finite() { serde_json::json!(v) } else { serde_json::Value::Null };
+    serde_json::json!({
+        "condition_number": finite(r.condition),
+        "singular_values": r.singular_values,
+        "residual_std": r.residual_std,
+        "degrees_of_freedom": r.dof,
+        "std_errors": r.std_errors.iter().map(|v| finite(*v)).collect::<Vec<_>>(),
+        "ci95": r.ci95.iter().map(|(a, b)| serde_json::json!([finite(*a), finite(*b)])).collect::<Vec<_>>(),
+        "correlations": (0..n).map(|a| (0..n).map(|b| finite(r.correlations[a * n + b])).collect::<Vec<_>>()).collect::<Vec<_>>(),
+        "redundant": r.redundant.iter().map(|&j| paths[j].clone()).collect::<Vec<_>>(),
+    })
 }

@@ -1,0 +1,127 @@
+//! How well the data determine the parameters at an optimum, from the Jacobian of the
+//! residuals (Bates and Watts, *Nonlinear regression analysis*, ch. 2): the singular
+//! values and condition number of the relative-sensitivity matrix `J diag(x)`, the
+//! covariance `s^2 (J^T J)^-1` with `s^2 = sum r^2 / (m - n)`, standard errors,
+//! approximate 95 % confidence intervals (linearized, Student t), correlations, and
+//! the parameters the data cannot separate.
+//!
+//! Redundancy rule: a direction of the relative-sensitivity matrix whose singular value
+//! is below `1e-6` of the largest is not determined by the data (a relative change of
+//! the parameters along it moves the residuals a million times less than along the
+//! best-determined one); every parameter with a weight of at least 0.1 in such a
+//! direction is flagged redundant, and its standard error is infinite.
+
+use crate::IdentifyError;
+use nalgebra::DMatrix;
+
+/// Singular-value ratio below which a direction counts as undetermined.
+pub const UNDETERMINED: f64 = 1e-6;
+/// Weight in an undetermined direction from which a parameter is flagged.
+const FLAG_WEIGHT: f64 = 0.1;
+
+/// The identifiability report at a point.
+#[derive(Debug, Clone)]
+pub struct Identifiability {
+    pub values: Vec<f64>,
+    /// Singular values of `J diag(x)`, largest first.
+    pub singular_values: Vec<f64>,
+    /// Largest over smallest singular value (infinite if the smallest is zero).
+    pub condition: f64,
+    /// `s`, the residual standard deviation, and the degrees of freedom `m - n`.
+    pub residual_std: f64,
+    pub dof: usize,
+    pub std_errors: Vec<f64>,
+    /// Approximate 95 % intervals `x +- t s_x`.
+    pub ci95: Vec<(f64, f64)>,
+    /// Correlation matrix (row-major `n x n`) of the determined part.
+    pub correlations: Vec<f64>,
+    /// Indices of the redundant parameters.
+    pub redundant: Vec<usize>,
+}
+
+/// The two-sided 95 % quantile of Student's t with `dof` degrees of freedom
+/// (Cornish–Fisher expansion about the normal 1.959964; within 2e-3 for dof >= 5).
+pub fn t95(dof: usize) -> f64 {
+    let z: f64 = 1.959963984540054;
+    let v = dof.max(1) as f64;
+    let (z3, z5, z7) = (z.powi(3), z.powi(5), z.powi(7));
+    z + (z3 + z) / (4.0 * v)
+        + (5.0 * z5 + 16.0 * z3 + 3.0 * z) / (96.0 * v * v)
+        + (3.0 * z7 + 19.0 * z5 + 17.0 * z3 - 15.0 * z) / (384.0 * v * v * v)
+}
+
+/// The report for parameters `x`, Jacobian `jac` (`dr_i/dx_j`, row-major, one row per
+/// residual) and residuals `r` at `x`.
+pub fn analyze(x: &[f64], jac: &[f64], r: &[f64]) -> Result<Identifiability, IdentifyError> {
+    let (m, n) = (r.len(), x.len());
+    if m <= n || jac.len() != m * n {
+        return Err(IdentifyError::Invalid(format!(
+            "identifiability needs more residuals than parameters and an {m} x {n} Jacobian"
+        )));
+    }
+    if jac.iter().chain(r).any(|v| !v.is_finite()) {
+        return Err(IdentifyError::Invalid("the Jacobian or the residuals are not finite".into()));
+    }
+    // Relative sensitivities: column j times |x_j| (1 for a zero parameter).
+    let scale: Vec<f64> = x.iter().map(|v| if *v == 0.0 { 1.0 } else { v.abs() }).collect();
+    let jr = DMatrix::from_fn(m, n, |i, j| jac[i * n + j] * scale[j]);
+    let svd = jr.svd(false, true);
+    let v_t = svd.v_t.expect("requested");
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&a, &b| svd.singular_values[b].total_cmp(&svd.singular_values[a]));
+    let sv: Vec<f64> = order.iter().map(|&k| svd.singular_values[k]).collect();
+    let s_max = sv[0];
+    let condition = if sv[n - 1] > 0.0 { s_max / sv[n - 1] } else { f64::INFINITY };
+    let dof = m - n;
+    let s2 = r.iter().map(|v| v * v).sum::<f64>() / dof as f64;
+    // Covariance of the relative parameters over the determined directions.
+    let mut cov = vec![0.0; n * n];
+    let mut redundant = vec![false; n];
+    for &k in &order {
+        let sk = svd.singular_values[k];
+        let dir: Vec<f64> = (0..n).map(|j| v_t[(k, j)]).collect();
+        if s_max == 0.0 || sk < UNDETERMINED * s_max {
+            for j in 0..n {
+                if dir[j].abs() >= FLAG_WEIGHT {
+                    redundant[j] = true;
+                }
+            }
+            continue;
+        }
+        for a in 0..n {
+            for b in 0..n {
+                cov[a * n + b] += s2 * dir[a] * dir[b] / (sk * sk);
+            }
+        }
+    }
+    let t = t95(dof);
+    let mut std_errors = vec![0.0; n];
+    let mut ci95 = vec![(0.0, 0.0); n];
+    for j in 0..n {
+        let se = if redundant[j] { f64::INFINITY } else { cov[j * n + j].sqrt() * scale[j] };
+        std_errors[j] = se;
+        ci95[j] = (x[j] - t * se, x[j] + t * se);
+    }
+    let correlations = (0..n * n)
+        .map(|ab| {
+            let (a, b) = (ab / n, ab % n);
+            let d = (cov[a * n + a] * cov[b * n + b]).sqrt();
+            if d > 0.0 {
+                cov[ab] / d
+            } else {
+                f64::NAN
+            }
+        })
+        .collect();
+    Ok(Identifiability {
+        values: x.to_vec(),
+        singular_values: sv,
+        condition,
+        residual_std: s2.sqrt(),
+        dof,
+        std_errors,
+        ci95,
+        correlations,
+        redundant: (0..n).filter(|&j| redundant[j]).collect(),
+    })
+}
