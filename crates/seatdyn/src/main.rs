@@ -2,7 +2,7 @@
 //! `seatdyn::commands`).
 
 use clap::{Parser, Subcommand};
-use seatdyn::commands::{comfort, cushion, dynamics, frf, identify, inspect, simulate, spectrum, Failure};
+use seatdyn::commands::{comfort, cushion, dynamics, frf, identify, inspect, simulate, spectrum, validate, Failure};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -41,8 +41,10 @@ enum Command {
     Poincare(dynamics::PoincareArgs),
     /// Orbit (bifurcation) diagram over a parameter, with regime labels.
     Bifurcation(dynamics::BifurcationArgs),
-    /// Fit model parameters to measured records (differential evolution, resumable).
+    /// Fit model parameters to measured records (DE, island GA, CMA-ES, Levenberg-Marquardt; resumable).
     Identify(identify::IdentifyArgs),
+    /// Run fitted parameters on held-out records: relative deviations of time course and PSD.
+    Validate(validate::ValidateArgs),
     /// Run a study file (one of the seed studies) and write its report.
     Study {
         /// Study name (`suspension-seat`) or study file.
@@ -83,6 +85,7 @@ fn main() -> ExitCode {
         Command::Poincare(a) => dynamics::poincare(a),
         Command::Bifurcation(a) => dynamics::bifurcation(a),
         Command::Identify(a) => identify::identify(a),
+        Command::Validate(a) => validate::validate(a),
         Command::Modes { model, set } => frf::modes(model, &set),
         Command::Study { name, out, png } => seatdyn::studies::run(&name, &out, png),
     };

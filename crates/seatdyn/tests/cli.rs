@@ -847,6 +847,44 @@ fn identify_recovers_generating_parameters_and_resumes() {
     let line = text.lines().find(|l| l.contains("REDUNDANT")).unwrap_or_else(|| panic!("{text}"));
     assert!(line.contains("damper.c,") && line.contains("damper2.c") && !line.contains("spring.k"), "{text}");
 
+    // Validation of the LM fit on a held-out "fully laden" record (80 kg, 1.5 m/s2
+    // r.m.s., made by the model with the generating values): deviations at the level of
+    // the integration tolerance; parameters 10 % off give deviations of percent order.
+    let out = exe()
+        .args(["simulate", "m.toml", "--set", "spring.k=14000", "--set", "damper.c=450"])
+        .args(["--set", "body.mass=80", "--set", "floor_motion.rms=1.5", "--out", "valtruth"])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    std::fs::copy(dir.join("valtruth/timeseries.csv"), dir.join("val.csv")).unwrap();
+    let v = std::fs::read_to_string(dir.join("lm.toml")).unwrap().replace("objective = \"nrms\"", "objective = \"nrms\"\npsd_band = [0.5, 20.0]")
+        + "[[validation]]\nname = \"fully laden\"\nfile = \"val.csv\"\nexcitation = \"floor_motion\"\ninput = \"floor.a\"\noutput = \"body.a\"\nmeasured = \"body.a\"\nwindow = [2.0, 9.99]\npad = false\nset = { \"body.mass\" = 80.0 }\n";
+    std::fs::write(dir.join("v.toml"), v).unwrap();
+    let validation = |params: &str, out_dir: &str| -> serde_json::Value {
+        let out = exe()
+            .args(["validate", "v.toml", "--params", params, "--out", out_dir])
+            .current_dir(&dir)
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let j: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join(out_dir).join("validation.json")).unwrap()).unwrap();
+        j["records"][0].clone()
+    };
+    let good = validation("lm/best.toml", "val");
+    assert!(good["time_max_abs_deviation"].as_f64().unwrap() < 1e-4, "{good}");
+    assert!(good["psd_max_abs_deviation"].as_f64().unwrap() < 1e-3, "{good}");
+    std::fs::write(dir.join("off.toml"), "\"spring.k\" = 15400.0\n\"damper.c\" = 450.0\n").unwrap();
+    let off = validation("off.toml", "val_off");
+    assert!(off["time_rms_deviation"].as_f64().unwrap() > 0.05, "{off}");
+    std::fs::write(dir.join("badp.toml"), "\"spring.kk\" = 1.0\n").unwrap();
+    let out =
+        exe().args(["validate", "v.toml", "--params", "badp.toml", "--out", "vb"]).current_dir(&dir).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("badp.toml:1") && err.contains("spring.kk"), "{err}");
+
     // One worker thread gives the same numbers as the default pool.
     let one = dir.join("one-thread");
     let out = exe()

@@ -48,8 +48,9 @@
 //! pad = true                 # optional: false for a periodic (whole-period) input
 //! ```
 
+use super::records::{apply_fixed, overlay, read_records, simulate, PsdSpec, Record};
 use super::{bad, read_source, Failure};
-use crate::objective::{Metric, PsdMisfit};
+use crate::objective::Metric;
 use crate::output::write_atomic;
 use crate::report::{emit, html_page, Figure, Line};
 use seatdyn_identify::cmaes::CmaSettings;
@@ -59,14 +60,8 @@ use seatdyn_identify::lm::{jacobian_at, levenberg_marquardt, LmSettings};
 use seatdyn_identify::miga::MigaSettings;
 use seatdyn_identify::polish::{nelder_mead, PolishSettings};
 use seatdyn_identify::{Outcome, Parameter, Progress, Space};
-use seatdyn_model::records::load_columns;
-use seatdyn_model::simulate::{excitation_track, prepare, RunOptions};
 use seatdyn_model::units::Dim;
 use seatdyn_model::Model;
-use seatdyn_signal::interp::Interpolation;
-use seatdyn_signal::spectral::WelchConfig;
-use seatdyn_signal::{Signal, Track};
-use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -121,42 +116,6 @@ const MIGA_KEYS: [&str; 9] = [
     "tournament",
     "bits",
 ];
-
-/// One measured record, loaded once.
-struct Record {
-    name: String,
-    /// The model with this record's input as its excitation, and that input's track
-    /// (built once: it does not depend on the fitted parameters).
-    model: Model,
-    input: BTreeMap<String, Track>,
-    output: String,
-    dt: f64,
-    /// Time of the record's first sample, s.
-    t0: f64,
-    measured: Vec<f64>,
-    /// The PSD objective at this record's rate and the measured band PSD, when used.
-    psd: Option<(PsdMisfit, Vec<f64>)>,
-    /// Sample range compared.
-    range: (usize, usize),
-}
-
-/// Simulates the record's model with parameters `x`; the output channel over the window.
-fn simulate(paths: &[String], x: &[f64], rec: &Record) -> Result<Vec<f64>, String> {
-    let mut m = rec.model.clone();
-    for (p, v) in paths.iter().zip(x) {
-        m.set(p, *v, None).map_err(|e| e.to_string())?;
-    }
-    let opts = RunOptions {
-        duration: Some(rec.range.1 as f64 * rec.dt),
-        fs: Some(1.0 / rec.dt),
-        prebuilt: rec.input.clone(),
-        ..RunOptions::default()
-    };
-    let mut prep = prepare(&m, &opts).map_err(|e| e.to_string())?;
-    let out = prep.run(&mut |_| {}).map_err(|e| e.to_string())?;
-    let y = out.channel(&rec.output).ok_or_else(|| format!("no model channel `{}`", rec.output))?;
-    Ok(y[rec.range.0..rec.range.1.min(y.len())].to_vec())
-}
 
 /// Runs `seatdyn identify`.
 pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
@@ -296,12 +255,7 @@ pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
         known.extend_from_slice(&LM_KEYS);
     }
     id.finish(&known)?;
-    if let Some(fx) = root.table("fixed")? {
-        for k in fx.keys() {
-            let v = fx.req_number(&k, Dim::NONE)?.si;
-            model.set(&k, v, None).map_err(|e| bad(format!("{fname}: [fixed] {k}: {}", e.message)))?;
-        }
-    }
+    apply_fixed(&root, &fname, &mut model)?;
     let mut params = vec![];
     let mut starts = vec![];
     for p in root.tables("parameters")? {
@@ -326,84 +280,13 @@ pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
     // Start values (LM): given, or the middle of the search box.
     let middle = space.from_unit(&vec![0.5; space.dim()]);
     let start: Vec<f64> = starts.iter().zip(&middle).map(|(s, m)| s.unwrap_or(*m)).collect();
-    let mut records = vec![];
-    for (i, r) in root.tables("records")?.iter().enumerate() {
-        let file = dir.join(r.req_string("file")?);
-        let (input, measured) = (r.req_string("input")?, r.req_string("measured")?);
-        let tcol = r.string("time_column")?.unwrap_or_else(|| "t".into());
-        let tab = load_columns(&file, &tcol, &[input.as_str(), measured.as_str()])?;
-        let n = tab.columns[0].len();
-        // The window is in the record's own time (its time column); the run starts at
-        // the record's first sample.
-        let t_end = tab.t0 + (n - 1) as f64 * tab.dt;
-        let range = match r.numbers("window")? {
-            Some(w) if w.len() == 2 && w[0] < w[1] => {
-                let half = 0.5 * tab.dt;
-                if w[0] < tab.t0 - half || w[1] > t_end + half {
-                    let msg = format!(
-                        "the window [{}, {}] s is not inside the record ({} to {t_end:.3} s)",
-                        w[0], w[1], tab.t0
-                    );
-                    return Err(r.err("window", msg).into());
-                }
-                let k = |t: f64| ((t - tab.t0) / tab.dt).round() as usize;
-                (k(w[0]), (k(w[1]) + 1).min(n))
-            }
-            Some(_) => return Err(r.err("window", "expected [start, end] in s with start < end").into()),
-            None => (0, n),
-        };
-        let excitation = r.req_string("excitation")?;
-        let mut rec_model = model.clone();
-        let signal =
-            Signal::Record { t0: 0.0, dt: tab.dt, values: tab.columns[0].clone(), interpolation: Interpolation::Cubic };
-        rec_model.replace_signal(&excitation, signal)?;
-        let x = rec_model.excitations.iter_mut().find(|x| x.name == excitation).expect("replaced above");
-        match r.numbers("band")? {
-            Some(b) if b.len() == 2 && b[0] >= 0.0 && b[1] > b[0] => (x.band.f_lo, x.band.f_hi) = (b[0], b[1]),
-            Some(_) => return Err(r.err("band", "expected [f_lo, f_hi] in Hz with 0 <= f_lo < f_hi").into()),
-            None => {}
-        }
-        if let Some(p) = r.boolean("pad")? {
-            x.band.pad = p;
-        }
-        let measured = tab.columns[1][range.0..range.1].to_vec();
-        let psd = (psd_weight > 0.0).then(|| PsdMisfit {
-            config: WelchConfig {
-                nperseg: Some(psd_nperseg),
-                noverlap: Some((psd_overlap * psd_nperseg as f64).round() as usize),
-                ..WelchConfig::new(1.0 / tab.dt)
-            },
-            band: psd_band,
-            log: psd_log,
-        });
-        let psd = match psd {
-            Some(p) => {
-                let reference = p.reference(&measured).map_err(|m| r.err_table(format!("PSD objective: {m}")))?;
-                Some((p, reference))
-            }
-            None => None,
-        };
-        let name = r.string("name")?.unwrap_or_else(|| format!("record {}", i + 1));
-        let output = r.req_string("output")?;
-        r.finish(&[
-            "name",
-            "file",
-            "time_column",
-            "excitation",
-            "input",
-            "output",
-            "measured",
-            "window",
-            "band",
-            "pad",
-        ])?;
-        let track = excitation_track(&rec_model, &excitation, &RunOptions::default())?;
-        let input = BTreeMap::from([(excitation.clone(), track)]);
-        records.push(Record { psd, name, model: rec_model, input, output, dt: tab.dt, t0: tab.t0, measured, range });
-    }
-    if records.is_empty() {
-        return Err(bad(format!("{fname}: no [[records]]")));
-    }
+    let psd_spec = (psd_weight > 0.0).then_some(PsdSpec {
+        band: psd_band,
+        nperseg: psd_nperseg,
+        overlap: psd_overlap,
+        log: psd_log,
+    });
+    let records = read_records(&root, "records", &dir, &fname, &model, psd_spec.as_ref())?;
     // Check every record once with the starting values, for clear messages.
     let mid: Vec<f64> = space.from_unit(&vec![0.5; space.dim()]);
     for r in &records {
@@ -565,18 +448,8 @@ pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
         breakdown.insert(r.name.clone(), serde_json::json!(e));
         let t: Vec<f64> = (r.range.0..r.range.0 + y.len()).map(|k| r.t0 + k as f64 * r.dt).collect();
         let title = format!("{}: fitted and measured {}", r.name, r.output);
-        figs.push(emit(
-            &Figure {
-                title: &title,
-                x_label: "t (s)",
-                y_label: &r.output,
-                x_log: false,
-                y_log: false,
-                lines: vec![Line { label: "measured", x: &t, y: &r.measured }, Line { label: "fitted", x: &t, y: &y }],
-                points: false,
-            },
-            a.png.then(|| a.out.join(format!("fit-{}.png", i + 1))).as_deref(),
-        )?);
+        let png = a.png.then(|| a.out.join(format!("fit-{}.png", i + 1)));
+        figs.push(overlay(&title, &r.output, &t, &r.measured, "fitted", &y, png.as_deref())?);
     }
     let json = serde_json::json!({ "parameters": paths, "values": result.x, "objective": result.cost, "reason": result.reason, "generations": result.generations, "evaluations": result.evaluations, "global_objective": global_cost, "polish": polished.as_ref().map(|p| serde_json::json!({ "method": p.0, "iterations": p.1, "evaluations": p.2, "converged": p.3, "objective": p.4 })), "per_record": breakdown, "identifiability": ident.as_ref().map(|i| identifiability_json(&paths, i)) });
     for (name, bytes) in [

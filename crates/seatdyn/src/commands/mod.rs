@@ -7,8 +7,10 @@ pub mod dynamics;
 pub mod frf;
 pub mod identify;
 pub mod inspect;
+mod records;
 pub mod simulate;
 pub mod spectrum;
+pub mod validate;
 
 use seatdyn_model::doc::Source;
 use seatdyn_model::{Model, ModelError};

@@ -1,0 +1,199 @@
+//! The measured records of an identification or validation file (`[[records]]`): each
+//! record's input replaces one model excitation, its measured column is compared with a
+//! model channel over a time window.
+
+use super::{bad, Failure};
+use crate::objective::PsdMisfit;
+use crate::report::{emit, Figure, Line};
+use seatdyn_model::doc::Reader;
+use seatdyn_model::records::load_columns;
+use seatdyn_model::simulate::{excitation_track, prepare, RunOptions};
+use seatdyn_model::units::Dim;
+use seatdyn_model::Model;
+use seatdyn_signal::interp::Interpolation;
+use seatdyn_signal::spectral::WelchConfig;
+use seatdyn_signal::{Signal, Track};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// The PSD comparison settings (`psd_band`, `psd_nperseg`, `psd_overlap`,
+/// `psd_scale` of `[identify]`).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct PsdSpec {
+    pub(crate) band: (f64, f64),
+    pub(crate) nperseg: usize,
+    pub(crate) overlap: f64,
+    pub(crate) log: bool,
+}
+
+/// One measured record, loaded once.
+pub(crate) struct Record {
+    pub(crate) name: String,
+    /// The model with this record's input as its excitation, and that input's track
+    /// (built once: it does not depend on the fitted parameters).
+    pub(crate) model: Model,
+    pub(crate) input: BTreeMap<String, Track>,
+    pub(crate) output: String,
+    pub(crate) dt: f64,
+    /// Time of the record's first sample, s.
+    pub(crate) t0: f64,
+    pub(crate) measured: Vec<f64>,
+    /// The PSD objective at this record's rate and the measured band PSD, when used.
+    pub(crate) psd: Option<(PsdMisfit, Vec<f64>)>,
+    /// Sample range compared.
+    pub(crate) range: (usize, usize),
+}
+
+/// Simulates the record's model with parameters `x`; the output channel over the window.
+pub(crate) fn simulate(paths: &[String], x: &[f64], rec: &Record) -> Result<Vec<f64>, String> {
+    let mut m = rec.model.clone();
+    for (p, v) in paths.iter().zip(x) {
+        m.set(p, *v, None).map_err(|e| e.to_string())?;
+    }
+    let opts = RunOptions {
+        duration: Some(rec.range.1 as f64 * rec.dt),
+        fs: Some(1.0 / rec.dt),
+        prebuilt: rec.input.clone(),
+        ..RunOptions::default()
+    };
+    let mut prep = prepare(&m, &opts).map_err(|e| e.to_string())?;
+    let out = prep.run(&mut |_| {}).map_err(|e| e.to_string())?;
+    let y = out.channel(&rec.output).ok_or_else(|| format!("no model channel `{}`", rec.output))?;
+    Ok(y[rec.range.0..rec.range.1.min(y.len())].to_vec())
+}
+
+/// Reads the record tables `key` (`records`, or `validation` for held-out records) of
+/// `root` (paths relative to `dir`) against `model`, with the PSD of each measured
+/// output when `psd` is given.
+pub(crate) fn read_records(
+    root: &Reader,
+    key: &str,
+    dir: &Path,
+    fname: &str,
+    model: &Model,
+    psd: Option<&PsdSpec>,
+) -> Result<Vec<Record>, Failure> {
+    let mut records = vec![];
+    for (i, r) in root.tables(key)?.iter().enumerate() {
+        let file = dir.join(r.req_string("file")?);
+        let (input, measured) = (r.req_string("input")?, r.req_string("measured")?);
+        let tcol = r.string("time_column")?.unwrap_or_else(|| "t".into());
+        let tab = load_columns(&file, &tcol, &[input.as_str(), measured.as_str()])?;
+        let n = tab.columns[0].len();
+        // The window is in the record's own time (its time column); the run starts at
+        // the record's first sample.
+        let t_end = tab.t0 + (n - 1) as f64 * tab.dt;
+        let range = match r.numbers("window")? {
+            Some(w) if w.len() == 2 && w[0] < w[1] => {
+                let half = 0.5 * tab.dt;
+                if w[0] < tab.t0 - half || w[1] > t_end + half {
+                    let msg = format!(
+                        "the window [{}, {}] s is not inside the record ({} to {t_end:.3} s)",
+                        w[0], w[1], tab.t0
+                    );
+                    return Err(r.err("window", msg).into());
+                }
+                let k = |t: f64| ((t - tab.t0) / tab.dt).round() as usize;
+                (k(w[0]), (k(w[1]) + 1).min(n))
+            }
+            Some(_) => return Err(r.err("window", "expected [start, end] in s with start < end").into()),
+            None => (0, n),
+        };
+        let excitation = r.req_string("excitation")?;
+        let mut rec_model = model.clone();
+        // Settings of this record alone (a load case: the driver's mass, a preload).
+        if let Some(set) = r.table("set")? {
+            for k in set.keys() {
+                let v = set.req_number(&k, Dim::NONE)?.si;
+                rec_model.set(&k, v, None).map_err(|e| set.err(&k, e.message))?;
+            }
+        }
+        let signal =
+            Signal::Record { t0: 0.0, dt: tab.dt, values: tab.columns[0].clone(), interpolation: Interpolation::Cubic };
+        rec_model.replace_signal(&excitation, signal)?;
+        let x = rec_model.excitations.iter_mut().find(|x| x.name == excitation).expect("replaced above");
+        match r.numbers("band")? {
+            Some(b) if b.len() == 2 && b[0] >= 0.0 && b[1] > b[0] => (x.band.f_lo, x.band.f_hi) = (b[0], b[1]),
+            Some(_) => return Err(r.err("band", "expected [f_lo, f_hi] in Hz with 0 <= f_lo < f_hi").into()),
+            None => {}
+        }
+        if let Some(p) = r.boolean("pad")? {
+            x.band.pad = p;
+        }
+        let measured = tab.columns[1][range.0..range.1].to_vec();
+        let psd = psd.map(|p| PsdMisfit {
+            config: WelchConfig {
+                nperseg: Some(p.nperseg),
+                noverlap: Some((p.overlap * p.nperseg as f64).round() as usize),
+                ..WelchConfig::new(1.0 / tab.dt)
+            },
+            band: p.band,
+            log: p.log,
+        });
+        let psd = match psd {
+            Some(p) => {
+                let reference = p.reference(&measured).map_err(|m| r.err_table(format!("PSD objective: {m}")))?;
+                Some((p, reference))
+            }
+            None => None,
+        };
+        let name = r.string("name")?.unwrap_or_else(|| format!("record {}", i + 1));
+        let output = r.req_string("output")?;
+        r.finish(&[
+            "name",
+            "file",
+            "time_column",
+            "excitation",
+            "input",
+            "output",
+            "measured",
+            "window",
+            "band",
+            "pad",
+            "set",
+        ])?;
+        let track = excitation_track(&rec_model, &excitation, &RunOptions::default())?;
+        let input = BTreeMap::from([(excitation.clone(), track)]);
+        records.push(Record { psd, name, model: rec_model, input, output, dt: tab.dt, t0: tab.t0, measured, range });
+    }
+    if records.is_empty() {
+        return Err(bad(format!("{fname}: no [[{key}]]")));
+    }
+    Ok(records)
+}
+
+/// Applies the file's `[fixed]` table to `model`.
+pub(crate) fn apply_fixed(root: &Reader, fname: &str, model: &mut Model) -> Result<(), Failure> {
+    if let Some(fx) = root.table("fixed")? {
+        for k in fx.keys() {
+            let v = fx.req_number(&k, Dim::NONE)?.si;
+            model.set(&k, v, None).map_err(|e| bad(format!("{fname}: [fixed] {k}: {}", e.message)))?;
+        }
+    }
+    Ok(())
+}
+
+/// A record's measured output against a model run (`label`) over time, as SVG (and a
+/// PNG at `png`).
+pub(crate) fn overlay(
+    title: &str,
+    output: &str,
+    t: &[f64],
+    measured: &[f64],
+    label: &str,
+    y: &[f64],
+    png: Option<&Path>,
+) -> Result<String, Failure> {
+    emit(
+        &Figure {
+            title,
+            x_label: "t (s)",
+            y_label: output,
+            x_log: false,
+            y_log: false,
+            lines: vec![Line { label: "measured", x: t, y: measured }, Line { label, x: t, y }],
+            points: false,
+        },
+        png,
+    )
+}

@@ -1,0 +1,219 @@
+//! `seatdyn validate FILE --params BEST`: runs fitted parameters on records they were
+//! not fitted to and reports study 3's relative deviations: per frequency on the PSD
+//! (`(P_sim - P_meas) / P_meas` over the band), per time point on the time course
+//! (`(y_sim - y_meas) / rms(y_meas)`: relative to the measured r.m.s., since a ratio to
+//! a signal that crosses zero is undefined), their maxima, and the relative r.m.s. and
+//! peak differences, with the plots.
+//!
+//! FILE is an identification file: its `[identify] model`, `[fixed]` values and PSD
+//! settings (`psd_band`, `psd_nperseg`, `psd_overlap`) are used, and its
+//! `[[validation]]` records (the same fields as `[[records]]`, including a per-record
+//! `set` table for a load case) or, without any, its `[[records]]`. BEST is a TOML file
+//! of `"path" = value` lines (the `best.toml` that `seatdyn identify` writes).
+
+use super::records::{apply_fixed, overlay, read_records, simulate};
+use super::{bad, read_source, Failure};
+use crate::output::write_atomic;
+use crate::report::{emit, html_page, Figure, Line};
+use seatdyn_model::units::Dim;
+use seatdyn_model::Model;
+use seatdyn_signal::spectral::{welch, WelchConfig};
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+/// Arguments of `seatdyn validate`.
+#[derive(clap::Args)]
+pub struct ValidateArgs {
+    /// Identification file (TOML) with `[[validation]]` (or `[[records]]`) records.
+    pub file: PathBuf,
+    /// Fitted parameters: `"path" = value` lines (the `best.toml` of `seatdyn identify`).
+    #[arg(long)]
+    pub params: PathBuf,
+    /// Output folder (validation.json, time-N.csv, psd-N.csv, report.html).
+    #[arg(long, default_value = "out/validate")]
+    pub out: PathBuf,
+    /// Also write the figures as PNG.
+    #[arg(long)]
+    pub png: bool,
+}
+
+/// The deviations of one record.
+struct Deviations {
+    t: Vec<f64>,
+    time: Vec<f64>,
+    f: Vec<f64>,
+    p_meas: Vec<f64>,
+    p_sim: Vec<f64>,
+    psd: Vec<f64>,
+    rms: (f64, f64),
+    peak: (f64, f64),
+}
+
+fn rms(x: &[f64]) -> f64 {
+    (x.iter().map(|v| v * v).sum::<f64>() / x.len().max(1) as f64).sqrt()
+}
+
+fn peak(x: &[f64]) -> f64 {
+    x.iter().fold(0.0f64, |m, v| m.max(v.abs()))
+}
+
+fn max_abs(x: &[f64]) -> f64 {
+    peak(x)
+}
+
+/// Runs `seatdyn validate`.
+pub fn validate(a: ValidateArgs) -> Result<(), Failure> {
+    let (src, dir) = read_source(&a.file, "validation file")?;
+    let fname = src.file.clone();
+    let root = src.root();
+    let id = root.table("identify")?.ok_or_else(|| bad(format!("{fname}: missing table [identify]")))?;
+    let mut model = Model::load(&dir.join(id.req_string("model")?))?;
+    apply_fixed(&root, &fname, &mut model)?;
+    let (psrc, _) = read_source(&a.params, "parameters file")?;
+    let proot = psrc.root();
+    let mut fitted = vec![];
+    for k in proot.keys() {
+        let v = proot.req_number(&k, Dim::NONE)?.si;
+        model.set(&k, v, None).map_err(|e| proot.err(&k, e.message))?;
+        fitted.push((k, v));
+    }
+    let band = match id.numbers("psd_band")? {
+        None => (0.5, 100.0),
+        Some(b) if b.len() == 2 && b[0] >= 0.0 && b[1] > b[0] => (b[0], b[1]),
+        Some(_) => return Err(id.err("psd_band", "expected [f_lo, f_hi] in Hz with 0 <= f_lo < f_hi").into()),
+    };
+    // Welch segment: the file's psd_nperseg, else 4096 samples or the largest power of
+    // two within a quarter of the record (at least four segments).
+    let nperseg_given = id.number("psd_nperseg", Dim::NONE)?.map(|n| n.si as usize);
+    let nperseg = nperseg_given.unwrap_or(4096);
+    let overlap = id.number("psd_overlap", Dim::NONE)?.map_or(0.75, |n| n.si);
+    if !(0.0..1.0).contains(&overlap) || nperseg < 8 {
+        return Err(id.err("psd_overlap", "psd_overlap must be in [0, 1) and psd_nperseg >= 8").into());
+    }
+    let key = if root.tables("validation")?.is_empty() { "records" } else { "validation" };
+    let records = read_records(&root, key, &dir, &fname, &model, None)?;
+
+    let mut text =
+        format!("{fname}: validation of {} on {} record(s) ([[{key}]])\n", a.params.display(), records.len());
+    for (k, v) in &fitted {
+        let _ = writeln!(text, "  {k} = {v:.6e}");
+    }
+    let mut figs = vec![];
+    let mut summary = vec![];
+    std::fs::create_dir_all(&a.out)
+        .map_err(|e| bad(format!("cannot create output folder {}: {e}", a.out.display())))?;
+    let mut files: Vec<(String, Vec<u8>)> = vec![];
+    for (i, r) in records.iter().enumerate() {
+        let y = simulate(&[], &[], r).map_err(|m| Failure { code: 1, message: format!("{}: {m}", r.name) })?;
+        let meas = &r.measured;
+        let n = y.len().min(meas.len());
+        let ref_rms = rms(meas).max(1e-300);
+        let seg = match nperseg_given {
+            Some(s) => s,
+            None => nperseg.min(1usize << ((n / 4).max(8) as f64).log2().floor() as u32),
+        };
+        let welch_of = |x: &[f64]| {
+            welch(
+                x,
+                &WelchConfig {
+                    nperseg: Some(seg),
+                    noverlap: Some((overlap * seg as f64).round() as usize),
+                    ..WelchConfig::new(1.0 / r.dt)
+                },
+            )
+            .map_err(|e| bad(format!("{fname}: {}: PSD (psd_nperseg {seg}): {e}", r.name)))
+        };
+        let (ws, wm) = (welch_of(&y[..n])?, welch_of(&meas[..n])?);
+        let keep: Vec<usize> = (0..ws.f.len()).filter(|&k| ws.f[k] >= band.0 && ws.f[k] <= band.1).collect();
+        let d = Deviations {
+            t: (0..n).map(|k| r.t0 + (r.range.0 + k) as f64 * r.dt).collect(),
+            time: (0..n).map(|k| (y[k] - meas[k]) / ref_rms).collect(),
+            f: keep.iter().map(|&k| ws.f[k]).collect(),
+            p_meas: keep.iter().map(|&k| wm.p[k]).collect(),
+            p_sim: keep.iter().map(|&k| ws.p[k]).collect(),
+            psd: keep.iter().map(|&k| (ws.p[k] - wm.p[k]) / wm.p[k].max(1e-300)).collect(),
+            rms: (rms(&y[..n]), rms(&meas[..n])),
+            peak: (peak(&y[..n]), peak(&meas[..n])),
+        };
+        let rel_rms = d.rms.0 / d.rms.1.max(1e-300) - 1.0;
+        let rel_peak = d.peak.0 / d.peak.1.max(1e-300) - 1.0;
+        let _ = writeln!(
+            text,
+            "  {}: {} compared over {:.1} s\n    time course: max |deviation| {:.3e}, r.m.s. deviation {:.3e} (of the measured r.m.s.)\n    PSD over {}-{} Hz: max |deviation| {:.3e}, mean |deviation| {:.3e}\n    r.m.s. {:.6e} simulated vs {:.6e} measured ({:+.3} %), peak {:.6e} vs {:.6e} ({:+.3} %)",
+            r.name,
+            r.output,
+            n as f64 * r.dt,
+            max_abs(&d.time),
+            rms(&d.time),
+            band.0,
+            band.1,
+            max_abs(&d.psd),
+            d.psd.iter().map(|v| v.abs()).sum::<f64>() / d.psd.len().max(1) as f64,
+            d.rms.0,
+            d.rms.1,
+            100.0 * rel_rms,
+            d.peak.0,
+            d.peak.1,
+            100.0 * rel_peak
+        );
+        summary.push(serde_json::json!({
+            "name": r.name, "output": r.output,
+            "time_max_abs_deviation": max_abs(&d.time), "time_rms_deviation": rms(&d.time),
+            "psd_max_abs_deviation": max_abs(&d.psd),
+            "rms_simulated": d.rms.0, "rms_measured": d.rms.1, "rms_relative_difference": rel_rms,
+            "peak_simulated": d.peak.0, "peak_measured": d.peak.1, "peak_relative_difference": rel_peak,
+        }));
+        let mut tcsv = String::from("t,measured,simulated,deviation\n");
+        for k in 0..n {
+            let _ = writeln!(tcsv, "{:e},{:e},{:e},{:e}", d.t[k], meas[k], y[k], d.time[k]);
+        }
+        let mut fcsv = String::from("f,psd_measured,psd_simulated,deviation\n");
+        for k in 0..d.f.len() {
+            let _ = writeln!(fcsv, "{:e},{:e},{:e},{:e}", d.f[k], d.p_meas[k], d.p_sim[k], d.psd[k]);
+        }
+        files.push((format!("time-{}.csv", i + 1), tcsv.into_bytes()));
+        files.push((format!("psd-{}.csv", i + 1), fcsv.into_bytes()));
+        let png = |tag: &str| a.png.then(|| a.out.join(format!("{tag}-{}.png", i + 1)));
+        let title = format!("{}: {} simulated and measured", r.name, r.output);
+        figs.push(overlay(&title, &r.output, &d.t, &meas[..n], "simulated", &y[..n], png("time").as_deref())?);
+        let title = format!("{}: PSD of {}", r.name, r.output);
+        figs.push(emit(
+            &Figure {
+                title: &title,
+                x_label: "f (Hz)",
+                y_label: "PSD (unit^2/Hz)",
+                x_log: true,
+                y_log: true,
+                lines: vec![
+                    Line { label: "measured", x: &d.f, y: &d.p_meas },
+                    Line { label: "simulated", x: &d.f, y: &d.p_sim },
+                ],
+                points: false,
+            },
+            png("psd").as_deref(),
+        )?);
+        let title = format!("{}: relative PSD deviation (P_sim - P_meas) / P_meas", r.name);
+        figs.push(emit(
+            &Figure {
+                title: &title,
+                x_label: "f (Hz)",
+                y_label: "relative deviation",
+                x_log: true,
+                y_log: false,
+                lines: vec![Line { label: "deviation", x: &d.f, y: &d.psd }],
+                points: false,
+            },
+            png("psd-deviation").as_deref(),
+        )?);
+    }
+    let json = serde_json::json!({ "parameters": fitted.iter().map(|(k, v)| serde_json::json!({ "path": k, "value": v })).collect::<Vec<_>>(), "psd_band": [band.0, band.1], "records": summary });
+    files.push(("validation.json".into(), serde_json::to_string_pretty(&json).expect("json").into_bytes()));
+    files.push(("report.html".into(), html_page("seatdyn validate", &text, &figs).into_bytes()));
+    for (name, bytes) in &files {
+        let p = a.out.join(name);
+        write_atomic(&p, bytes)
+            .map_err(|e| Failure { code: 1, message: format!("cannot write {}: {e}", p.display()) })?;
+    }
+    print!("{text}");
+    Ok(())
+}
