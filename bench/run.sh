@@ -99,6 +99,14 @@ sp=$(echo "$py" | awk '/^scipy_seconds/{print $2}')
 python3 -c "print('ratio scipy/seatdyn (one thread each): %.0fx' % ($sp/$one))"
 
 echo
+echo "== bus-seat identification (study 3): Isight MIGA defaults, 1000 runs of 130 s at 400 Hz, 5 parameters"
+st=$(best_of 1 $bin study bus-seat --out "$out/bus")
+echo "seatdyn study bus-seat (records, MIGA + LM polish + identifiability, validation) ${st} s (2 cores)"
+sed '/^diff_step/d; s/^polish = true/polish = false/; s/^identifiability = true/identifiability = false/' "$out/bus/identify.toml" > "$out/bus/miga-only.toml"
+mi=$(best_of 1 $bin identify "$out/bus/miga-only.toml" --out "$out/bus/miga-only")
+echo "seatdyn identify, MIGA alone: ${mi} s (2 cores; goal 30 s)"
+
+echo
 echo "== FE cushion (study 2): static 600 N preload of 36 864 tet4; one 60 s dynamic-stiffness run with 4 608 tet4"
 echo "   (the 36 864-element dynamic run takes about 20 minutes: target/release/fe_bench dynamic 0.0125 60)"
 target/release/fe_bench preload

@@ -642,6 +642,40 @@ fn cushion_command() {
     }
 }
 
+/// `seatdyn study bus-seat` on short records and a small GA (2 islands x 6, one
+/// generation) with the Levenberg-Marquardt polish: the synthetic records, the fit, the
+/// identifiability report and the validation are written, and the true parameters
+/// (the seat model's documented values, the reference) come back within the study's
+/// 5 % from the noisy record. A window outside the record exits 2.
+#[test]
+fn study_bus_seat_smoke_and_bad_input() {
+    let dir = tmpdir("study3");
+    let study = std::fs::read_to_string(repo().join("studies/bus-seat.toml"))
+        .unwrap()
+        .replace("duration = 400.0 ", "duration = 50.0 ")
+        .replace("window = [10.0, 130.0]", "window = [5.0, 45.0]")
+        .replace("../models/", &format!("{}/models/", repo().display()));
+    let fit = std::fs::read_to_string(repo().join("studies/bus-seat-fit.toml"))
+        .unwrap()
+        .replace("optimizer = \"miga\"", "optimizer = \"miga\"\nmax_generations = 1\nislands = 2\nisland_size = 6");
+    std::fs::write(dir.join("bus-seat.toml"), &study).unwrap();
+    std::fs::write(dir.join("bus-seat-fit.toml"), fit).unwrap();
+    let out = exe().arg("study").arg(dir.join("bus-seat.toml")).arg("--out").arg(dir.join("o")).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = std::fs::read_to_string(dir.join("o/summary.json")).unwrap();
+    let j: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(j["within_tolerance"], true, "{text}");
+    assert_eq!(j["parameters"].as_array().unwrap().len(), 5);
+    for f in ["half-laden.csv", "fully-laden.csv", "identify/result.json", "validate/validation.json", "report.html"] {
+        assert!(dir.join("o").join(f).is_file(), "{f}");
+    }
+    std::fs::write(dir.join("bus-seat.toml"), study.replace("window = [5.0, 45.0]", "window = [5.0, 60.0]")).unwrap();
+    let out = exe().arg("study").arg(dir.join("bus-seat.toml")).arg("--out").arg(dir.join("b")).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("field `fit.window`"), "{err}");
+}
+
 /// `seatdyn study pilot-cushion-chaos` on a reduced study file (few values, short
 /// runs): every part of the report is written. The full study is the ignored test below.
 #[test]

@@ -7,7 +7,7 @@ pub mod dynamics;
 pub mod frf;
 pub mod identify;
 pub mod inspect;
-mod records;
+pub(crate) mod records;
 pub mod simulate;
 pub mod spectrum;
 pub mod validate;

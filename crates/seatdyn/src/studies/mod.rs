@@ -1,6 +1,7 @@
 //! Study files: each of the seed studies as one command that runs every step and
 //! writes one report (`seatdyn study NAME`).
 
+pub mod bus_seat;
 pub mod cushion_stiffness;
 pub mod foam_fit;
 pub mod pilot_cushion;
@@ -22,7 +23,7 @@ pub fn locate(name: &str) -> Result<PathBuf, Failure> {
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../../studies").join(format!("{name}.toml")),
     ];
     candidates.into_iter().find(|p| p.is_file()).ok_or_else(|| {
-        bad(format!("no study `{name}`: give a study file or one of: suspension-seat, cushion-dynamic-stiffness, pilot-cushion-chaos"))
+        bad(format!("no study `{name}`: give a study file or one of: suspension-seat, cushion-dynamic-stiffness, bus-seat, pilot-cushion-chaos"))
     })
 }
 
@@ -39,8 +40,9 @@ pub fn run(name: &str, out: &Path, png: bool) -> Result<(), Failure> {
         "suspension-seat" => suspension_seat::run(&file, out, png),
         "pilot-cushion-chaos" => pilot_cushion::run(&file, out, png),
         "cushion-dynamic-stiffness" => cushion_stiffness::run(&file, out, png),
+        "bus-seat" => bus_seat::run(&file, out, png),
         _ => Err(bad(format!(
-            "{}: unknown study kind `{stem}` (known: suspension-seat, cushion-dynamic-stiffness, pilot-cushion-chaos)",
+            "{}: unknown study kind `{stem}` (known: suspension-seat, cushion-dynamic-stiffness, bus-seat, pilot-cushion-chaos)",
             file.display()
         ))),
     }

@@ -1,0 +1,226 @@
+//! Study 3 (seed 002) as one command: synthetic field records of a bus driver seat, its
+//! identification with the island GA and a Levenberg–Marquardt polish, the
+//! identifiability report, and the validation on a held-out load case.
+//!
+//! The records are made so that the identification replays them exactly as they were
+//! made: the floor acceleration is sampled from the ISO 8608 road through the vehicle
+//! model, and the "true" seat response is computed by the same record pipeline the
+//! identification uses (`commands::records`), with the seat model's documented
+//! parameters; white noise is then added to the response. A fit to noise-free records
+//! would return the true values to the integration tolerance.
+
+use super::need;
+use crate::commands::identify::{identify, IdentifyArgs};
+use crate::commands::records::{read_records, simulate};
+use crate::commands::validate::{validate, ValidateArgs};
+use crate::commands::{bad, read_source, Failure};
+use crate::output::write_atomic;
+use crate::report::html_page;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use seatdyn_model::road::{road_signal, Vehicle};
+use seatdyn_model::units::Dim;
+use seatdyn_model::Model;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// The vehicle model's text with the body mass of one load case.
+fn laden_vehicle(text: &str, node: &str, mass: f64) -> Result<String, String> {
+    let header = format!("[nodes.{node}]");
+    let at = text.find(&header).ok_or_else(|| format!("the vehicle model has no {header} table"))?;
+    let rest = &text[at..];
+    let line = rest.find("\nmass").ok_or_else(|| format!("{header} has no `mass` line"))?;
+    let start = at + line + 1;
+    let end = text[start..].find('\n').map_or(text.len(), |e| start + e);
+    Ok(format!("{}mass = {mass:?}{}", &text[..start], &text[end..]))
+}
+
+fn write(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
+    write_atomic(path, bytes).map_err(|e| Failure { code: 1, message: format!("cannot write {}: {e}", path.display()) })
+}
+
+/// Runs the study described by `file`, writing everything into `out`.
+pub fn run(file: &Path, out: &Path, png: bool) -> Result<(), Failure> {
+    let started = std::time::Instant::now();
+    let (src, dir) = read_source(file, "study file")?;
+    let fname = src.file.clone();
+    let root = src.root();
+    let title = need(&root, &fname, "study")?.req_string("title")?;
+    let seat_t = need(&root, &fname, "seat")?;
+    let seat_path = std::path::absolute(dir.join(seat_t.req_string("model")?))
+        .map_err(|e| bad(format!("{fname}: seat model path: {e}")))?;
+    let mut seat = Model::load(&seat_path)?;
+    let (excitation, output) = (seat_t.req_string("excitation")?, seat_t.req_string("output")?);
+    let road = need(&root, &fname, "road")?;
+    let num = |t: &seatdyn_model::doc::Reader, k: &str| -> Result<f64, Failure> { Ok(t.req_number(k, Dim::NONE)?.si) };
+    let vehicle_file = dir.join(road.req_string("vehicle")?);
+    let class = road.req_string("class")?.chars().next().unwrap_or('?');
+    let (speed, duration, fs) = (num(&road, "speed")?, num(&road, "duration")?, num(&road, "fs")?);
+    let band = road
+        .numbers("band")?
+        .filter(|b| b.len() == 2 && b[0] > 0.0 && b[1] > b[0])
+        .ok_or_else(|| Failure::from(road.err("band", "expected [f_lo, f_hi] in Hz with 0 < f_lo < f_hi")))?;
+    let road_seed = road.integer("seed")?.unwrap_or(1);
+    let cases_t = need(&root, &fname, "cases")?;
+    let cases = [("half-laden", num(&cases_t, "half_laden")?), ("fully-laden", num(&cases_t, "fully_laden")?)];
+    let noise_t = need(&root, &fname, "noise")?;
+    let (noise, noise_seed) = (num(&noise_t, "output")?, noise_t.integer("seed")?.unwrap_or(1));
+    let fit = need(&root, &fname, "fit")?;
+    let template = std::fs::read_to_string(dir.join(fit.req_string("file")?))
+        .map_err(|e| bad(format!("{fname}: [fit] file: {e}")))?;
+    let window =
+        fit.numbers("window")?.filter(|w| w.len() == 2 && w[0] < w[1] && w[1] <= duration).ok_or_else(|| {
+            Failure::from(fit.err("window", format!("expected [start, end] in s inside the {duration} s record")))
+        })?;
+    let tolerance = num(&fit, "tolerance")?;
+    std::fs::create_dir_all(out).map_err(|e| bad(format!("cannot create output folder {}: {e}", out.display())))?;
+    let out = std::path::absolute(out).map_err(|e| bad(format!("{}: {e}", out.display())))?;
+
+    // 1. Floor records: the road through the vehicle model at each load case.
+    let vehicle_text = std::fs::read_to_string(&vehicle_file)
+        .map_err(|e| bad(format!("{fname}: [road] vehicle {}: {e}", vehicle_file.display())))?;
+    let n = (duration * fs).round() as usize;
+    let mut floors = vec![];
+    for (k, (case, mass)) in cases.iter().enumerate() {
+        let text = laden_vehicle(&vehicle_text, "body", *mass).map_err(|m| bad(format!("{fname}: [cases]: {m}")))?;
+        let vfile = out.join(format!("vehicle-{case}.toml"));
+        write(&vfile, text.as_bytes())?;
+        let vehicle = Vehicle { file: &vfile, input: "road", output: "body" };
+        let signal =
+            road_signal(class, false, speed, 2, band[0], band[1], Some(vehicle), duration, road_seed + k as u64)
+                .map_err(|m| bad(format!("{fname}: [road]: {m}")))?;
+        let a = signal.samples(fs, n);
+        let mut csv = String::from("t,floor.a\n");
+        for (i, v) in a.iter().enumerate() {
+            let _ = writeln!(csv, "{:e},{v:e}", i as f64 / fs);
+        }
+        write(&out.join(format!("floor-{case}.csv")), csv.as_bytes())?;
+        floors.push(a);
+    }
+    // 2. The true responses, by the identification's own record pipeline.
+    let records_block = |file_of: &dyn Fn(&str) -> String, measured: &str, window: Option<&[f64]>| {
+        let mut s = String::new();
+        for (i, (case, _)) in cases.iter().enumerate() {
+            let table = if i == 0 { "records" } else { "validation" };
+            let _ = write!(
+                s,
+                "\n[[{table}]]\nname = \"{case}\"\nfile = \"{}\"\nexcitation = \"{excitation}\"\ninput = \"floor.a\"\noutput = \"{output}\"\nmeasured = \"{measured}\"\npad = false\n",
+                file_of(case)
+            );
+            if let Some(w) = window {
+                let _ = writeln!(s, "window = [{:?}, {:?}]", w[0], w[1]);
+            }
+        }
+        s
+    };
+    let gen_text = format!(
+        "[identify]\nmodel = {:?}\n{}",
+        seat_path.display().to_string(),
+        records_block(&|c| format!("floor-{c}.csv"), "floor.a", None)
+    );
+    let gen_file = out.join("truth.toml");
+    write(&gen_file, gen_text.as_bytes())?;
+    let (gsrc, gdir) = read_source(&gen_file, "generated file")?;
+    let groot = gsrc.root();
+    let mut truth_records = read_records(&groot, "records", &gdir, &gsrc.file, &seat, None)?;
+    truth_records.extend(read_records(&groot, "validation", &gdir, &gsrc.file, &seat, None)?);
+    let mut rng = ChaCha8Rng::seed_from_u64(noise_seed);
+    for ((case, _), (rec, floor)) in cases.iter().zip(truth_records.iter().zip(&floors)) {
+        let y = simulate(&[], &[], rec).map_err(|m| Failure { code: 1, message: format!("{case}: {m}") })?;
+        let rms = (y.iter().map(|v| v * v).sum::<f64>() / y.len() as f64).sqrt();
+        let mut csv = format!("t,floor.a,{output}\n");
+        for (i, (f, v)) in floor.iter().zip(&y).enumerate() {
+            let (u1, u2): (f64, f64) = (rng.random::<f64>().max(f64::MIN_POSITIVE), rng.random());
+            let e = (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos();
+            let _ = writeln!(csv, "{:e},{f:e},{:e}", i as f64 / fs, v + noise * rms * e);
+        }
+        write(&out.join(format!("{case}.csv")), csv.as_bytes())?;
+    }
+    // 3. Identification on the half-laden record, validation on the fully-laden one.
+    let header =
+        template.find("[identify]").ok_or_else(|| bad(format!("{fname}: [fit] file has no [identify] table")))?;
+    let body = &template[header + "[identify]".len()..];
+    let id_text = format!(
+        "{}[identify]\nmodel = {:?}{body}\n{}",
+        &template[..header],
+        seat_path.display().to_string(),
+        records_block(&|c| format!("{c}.csv"), &output, Some(&window))
+    );
+    let id_file = out.join("identify.toml");
+    write(&id_file, id_text.as_bytes())?;
+    let fit_started = std::time::Instant::now();
+    identify(IdentifyArgs { file: id_file.clone(), out: out.join("identify"), resume: false, png })?;
+    let fit_seconds = fit_started.elapsed().as_secs_f64();
+    validate(ValidateArgs { file: id_file, params: out.join("identify/best.toml"), out: out.join("validate"), png })?;
+
+    // 4. The report: true against fitted values, intervals, validation deviations.
+    let read_json = |p: &Path| -> Result<serde_json::Value, Failure> {
+        let t = std::fs::read_to_string(p).map_err(|e| bad(format!("{}: {e}", p.display())))?;
+        serde_json::from_str(&t).map_err(|e| bad(format!("{}: {e}", p.display())))
+    };
+    let result = read_json(&out.join("identify/result.json"))?;
+    let validation = read_json(&out.join("validate/validation.json"))?;
+    let truth: std::collections::BTreeMap<String, f64> = seat.param_list().into_iter().collect();
+    let mut text = format!("{title}\n\n");
+    let _ = writeln!(
+        text,
+        "Records: ISO 8608 class {class} road at {speed} m/s through {} (body mass {} / {} kg), {duration} s at {fs} Hz; white noise of {:.1} % of the response r.m.s. on {output}. Fit on {}-{} s of the half-laden record; validation on the same window of the fully-laden one.",
+        vehicle_file.display(),
+        cases[0].1,
+        cases[1].1,
+        100.0 * noise,
+        window[0],
+        window[1]
+    );
+    let _ = writeln!(
+        text,
+        "\nParameter                true           fitted         error     95 % interval (contains the truth?)"
+    );
+    let paths = result["parameters"].as_array().cloned().unwrap_or_default();
+    let values = result["values"].as_array().cloned().unwrap_or_default();
+    let ci = result["identifiability"]["ci95"].as_array().cloned().unwrap_or_default();
+    let mut worst = 0.0f64;
+    let mut rows = vec![];
+    for (j, p) in paths.iter().enumerate() {
+        let p = p.as_str().unwrap_or("");
+        let v = values[j].as_f64().unwrap_or(f64::NAN);
+        let t = truth.get(p).copied().unwrap_or(f64::NAN);
+        let err = v / t - 1.0;
+        worst = worst.max(err.abs());
+        let (lo, hi) = (ci.get(j).and_then(|c| c[0].as_f64()), ci.get(j).and_then(|c| c[1].as_f64()));
+        let inside = match (lo, hi) {
+            (Some(lo), Some(hi)) => format!("[{lo:.5e}, {hi:.5e}] {}", if lo <= t && t <= hi { "yes" } else { "no" }),
+            _ => "undetermined".into(),
+        };
+        let _ = writeln!(text, "{p:<24} {t:<14.6e} {v:<14.6e} {:+7.3} %  {inside}", 100.0 * err);
+        rows.push(serde_json::json!({ "path": p, "true": t, "fitted": v, "relative_error": err }));
+    }
+    let verdict = if worst <= tolerance { "within" } else { "NOT within" };
+    let _ = writeln!(
+        text,
+        "\nLargest relative error {:.3} %: {verdict} the study's tolerance of {:.1} %. Identification {fit_seconds:.1} s ({} evaluations; {}).",
+        100.0 * worst,
+        100.0 * tolerance,
+        result["evaluations"],
+        result["reason"].as_str().unwrap_or("")
+    );
+    if let Some(r) = validation["records"].get(0) {
+        let f = |k: &str| r[k].as_f64().unwrap_or(f64::NAN);
+        let _ = writeln!(
+            text,
+            "Validation on the fully-laden record: time course max |deviation| {:.3} and r.m.s. deviation {:.3} (of the measured r.m.s.; the noise alone gives {noise:.3}), PSD max |deviation| {:.3} over the band, r.m.s. {:+.2} %, peak {:+.2} %.",
+            f("time_max_abs_deviation"),
+            f("time_rms_deviation"),
+            f("psd_max_abs_deviation"),
+            100.0 * f("rms_relative_difference"),
+            100.0 * f("peak_relative_difference")
+        );
+    }
+    let _ = writeln!(text, "\nDetails: identify/report.html (convergence, fit, identifiability), validate/report.html (overlays, PSD deviation).\nwall time {:.1} s", started.elapsed().as_secs_f64());
+    let summary = serde_json::json!({ "parameters": rows, "largest_relative_error": worst, "tolerance": tolerance, "within_tolerance": worst <= tolerance, "identification_seconds": fit_seconds, "validation": validation["records"] });
+    write(&out.join("summary.json"), serde_json::to_string_pretty(&summary).expect("json").as_bytes())?;
+    write(&out.join("report.txt"), text.as_bytes())?;
+    write(&out.join("report.html"), html_page(&title, &text, &[]).as_bytes())?;
+    print!("{text}");
+    Ok(())
+}
