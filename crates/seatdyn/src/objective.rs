@@ -1,7 +1,7 @@
 //! Identification objectives: how far a simulated output is from a measured one, in
 //! the time domain and in the power spectral density (study 3 fits both together).
 
-use seatdyn_signal::spectral::{welch, WelchConfig};
+use seatdyn_signal::spectral::{frequency_response, welch, WelchConfig};
 
 /// Time-domain misfit.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -12,6 +12,10 @@ pub enum Metric {
     Rms,
     /// RMS error over the RMS of the measured signal (dimensionless).
     Nrms,
+    /// Force-deflection loop misfit: the RMS force difference at the same deflection
+    /// samples (the loops traced by the same input) over the measured force range
+    /// (peak to peak), dimensionless: 0.01 is a loop that strays 1 % of its height.
+    Loop,
 }
 
 impl Metric {
@@ -20,6 +24,7 @@ impl Metric {
             "mae" => Some(Metric::Mae),
             "rms" => Some(Metric::Rms),
             "nrms" => Some(Metric::Nrms),
+            "loop" => Some(Metric::Loop),
             _ => None,
         }
     }
@@ -32,6 +37,7 @@ impl Metric {
             Metric::Mae => return None,
             Metric::Rms => n.sqrt(),
             Metric::Nrms => (meas.iter().map(|v| v * v).sum::<f64>()).sqrt().max(1e-300),
+            Metric::Loop => n.sqrt() * range(meas),
         };
         Some(sim.iter().zip(meas).map(|(a, b)| (a - b) / scale).collect())
     }
@@ -47,8 +53,15 @@ impl Metric {
                 let r = mean_sq(&mut sim.iter().zip(meas).map(|(a, b)| (a - b).powi(2))).sqrt();
                 r / mean_sq(&mut meas.iter().map(|v| v * v)).sqrt().max(1e-300)
             }
+            Metric::Loop => mean_sq(&mut sim.iter().zip(meas).map(|(a, b)| (a - b).powi(2))).sqrt() / range(meas),
         }
     }
+}
+
+/// Peak-to-peak range of `x` (at least the smallest positive number).
+fn range(x: &[f64]) -> f64 {
+    let (lo, hi) = x.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(*v), b.max(*v)));
+    (hi - lo).max(1e-300)
 }
 
 /// PSD misfit over a band: Welch estimates (Hann, given segment length and overlap) of
@@ -104,6 +117,50 @@ impl PsdMisfit {
     }
 }
 
+/// Transmissibility-modulus misfit over a band: the H1 estimate `|P_xy / P_xx|` of the
+/// record's input `x` to the simulated output against the same estimate for the
+/// measured output (H1: noise on the output averages out), compared bin by bin as the
+/// RMS of `log10(|T_sim| / |T_meas|)` (decades). Study 1 fits its linear model to
+/// transmissibilities this way.
+#[derive(Debug, Clone)]
+pub struct TransmissibilityMisfit {
+    pub config: WelchConfig,
+    /// Band compared, Hz (inclusive).
+    pub band: (f64, f64),
+}
+
+impl TransmissibilityMisfit {
+    /// `|T|` of input `x` to output `y` over the band.
+    pub fn modulus(&self, x: &[f64], y: &[f64]) -> Result<Vec<f64>, String> {
+        let fr = frequency_response(x, y, &self.config).map_err(|e| e.to_string())?;
+        let h = fr.h1();
+        let v: Vec<f64> =
+            fr.f.iter()
+                .zip(&h)
+                .filter(|(f, _)| **f >= self.band.0 && **f <= self.band.1)
+                .map(|(_, h)| h.norm())
+                .collect();
+        if v.is_empty() {
+            return Err(format!("no transmissibility bin in the band {}-{} Hz", self.band.0, self.band.1));
+        }
+        Ok(v)
+    }
+
+    /// One residual per bin, `log10(|T_sim| / |T_meas|) / sqrt(bins)`; `None` if the
+    /// estimate cannot be formed.
+    pub fn residuals(&self, x: &[f64], sim: &[f64], reference: &[f64]) -> Option<Vec<f64>> {
+        let t = self.modulus(x, sim).ok()?;
+        let n = (t.len() as f64).sqrt();
+        let tiny = 1e-300;
+        Some(t.iter().zip(reference).map(|(a, b)| (a.max(tiny) / b.max(tiny)).log10() / n).collect())
+    }
+
+    /// The RMS log misfit (decades).
+    pub fn misfit(&self, x: &[f64], sim: &[f64], reference: &[f64]) -> f64 {
+        self.residuals(x, sim, reference).map_or(f64::INFINITY, |r| r.iter().map(|v| v * v).sum::<f64>().sqrt())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -143,7 +200,7 @@ mod tests {
     fn residual_forms_square_to_the_misfits() {
         let x = noise(4096);
         let y: Vec<f64> = x.iter().enumerate().map(|(k, v)| 1.3 * v + 0.01 * (k as f64 * 0.1).sin()).collect();
-        for m in [Metric::Rms, Metric::Nrms] {
+        for m in [Metric::Rms, Metric::Nrms, Metric::Loop] {
             let ss: f64 = m.residuals(&y, &x).unwrap().iter().map(|r| r * r).sum();
             assert!((ss.sqrt() / m.misfit(&y, &x) - 1.0).abs() < 1e-12, "{m:?}");
         }
@@ -160,6 +217,27 @@ mod tests {
         }
     }
 
+    /// Reference: the definition of H1. An output that is the input scaled by 2 has
+    /// |T| = 2 in every bin, so against the input itself (|T| = 1) the misfit is exactly
+    /// log10(2); an output delayed by whole samples keeps |T| (only the phase turns).
+    #[test]
+    fn transmissibility_misfit_of_scaled_and_delayed_outputs() {
+        let x = noise(8192);
+        let m = TransmissibilityMisfit {
+            config: WelchConfig { nperseg: Some(512), ..WelchConfig::new(100.0) },
+            band: (1.0, 30.0),
+        };
+        let reference = m.modulus(&x, &x).unwrap();
+        assert!(reference.iter().all(|t| (t - 1.0).abs() < 1e-12));
+        let y: Vec<f64> = x.iter().map(|v| 2.0 * v).collect();
+        assert!((m.misfit(&x, &y, &reference) - 2f64.log10()).abs() < 1e-12);
+        let ss: f64 = m.residuals(&x, &y, &reference).unwrap().iter().map(|r| r * r).sum();
+        assert!((ss.sqrt() - 2f64.log10()).abs() < 1e-12);
+        // A 2-sample delay: |T| stays 1 up to the segment-edge leakage (a few 1e-3).
+        let d: Vec<f64> = (0..x.len()).map(|k| if k >= 2 { x[k - 2] } else { 0.0 }).collect();
+        assert!(m.misfit(&x, &d, &reference) < 0.01);
+    }
+
     /// Closed forms: a constant offset of 0.5 gives MAE and RMS 0.5; NRMS divides by
     /// the measured RMS.
     #[test]
@@ -169,6 +247,8 @@ mod tests {
         assert_eq!(Metric::Mae.misfit(&sim, &meas), 0.5);
         assert_eq!(Metric::Rms.misfit(&sim, &meas), 0.5);
         assert_eq!(Metric::Nrms.misfit(&sim, &meas), 0.5);
+        // Loop: RMS 0.5 over the range 2.
+        assert_eq!(Metric::Loop.misfit(&sim, &meas), 0.25);
         assert_eq!(Metric::from_name("l2"), None);
     }
 }

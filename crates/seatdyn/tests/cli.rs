@@ -835,6 +835,18 @@ fn identify_recovers_generating_parameters_and_resumes() {
     let p = result_values(&dir.join("psd"));
     assert!((p[0] / 14000.0 - 1.0).abs() < 1e-2 && (p[1] / 450.0 - 1.0).abs() < 1e-2, "PSD fit: {p:?}");
 
+    // The transmissibility modulus alone (H1 from the record's input, 256-sample
+    // segments, log misfit over 0.5-30 Hz) also identifies k and c.
+    let tr = IDENTIFY.replace(
+        "objective = \"nrms\"",
+        "time_weight = 0.0\ntransmissibility_weight = 1.0\ntransmissibility_band = [0.5, 30.0]\npsd_nperseg = 256",
+    );
+    std::fs::write(dir.join("tr.toml"), tr).unwrap();
+    let out = exe().args(["identify", "tr.toml", "--out", "tr"]).current_dir(&dir).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let t = result_values(&dir.join("tr"));
+    assert!((t[0] / 14000.0 - 1.0).abs() < 1e-2 && (t[1] / 450.0 - 1.0).abs() < 1e-2, "transmissibility fit: {t:?}");
+
     // CMA-ES (pycma defaults) from the middle of the box.
     let cma = IDENTIFY.replace("max_generations = 40", "optimizer = \"cmaes\"\ntolfun = 1e-12");
     std::fs::write(dir.join("cma.toml"), cma).unwrap();

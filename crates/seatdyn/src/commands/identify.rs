@@ -12,12 +12,16 @@
 //! seed = 1
 //! max_generations = 200
 //! tol = 1e-8
-//! objective = "rms"          # mae (study 1's eq. 11), rms or nrms (rms / rms(measured))
+//! objective = "rms"          # mae (study 1's eq. 11), rms, nrms (rms / rms(measured)) or
+//!                            # loop (rms / peak-to-peak of the measured force-deflection
+//!                            # loop's force)
 //! time_weight = 1.0          # weight of the time-domain term
 //! psd_weight = 0.0           # weight of the PSD term: RMS of log10(P_sim / P_meas) over
 //! psd_band = [0.5, 100.0]    # the band (Hz), Welch Hann, psd_nperseg (4096) and
 //! psd_overlap = 0.75         # overlap as study 3; psd_scale = "linear" for the relative
 //!                            # RMS difference instead
+//! transmissibility_weight = 0.0  # weight of the |T| term: RMS of log10(|T_sim|/|T_meas|)
+//! transmissibility_band = [0.5, 20.0]  # H1 from the record's input (default: psd_band)
 //! polish = true              # optional: Nelder-Mead from the best point (polish_xatol,
 //!                            # polish_fatol: scipy's 1e-4 by default, unit-cube coordinates)
 //! optimizer = "de"           # de (scipy best1bin) or miga (Isight defaults; islands,
@@ -184,12 +188,15 @@ pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
     let metric = match id.string("objective")? {
         None => Metric::Rms,
         Some(o) => Metric::from_name(&o)
-            .ok_or_else(|| id.err("objective", format!("unknown objective `{o}` (mae, rms, nrms)")))?,
+            .ok_or_else(|| id.err("objective", format!("unknown objective `{o}` (mae, rms, nrms, loop)")))?,
     };
     let time_weight = num("time_weight", 1.0)?;
     let psd_weight = num("psd_weight", 0.0)?;
-    if !(time_weight >= 0.0 && psd_weight >= 0.0 && time_weight + psd_weight > 0.0) {
-        return Err(id.err("psd_weight", "time_weight and psd_weight must be >= 0, not both 0").into());
+    let tr_weight = num("transmissibility_weight", 0.0)?;
+    if !(time_weight >= 0.0 && psd_weight >= 0.0 && tr_weight >= 0.0 && time_weight + psd_weight + tr_weight > 0.0) {
+        return Err(id
+            .err("psd_weight", "time_weight, psd_weight and transmissibility_weight must be >= 0, not all 0")
+            .into());
     }
     let psd_band = match id.numbers("psd_band")? {
         None => (0.5, 100.0),
@@ -205,6 +212,13 @@ pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
         None | Some("log") => true,
         Some("linear") => false,
         Some(o) => return Err(id.err("psd_scale", format!("unknown PSD scale `{o}` (log, linear)")).into()),
+    };
+    let tr_band = match id.numbers("transmissibility_band")? {
+        None => psd_band,
+        Some(b) if b.len() == 2 && b[0] >= 0.0 && b[1] > b[0] => (b[0], b[1]),
+        Some(_) => {
+            return Err(id.err("transmissibility_band", "expected [f_lo, f_hi] in Hz with 0 <= f_lo < f_hi").into())
+        }
     };
     let polish = match (id.boolean("polish")?, id.string("polish_method")?.as_deref()) {
         (Some(true), None | Some("nelder-mead")) => {
@@ -286,7 +300,9 @@ pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
         overlap: psd_overlap,
         log: psd_log,
     });
-    let records = read_records(&root, "records", &dir, &fname, &model, psd_spec.as_ref())?;
+    let tr_spec =
+        (tr_weight > 0.0).then_some(PsdSpec { band: tr_band, nperseg: psd_nperseg, overlap: psd_overlap, log: true });
+    let records = read_records(&root, "records", &dir, &fname, &model, psd_spec.as_ref(), tr_spec.as_ref())?;
     // Check every record once with the starting values, for clear messages.
     let mid: Vec<f64> = space.from_unit(&vec![0.5; space.dim()]);
     for r in &records {
@@ -303,7 +319,11 @@ pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
     // The objective of one record: weighted time-domain and PSD terms.
     let record_cost = |y: &[f64], r: &Record| -> f64 {
         let time = if time_weight > 0.0 { time_weight * metric.misfit(y, &r.measured) } else { 0.0 };
-        time + r.psd.as_ref().map_or(0.0, |(p, reference)| psd_weight * p.misfit(y, reference))
+        let tr = r
+            .transmissibility
+            .as_ref()
+            .map_or(0.0, |(m, reference)| tr_weight * m.misfit(&r.input_window, y, reference));
+        time + tr + r.psd.as_ref().map_or(0.0, |(p, reference)| psd_weight * p.misfit(y, reference))
     };
     let cost = |x: &[f64]| -> f64 {
         records.iter().map(|r| simulate(&paths, x, r).map_or(f64::INFINITY, |y| record_cost(&y, r))).sum()
@@ -321,6 +341,10 @@ pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
             if let Some((p, reference)) = &r.psd {
                 let w = psd_weight.sqrt();
                 out.extend(p.residuals(&y, reference)?.into_iter().map(|v| v * w));
+            }
+            if let Some((m, reference)) = &r.transmissibility {
+                let w = tr_weight.sqrt();
+                out.extend(m.residuals(&r.input_window, &y, reference)?.into_iter().map(|v| v * w));
             }
         }
         Some(out)

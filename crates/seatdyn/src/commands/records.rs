@@ -3,7 +3,7 @@
 //! model channel over a time window.
 
 use super::{bad, Failure};
-use crate::objective::PsdMisfit;
+use crate::objective::{PsdMisfit, TransmissibilityMisfit};
 use crate::report::{emit, Figure, Line};
 use seatdyn_model::doc::Reader;
 use seatdyn_model::records::load_columns;
@@ -40,6 +40,10 @@ pub(crate) struct Record {
     pub(crate) measured: Vec<f64>,
     /// The PSD objective at this record's rate and the measured band PSD, when used.
     pub(crate) psd: Option<(PsdMisfit, Vec<f64>)>,
+    /// The transmissibility objective and the measured |T| over its band, when used,
+    /// with the record's input over the window.
+    pub(crate) transmissibility: Option<(TransmissibilityMisfit, Vec<f64>)>,
+    pub(crate) input_window: Vec<f64>,
     /// Sample range compared.
     pub(crate) range: (usize, usize),
 }
@@ -64,7 +68,8 @@ pub(crate) fn simulate(paths: &[String], x: &[f64], rec: &Record) -> Result<Vec<
 
 /// Reads the record tables `key` (`records`, or `validation` for held-out records) of
 /// `root` (paths relative to `dir`) against `model`, with the PSD of each measured
-/// output when `psd` is given.
+/// output when `psd` is given and its transmissibility from the input when
+/// `transmissibility` is (its `log` flag is not used).
 pub(crate) fn read_records(
     root: &Reader,
     key: &str,
@@ -72,6 +77,7 @@ pub(crate) fn read_records(
     fname: &str,
     model: &Model,
     psd: Option<&PsdSpec>,
+    transmissibility: Option<&PsdSpec>,
 ) -> Result<Vec<Record>, Failure> {
     let mut records = vec![];
     for (i, r) in root.tables(key)?.iter().enumerate() {
@@ -137,6 +143,24 @@ pub(crate) fn read_records(
             }
             None => None,
         };
+        let input_window = tab.columns[0][range.0..range.1].to_vec();
+        let transmissibility = match transmissibility {
+            Some(p) => {
+                let m = TransmissibilityMisfit {
+                    config: WelchConfig {
+                        nperseg: Some(p.nperseg),
+                        noverlap: Some((p.overlap * p.nperseg as f64).round() as usize),
+                        ..WelchConfig::new(1.0 / tab.dt)
+                    },
+                    band: p.band,
+                };
+                let reference = m
+                    .modulus(&input_window, &measured)
+                    .map_err(|e| r.err_table(format!("transmissibility objective: {e}")))?;
+                Some((m, reference))
+            }
+            None => None,
+        };
         let name = r.string("name")?.unwrap_or_else(|| format!("record {}", i + 1));
         let output = r.req_string("output")?;
         r.finish(&[
@@ -154,7 +178,19 @@ pub(crate) fn read_records(
         ])?;
         let track = excitation_track(&rec_model, &excitation, &RunOptions::default())?;
         let input = BTreeMap::from([(excitation.clone(), track)]);
-        records.push(Record { psd, name, model: rec_model, input, output, dt: tab.dt, t0: tab.t0, measured, range });
+        records.push(Record {
+            psd,
+            transmissibility,
+            input_window,
+            name,
+            model: rec_model,
+            input,
+            output,
+            dt: tab.dt,
+            t0: tab.t0,
+            measured,
+            range,
+        });
     }
     if records.is_empty() {
         return Err(bad(format!("{fname}: no [[{key}]]")));

@@ -91,7 +91,7 @@ pub fn validate(a: ValidateArgs) -> Result<(), Failure> {
         return Err(id.err("psd_overlap", "psd_overlap must be in [0, 1) and psd_nperseg >= 8").into());
     }
     let key = if root.tables("validation")?.is_empty() { "records" } else { "validation" };
-    let records = read_records(&root, key, &dir, &fname, &model, None)?;
+    let records = read_records(&root, key, &dir, &fname, &model, None, None)?;
 
     let mut text =
         format!("{fname}: validation of {} on {} record(s) ([[{key}]])\n", a.params.display(), records.len());

@@ -122,8 +122,8 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<(), Failure> {
     write(&gen_file, gen_text.as_bytes())?;
     let (gsrc, gdir) = read_source(&gen_file, "generated file")?;
     let groot = gsrc.root();
-    let mut truth_records = read_records(&groot, "records", &gdir, &gsrc.file, &seat, None)?;
-    truth_records.extend(read_records(&groot, "validation", &gdir, &gsrc.file, &seat, None)?);
+    let mut truth_records = read_records(&groot, "records", &gdir, &gsrc.file, &seat, None, None)?;
+    truth_records.extend(read_records(&groot, "validation", &gdir, &gsrc.file, &seat, None, None)?);
     let mut rng = ChaCha8Rng::seed_from_u64(noise_seed);
     for ((case, _), (rec, floor)) in cases.iter().zip(truth_records.iter().zip(&floors)) {
         let y = simulate(&[], &[], rec).map_err(|m| Failure { code: 1, message: format!("{case}: {m}") })?;
