@@ -107,6 +107,12 @@ mi=$(best_of 1 $bin identify "$out/bus/miga-only.toml" --out "$out/bus/miga-only
 echo "seatdyn identify, MIGA alone: ${mi} s (2 cores; goal 30 s)"
 
 echo
+echo "== Bouc-Wen benchmark: estimation data by the recipe, grey-box LM fit, both test sets"
+st=$(best_of 1 $bin study boucwen-benchmark --out "$out/bw-study")
+echo "seatdyn study boucwen-benchmark ${st} s (2 cores)"
+grep -A3 "Test RMSE" "$out/bw-study/report.txt"
+
+echo
 echo "== FE cushion (study 2): static 600 N preload of 36 864 tet4; one 60 s dynamic-stiffness run with 4 608 tet4"
 echo "   (the 36 864-element dynamic run takes about 20 minutes: target/release/fe_bench dynamic 0.0125 60)"
 target/release/fe_bench preload

@@ -6,15 +6,18 @@
 //! the parameters the data cannot separate.
 //!
 //! Redundancy rule: a direction of the relative-sensitivity matrix whose singular value
-//! is below `1e-6` of the largest is not determined by the data (a relative change of
-//! the parameters along it moves the residuals a million times less than along the
-//! best-determined one); every parameter with a weight of at least 0.1 in such a
-//! direction is flagged redundant, and its standard error is infinite.
+//! is below a threshold times the largest is not determined by the data; every
+//! parameter with a weight of at least 0.1 in such a direction is flagged redundant, and
+//! its standard error is infinite. The threshold is `1e-6` for an exact Jacobian, and
+//! twice the Jacobian's relative accuracy for a finite-difference one of a model
+//! integrated at a tolerance: an error of relative size e moves every singular value by
+//! at most e times the largest (Weyl's inequality), so a direction below that cannot be
+//! told from zero.
 
 use crate::IdentifyError;
 use nalgebra::DMatrix;
 
-/// Singular-value ratio below which a direction counts as undetermined.
+/// Singular-value ratio below which a direction counts as undetermined (exact Jacobian).
 pub const UNDETERMINED: f64 = 1e-6;
 /// Weight in an undetermined direction from which a parameter is flagged.
 const FLAG_WEIGHT: f64 = 0.1;
@@ -35,8 +38,9 @@ pub struct Identifiability {
     pub ci95: Vec<(f64, f64)>,
     /// Correlation matrix (row-major `n x n`) of the determined part.
     pub correlations: Vec<f64>,
-    /// Indices of the redundant parameters.
+    /// Indices of the redundant parameters, and the singular-value ratio that decided.
     pub redundant: Vec<usize>,
+    pub threshold: f64,
 }
 
 /// The two-sided 95 % quantile of Student's t with `dof` degrees of freedom
@@ -51,8 +55,10 @@ pub fn t95(dof: usize) -> f64 {
 }
 
 /// The report for parameters `x`, Jacobian `jac` (`dr_i/dx_j`, row-major, one row per
-/// residual) and residuals `r` at `x`.
-pub fn analyze(x: &[f64], jac: &[f64], r: &[f64]) -> Result<Identifiability, IdentifyError> {
+/// residual) and residuals `r` at `x`; `accuracy` is the Jacobian's relative accuracy
+/// (0 for an exact one).
+pub fn analyze(x: &[f64], jac: &[f64], r: &[f64], accuracy: f64) -> Result<Identifiability, IdentifyError> {
+    let threshold = UNDETERMINED.max(2.0 * accuracy);
     let (m, n) = (r.len(), x.len());
     if m <= n || jac.len() != m * n {
         return Err(IdentifyError::Invalid(format!(
@@ -80,7 +86,7 @@ pub fn analyze(x: &[f64], jac: &[f64], r: &[f64]) -> Result<Identifiability, Ide
     for &k in &order {
         let sk = svd.singular_values[k];
         let dir: Vec<f64> = (0..n).map(|j| v_t[(k, j)]).collect();
-        if s_max == 0.0 || sk < UNDETERMINED * s_max {
+        if s_max == 0.0 || sk < threshold * s_max {
             for j in 0..n {
                 if dir[j].abs() >= FLAG_WEIGHT {
                     redundant[j] = true;
@@ -123,5 +129,6 @@ pub fn analyze(x: &[f64], jac: &[f64], r: &[f64]) -> Result<Identifiability, Ide
         ci95,
         correlations,
         redundant: (0..n).filter(|&j| redundant[j]).collect(),
+        threshold,
     })
 }

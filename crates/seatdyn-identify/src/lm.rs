@@ -201,19 +201,85 @@ fn to_physical(space: &Space, x: &[f64], jac: &mut [f64]) {
     }
 }
 
-/// The residuals at `x` (physical values) and their forward-difference Jacobian in
-/// physical parameters (step `diff_step` in unit-cube coordinates), for an
-/// identifiability report at a point another optimizer found.
+/// One column's difference: the span in unit-cube coordinates and the residuals at its
+/// low and high ends.
+type Difference = (f64, Vec<f64>, Vec<f64>);
+
+/// Central-difference Jacobian in unit-cube coordinates: one-sided at a bound, or
+/// where the model cannot be run on one side (a Bouc-Wen exponent below 1).
+fn central_jacobian<R: Residuals>(
+    res: &R,
+    space: &Space,
+    u: &[f64],
+    r: &[f64],
+    h: f64,
+) -> Result<Vec<f64>, IdentifyError> {
+    let (n, m) = (u.len(), r.len());
+    let cols: Vec<Option<Difference>> = (0..n)
+        .into_par_iter()
+        .map(|j| {
+            let (lo, hi) = ((u[j] - h).max(0.0), (u[j] + h).min(1.0));
+            let at = |v: f64| {
+                let mut p = u.to_vec();
+                p[j] = v;
+                res.residuals(&space.from_unit(&p))
+            };
+            match (at(lo), at(hi)) {
+                (Some(a), Some(b)) => Some((hi - lo, a, b)),
+                (None, Some(b)) => Some((hi - u[j], r.to_vec(), b)),
+                (Some(a), None) => Some((u[j] - lo, a, r.to_vec())),
+                (None, None) => None,
+            }
+        })
+        .collect();
+    let mut jac = vec![0.0; m * n];
+    for (j, c) in cols.into_iter().enumerate() {
+        let (span, a, b) = c.ok_or_else(|| {
+            IdentifyError::Invalid(format!(
+                "the model cannot be run near the point (parameter {})",
+                space.params[j].path
+            ))
+        })?;
+        if a.len() != m || b.len() != m {
+            return Err(IdentifyError::Invalid("the number of residuals changed with the parameters".into()));
+        }
+        for i in 0..m {
+            jac[i * n + j] = (b[i] - a[i]) / span;
+        }
+    }
+    Ok(jac)
+}
+
+/// The residuals at `x` (physical values), their central-difference Jacobian in
+/// physical parameters (step `diff_step` in unit-cube coordinates) and its relative
+/// accuracy, estimated by comparing with the differences at half the step (the largest
+/// column change over the largest column): a model integrated at a tolerance has a
+/// Jacobian no better than about `rtol / diff_step`, and the identifiability report
+/// must not read more into it (run the residuals at a tight tolerance for the report).
 pub fn jacobian_at<R: Residuals>(
     res: &R,
     space: &Space,
     x: &[f64],
     diff_step: f64,
-) -> Result<(Vec<f64>, Vec<f64>), IdentifyError> {
+) -> Result<(Vec<f64>, Vec<f64>, f64), IdentifyError> {
     let u: Vec<f64> = space.to_unit(x).into_iter().map(|v| v.clamp(0.0, 1.0)).collect();
     let x = space.from_unit(&u);
     let r = res.residuals(&x).ok_or_else(|| IdentifyError::Invalid("the model cannot be run at the point".into()))?;
-    let mut jac = jacobian(res, space, &u, &r, diff_step)?;
+    let jac = central_jacobian(res, space, &u, &r, diff_step)?;
+    let half = central_jacobian(res, space, &u, &r, 0.5 * diff_step)?;
+    let n = u.len();
+    let (mut d_max, mut a_max) = (0.0f64, 0.0f64);
+    for j in 0..n {
+        let (mut d, mut a) = (0.0, 0.0);
+        for (row, hrow) in jac.chunks(n).zip(half.chunks(n)) {
+            d += (row[j] - hrow[j]).powi(2);
+            a += row[j].powi(2);
+        }
+        d_max = d_max.max(d.sqrt());
+        a_max = a_max.max(a.sqrt());
+    }
+    let accuracy = if a_max > 0.0 { d_max / a_max } else { 0.0 };
+    let mut jac = jac;
     to_physical(space, &x, &mut jac);
-    Ok((r, jac))
+    Ok((r, jac, accuracy))
 }

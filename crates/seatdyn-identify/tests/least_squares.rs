@@ -43,7 +43,7 @@ fn straight_line_matches_normal_equations() {
     let det = n * stt - st * st;
     let (a, b) = ((stt * sy - st * sty) / det, (n * sty - st * sy) / det);
     assert!((fit.x[0] - a).abs() < 1e-9 && (fit.x[1] - b).abs() < 1e-9, "{:?} vs {a} {b}", fit.x);
-    let rep = analyze(&fit.x, &fit.jacobian, &fit.residuals).unwrap();
+    let rep = analyze(&fit.x, &fit.jacobian, &fit.residuals, 0.0).unwrap();
     let s2 = fit.cost / (n - 2.0);
     let (se_a, se_b) = ((s2 * stt / det).sqrt(), (s2 * n / det).sqrt());
     assert!((rep.std_errors[0] / se_a - 1.0).abs() < 1e-6, "{} vs {se_a}", rep.std_errors[0]);
@@ -90,7 +90,7 @@ fn confidence_intervals_cover_the_true_values() {
         let y: Vec<f64> = t.iter().zip(&e).map(|(t, e)| 3.0 * (-0.7 * t).exp() + 0.05 * e).collect();
         let res = |x: &[f64]| Some(t.iter().zip(&y).map(|(t, y)| x[0] * (-x[1] * t).exp() - y).collect::<Vec<f64>>());
         let fit = levenberg_marquardt(&res, &sp, &[1.0, 1.0], &LmSettings::default()).unwrap();
-        let rep = analyze(&fit.x, &fit.jacobian, &fit.residuals).unwrap();
+        let rep = analyze(&fit.x, &fit.jacobian, &fit.residuals, 0.0).unwrap();
         for (j, truth) in [3.0, 0.7].iter().enumerate() {
             if rep.ci95[j].0 <= *truth && *truth <= rep.ci95[j].1 {
                 hits[j] += 1;
@@ -112,7 +112,7 @@ fn redundant_product_is_flagged() {
     let r: Vec<f64> = t.iter().map(|t| 0.01 * (t * 0.37).sin()).collect();
     // dr/da = b t, dr/db = a t, dr/dc = 1.
     let jac: Vec<f64> = t.iter().flat_map(|t| [x[1] * t, x[0] * t, 1.0]).collect();
-    let rep = analyze(&x, &jac, &r).unwrap();
+    let rep = analyze(&x, &jac, &r, 0.0).unwrap();
     assert_eq!(rep.redundant, vec![0, 1]);
     assert!(rep.condition > 1e6);
     assert!(rep.std_errors[0].is_infinite() && rep.std_errors[2].is_finite());

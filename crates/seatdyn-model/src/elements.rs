@@ -216,10 +216,12 @@ impl Law {
             Law::Damper { c } => c * v,
             Law::Polynomial { terms } => terms.iter().map(|&(p, k)| k * int_pow(u, p)).sum(),
             Law::BoucWen { a, gamma, beta, n, kappa } => {
+                // |r|^(n-1) r = sign(r) |r|^n: finite at r = 0 for any n > 0 (written with
+                // |r|^(n-1) it is 0 * inf there when n < 1).
                 let r = z[0];
-                let ar = r.abs();
-                let pn1 = if *n == 1.0 { 1.0 } else { ar.powf(n - 1.0) };
-                dz[0] = a * v - kappa * (gamma * v.abs() * pn1 * r + beta * v * pn1 * ar);
+                let pn = if *n == 1.0 { r.abs() } else { r.abs().powf(*n) };
+                let sr = if r < 0.0 { -1.0 } else { 1.0 };
+                dz[0] = a * v - kappa * pn * (gamma * v.abs() * sr + beta * v);
                 r
             }
             Law::Kernel { a, alpha, u_ref, on_dynamic_deflection } => {
@@ -290,8 +292,17 @@ impl Law {
             Law::BoucWen { a, gamma, beta, n, kappa } => {
                 let r = z[0];
                 let ar = r.abs();
-                let pn1 = if *n == 1.0 { 1.0 } else { ar.powf(n - 1.0) };
-                let pn = pn1 * ar;
+                // n |r|^(n-1) is unbounded at r = 0 when n < 1; the zero slope taken there
+                // is the Jacobian's (a simplified Newton and the variational equations
+                // tolerate it).
+                let pn1 = if *n == 1.0 {
+                    1.0
+                } else if ar == 0.0 {
+                    0.0
+                } else {
+                    ar.powf(n - 1.0)
+                };
+                let pn = if *n == 1.0 { ar } else { ar.powf(*n) };
                 j.f_z[0] = 1.0;
                 // d/dv of -kappa (gamma |v| |r|^(n-1) r + beta v |r|^n)
                 j.g_v[0] = a - kappa * (gamma * v.signum() * pn1 * r + beta * pn);

@@ -642,6 +642,32 @@ fn cushion_command() {
     }
 }
 
+/// `seatdyn study boucwen-benchmark` with three estimation periods (one left out): the
+/// grey-box fit reaches a test RMSE below 1e-5 m on both official test sets
+/// (../shared/data/boucwen; the goal, published black-box results about
+/// 1.2e-5 m), and the report flags the benchmark's beta (seatdyn's `kappa`) with gamma
+/// and delta as redundant (references.md: only beta*gamma and beta*delta matter).
+#[test]
+fn study_boucwen_benchmark() {
+    let dir = tmpdir("boucwen");
+    let study = std::fs::read_to_string(repo().join("studies/boucwen-benchmark.toml"))
+        .unwrap()
+        .replace("periods = 5\n", "periods = 3\n")
+        .replace("../models/", &format!("{}/models/", repo().display()))
+        .replace("../../shared/", &format!("{}/../shared/", repo().display()));
+    std::fs::write(dir.join("boucwen-benchmark.toml"), study).unwrap();
+    let out =
+        exe().arg("study").arg(dir.join("boucwen-benchmark.toml")).arg("--out").arg(dir.join("o")).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("o/summary.json")).unwrap()).unwrap();
+    let (ms, sw) = (j["test_rmse"]["multisine"].as_f64().unwrap(), j["test_rmse"]["sinesweep"].as_f64().unwrap());
+    assert!(ms < 1e-5 && sw < 1e-5, "test RMSE {ms:e} / {sw:e} m");
+    let red: Vec<&str> = j["redundant"].as_array().unwrap().iter().filter_map(|v| v.as_str()).collect();
+    assert!(red.contains(&"hysteresis.kappa"), "{red:?}");
+    assert!(!red.contains(&"spring.k") && !red.contains(&"mass.mass"), "{red:?}");
+}
+
 /// `seatdyn study bus-seat` on short records and a small GA (2 islands x 6, one
 /// generation) with the Levenberg-Marquardt polish: the synthetic records, the fit, the
 /// identifiability report and the validation are written, and the true parameters

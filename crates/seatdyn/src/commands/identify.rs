@@ -33,6 +33,8 @@
 //!                            # max_iterations, diff_step, ftol, xtol)
 //! polish_method = "lm"       # with polish = true: nelder-mead (default) or lm
 //! identifiability = true     # Jacobian, condition number, intervals, redundancy
+//!                            # (central differences, step identifiability_step 1e-4 of
+//!                            # the box, runs at identifiability_rtol 1e-10)
 //! [[parameters]]
 //! path = "suspension_spring.k"
 //! lo = 5000.0
@@ -52,7 +54,7 @@
 //! pad = true                 # optional: false for a periodic (whole-period) input
 //! ```
 
-use super::records::{apply_fixed, overlay, read_records, simulate, PsdSpec, Record};
+use super::records::{apply_fixed, overlay, read_records, simulate, simulate_with, PsdSpec, Record};
 use super::{bad, read_source, Failure};
 use crate::objective::Metric;
 use crate::output::write_atomic;
@@ -237,6 +239,8 @@ pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
     };
     let least_squares = matches!(optimizer, Optimizer::Lm(_)) || matches!(polish, Some(Polish::Lm(_)));
     let identifiability = id.boolean("identifiability")?.unwrap_or(false);
+    let identifiability_rtol = num("identifiability_rtol", 1e-10)?;
+    let identifiability_step = num("identifiability_step", 1e-4)?;
     if (least_squares || identifiability) && metric == Metric::Mae {
         return Err(id
             .err(
@@ -251,6 +255,8 @@ pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
         "polish",
         "polish_method",
         "identifiability",
+        "identifiability_rtol",
+        "identifiability_step",
         "polish_xatol",
         "polish_fatol",
         "seed",
@@ -330,10 +336,10 @@ pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
     };
     // The least-squares form: weighted residuals whose sum of squares is the sum over
     // records of time_weight misfit^2 + psd_weight psd_misfit^2.
-    let residuals = |x: &[f64]| -> Option<Vec<f64>> {
+    let residuals_at = |x: &[f64], rtol: Option<f64>| -> Option<Vec<f64>> {
         let mut out = vec![];
         for r in &records {
-            let y = simulate(&paths, x, r).ok()?;
+            let y = simulate_with(&paths, x, r, rtol).ok()?;
             if time_weight > 0.0 {
                 let w = time_weight.sqrt();
                 out.extend(metric.residuals(&y, &r.measured)?.into_iter().map(|v| v * w));
@@ -349,6 +355,7 @@ pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
         }
         Some(out)
     };
+    let residuals = |x: &[f64]| residuals_at(x, None);
     std::fs::create_dir_all(&a.out)
         .map_err(|e| bad(format!("cannot create output folder {}: {e}", a.out.display())))?;
     let ck = a.out.join("checkpoint.json");
@@ -412,12 +419,13 @@ pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
         }
     };
     let ident: Option<Identifiability> = if identifiability {
-        let step = match (&optimizer, &polish) {
-            (Optimizer::Lm(st), _) | (_, Some(Polish::Lm(st))) => st.diff_step,
-            _ => LmSettings::default().diff_step,
-        };
-        let (r, jac) = jacobian_at(&residuals, &space, &result.x, step).map_err(|e| bad(format!("{fname}: {e}")))?;
-        Some(analyze(&result.x, &jac, &r).map_err(|e| bad(format!("{fname}: {e}")))?)
+        let step = identifiability_step;
+        // At a tight tolerance: the report must see the model, not the integration noise
+        // (the model's own where a run cannot reach it: the accuracy estimate then shows).
+        let precise = |x: &[f64]| residuals_at(x, Some(identifiability_rtol)).or_else(|| residuals_at(x, None));
+        let (r, jac, accuracy) =
+            jacobian_at(&precise, &space, &result.x, step).map_err(|e| bad(format!("{fname}: {e}")))?;
+        Some(analyze(&result.x, &jac, &r, accuracy).map_err(|e| bad(format!("{fname}: {e}")))?)
     } else {
         None
     };
@@ -513,6 +521,11 @@ fn identifiability_text(paths: &[String], r: &Identifiability) -> String {
         r.condition,
         r.singular_values.iter().map(|v| format!("{v:.3e}")).collect::<Vec<_>>().join(", ")
     );
+    let _ = writeln!(
+        t,
+        "  directions below {:.1e} of the largest singular value count as undetermined (twice the central-difference Jacobian's estimated accuracy, at least 1e-6)",
+        r.threshold
+    );
     for (j, p) in paths.iter().enumerate() {
         let rel = r.std_errors[j] / r.values[j].abs().max(1e-300);
         let _ = writeln!(
@@ -555,5 +568,6 @@ fn identifiability_json(paths: &[String], r: &Identifiability) -> serde_json::Va
         "ci95": r.ci95.iter().map(|(a, b)| serde_json::json!([finite(*a), finite(*b)])).collect::<Vec<_>>(),
         "correlations": (0..n).map(|a| (0..n).map(|b| finite(r.correlations[a * n + b])).collect::<Vec<_>>()).collect::<Vec<_>>(),
         "redundant": r.redundant.iter().map(|&j| paths[j].clone()).collect::<Vec<_>>(),
+        "undetermined_threshold": r.threshold,
     })
 }

@@ -6,6 +6,7 @@ use super::{bad, Failure};
 use crate::objective::{PsdMisfit, TransmissibilityMisfit};
 use crate::report::{emit, Figure, Line};
 use seatdyn_model::doc::Reader;
+use seatdyn_model::model::ExcitationSource;
 use seatdyn_model::records::load_columns;
 use seatdyn_model::simulate::{excitation_track, prepare, RunOptions};
 use seatdyn_model::units::Dim;
@@ -50,6 +51,11 @@ pub(crate) struct Record {
 
 /// Simulates the record's model with parameters `x`; the output channel over the window.
 pub(crate) fn simulate(paths: &[String], x: &[f64], rec: &Record) -> Result<Vec<f64>, String> {
+    simulate_with(paths, x, rec, None)
+}
+
+/// [`simulate`] with the integration tolerance `rtol` instead of the model's.
+pub(crate) fn simulate_with(paths: &[String], x: &[f64], rec: &Record, rtol: Option<f64>) -> Result<Vec<f64>, String> {
     let mut m = rec.model.clone();
     for (p, v) in paths.iter().zip(x) {
         m.set(p, *v, None).map_err(|e| e.to_string())?;
@@ -58,6 +64,7 @@ pub(crate) fn simulate(paths: &[String], x: &[f64], rec: &Record) -> Result<Vec<
         duration: Some(rec.range.1 as f64 * rec.dt),
         fs: Some(1.0 / rec.dt),
         prebuilt: rec.input.clone(),
+        rtol,
         ..RunOptions::default()
     };
     let mut prep = prepare(&m, &opts).map_err(|e| e.to_string())?;
@@ -114,8 +121,18 @@ pub(crate) fn read_records(
                 rec_model.set(&k, v, None).map_err(|e| set.err(&k, e.message))?;
             }
         }
-        let signal =
-            Signal::Record { t0: 0.0, dt: tab.dt, values: tab.columns[0].clone(), interpolation: Interpolation::Cubic };
+        // The model's own interpolation when it already reads a record there (a force
+        // record may be band-limited), else cubic (quintic Hermite for motion).
+        let interpolation = model
+            .excitations
+            .iter()
+            .find(|x| x.name == excitation)
+            .and_then(|x| match &x.source {
+                ExcitationSource::Record { interpolation, .. } => Some(*interpolation),
+                ExcitationSource::Generated(_) => None,
+            })
+            .unwrap_or(Interpolation::Cubic);
+        let signal = Signal::Record { t0: 0.0, dt: tab.dt, values: tab.columns[0].clone(), interpolation };
         rec_model.replace_signal(&excitation, signal)?;
         let x = rec_model.excitations.iter_mut().find(|x| x.name == excitation).expect("replaced above");
         match r.numbers("band")? {

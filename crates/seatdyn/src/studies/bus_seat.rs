@@ -9,18 +9,16 @@
 //! parameters; white noise is then added to the response. A fit to noise-free records
 //! would return the true values to the integration tolerance.
 
-use super::need;
+use super::{need, study_model, write_file, StudyModel};
 use crate::commands::identify::{identify, IdentifyArgs};
 use crate::commands::records::{read_records, simulate};
 use crate::commands::validate::{validate, ValidateArgs};
 use crate::commands::{bad, read_source, Failure};
-use crate::output::write_atomic;
 use crate::report::html_page;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use seatdyn_model::road::{road_signal, Vehicle};
 use seatdyn_model::units::Dim;
-use seatdyn_model::Model;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -35,10 +33,6 @@ fn laden_vehicle(text: &str, node: &str, mass: f64) -> Result<String, String> {
     Ok(format!("{}mass = {mass:?}{}", &text[..start], &text[end..]))
 }
 
-fn write(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
-    write_atomic(path, bytes).map_err(|e| Failure { code: 1, message: format!("cannot write {}: {e}", path.display()) })
-}
-
 /// Runs the study described by `file`, writing everything into `out`.
 pub fn run(file: &Path, out: &Path, png: bool) -> Result<(), Failure> {
     let started = std::time::Instant::now();
@@ -46,11 +40,8 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<(), Failure> {
     let fname = src.file.clone();
     let root = src.root();
     let title = need(&root, &fname, "study")?.req_string("title")?;
-    let seat_t = need(&root, &fname, "seat")?;
-    let seat_path = std::path::absolute(dir.join(seat_t.req_string("model")?))
-        .map_err(|e| bad(format!("{fname}: seat model path: {e}")))?;
-    let mut seat = Model::load(&seat_path)?;
-    let (excitation, output) = (seat_t.req_string("excitation")?, seat_t.req_string("output")?);
+    let StudyModel { path: seat_path, model: mut seat, excitation, output } =
+        study_model(&root, &dir, &fname, "seat", "model")?;
     let road = need(&root, &fname, "road")?;
     let num = |t: &seatdyn_model::doc::Reader, k: &str| -> Result<f64, Failure> { Ok(t.req_number(k, Dim::NONE)?.si) };
     let vehicle_file = dir.join(road.req_string("vehicle")?);
@@ -84,7 +75,7 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<(), Failure> {
     for (k, (case, mass)) in cases.iter().enumerate() {
         let text = laden_vehicle(&vehicle_text, "body", *mass).map_err(|m| bad(format!("{fname}: [cases]: {m}")))?;
         let vfile = out.join(format!("vehicle-{case}.toml"));
-        write(&vfile, text.as_bytes())?;
+        write_file(&vfile, text.as_bytes())?;
         let vehicle = Vehicle { file: &vfile, input: "road", output: "body" };
         let signal =
             road_signal(class, false, speed, 2, band[0], band[1], Some(vehicle), duration, road_seed + k as u64)
@@ -94,7 +85,7 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<(), Failure> {
         for (i, v) in a.iter().enumerate() {
             let _ = writeln!(csv, "{:e},{v:e}", i as f64 / fs);
         }
-        write(&out.join(format!("floor-{case}.csv")), csv.as_bytes())?;
+        write_file(&out.join(format!("floor-{case}.csv")), csv.as_bytes())?;
         floors.push(a);
     }
     // 2. The true responses, by the identification's own record pipeline.
@@ -119,7 +110,7 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<(), Failure> {
         records_block(&|c| format!("floor-{c}.csv"), "floor.a", None)
     );
     let gen_file = out.join("truth.toml");
-    write(&gen_file, gen_text.as_bytes())?;
+    write_file(&gen_file, gen_text.as_bytes())?;
     let (gsrc, gdir) = read_source(&gen_file, "generated file")?;
     let groot = gsrc.root();
     let mut truth_records = read_records(&groot, "records", &gdir, &gsrc.file, &seat, None, None)?;
@@ -134,7 +125,7 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<(), Failure> {
             let e = (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos();
             let _ = writeln!(csv, "{:e},{f:e},{:e}", i as f64 / fs, v + noise * rms * e);
         }
-        write(&out.join(format!("{case}.csv")), csv.as_bytes())?;
+        write_file(&out.join(format!("{case}.csv")), csv.as_bytes())?;
     }
     // 3. Identification on the half-laden record, validation on the fully-laden one.
     let header =
@@ -147,7 +138,7 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<(), Failure> {
         records_block(&|c| format!("{c}.csv"), &output, Some(&window))
     );
     let id_file = out.join("identify.toml");
-    write(&id_file, id_text.as_bytes())?;
+    write_file(&id_file, id_text.as_bytes())?;
     let fit_started = std::time::Instant::now();
     identify(IdentifyArgs { file: id_file.clone(), out: out.join("identify"), resume: false, png })?;
     let fit_seconds = fit_started.elapsed().as_secs_f64();
@@ -218,9 +209,9 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<(), Failure> {
     }
     let _ = writeln!(text, "\nDetails: identify/report.html (convergence, fit, identifiability), validate/report.html (overlays, PSD deviation).\nwall time {:.1} s", started.elapsed().as_secs_f64());
     let summary = serde_json::json!({ "parameters": rows, "largest_relative_error": worst, "tolerance": tolerance, "within_tolerance": worst <= tolerance, "identification_seconds": fit_seconds, "validation": validation["records"] });
-    write(&out.join("summary.json"), serde_json::to_string_pretty(&summary).expect("json").as_bytes())?;
-    write(&out.join("report.txt"), text.as_bytes())?;
-    write(&out.join("report.html"), html_page(&title, &text, &[]).as_bytes())?;
+    write_file(&out.join("summary.json"), serde_json::to_string_pretty(&summary).expect("json").as_bytes())?;
+    write_file(&out.join("report.txt"), text.as_bytes())?;
+    write_file(&out.join("report.html"), html_page(&title, &text, &[]).as_bytes())?;
     print!("{text}");
     Ok(())
 }

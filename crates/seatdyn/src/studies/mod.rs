@@ -1,6 +1,7 @@
 //! Study files: each of the seed studies as one command that runs every step and
 //! writes one report (`seatdyn study NAME`).
 
+pub mod boucwen;
 pub mod bus_seat;
 pub mod cushion_stiffness;
 pub mod foam_fit;
@@ -23,13 +24,37 @@ pub fn locate(name: &str) -> Result<PathBuf, Failure> {
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../../studies").join(format!("{name}.toml")),
     ];
     candidates.into_iter().find(|p| p.is_file()).ok_or_else(|| {
-        bad(format!("no study `{name}`: give a study file or one of: suspension-seat, cushion-dynamic-stiffness, bus-seat, pilot-cushion-chaos"))
+        bad(format!("no study `{name}`: give a study file or one of: suspension-seat, cushion-dynamic-stiffness, bus-seat, pilot-cushion-chaos, boucwen-benchmark"))
     })
 }
 
 /// The table `[key]` of a study file, or the error naming the file and the table.
 pub fn need<'a>(root: &Reader<'a>, file: &str, key: &str) -> Result<Reader<'a>, Failure> {
     root.table(key)?.ok_or_else(|| bad(format!("{file}: missing table [{key}]")))
+}
+
+/// A study's model table: the model file (absolute, for the identification files a
+/// study writes elsewhere), the model, the excitation a record drives and the output.
+pub struct StudyModel {
+    pub path: PathBuf,
+    pub model: seatdyn_model::Model,
+    pub excitation: String,
+    pub output: String,
+}
+
+/// Reads `[table]` with the model path under `key` and `excitation`, `output`.
+pub fn study_model(root: &Reader, dir: &Path, file: &str, table: &str, key: &str) -> Result<StudyModel, Failure> {
+    let t = need(root, file, table)?;
+    let path =
+        std::path::absolute(dir.join(t.req_string(key)?)).map_err(|e| bad(format!("{file}: [{table}] {key}: {e}")))?;
+    let model = seatdyn_model::Model::load(&path)?;
+    Ok(StudyModel { path, model, excitation: t.req_string("excitation")?, output: t.req_string("output")? })
+}
+
+/// Writes one of a study's output files (atomically).
+pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
+    crate::output::write_atomic(path, bytes)
+        .map_err(|e| Failure { code: 1, message: format!("cannot write {}: {e}", path.display()) })
 }
 
 /// Runs the study named by its file.
@@ -41,8 +66,9 @@ pub fn run(name: &str, out: &Path, png: bool) -> Result<(), Failure> {
         "pilot-cushion-chaos" => pilot_cushion::run(&file, out, png),
         "cushion-dynamic-stiffness" => cushion_stiffness::run(&file, out, png),
         "bus-seat" => bus_seat::run(&file, out, png),
+        "boucwen-benchmark" => boucwen::run(&file, out, png),
         _ => Err(bad(format!(
-            "{}: unknown study kind `{stem}` (known: suspension-seat, cushion-dynamic-stiffness, bus-seat, pilot-cushion-chaos)",
+            "{}: unknown study kind `{stem}` (known: suspension-seat, cushion-dynamic-stiffness, bus-seat, pilot-cushion-chaos, boucwen-benchmark)",
             file.display()
         ))),
     }

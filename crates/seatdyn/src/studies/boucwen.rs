@@ -1,0 +1,207 @@
+//! The Bouc-Wen hysteretic benchmark as a study: estimation data by the benchmark's
+//! recipe (random-phase multisine, 8192 samples per period at 750 Hz, 50 N r.m.s.,
+//! 5 periods, 8e-3 mm output noise), made through the identification's own record
+//! pipeline with the published parameters; a grey-box Levenberg–Marquardt fit of all
+//! eight parameters with the identifiability report; and the RMSE of the fitted model
+//! on the two official test sets, next to the true model's and the published figures.
+
+use super::{need, study_model, write_file, StudyModel};
+use crate::commands::identify::{identify, IdentifyArgs};
+use crate::commands::records::{read_records, simulate};
+use crate::commands::{bad, read_source, Failure};
+use crate::report::html_page;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use seatdyn_model::records::load_column;
+use seatdyn_model::simulate::{prepare, RunOptions};
+use seatdyn_model::units::Dim;
+use seatdyn_model::Model;
+use std::fmt::Write as _;
+use std::path::Path;
+
+fn rmse(a: &[f64], b: &[f64]) -> f64 {
+    (a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>() / a.len().max(1) as f64).sqrt()
+}
+
+/// `(t, u)` as CSV text.
+fn input_csv(u: &[f64], fs: f64) -> String {
+    let mut s = String::from("t,u\n");
+    for (k, v) in u.iter().enumerate() {
+        let _ = writeln!(s, "{:e},{v:e}", k as f64 / fs);
+    }
+    s
+}
+
+/// The model's output for force record `u` (written to `tmp`).
+fn run_on(model: &Model, excitation: &str, output: &str, u: &[f64], fs: f64, tmp: &Path) -> Result<Vec<f64>, Failure> {
+    write_file(tmp, input_csv(u, fs).as_bytes())?;
+    let mut opts = RunOptions::default();
+    opts.inputs.insert(excitation.to_string(), tmp.to_path_buf());
+    let mut prep = prepare(model, &opts)?;
+    let out = prep.run(&mut |_| {}).map_err(|e| Failure { code: 1, message: e.to_string() })?;
+    out.channel(output).ok_or_else(|| bad(format!("no model channel `{output}`")))
+}
+
+/// RMSE on the official multisine (three periods, the last compared with the
+/// steady-state period) and sine-sweep (from rest) test sets.
+fn test_rmse(model: &Model, excitation: &str, output: &str, data: &Path, out: &Path) -> Result<(f64, f64), Failure> {
+    let ms = data.join("test_multisine.csv");
+    let (u, y) = (load_column(&ms, "t", "u")?, load_column(&ms, "t", "y")?);
+    let n = u.values.len();
+    let fs = 1.0 / u.dt;
+    let three: Vec<f64> = (0..3 * n).map(|k| u.values[k % n]).collect();
+    let sim = run_on(model, excitation, output, &three, fs, &out.join("test-multisine-input.csv"))?;
+    let e_ms = rmse(&sim[2 * n..], &y.values);
+    let sw = data.join("test_sinesweep.csv");
+    let (u, y) = (load_column(&sw, "t", "u")?, load_column(&sw, "t", "y")?);
+    let sim = run_on(model, excitation, output, &u.values, fs, &out.join("test-sinesweep-input.csv"))?;
+    Ok((e_ms, rmse(&sim, &y.values)))
+}
+
+/// Runs the study described by `file`, writing everything into `out`.
+pub fn run(file: &Path, out: &Path, png: bool) -> Result<(), Failure> {
+    let started = std::time::Instant::now();
+    let (src, dir) = read_source(file, "study file")?;
+    let fname = src.file.clone();
+    let root = src.root();
+    let title = need(&root, &fname, "study")?.req_string("title")?;
+    let StudyModel { path: model_path, model: mut truth, excitation, output } =
+        study_model(&root, &dir, &fname, "model", "file")?;
+    let est = need(&root, &fname, "estimation")?;
+    let num = |k: &str| -> Result<f64, Failure> { Ok(est.req_number(k, Dim::NONE)?.si) };
+    let (f_lo, f_hi, rms, fs, noise) = (num("f_lo")?, num("f_hi")?, num("rms")?, num("fs")?, num("noise")?);
+    let (samples, periods, skip) = (num("samples")? as usize, num("periods")? as usize, num("skip")? as usize);
+    let (seed, noise_seed) = (est.integer("seed")?.unwrap_or(1), est.integer("noise_seed")?.unwrap_or(2));
+    if !(0.0 < f_lo && f_lo < f_hi && f_hi < fs / 2.0) || samples < 16 || skip >= periods {
+        return Err(bad(format!("{fname}: [estimation] needs 0 < f_lo < f_hi < fs/2, samples >= 16, skip < periods")));
+    }
+    let data = dir.join(need(&root, &fname, "test")?.req_string("data")?);
+    let fit = root.tables("fit")?;
+    if fit.is_empty() {
+        return Err(bad(format!("{fname}: no [[fit]] parameters")));
+    }
+    std::fs::create_dir_all(out).map_err(|e| bad(format!("cannot create output folder {}: {e}", out.display())))?;
+    let out = std::path::absolute(out).map_err(|e| bad(format!("{}: {e}", out.display())))?;
+
+    // 1. The estimation input: a random-phase multisine on the period's frequency grid.
+    let df = fs / samples as f64;
+    let bins: Vec<usize> = ((f_lo / df).ceil() as usize..=(f_hi / df).floor() as usize).collect();
+    let amp = rms * (2.0 / bins.len() as f64).sqrt();
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let phases: Vec<f64> = bins.iter().map(|_| rng.random::<f64>() * 2.0 * std::f64::consts::PI).collect();
+    let period: Vec<f64> = (0..samples)
+        .map(|k| {
+            bins.iter()
+                .zip(&phases)
+                .map(|(&b, &p)| amp * (2.0 * std::f64::consts::PI * (b * k) as f64 / samples as f64 + p).cos())
+                .sum()
+        })
+        .collect();
+    let u: Vec<f64> = (0..periods * samples).map(|k| period[k % samples]).collect();
+    write_file(&out.join("estimation-input.csv"), input_csv(&u, fs).as_bytes())?;
+    // 2. The true output through the identification's record pipeline, plus noise.
+    let t_end = (periods * samples - 1) as f64 / fs;
+    let records = |measured: &str, file: &str, window: (f64, f64)| {
+        format!("\n[[records]]\nname = \"estimation\"\nfile = \"{file}\"\nexcitation = \"{excitation}\"\ninput = \"u\"\noutput = \"{output}\"\nmeasured = \"{measured}\"\nwindow = [{:?}, {:?}]\n", window.0, window.1)
+    };
+    let gen = format!(
+        "[identify]\nmodel = {:?}\n{}",
+        model_path.display().to_string(),
+        records("u", "estimation-input.csv", (0.0, t_end))
+    );
+    write_file(&out.join("truth.toml"), gen.as_bytes())?;
+    let (gsrc, gdir) = read_source(&out.join("truth.toml"), "generated file")?;
+    let rec = read_records(&gsrc.root(), "records", &gdir, &gsrc.file, &truth, None, None)?;
+    let y = simulate(&[], &[], &rec[0]).map_err(|m| Failure { code: 1, message: m })?;
+    let mut rng = ChaCha8Rng::seed_from_u64(noise_seed);
+    let mut csv = String::from("t,u,y\n");
+    for (k, (uk, yk)) in u.iter().zip(&y).enumerate() {
+        let (a, b): (f64, f64) = (rng.random::<f64>().max(f64::MIN_POSITIVE), rng.random());
+        let e = (-2.0 * a.ln()).sqrt() * (2.0 * std::f64::consts::PI * b).cos();
+        let _ = writeln!(csv, "{:e},{uk:e},{:e}", k as f64 / fs, yk + noise * e);
+    }
+    write_file(&out.join("estimation.csv"), csv.as_bytes())?;
+    // 3. The grey-box fit.
+    let mut id = format!(
+        "[identify]\nmodel = {:?}\noptimizer = \"lm\"\nobjective = \"rms\"\nidentifiability = true\ndiff_step = 1e-3\nmax_iterations = 200\n",
+        model_path.display().to_string()
+    );
+    let mut paths = vec![];
+    for p in &fit {
+        let path = p.req_string("path")?;
+        let (start, lo, hi) = (
+            p.req_number("start", Dim::NONE)?.si,
+            p.req_number("lo", Dim::NONE)?.si,
+            p.req_number("hi", Dim::NONE)?.si,
+        );
+        p.finish(&["path", "start", "lo", "hi"])?;
+        let log = lo > 0.0;
+        let _ = write!(
+            id,
+            "\n[[parameters]]\npath = \"{path}\"\nlo = {lo:?}\nhi = {hi:?}\nstart = {start:?}\nlog = {log}\n"
+        );
+        paths.push(path);
+    }
+    id.push_str(&records("y", "estimation.csv", (skip as f64 * samples as f64 / fs, t_end)));
+    let id_file = out.join("identify.toml");
+    write_file(&id_file, id.as_bytes())?;
+    let fit_started = std::time::Instant::now();
+    identify(IdentifyArgs { file: id_file, out: out.join("identify"), resume: false, png })?;
+    let fit_seconds = fit_started.elapsed().as_secs_f64();
+    let text_json = std::fs::read_to_string(out.join("identify/result.json")).map_err(|e| bad(e.to_string()))?;
+    let result: serde_json::Value = serde_json::from_str(&text_json).map_err(|e| bad(e.to_string()))?;
+    let values: Vec<f64> =
+        result["values"].as_array().map(|v| v.iter().filter_map(|x| x.as_f64()).collect()).unwrap_or_default();
+    // 4. Test sets: the fitted model and the true one.
+    let mut fitted = truth.clone();
+    for (p, v) in paths.iter().zip(&values) {
+        fitted.set(p, *v, None)?;
+    }
+    let (ms_fit, sw_fit) = test_rmse(&fitted, &excitation, &output, &data, &out)?;
+    let (ms_true, sw_true) = test_rmse(&truth, &excitation, &output, &data, &out)?;
+    let true_values: std::collections::BTreeMap<String, f64> = truth.param_list().into_iter().collect();
+    let mut text = format!("{title}\n\n");
+    let _ = writeln!(
+        text,
+        "Estimation data (the benchmark's recipe): random-phase multisine {f_lo}-{f_hi} Hz on {} lines, {rms} N r.m.s., {samples} samples per period at {fs} Hz, {periods} periods (the first {skip} left out of the fit), white output noise {:.1e} m r.m.s.; simulated by seatdyn with the published parameters.",
+        bins.len(),
+        noise
+    );
+    let _ = writeln!(text, "\nParameter              true           fitted         ratio");
+    for (p, v) in paths.iter().zip(&values) {
+        let t = true_values.get(p).copied().unwrap_or(f64::NAN);
+        let _ = writeln!(text, "{p:<22} {t:<14.6e} {v:<14.6e} {:.6}", v / t);
+    }
+    let get = |k: &str| paths.iter().position(|p| p == k).map(|j| values[j]);
+    if let (Some(k), Some(g), Some(b)) = (get("hysteresis.kappa"), get("hysteresis.gamma"), get("hysteresis.beta")) {
+        let _ = writeln!(
+            text,
+            "Products the data determine: beta*gamma {:.6e} (true 8.0e2), beta*delta {:.6e} (true -1.1e3), in the benchmark's names.",
+            k * g,
+            k * b
+        );
+    }
+    let redundant = result["identifiability"]["redundant"].as_array().cloned().unwrap_or_default();
+    let _ = writeln!(
+        text,
+        "Identifiability: condition number {:.3e}; redundant: {}.",
+        result["identifiability"]["condition_number"].as_f64().unwrap_or(f64::INFINITY),
+        if redundant.is_empty() {
+            "none".to_string()
+        } else {
+            redundant.iter().filter_map(|v| v.as_str()).collect::<Vec<_>>().join(", ")
+        }
+    );
+    let _ = writeln!(
+        text,
+        "\nTest RMSE (m)           fitted model   true model     published (multisine)\n  multisine             {ms_fit:<14.3e} {ms_true:<14.3e} PNLSS 1.2e-5, dynoNet 4.5e-5\n  sine sweep            {sw_fit:<14.3e} {sw_true:<14.3e}\nGoal: below 1e-5 m on both: {}.",
+        if ms_fit < 1e-5 && sw_fit < 1e-5 { "met" } else { "NOT met" }
+    );
+    let _ = writeln!(text, "Identification {fit_seconds:.1} s ({} evaluations, {}); wall time {:.1} s. Data: Noel and Schoukens (2016), 4TU.ResearchData doi:10.4121/12967592.", result["evaluations"], result["reason"].as_str().unwrap_or(""), started.elapsed().as_secs_f64());
+    let summary = serde_json::json!({ "parameters": paths, "fitted": values, "test_rmse": { "multisine": ms_fit, "sinesweep": sw_fit }, "true_model_test_rmse": { "multisine": ms_true, "sinesweep": sw_true }, "redundant": redundant, "identification_seconds": fit_seconds });
+    write_file(&out.join("summary.json"), serde_json::to_string_pretty(&summary).expect("json").as_bytes())?;
+    write_file(&out.join("report.txt"), text.as_bytes())?;
+    write_file(&out.join("report.html"), html_page(&title, &text, &[]).as_bytes())?;
+    print!("{text}");
+    Ok(())
+}
