@@ -4,6 +4,8 @@
 use seatdyn_identify::miga::{minimize, MigaSettings};
 use seatdyn_identify::{Parameter, Space};
 
+mod common;
+
 /// Minimum 0 at (0.3, -1.2, 2.0); a ridge couples the first two coordinates.
 fn bowl(x: &[f64]) -> f64 {
     (x[0] - 0.3).powi(2) + 3.0 * (x[1] + 1.2).powi(2) + 0.5 * (x[2] - 2.0).powi(2) + (x[0] - 0.3) * (x[1] + 1.2)
@@ -88,4 +90,19 @@ fn bad_settings_are_refused() {
     ] {
         assert!(minimize(&bowl, &space(), &s, None, false, &mut |_| {}).is_err(), "{s:?}");
     }
+}
+
+/// The 3-DOF chain of `common`: the island GA with the Isight defaults (1000 runs)
+/// narrows the box, Levenberg–Marquardt from its best point recovers the true values
+/// within 1e-3 (the GA alone, 20-bit genes and 10 generations, is a global search and
+/// is not expected to reach 1e-3).
+#[test]
+fn recovers_a_three_dof_model_with_a_polish() {
+    let (chain, sp, truth) = common::chain();
+    let ga =
+        minimize(&chain, &sp, &MigaSettings { seed: 4, ..MigaSettings::default() }, None, false, &mut |_| {}).unwrap();
+    let s = seatdyn_identify::lm::LmSettings { diff_step: 1e-5, ..Default::default() };
+    let r = seatdyn_identify::lm::levenberg_marquardt(&chain, &sp, &ga.x, &s).unwrap();
+    eprintln!("GA alone: {:?} (truth {truth:?})", ga.x);
+    common::assert_recovered(&r.x, &truth, r.reason, r.cost);
 }
