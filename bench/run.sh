@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Benchmarks: seatdyn against scipy (solve_ivp, welch, differential_evolution) in the same run,
 # and the FE cushion against the issue goals (no scipy counterpart).
-# usage: bash bench/run.sh        (needs python3 with numpy and scipy)
+# usage: bash bench/run.sh        (needs python3 with numpy and scipy; about 25 minutes, 14 of
+#                                 them scipy's Bouc-Wen differential evolution)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release -q --workspace
@@ -111,6 +112,18 @@ echo "== Bouc-Wen benchmark: estimation data by the recipe, grey-box LM fit, bot
 st=$(best_of 1 $bin study boucwen-benchmark --out "$out/bw-study")
 echo "seatdyn study boucwen-benchmark ${st} s (2 cores)"
 grep -A3 "Test RMSE" "$out/bw-study/report.txt"
+echo "   one DE run on its estimation data (popsize 1 x 8, 1 generation = 16 runs, one thread each) vs scipy"
+sed 's/^optimizer = "lm"/optimizer = "de"\npopsize = 1\nmax_generations = 1\ntol = 0.0/; /^identifiability/d; /^diff_step/d; /^max_iterations/d' "$out/bw-study/identify.toml" > "$out/bw-study/de.toml"
+s=$(date +%s.%N)
+RAYON_NUM_THREADS=1 $bin identify "$out/bw-study/de.toml" --out "$out/bw-study/de" >/dev/null 2>&1
+e=$(date +%s.%N)
+runs=$(python3 -c "import json; print(json.load(open('$out/bw-study/de/result.json'))['evaluations'])")
+sd=$(python3 -c "print(($e - $s) / $runs)")
+echo "seatdyn identify (de): $runs runs, $(python3 -c "print(round($e - $s, 2))") s, ${sd} s per run"
+py=$(python3 bench/boucwen_de_scipy.py "$out/bw-study/estimation.csv")
+echo "$py"
+sp=$(echo "$py" | awk '/^scipy_seconds_per_run/{print $2}')
+python3 -c "print('ratio scipy/seatdyn per model run (one thread each): %.0fx' % ($sp/$sd))"
 
 echo
 echo "== FE cushion (study 2): static 600 N preload of 36 864 tet4; one 60 s dynamic-stiffness run with 4 608 tet4"
