@@ -18,8 +18,8 @@ use crate::run::{
 };
 use crate::{IdentifyError, Objective, Space};
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
-use rand::Rng;
 use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -141,15 +141,9 @@ struct State {
     stalled: usize,
 }
 
-/// Standard normal samples (Box–Muller on the generation's stream).
+/// Standard normal samples from the generation's stream.
 fn normals(rng: &mut ChaCha8Rng, n: usize) -> Vec<f64> {
-    (0..n)
-        .map(|_| {
-            let u1: f64 = rng.random::<f64>().max(f64::MIN_POSITIVE);
-            let u2: f64 = rng.random();
-            (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
-        })
-        .collect()
+    (0..n).map(|_| StandardNormal.sample(rng)).collect()
 }
 
 /// Minimizes `obj` over `space` from `x0` (physical values). Checkpoint, resume and

@@ -2,8 +2,9 @@
 //! least squares (normal equations), the Rosenbrock valley, exact recovery of a decay,
 //! the coverage of the reported confidence intervals, and a redundant parametrization.
 
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
 use seatdyn_identify::identifiability::{analyze, t95};
 use seatdyn_identify::lm::{levenberg_marquardt, LmSettings};
 use seatdyn_identify::{Parameter, Space};
@@ -14,14 +15,9 @@ fn space(p: &[(&str, f64, f64, bool)]) -> Space {
     Space::new(p.iter().map(|&(n, lo, hi, log)| Parameter { path: n.into(), lo, hi, log }).collect()).unwrap()
 }
 
-/// Standard normal samples (Box–Muller).
+/// Standard normal samples.
 fn normals(rng: &mut ChaCha8Rng, n: usize) -> Vec<f64> {
-    (0..n)
-        .map(|_| {
-            let (u1, u2): (f64, f64) = (rng.random::<f64>().max(1e-300), rng.random());
-            (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
-        })
-        .collect()
+    (0..n).map(|_| StandardNormal.sample(rng)).collect()
 }
 
 /// Reference: the normal equations of a straight-line fit, `beta = (X^T X)^-1 X^T y`

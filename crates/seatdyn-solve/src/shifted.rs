@@ -14,6 +14,8 @@ pub(crate) struct ShiftedJacobian {
     /// For each state, the column of its single unit Jacobian entry if its row is
     /// kinematic (`dx_i/dt = y_j`, row `j` not kinematic itself).
     kinematic: Vec<Option<usize>>,
+    /// Scratch for the structure found at the latest factorization.
+    candidate: Vec<Option<usize>>,
     /// The other states, and each state's position among them.
     rest: Vec<usize>,
     index: Vec<usize>,
@@ -34,6 +36,7 @@ impl ShiftedJacobian {
         ShiftedJacobian {
             n,
             kinematic: vec![None; n],
+            candidate: Vec::with_capacity(n),
             rest: (0..n).collect(),
             index: (0..n).collect(),
             coupling: vec![0.0; n * n],
@@ -64,7 +67,10 @@ impl ShiftedJacobian {
             }
             col
         };
-        let mut kin: Vec<Option<usize>> = (0..n).map(unit_column).collect();
+        // Into a kept buffer: this runs at every factorization.
+        let mut kin = std::mem::take(&mut self.candidate);
+        kin.clear();
+        kin.extend((0..n).map(unit_column));
         // A kinematic row must point at a state that is eliminated last, not at another
         // kinematic one.
         for i in 0..n {
@@ -74,8 +80,10 @@ impl ShiftedJacobian {
                 }
             }
         }
-        if kin != self.kinematic {
-            self.kinematic = kin;
+        if kin == self.kinematic {
+            self.candidate = kin;
+        } else {
+            self.candidate = std::mem::replace(&mut self.kinematic, kin);
             self.rest = (0..n).filter(|&i| self.kinematic[i].is_none()).collect();
             let m = self.rest.len();
             self.index = vec![usize::MAX; n];

@@ -371,7 +371,7 @@ pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
             eprintln!("{line}");
         }
     };
-    let lm_outcome = |st: &LmSettings, x0: &[f64]| -> Result<(Outcome, f64), Failure> {
+    let lm_outcome = |st: &LmSettings, x0: &[f64]| -> Result<Outcome, Failure> {
         let fit = levenberg_marquardt(&residuals, &space, x0, st).map_err(|e| bad(format!("{fname}: {e}")))?;
         let outcome = Outcome {
             cost: cost(&fit.x),
@@ -381,14 +381,14 @@ pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
             reason: format!("Levenberg-Marquardt: {}", fit.reason),
             history: vec![],
         };
-        Ok((outcome, fit.cost))
+        Ok(outcome)
     };
     let mut result = match &optimizer {
         Optimizer::De(st) => seatdyn_identify::de::minimize(&cost, &space, st, Some(&ck), a.resume, &mut report)
             .map_err(|e| bad(format!("{fname}: {e}")))?,
         Optimizer::Miga(st) => seatdyn_identify::miga::minimize(&cost, &space, st, Some(&ck), a.resume, &mut report)
             .map_err(|e| bad(format!("{fname}: {e}")))?,
-        Optimizer::Lm(st) => lm_outcome(st, &start)?.0,
+        Optimizer::Lm(st) => lm_outcome(st, &start)?,
         Optimizer::Cma(st) => {
             seatdyn_identify::cmaes::minimize(&cost, &space, &start, st, Some(&ck), a.resume, &mut report)
                 .map_err(|e| bad(format!("{fname}: {e}")))?
@@ -409,7 +409,7 @@ pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
             Some(("Nelder-Mead", p.iterations, p.evaluations, p.converged, p.cost))
         }
         Some(Polish::Lm(st)) => {
-            let (p, _) = lm_outcome(st, &result.x)?;
+            let p = lm_outcome(st, &result.x)?;
             let converged = !p.reason.ends_with("iteration limit");
             let summary = ("Levenberg-Marquardt", p.generations, p.evaluations, converged, p.cost);
             if p.cost < result.cost {

@@ -12,6 +12,7 @@ use crate::commands::{bad, read_source, Failure};
 use crate::report::html_page;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
 use seatdyn_model::records::load_column;
 use seatdyn_model::simulate::{prepare, RunOptions};
 use seatdyn_model::units::Dim;
@@ -116,8 +117,7 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<(), Failure> {
     let mut rng = ChaCha8Rng::seed_from_u64(noise_seed);
     let mut csv = String::from("t,u,y\n");
     for (k, (uk, yk)) in u.iter().zip(&y).enumerate() {
-        let (a, b): (f64, f64) = (rng.random::<f64>().max(f64::MIN_POSITIVE), rng.random());
-        let e = (-2.0 * a.ln()).sqrt() * (2.0 * std::f64::consts::PI * b).cos();
+        let e: f64 = StandardNormal.sample(&mut rng);
         let _ = writeln!(csv, "{:e},{uk:e},{:e}", k as f64 / fs, yk + noise * e);
     }
     write_file(&out.join("estimation.csv"), csv.as_bytes())?;

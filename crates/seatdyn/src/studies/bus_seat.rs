@@ -15,8 +15,9 @@ use crate::commands::records::{read_records, simulate};
 use crate::commands::validate::{validate, ValidateArgs};
 use crate::commands::{bad, read_source, Failure};
 use crate::report::html_page;
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
 use seatdyn_model::road::{road_signal, Vehicle};
 use seatdyn_model::units::Dim;
 use std::fmt::Write as _;
@@ -121,8 +122,7 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<(), Failure> {
         let rms = (y.iter().map(|v| v * v).sum::<f64>() / y.len() as f64).sqrt();
         let mut csv = format!("t,floor.a,{output}\n");
         for (i, (f, v)) in floor.iter().zip(&y).enumerate() {
-            let (u1, u2): (f64, f64) = (rng.random::<f64>().max(f64::MIN_POSITIVE), rng.random());
-            let e = (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos();
+            let e: f64 = StandardNormal.sample(&mut rng);
             let _ = writeln!(csv, "{:e},{f:e},{:e}", i as f64 / fs, v + noise * rms * e);
         }
         write_file(&out.join(format!("{case}.csv")), csv.as_bytes())?;
