@@ -93,23 +93,26 @@ pub fn load_columns(path: &Path, time_column: &str, columns: &[&str]) -> Result<
     let mut raw = load_raw(path, &all)?;
     let t = raw.remove(0);
     let cols = raw;
+    let dt = uniform_step(&file, time_column, &t)?;
+    Ok(Table { t0: t[0], dt, columns: cols })
+}
+
+/// The step of a uniformly increasing time column of at least 4 samples (relative
+/// tolerance 1e-6 on each step), or the error naming `source` and `time_column`.
+fn uniform_step(source: &str, time_column: &str, t: &[f64]) -> Result<f64, ModelError> {
+    let file = source;
     if t.len() < 4 {
-        return Err(ModelError::new(
-            &file,
-            None,
-            None,
-            format!("a record needs at least 4 samples, found {}", t.len()),
-        ));
+        return Err(ModelError::new(file, None, None, format!("a record needs at least 4 samples, found {}", t.len())));
     }
     let dt = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
     if dt.is_nan() || dt <= 0.0 {
-        return Err(ModelError::new(&file, None, Some(time_column), "time must increase"));
+        return Err(ModelError::new(file, None, Some(time_column), "time must increase"));
     }
     for k in 1..t.len() {
         let step = t[k] - t[k - 1];
         if (step - dt).abs() > 1e-6 * dt + 1e-9 * t[k].abs() {
             return Err(ModelError::new(
-                &file,
+                file,
                 None,
                 Some(time_column),
                 format!(
@@ -120,5 +123,48 @@ pub fn load_columns(path: &Path, time_column: &str, columns: &[&str]) -> Result<
             ));
         }
     }
-    Ok(Table { t0: t[0], dt, columns: cols })
+    Ok(dt)
+}
+
+impl Record {
+    /// A record from samples in memory: values `y` at times `t` (s, uniformly
+    /// increasing). `source` names the record in errors (`inputs["floor"]`).
+    pub fn from_samples(source: &str, t: &[f64], y: &[f64]) -> Result<Record, ModelError> {
+        if t.len() != y.len() {
+            return Err(ModelError::new(
+                source,
+                None,
+                None,
+                format!("{} times but {} values: give one time per value", t.len(), y.len()),
+            ));
+        }
+        if let Some(k) = t.iter().position(|v| !v.is_finite()) {
+            return Err(ModelError::new(source, None, Some("t"), format!("time {k} is {}, not a finite number", t[k])));
+        }
+        let dt = uniform_step(source, "t", t)?;
+        Record::checked(source, t[0], dt, y)
+    }
+
+    /// A record from samples in memory at rate `fs` (Hz) from t = 0.
+    pub fn at_rate(source: &str, fs: f64, y: &[f64]) -> Result<Record, ModelError> {
+        if !(fs.is_finite() && fs > 0.0) {
+            return Err(ModelError::new(source, None, Some("fs"), format!("must be a finite rate > 0 Hz, found {fs}")));
+        }
+        if y.len() < 4 {
+            return Err(ModelError::new(
+                source,
+                None,
+                None,
+                format!("a record needs at least 4 samples, found {}", y.len()),
+            ));
+        }
+        Record::checked(source, 0.0, 1.0 / fs, y)
+    }
+
+    fn checked(source: &str, t0: f64, dt: f64, y: &[f64]) -> Result<Record, ModelError> {
+        if let Some(k) = y.iter().position(|v| !v.is_finite()) {
+            return Err(ModelError::new(source, None, None, format!("value {k} is {}, not a finite number", y[k])));
+        }
+        Ok(Record { t0, dt, values: y.to_vec() })
+    }
 }

@@ -5,7 +5,7 @@
 use crate::equilibrium::{self, Equilibrium};
 use crate::error::ModelError;
 use crate::model::{Excitation, ExcitationSource, Model};
-use crate::records::load_column;
+use crate::records::{load_column, Record};
 use crate::system::System;
 use seatdyn_signal::excitation::TrackOptions;
 use seatdyn_signal::{Quantity, Signal, Track};
@@ -22,6 +22,10 @@ pub struct RunOptions {
     pub fs: Option<f64>,
     /// Record files for excitations, by excitation name (`--input u=FILE`).
     pub inputs: BTreeMap<String, PathBuf>,
+    /// Records already in memory for excitations, by excitation name (the Python
+    /// module's `inputs=`); used like a file given in `inputs`, unscaled values in the
+    /// excitation's quantity and SI unit (the excitation's `scale` still applies).
+    pub records: BTreeMap<String, Record>,
     pub method: Option<Method>,
     pub rtol: Option<f64>,
     pub atol: Option<f64>,
@@ -70,7 +74,7 @@ impl Output {
 /// Builds the excitation tracks, the system and the start state.
 pub fn prepare(model: &Model, opts: &RunOptions) -> Result<Prepared, ModelError> {
     let file = model.file.clone();
-    for name in opts.inputs.keys() {
+    for name in opts.inputs.keys().chain(opts.records.keys()) {
         if !model.excitations.iter().any(|e| &e.name == name) {
             let known: Vec<&str> = model.excitations.iter().map(|e| e.name.as_str()).collect();
             return Err(ModelError::new(
@@ -194,19 +198,24 @@ fn build_track(model: &Model, ex: &Excitation, opts: &RunOptions) -> Result<(Tra
             (s.clone(), d)
         }
         ExcitationSource::Record { file: f, column, time_column, interpolation, scale } => {
-            let path = match opts.inputs.get(&ex.name) {
-                Some(p) => p.clone(),
-                None => match f {
-                    Some(f) => model.dir.join(f),
-                    None => {
-                        return Err(ModelError::new(file, None, Some(&format!("excitations.{}", ex.name)), format!(
-                            "this excitation reads a record: give its file with `--input {}=FILE` (a CSV with columns `{time_column},{column}`)",
-                            ex.name
-                        )))
-                    }
-                },
+            let rec = match opts.records.get(&ex.name) {
+                Some(r) => r.clone(),
+                None => {
+                    let path = match opts.inputs.get(&ex.name) {
+                        Some(p) => p.clone(),
+                        None => match f {
+                            Some(f) => model.dir.join(f),
+                            None => {
+                                return Err(ModelError::new(file, None, Some(&format!("excitations.{}", ex.name)), format!(
+                                    "this excitation reads a record: give its file with `--input {}=FILE` (a CSV with columns `{time_column},{column}`)",
+                                    ex.name
+                                )))
+                            }
+                        },
+                    };
+                    load_column(&path, time_column, column)?
+                }
             };
-            let rec = load_column(&path, time_column, column)?;
             let dur = rec.dt * rec.values.len() as f64;
             let values = rec.values.iter().map(|v| v * scale).collect();
             (Signal::Record { t0: rec.t0, dt: rec.dt, values, interpolation: *interpolation }, Some(dur))

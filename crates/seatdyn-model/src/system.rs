@@ -685,6 +685,11 @@ impl System {
         (e.a, e.b, e.z0, e.nz)
     }
 
+    /// Name of element `i`.
+    pub fn element_name(&self, i: usize) -> &str {
+        &self.elem_names[i]
+    }
+
     /// Number of elements.
     pub fn n_elements(&self) -> usize {
         self.elems.len()

@@ -1,16 +1,33 @@
-//! seatdyn: the library facade and the pieces of the command line that are worth
-//! testing on their own (output files, reports).
+//! seatdyn: the library behind the `seatdyn` command line (crate `seatdyn-cli`) and
+//! the Python module (crate `seatdyn-py`). Everything a user can compute lives here;
+//! the two front ends only parse, convert and print.
+//!
+//! - [`run`]: a dynamic run with its summary figures (what `seatdyn simulate` writes);
+//! - [`linear`]: the model linearized at its static equilibrium (state space,
+//!   frequency responses, modes);
+//! - [`jobs`]: each command as a library function that writes its result folder and
+//!   returns the text the command prints;
+//! - [`studies`]: the seed studies end to end;
+//! - [`objective`], [`rig`]: identification objectives and co-simulation units;
+//! - [`output`], [`report`]: result files, plots and HTML pages.
 //!
 //! The simulation itself lives in `seatdyn-model` (model files, assembly, runs),
-//! `seatdyn-solve` (integrators) and `seatdyn-signal` (excitations).
+//! `seatdyn-solve` (integrators) and `seatdyn-signal` (excitations, spectra, comfort),
+//! re-exported here as [`model`], [`solve`] and [`signal`].
 
-pub mod commands;
+pub mod failure;
+pub mod jobs;
+pub mod linear;
 pub mod objective;
 pub mod output;
 pub mod report;
 pub mod rig;
+pub mod run;
 pub mod studies;
 
+pub use failure::{bad, failed, Failure};
+pub use seatdyn_dynamics as dynamics;
+pub use seatdyn_identify as identify;
 pub use seatdyn_model as model;
 pub use seatdyn_signal as signal;
 pub use seatdyn_solve as solve;

@@ -99,10 +99,9 @@ pub fn figure_png(fig: &Figure, path: &std::path::Path) -> std::io::Result<()> {
 }
 
 /// The figure as SVG, also written as PNG to `png` when given (commands' `--png`).
-pub fn emit(fig: &Figure, png: Option<&std::path::Path>) -> Result<String, crate::commands::Failure> {
+pub fn emit(fig: &Figure, png: Option<&std::path::Path>) -> Result<String, crate::failure::Failure> {
     if let Some(p) = png {
-        figure_png(fig, p)
-            .map_err(|e| crate::commands::Failure { code: 1, message: format!("cannot write {}: {e}", p.display()) })?;
+        figure_png(fig, p).map_err(|e| crate::failure::failed(format!("cannot write {}: {e}", p.display())))?;
     }
     Ok(figure_svg(fig))
 }

@@ -7,8 +7,8 @@
 
 use super::synthetic::{noisy_records, records_block, Case, Channels, Noise};
 use super::{fitted, need, output_folder, study_model, write_file, StudyModel};
-use crate::commands::identify::{identify, IdentifyArgs};
-use crate::commands::{bad, read_source, Failure};
+use crate::jobs::identify::{identify, IdentifyArgs};
+use crate::jobs::{bad, failed, read_source, Failure};
 use crate::report::html_page;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -38,7 +38,7 @@ fn run_on(model: &Model, excitation: &str, output: &str, u: &[f64], fs: f64, tmp
     let mut opts = RunOptions::default();
     opts.inputs.insert(excitation.to_string(), tmp.to_path_buf());
     let mut prep = prepare(model, &opts)?;
-    let out = prep.run(&mut |_| {}).map_err(|e| Failure { code: 1, message: e.to_string() })?;
+    let out = prep.run(&mut |_| {}).map_err(|e| failed(e.to_string()))?;
     out.channel(output).ok_or_else(|| bad(format!("no model channel `{output}`")))
 }
 
@@ -59,7 +59,7 @@ fn test_rmse(model: &Model, excitation: &str, output: &str, data: &Path, out: &P
 }
 
 /// Runs the study described by `file`, writing everything into `out`.
-pub fn run(file: &Path, out: &Path, png: bool) -> Result<(), Failure> {
+pub fn run(file: &Path, out: &Path, png: bool) -> Result<String, Failure> {
     let started = std::time::Instant::now();
     let (src, dir) = read_source(file, "study file")?;
     let fname = src.file.clone();
@@ -134,7 +134,7 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<(), Failure> {
     let id_file = out.join("identify.toml");
     write_file(&id_file, id.as_bytes())?;
     let fit_started = std::time::Instant::now();
-    identify(IdentifyArgs { file: id_file, out: out.join("identify"), resume: false, png })?;
+    let log = identify(IdentifyArgs { file: id_file, out: out.join("identify"), resume: false, png })?;
     let fit_seconds = fit_started.elapsed().as_secs_f64();
     let (_, values, result) = fitted(&out.join("identify"))?;
     // 4. Test sets: the fitted model and the true one.
@@ -187,6 +187,5 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<(), Failure> {
     write_file(&out.join("summary.json"), serde_json::to_string_pretty(&summary).expect("json").as_bytes())?;
     write_file(&out.join("report.txt"), text.as_bytes())?;
     write_file(&out.join("report.html"), html_page(&title, &text, &[]).as_bytes())?;
-    print!("{text}");
-    Ok(())
+    Ok(log + &text)
 }

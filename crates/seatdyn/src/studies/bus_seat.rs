@@ -7,9 +7,9 @@
 
 use super::synthetic::{identification_text, noisy_records, records_block, Case, Channels, Noise};
 use super::{need, output_folder, read_json, study_model, write_file, StudyModel};
-use crate::commands::identify::{identify, IdentifyArgs};
-use crate::commands::validate::{validate, ValidateArgs};
-use crate::commands::{bad, read_source, Failure};
+use crate::jobs::identify::{identify, IdentifyArgs};
+use crate::jobs::validate::{validate, ValidateArgs};
+use crate::jobs::{bad, read_source, Failure};
 use crate::report::html_page;
 use seatdyn_model::road::{road_signal, Vehicle};
 use seatdyn_model::units::Dim;
@@ -28,7 +28,7 @@ fn laden_vehicle(text: &str, node: &str, mass: f64) -> Result<String, String> {
 }
 
 /// Runs the study described by `file`, writing everything into `out`.
-pub fn run(file: &Path, out: &Path, png: bool) -> Result<(), Failure> {
+pub fn run(file: &Path, out: &Path, png: bool) -> Result<String, Failure> {
     let started = std::time::Instant::now();
     let (src, dir) = read_source(file, "study file")?;
     let fname = src.file.clone();
@@ -90,9 +90,14 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<(), Failure> {
     let id_file = out.join("identify.toml");
     write_file(&id_file, id_text.as_bytes())?;
     let fit_started = std::time::Instant::now();
-    identify(IdentifyArgs { file: id_file.clone(), out: out.join("identify"), resume: false, png })?;
+    let mut log = identify(IdentifyArgs { file: id_file.clone(), out: out.join("identify"), resume: false, png })?;
     let fit_seconds = fit_started.elapsed().as_secs_f64();
-    validate(ValidateArgs { file: id_file, params: out.join("identify/best.toml"), out: out.join("validate"), png })?;
+    log += &validate(ValidateArgs {
+        file: id_file,
+        params: out.join("identify/best.toml"),
+        out: out.join("validate"),
+        png,
+    })?;
 
     // 4. The report: true against fitted values, intervals, validation deviations.
     let result = read_json(&out.join("identify/result.json"))?;
@@ -158,6 +163,5 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<(), Failure> {
     write_file(&out.join("summary.json"), serde_json::to_string_pretty(&summary).expect("json").as_bytes())?;
     write_file(&out.join("report.txt"), text.as_bytes())?;
     write_file(&out.join("report.html"), html_page(&title, &text, &[]).as_bytes())?;
-    print!("{text}");
-    Ok(())
+    Ok(log + &text)
 }

@@ -7,9 +7,9 @@
 
 use super::synthetic::{generated_records, identification_text, noisy_records, records_block, Case, Channels, Noise};
 use super::{fitted, output_folder, write_file};
-use crate::commands::identify::{identify, IdentifyArgs};
-use crate::commands::records::simulate;
-use crate::commands::{bad, Failure};
+use crate::jobs::identify::{identify, IdentifyArgs};
+use crate::jobs::records::simulate;
+use crate::jobs::{bad, Failure};
 use crate::objective::Metric;
 use crate::report::{emit, Figure, Line};
 use seatdyn_model::simulate::{prepare, RunOptions};
@@ -46,7 +46,7 @@ pub fn run(
     seed: u64,
     out: &Path,
     png: Option<&Path>,
-) -> Result<(String, String), Failure> {
+) -> Result<(String, String, String), Failure> {
     let out = &output_folder(out)?;
     let excitation = rig.drive.split('.').next().unwrap_or(rig.drive);
     let mut held = rig.model.clone();
@@ -80,7 +80,7 @@ pub fn run(
     let file = out.join("identify.toml");
     write_file(&file, text.as_bytes())?;
     let started = std::time::Instant::now();
-    identify(IdentifyArgs { file: file.clone(), out: out.join("fit"), resume: false, png: false })?;
+    let log = identify(IdentifyArgs { file: file.clone(), out: out.join("fit"), resume: false, png: false })?;
     let seconds = started.elapsed().as_secs_f64();
 
     // The fitted loops against the measured ones, and the parameter table.
@@ -175,5 +175,5 @@ pub fn run(
         "per_record": json["per_record"],
     });
     write_file(&out.join("summary.json"), serde_json::to_string_pretty(&summary).expect("json").as_bytes())?;
-    Ok((s, svg))
+    Ok((s, svg, log))
 }

@@ -5,7 +5,7 @@
 //! `K(f) = G_xF / G_xx` (indenter force over platform displacement) with coherence.
 //! The report plots modulus and phase per preload and per magnitude (Figures 2, 3, 7).
 
-use crate::commands::{bad, read_source, Failure};
+use crate::jobs::{bad, failed, read_source, Failure};
 use crate::output::write_atomic;
 use crate::report::{emit, html_page, Figure, Line};
 use crate::rig::{CushionUnit, HeldRig, SprungIndenter};
@@ -352,13 +352,13 @@ struct Study {
 }
 
 /// Runs the study described by `file`, writing its report into `out`.
-pub fn run(file: &Path, out: &Path, png: bool) -> Result<(), Failure> {
+pub fn run(file: &Path, out: &Path, png: bool) -> Result<String, Failure> {
     let started = std::time::Instant::now();
     let (src, dir) = read_source(file, "study file")?;
     let fname = src.file.clone();
     let study = read_study(&src.root(), &dir, &fname)?;
     let (setup, cases, title) = (&study.setup, &study.cases, &study.title);
-    std::fs::create_dir_all(out).map_err(|e| Failure { code: 1, message: format!("{}: {e}", out.display()) })?;
+    std::fs::create_dir_all(out).map_err(|e| failed(format!("{}: {e}", out.display())))?;
     let q = setup.mesh.quality();
     eprintln!(
         "mesh: {} tet4, {} nodes, min dihedral {:.1} deg, max aspect {:.2}; {} cases",
@@ -369,7 +369,7 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<(), Failure> {
         cases.len()
     );
     let cache = out.join("cases");
-    std::fs::create_dir_all(&cache).map_err(|e| Failure { code: 1, message: format!("{}: {e}", cache.display()) })?;
+    std::fs::create_dir_all(&cache).map_err(|e| failed(format!("{}: {e}", cache.display())))?;
     let results: Vec<CaseResult> = cases
         .par_iter()
         .map(|&c| {
@@ -379,12 +379,9 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<(), Failure> {
                 eprintln!("case {:>4} N {:>5} m/s^2: reused {}", c.preload, c.magnitude, file.display());
                 return Ok(r);
             }
-            let r = run_case(setup, c).map_err(|e| Failure {
-                code: 1,
-                message: format!("case {} N, {} m/s^2: {e}", c.preload, c.magnitude),
-            })?;
-            write_case(&file, &key, &r)
-                .map_err(|e| Failure { code: 1, message: format!("{}: {e}", file.display()) })?;
+            let r =
+                run_case(setup, c).map_err(|e| failed(format!("case {} N, {} m/s^2: {e}", c.preload, c.magnitude)))?;
+            write_case(&file, &key, &r).map_err(|e| failed(format!("{}: {e}", file.display())))?;
             eprintln!(
                 "case {:>4} N {:>5} m/s^2: static deflection {:.1} mm, {:.1} s",
                 c.preload,
@@ -526,7 +523,7 @@ fn calibrate(setup: &Setup, cfg: &FitConfig, block: Block, results: &[CaseResult
     let settings =
         de::DeSettings { seed: cfg.seed, max_generations: cfg.max_generations, tol: 1e-10, ..Default::default() };
     let outcome = de::minimize(&objective, &space, &settings, None, false, &mut |_| {})
-        .map_err(|e| Failure { code: 1, message: format!("fit: {e}") })?;
+        .map_err(|e| failed(format!("fit: {e}")))?;
     let polished = polish::nelder_mead(
         &objective,
         &space,
@@ -536,18 +533,18 @@ fn calibrate(setup: &Setup, cfg: &FitConfig, block: Block, results: &[CaseResult
     let (y, cost) = if polished.cost < outcome.cost { (polished.x, polished.cost) } else { (outcome.x, outcome.cost) };
     let fitted = phys(&y);
     let (foam, prony) = foam_fit::from_vector(&fitted, &betas, n_prony)
-        .ok_or_else(|| Failure { code: 1, message: "fit: the optimum is not an admissible foam".into() })?;
+        .ok_or_else(|| failed("fit: the optimum is not an admissible foam"))?;
     let mut preloads: Vec<f64> = targets.iter().map(|t| t.preload).collect();
     preloads.sort_by(f64::total_cmp);
     let preload = preloads[preloads.len() / 2];
     let col = foam_fit::column(&foam, &prony, block);
     let lam0 = foam_fit::relaxed_stretch(&col, preload)
-        .ok_or_else(|| Failure { code: 1, message: "fit: the fitted foam cannot carry the preload".into() })?;
+        .ok_or_else(|| failed("fit: the fitted foam cannot carry the preload"))?;
     let f = &results.iter().find(|r| r.case.preload == preload && r.case.magnitude == lowest).expect("target case").f;
     let model_modulus = f.iter().map(|&f| foam_fit::dynamic_stiffness(&col, lam0, f).norm()).collect();
     let fitted_setup = Setup { foam, prony, mesh: setup.mesh.clone(), ..*setup };
     let validation = run_case(&fitted_setup, Case { preload, magnitude: lowest })
-        .map_err(|e| Failure { code: 1, message: format!("fit validation run: {e}") })?;
+        .map_err(|e| failed(format!("fit validation run: {e}")))?;
     eprintln!(
         "fit: misfit {cost:.3e} after {} evaluations; validation run {:.1} s",
         outcome.evaluations + polished.evaluations,
@@ -601,10 +598,10 @@ fn write_outputs(
     out: &Path,
     png: bool,
     seconds: f64,
-) -> Result<(), Failure> {
+) -> Result<String, Failure> {
     let io = |p: &Path| {
         let name = p.display().to_string();
-        move |e: std::io::Error| Failure { code: 1, message: format!("{name}: {e}") }
+        move |e: std::io::Error| failed(format!("{name}: {e}"))
     };
     // CSV: one row per frequency, modulus/phase/coherence per case.
     let mut csv = String::from("f_hz");
@@ -891,5 +888,5 @@ fn write_outputs(
     let p = out.join("summary.json");
     write_atomic(&p, serde_json::to_string_pretty(&json).unwrap_or_default().as_bytes()).map_err(io(&p))?;
     eprintln!("wrote {}", out.join("report.html").display());
-    Ok(())
+    Ok(String::new())
 }

@@ -11,7 +11,7 @@ pub mod suspension_calibration;
 pub mod suspension_seat;
 pub mod synthetic;
 
-use crate::commands::{bad, Failure};
+use crate::jobs::{bad, failed, Failure};
 use seatdyn_model::doc::Reader;
 use std::path::{Path, PathBuf};
 
@@ -68,8 +68,7 @@ pub fn study_model(root: &Reader, dir: &Path, file: &str, table: &str, key: &str
 
 /// Writes one of a study's output files (atomically).
 pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
-    crate::output::write_atomic(path, bytes)
-        .map_err(|e| Failure { code: 1, message: format!("cannot write {}: {e}", path.display()) })
+    crate::output::write_atomic(path, bytes).map_err(|e| failed(format!("cannot write {}: {e}", path.display())))
 }
 
 /// A JSON file that a command the study ran has written.
@@ -88,7 +87,7 @@ pub fn fitted(dir: &Path) -> Result<(Vec<String>, Vec<f64>, serde_json::Value), 
 }
 
 /// Runs the study named by its file.
-pub fn run(name: &str, out: &Path, png: bool) -> Result<(), Failure> {
+pub fn run(name: &str, out: &Path, png: bool) -> Result<String, Failure> {
     let file = locate(name)?;
     let stem = file.file_stem().and_then(|s| s.to_str()).unwrap_or("");
     match stem {

@@ -6,8 +6,8 @@
 //! frequency (models.md asks for it, since the printed data do not reproduce the
 //! source's cascade).
 
-use crate::commands::dynamics::{channel_states, diagnose, diagnosis_figures, dyn_failure, setup};
-use crate::commands::{bad, read_source, Failure};
+use crate::jobs::dynamics::{channel_states, diagnose, diagnosis_figures, dyn_failure, setup};
+use crate::jobs::{bad, failed, read_source, Failure};
 use crate::output::write_atomic;
 use crate::report::{emit, html_page, Figure, Line};
 use nalgebra::Complex;
@@ -48,14 +48,14 @@ fn numbers(r: &Reader, key: &str) -> Result<Vec<f64>, Failure> {
 /// points integrated at `rtol`, else "not periodic").
 fn label(points: &[f64], rtol: f64) -> String {
     let amp = points.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-300);
-    match period_of(points, 16, crate::commands::dynamics::section_tolerance(amp, rtol)) {
+    match period_of(points, 16, crate::jobs::dynamics::section_tolerance(amp, rtol)) {
         Some(k) => format!("P{k}"),
         None => "NP".into(),
     }
 }
 
 /// Runs the study described by `file`, writing its report into `out`.
-pub fn run(file: &Path, out: &Path, png: bool) -> Result<(), Failure> {
+pub fn run(file: &Path, out: &Path, png: bool) -> Result<String, Failure> {
     let started = std::time::Instant::now();
     let (src, dir) = read_source(file, "study file")?;
     let fname = src.file.clone();
@@ -328,13 +328,11 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<(), Failure> {
     }
     for (name, bytes) in [("orbit.csv", csv), ("lyapunov.csv", ecsv), ("report.txt", s.clone())] {
         let p = out.join(name);
-        write_atomic(&p, bytes.as_bytes())
-            .map_err(|e| Failure { code: 1, message: format!("cannot write {}: {e}", p.display()) })?;
+        write_atomic(&p, bytes.as_bytes()).map_err(|e| failed(format!("cannot write {}: {e}", p.display())))?;
     }
     let p = out.join("report.html");
     write_atomic(&p, html_page("seatdyn study: pilot on a nonlinear cushion", &s, &figs).as_bytes())
-        .map_err(|e| Failure { code: 1, message: format!("cannot write {}: {e}", p.display()) })?;
-    print!("{s}");
+        .map_err(|e| failed(format!("cannot write {}: {e}", p.display())))?;
     eprintln!("wrote {}", out.display());
-    Ok(())
+    Ok(s)
 }

@@ -15,9 +15,9 @@ use super::cushion_calibration::{run as fit_cushion, Rig};
 use super::suspension_seat::{exact_transmissibility, resonance};
 use super::synthetic::{generated_records, identification_text, noisy_records, records_block, Case, Channels, Noise};
 use super::{fitted, output_folder, write_file};
-use crate::commands::identify::{identify, IdentifyArgs};
-use crate::commands::records::simulate;
-use crate::commands::{bad, read_source, Failure};
+use crate::jobs::identify::{identify, IdentifyArgs};
+use crate::jobs::records::simulate;
+use crate::jobs::{bad, read_source, Failure};
 use crate::objective::{Metric, TransmissibilityMisfit};
 use crate::report::{emit, Figure, Line};
 use seatdyn_model::doc::Reader;
@@ -87,6 +87,8 @@ pub struct Subject<'a> {
 /// The report part and the figures (SVG) of the calibration.
 pub struct Calibration {
     pub text: String,
+    /// The identifications' own reports (what `seatdyn identify` prints), in order.
+    pub log: String,
     pub figures: Vec<String>,
 }
 
@@ -151,7 +153,7 @@ pub fn run(
         .map_err(bad)?;
     let nl_file = out.join("identify-nonlinear.toml");
     write_file(&nl_file, text.as_bytes())?;
-    identify(IdentifyArgs { file: nl_file.clone(), out: out.join("nonlinear"), resume: false, png })?;
+    let mut log = identify(IdentifyArgs { file: nl_file.clone(), out: out.join("nonlinear"), resume: false, png })?;
     let nl_seconds = started.elapsed().as_secs_f64();
     // The same time-domain objective at the generating (Table 1) parameters.
     let (src, _) = read_source(&nl_file, "generated file")?;
@@ -170,7 +172,7 @@ pub fn run(
         identification_text(&template(&set.linear)?, "[calibration] linear", linear.path, &records).map_err(bad)?;
     let lin_file = out.join("identify-linear.toml");
     write_file(&lin_file, text.as_bytes())?;
-    identify(IdentifyArgs { file: lin_file.clone(), out: out.join("linear"), resume: false, png })?;
+    log += &identify(IdentifyArgs { file: lin_file.clone(), out: out.join("linear"), resume: false, png })?;
     let lin_seconds = started.elapsed().as_secs_f64() - nl_seconds;
 
     // 4. Predictions over the whole records with the fitted parameters.
@@ -406,10 +408,11 @@ pub fn run(
     write_file(&out.join("summary.json"), serde_json::to_string_pretty(&summary).expect("json").as_bytes())?;
     if let Some(template) = &set.cushion {
         let png = png_at(figures.len());
-        let (text, svg) =
+        let (text, svg, cushion_log) =
             fit_cushion(rig, template, magnitudes, set.noise, set.seed, &out.join("cushion"), png.as_deref())?;
         s.push_str(&text);
         figures.push(svg);
+        log += &cushion_log;
     }
-    Ok(Calibration { text: s, figures })
+    Ok(Calibration { text: s, log, figures })
 }

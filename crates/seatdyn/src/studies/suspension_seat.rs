@@ -6,7 +6,7 @@
 
 use super::cushion_calibration::Rig;
 use super::suspension_calibration::{run as calibrate, Settings as CalibrationSettings, Subject};
-use crate::commands::{bad, read_source, Failure};
+use crate::jobs::{bad, failed, read_source, Failure};
 use crate::output::write_atomic;
 use crate::report::{emit, html_page, Figure, Line};
 use seatdyn_model::doc::Reader;
@@ -155,7 +155,7 @@ fn cushion_loop(
 }
 
 /// Runs the study described by `file` and writes its report into `out`.
-pub fn run(file: &Path, out: &Path, png: bool) -> Result<(), Failure> {
+pub fn run(file: &Path, out: &Path, png: bool) -> Result<String, Failure> {
     let started = std::time::Instant::now();
     let (src, dir) = read_source(file, "study file")?;
     let fname = src.file.clone();
@@ -282,6 +282,7 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<(), Failure> {
 
     // Summary.
     let mut s = format!("{title}\nstudy file {fname}\n\n");
+    let mut log = String::new();
     let _ = writeln!(
         s,
         "Complete seat ({}), H1 of {} over {}, Welch Hann {nperseg} samples:",
@@ -362,12 +363,13 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<(), Failure> {
         let c = calibrate(set, &mechanism, &lin, &cushion, &magnitudes, &cfg, band, out, png, figs.len() + 1)?;
         s.push_str(&c.text);
         figs.extend(c.figures);
+        log = c.log;
     }
     let _ = writeln!(s, "\nwall time {:.2} s", started.elapsed().as_secs_f64());
 
     let write = |name: &str, bytes: &[u8]| -> Result<(), Failure> {
         let p = out.join(name);
-        write_atomic(&p, bytes).map_err(|e| Failure { code: 1, message: format!("cannot write {}: {e}", p.display()) })
+        write_atomic(&p, bytes).map_err(|e| failed(format!("cannot write {}: {e}", p.display())))
     };
     write("seat_transmissibility.csv", frf_csv(&seat_runs).as_bytes())?;
     write("suspension_transmissibility.csv", frf_csv(&susp_runs).as_bytes())?;
@@ -387,9 +389,8 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<(), Failure> {
         write(&format!("figure{}.svg", i + 1), f.as_bytes())?;
     }
     write("report.html", html_page("seatdyn study: suspension seat", &s, &figs).as_bytes())?;
-    print!("{s}");
     eprintln!("wrote {}", out.display());
-    Ok(())
+    Ok(log + &s)
 }
 
 /// The exact transmissibility (frequency grid, modulus) of a model linearized at rest,

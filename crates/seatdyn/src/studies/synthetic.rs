@@ -1,12 +1,12 @@
 //! Synthetic "measured" records for the identification studies (1 and 3), made so that
 //! an identification replays them exactly as they were made: the response is computed
-//! by the identification's own record pipeline (`commands::records`) from the sampled
+//! by the identification's own record pipeline (`jobs::records`) from the sampled
 //! input, with the model's documented parameters, and white noise is then added to it.
 //! A fit to noise-free records returns the true values to the integration tolerance.
 
 use super::write_file;
-use crate::commands::records::{read_records, simulate, Record};
-use crate::commands::{read_source, Failure};
+use crate::jobs::records::{read_records, simulate, Record};
+use crate::jobs::{failed, read_source, Failure};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
@@ -76,7 +76,7 @@ pub fn noisy_records(
     let records = generated_records(&gen_file, model)?;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     for (case, rec) in cases.iter().zip(&records) {
-        let y = simulate(&[], &[], rec).map_err(|m| Failure { code: 1, message: format!("{}: {m}", case.name) })?;
+        let y = simulate(&[], &[], rec).map_err(|m| failed(format!("{}: {m}", case.name)))?;
         let scale = match noise {
             Noise::OfStd(fraction) => {
                 let mean = y.iter().sum::<f64>() / y.len() as f64;

@@ -2,7 +2,7 @@
 //! static deflection, polynomial and hyperfoam fits, dynamic-loop figures, ISO 2439 and
 //! ISO 3386-1 figures).
 
-use super::{bad, Failure};
+use super::{bad, failed, Failure};
 use crate::output::write_atomic;
 use crate::report::{emit, html_page, Figure, Line};
 use seatdyn_model::cushion::{
@@ -14,60 +14,61 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 
 /// Arguments of `seatdyn cushion`.
-#[derive(clap::Args)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
+#[derive(Debug)]
 pub struct CushionArgs {
     /// CSV record with a header row.
     pub file: PathBuf,
     /// Deflection column (compression positive).
-    #[arg(long, default_value = "deflection")]
+    #[cfg_attr(feature = "cli", arg(long, default_value = "deflection"))]
     pub deflection: String,
     /// Force column (compression positive).
-    #[arg(long, default_value = "force")]
+    #[cfg_attr(feature = "cli", arg(long, default_value = "force"))]
     pub force: String,
     /// Unit of the deflection column, e.g. mm (required: records rarely say).
-    #[arg(long, required = true)]
+    #[cfg_attr(feature = "cli", arg(long, required = true))]
     pub deflection_unit: String,
     /// Unit of the force column, e.g. N or kN.
-    #[arg(long, required = true)]
+    #[cfg_attr(feature = "cli", arg(long, required = true))]
     pub force_unit: String,
     /// Time column (needed for dynamic-loop figures with --frequency).
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub time: Option<String>,
     /// Frequency of a sinusoidal test, Hz: secant/storage/loss stiffness, loss factor.
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub frequency: Option<f64>,
     /// Preload, N: the static deflection where the central line carries it.
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub preload: Option<f64>,
     /// Fits: poly:1,3,5 (powers) or hyperfoam:N (needs --thickness and --area).
-    #[arg(long = "fit")]
+    #[cfg_attr(feature = "cli", arg(long = "fit"))]
     pub fits: Vec<String>,
     /// Constrain polynomial fits to a non-decreasing force.
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub monotonic: bool,
     /// Also report polynomial coefficients in these units, FORCE/LENGTH (e.g. kN/mm:
     /// k_p in kN/mm^p).
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub coefficient_units: Option<String>,
     /// Static deflection to add to a dynamic loop for its actual-deflection copy, m
     /// (study 1's Figure 5(c) step; default: --preload's static deflection).
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub static_deflection: Option<f64>,
     /// Specimen thickness, m (hyperfoam, ISO 2439, ISO 3386-1).
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub thickness: Option<f64>,
     /// Loaded area, m^2 (hyperfoam, ISO 3386-1).
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub area: Option<f64>,
     /// Output folder.
-    #[arg(long, default_value = "out")]
+    #[cfg_attr(feature = "cli", arg(long, default_value = "out"))]
     pub out: PathBuf,
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub png: bool,
 }
 
 /// Runs `seatdyn cushion`.
-pub fn cushion(a: CushionArgs) -> Result<(), Failure> {
+pub fn cushion(a: CushionArgs) -> Result<String, Failure> {
     let kx = unit_factor(&a.deflection_unit, Dim::LENGTH).map_err(|m| bad(format!("--deflection-unit: {m}")))?;
     let kf = unit_factor(&a.force_unit, Dim::FORCE).map_err(|m| bad(format!("--force-unit: {m}")))?;
     let cols = [a.deflection.as_str(), a.force.as_str()];
@@ -311,9 +312,7 @@ pub fn cushion(a: CushionArgs) -> Result<(), Failure> {
     .chain(extra_files)
     {
         let p = a.out.join(&name);
-        write_atomic(&p, &bytes)
-            .map_err(|e| Failure { code: 1, message: format!("cannot write {}: {e}", p.display()) })?;
+        write_atomic(&p, &bytes).map_err(|e| failed(format!("cannot write {}: {e}", p.display())))?;
     }
-    print!("{text}");
-    Ok(())
+    Ok(text)
 }

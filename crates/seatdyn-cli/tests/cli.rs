@@ -1276,7 +1276,7 @@ fn the_readme_main_command_runs() {
             }
         }
     }
-    assert_eq!(with_binaries, ["seatdyn"], "default members with binaries: {with_binaries:?}");
+    assert_eq!(with_binaries, ["seatdyn-cli"], "default members with binaries: {with_binaries:?}");
     let readme = std::fs::read_to_string(repo().join("README.md")).unwrap();
     let block = readme.split("```sh\n").nth(1).unwrap();
     let command = block.lines().next().unwrap();

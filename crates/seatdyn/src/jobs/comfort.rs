@@ -1,7 +1,7 @@
 //! `seatdyn comfort`: ISO 2631-1 figures of channels of a CSV record, and the same
 //! figures for the simulate summary.
 
-use super::{bad, Failure};
+use super::{bad, failed, Failure};
 use crate::output::write_atomic;
 use seatdyn_model::records::load_columns;
 use seatdyn_signal::comfort::{axis_sum, comfort_reaction, figures, seat_percent, Figures};
@@ -10,32 +10,33 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 
 /// Arguments of `seatdyn comfort`.
-#[derive(clap::Args)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
+#[derive(Debug)]
 pub struct ComfortArgs {
     /// CSV record with a header row (acceleration channels in m/s^2).
     pub file: PathBuf,
     /// Channel(s), e.g. x2.a.
-    #[arg(long = "channel", required = true)]
+    #[cfg_attr(feature = "cli", arg(long = "channel", required = true))]
     pub channels: Vec<String>,
     /// Weighting per channel (one for all, or one per channel): Wk Wd Wb Wc We Wf Wj.
-    #[arg(long = "weighting", default_value = "Wk")]
+    #[cfg_attr(feature = "cli", arg(long = "weighting", default_value = "Wk"))]
     pub weightings: Vec<String>,
     /// Axis multiplying factor per channel for the axis sum (default 1).
-    #[arg(long = "k")]
+    #[cfg_attr(feature = "cli", arg(long = "k"))]
     pub k: Vec<f64>,
     /// Floor (input) channel for SEAT (ISO 10326-1), weighted like each channel.
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub reference: Option<String>,
     /// Weighting method: fft (exact analog response) or filter (pre-warped IIR).
-    #[arg(long, default_value = "fft")]
+    #[cfg_attr(feature = "cli", arg(long, default_value = "fft"))]
     pub method: String,
     /// Running r.m.s. integration time, s.
-    #[arg(long, default_value_t = 1.0)]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = 1.0))]
     pub tau: f64,
-    #[arg(long, default_value = "t")]
+    #[cfg_attr(feature = "cli", arg(long, default_value = "t"))]
     pub time_column: String,
     /// Output folder (comfort.json).
-    #[arg(long, default_value = "out")]
+    #[cfg_attr(feature = "cli", arg(long, default_value = "out"))]
     pub out: PathBuf,
 }
 
@@ -70,6 +71,62 @@ pub fn figures_json(w: Weighting, g: &Figures) -> serde_json::Value {
     })
 }
 
+/// The band over which a weighting filter's magnitude error is reported, Hz.
+fn filter_band(w: Weighting) -> (f64, f64) {
+    if w == Weighting::Wf {
+        (0.02, 4.0)
+    } else {
+        (0.5, 80.0)
+    }
+}
+
+/// ISO 2631-1 figures of one acceleration channel `a` (m/s^2) sampled at `fs` (Hz),
+/// weighted by `w` with `method` ("fft": the exact analog response; "filter": the
+/// pre-warped IIR filter, whose magnitude error is then reported as `filter_error`),
+/// running r.m.s. over `tau` s; with the floor acceleration `reference` (weighted the
+/// same way) also SEAT % (ISO 10326-1) and the floor's `reference_aw`. Returns the
+/// figures and their JSON (as `comfort.json` holds them per channel).
+pub fn channel_figures(
+    a: &[f64],
+    fs: f64,
+    w: Weighting,
+    method: &str,
+    tau: f64,
+    reference: Option<&[f64]>,
+) -> Result<(Figures, serde_json::Value), Failure> {
+    if !(tau.is_finite() && tau > 0.0) {
+        return Err(bad(format!("--tau must be > 0 s, found {tau}")));
+    }
+    if !(fs.is_finite() && fs > 0.0) {
+        return Err(bad(format!("fs must be a finite rate > 0 Hz, found {fs}")));
+    }
+    if let Some(k) = a.iter().chain(reference.unwrap_or(&[])).position(|v| !v.is_finite()) {
+        return Err(bad(format!("sample {k} is not a finite number")));
+    }
+    if a.is_empty() {
+        return Err(bad("the record has no samples"));
+    }
+    let aw = weigh(w, a, fs, method)?;
+    let g = figures(&aw, fs, tau);
+    let mut j = figures_json(w, &g);
+    if let Some(r) = reference {
+        if r.len() != a.len() {
+            return Err(bad(format!("the reference has {} samples, the channel {}", r.len(), a.len())));
+        }
+        let floor = weigh(w, r, fs, method)?;
+        let fg = figures(&floor, fs, tau);
+        j["seat_percent"] = serde_json::json!(seat_percent(g.aw, fg.aw));
+        j["reference_aw"] = serde_json::json!(fg.aw);
+    }
+    if method == "filter" {
+        let (lo, hi) = filter_band(w);
+        if let Some(e) = filter_error(w, fs, lo, hi) {
+            j["filter_error"] = serde_json::json!(e);
+        }
+    }
+    Ok((g, j))
+}
+
 fn per_channel<T: Clone>(v: &[T], n: usize, what: &str, default: T) -> Result<Vec<T>, Failure> {
     match v.len() {
         0 => Ok(vec![default; n]),
@@ -80,7 +137,7 @@ fn per_channel<T: Clone>(v: &[T], n: usize, what: &str, default: T) -> Result<Ve
 }
 
 /// Runs `seatdyn comfort`.
-pub fn comfort(a: ComfortArgs) -> Result<(), Failure> {
+pub fn comfort(a: ComfortArgs) -> Result<String, Failure> {
     let n = a.channels.len();
     let weightings: Vec<Weighting> = per_channel(&a.weightings, n, "--weighting", "Wk".to_string())?
         .iter()
@@ -110,9 +167,8 @@ pub fn comfort(a: ComfortArgs) -> Result<(), Failure> {
     let mut parts = vec![];
     for (i, ch) in a.channels.iter().enumerate() {
         let w = weightings[i];
-        let aw = weigh(w, &table.columns[i], fs, &a.method)?;
-        let g = figures(&aw, fs, a.tau);
-        let mut j = figures_json(w, &g);
+        let reference = a.reference.is_some().then(|| table.columns[n].as_slice());
+        let (g, j) = channel_figures(&table.columns[i], fs, w, &a.method, a.tau, reference)?;
         let _ = writeln!(
             text,
             "{ch} ({}, k = {}): a_w {:.4} m/s^2, VDV {:.4} m/s^1.75, MTVV {:.4} m/s^2 (MTVV/a_w {:.2}), crest {:.2}, {}",
@@ -125,23 +181,20 @@ pub fn comfort(a: ComfortArgs) -> Result<(), Failure> {
             g.crest_factor,
             comfort_reaction(g.aw)
         );
-        if a.reference.is_some() {
-            let floor = weigh(w, &table.columns[n], fs, &a.method)?;
-            let fg = figures(&floor, fs, a.tau);
-            let seat = seat_percent(g.aw, fg.aw);
-            j["seat_percent"] = serde_json::json!(seat);
-            let _ = writeln!(text, "  SEAT {seat:.1} % (floor a_w {:.4} m/s^2)", fg.aw);
+        if let Some(seat) = j["seat_percent"].as_f64() {
+            let _ = writeln!(
+                text,
+                "  SEAT {seat:.1} % (floor a_w {:.4} m/s^2)",
+                j["reference_aw"].as_f64().unwrap_or(f64::NAN)
+            );
         }
-        if a.method == "filter" {
-            let (lo, hi) = if w == Weighting::Wf { (0.02, 4.0) } else { (0.5, 80.0) };
-            if let Some(e) = filter_error(w, fs, lo, hi) {
-                j["filter_error"] = serde_json::json!(e);
-                let _ = writeln!(
-                    text,
-                    "  filter magnitude error against the exact weighting, {lo}-{hi} Hz: {:.2} %",
-                    100.0 * e
-                );
-            }
+        if let Some(e) = j["filter_error"].as_f64() {
+            let (lo, hi) = filter_band(w);
+            let _ = writeln!(
+                text,
+                "  filter magnitude error against the exact weighting, {lo}-{hi} Hz: {:.2} %",
+                100.0 * e
+            );
         }
         parts.push((ks[i], g.aw));
         json.insert(ch.clone(), j);
@@ -155,7 +208,6 @@ pub fn comfort(a: ComfortArgs) -> Result<(), Failure> {
         .map_err(|e| bad(format!("cannot create output folder {}: {e}", a.out.display())))?;
     let p = a.out.join("comfort.json");
     write_atomic(&p, serde_json::to_string_pretty(&json).expect("json").as_bytes())
-        .map_err(|e| Failure { code: 1, message: format!("cannot write {}: {e}", p.display()) })?;
-    print!("{text}");
-    Ok(())
+        .map_err(|e| failed(format!("cannot write {}: {e}", p.display())))?;
+    Ok(text)
 }

@@ -1,72 +1,73 @@
 //! `seatdyn frf` and `seatdyn modes`: the exact frequency response and the linear modes
 //! of a model linearized at its static equilibrium.
 
-use super::{bad, load, Failure};
+use super::{bad, failed, load, Failure};
+use crate::linear::{self, equilibrium_state, node};
 use crate::output::write_atomic;
 use crate::report::{emit, html_page, Figure, Line};
-use seatdyn_model::linear::{Input, Kind, Linear, Mode, Response};
-use seatdyn_model::simulate::{prepare, Prepared, RunOptions};
+use seatdyn_model::linear::{Linear, Mode};
 use seatdyn_model::Model;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
 /// Arguments of `seatdyn frf`.
-#[derive(clap::Args)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
+#[derive(Debug)]
 pub struct FrfArgs {
     /// Model file (TOML).
     pub model: PathBuf,
     /// Excited node: a base node (unit displacement) or a mass node (unit force).
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub input: String,
     /// Response: a node (`head`, `head.a`), an element force (`cushion.f`) or `driving`
     /// (the driving-point force; the default for apparent mass, impedance and stiffness).
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub output: Option<String>,
     /// transmissibility, apparent-mass, impedance or dynamic-stiffness.
-    #[arg(long, default_value = "transmissibility")]
+    #[cfg_attr(feature = "cli", arg(long, default_value = "transmissibility"))]
     pub kind: String,
     /// For transmissibility: the node whose motion divides the response (default: input).
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub reference: Option<String>,
     /// Lowest frequency, Hz.
-    #[arg(long, default_value_t = 0.1)]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = 0.1))]
     pub f_min: f64,
     /// Highest frequency, Hz.
-    #[arg(long, default_value_t = 50.0)]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = 50.0))]
     pub f_max: f64,
     /// Number of frequencies (logarithmically spaced unless --linear; 30 for --method sine
     /// unless given).
-    #[arg(long, default_value_t = 400)]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = 400))]
     pub points: usize,
     /// Linear frequency spacing.
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub linear: bool,
     /// exact (linearized state space), sine (stepped sine by simulation) or random
     /// (H1 of simulated random runs); sine and random give transmissibility only.
-    #[arg(long, default_value = "exact")]
+    #[cfg_attr(feature = "cli", arg(long, default_value = "exact"))]
     pub method: String,
     /// sine/random: the excitation to drive (default: the one on the input node).
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub excitation: Option<String>,
     /// sine: harmonic amplitude(s) in the excitation's quantity (SI), comma-separated.
-    #[arg(long, value_delimiter = ',', default_value = "1.0")]
+    #[cfg_attr(feature = "cli", arg(long, value_delimiter = ',', default_value = "1.0"))]
     pub amplitudes: Vec<f64>,
     /// random: values of the magnitude parameter, comma-separated (default: the file's).
-    #[arg(long, value_delimiter = ',')]
+    #[cfg_attr(feature = "cli", arg(long, value_delimiter = ','))]
     pub magnitudes: Vec<f64>,
     /// random: the parameter the magnitudes set (default: `<excitation>.rms`).
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub magnitude_param: Option<String>,
     /// random: Welch segment length, samples.
-    #[arg(long, default_value_t = 1024)]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = 1024))]
     pub nperseg: usize,
-    #[arg(long = "set", value_name = "PATH=VALUE")]
+    #[cfg_attr(feature = "cli", arg(long = "set", value_name = "PATH=VALUE"))]
     pub set: Vec<String>,
     /// Output folder.
-    #[arg(long, default_value = "out")]
+    #[cfg_attr(feature = "cli", arg(long, default_value = "out"))]
     pub out: PathBuf,
     /// Also write the plots as PNG.
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub png: bool,
 }
 
@@ -75,7 +76,7 @@ type Curve = (String, Vec<f64>, Vec<nalgebra::Complex<f64>>, Vec<f64>);
 
 /// `seatdyn frf --method sine|random`: transmissibility by simulation, one curve per
 /// amplitude or magnitude.
-fn simulated(a: &FrfArgs, model: &Model, freqs: &[f64]) -> Result<(), Failure> {
+fn simulated(a: &FrfArgs, model: &Model, freqs: &[f64]) -> Result<String, Failure> {
     let in_node = node(model, &a.input, "--input")?;
     let out_name = a.output.as_deref().ok_or_else(|| bad("--output: give the response node (e.g. --output x2)"))?;
     let out_node = out_name.split('.').next().unwrap_or(out_name);
@@ -182,23 +183,9 @@ fn simulated(a: &FrfArgs, model: &Model, freqs: &[f64]) -> Result<(), Failure> {
         ("frf.html", html_page("seatdyn frf", &text, &[svg]).into_bytes()),
     ] {
         let p = a.out.join(name);
-        write_atomic(&p, &bytes)
-            .map_err(|e| Failure { code: 1, message: format!("cannot write {}: {e}", p.display()) })?;
+        write_atomic(&p, &bytes).map_err(|e| failed(format!("cannot write {}: {e}", p.display())))?;
     }
-    print!("{text}");
-    Ok(())
-}
-
-/// The model at its static equilibrium, ready to linearize.
-fn equilibrium_state(model: &Model) -> Result<Prepared, Failure> {
-    Ok(prepare(model, &RunOptions { duration: Some(1.0), ..RunOptions::default() })?)
-}
-
-fn node(model: &Model, name: &str, what: &str) -> Result<usize, Failure> {
-    model.node(name).ok_or_else(|| {
-        let known: Vec<&str> = model.nodes.iter().map(|n| n.name.as_str()).collect();
-        bad(format!("{what} `{name}`: no such node (nodes: {})", known.join(", ")))
-    })
+    Ok(text)
 }
 
 /// Formats the modes as a table.
@@ -228,7 +215,7 @@ pub fn modes_table(model: &Model, modes: &[Mode]) -> String {
 
 /// Runs `seatdyn frf`: writes `frf.csv` (f, modulus, phase in degrees, re, im),
 /// modulus and phase plots and `frf.html` with the linear modes.
-pub fn frf(a: FrfArgs) -> Result<(), Failure> {
+pub fn frf(a: FrfArgs) -> Result<String, Failure> {
     let model = load(&a.model, &a.set)?;
     if a.method != "exact" {
         if !(a.f_min > 0.0 && a.f_max > a.f_min && a.points >= 2) {
@@ -239,49 +226,9 @@ pub fn frf(a: FrfArgs) -> Result<(), Failure> {
         return simulated(&a, &model, &freqs);
     }
     let prep = equilibrium_state(&model)?;
-    let sys = &prep.system;
-    let in_node = node(&model, &a.input, "--input")?;
-    let input = if sys.is_base(in_node) {
-        Input::Base(in_node)
-    } else if sys.mass_state(in_node).is_some() {
-        Input::Force(in_node)
-    } else {
-        return Err(bad(format!("--input `{}` is a fixed node: excite a base or a mass node", a.input)));
-    };
-    let kind = match a.kind.as_str() {
-        "transmissibility" => {
-            let reference = a.reference.as_deref().map(|r| node(&model, r, "--reference")).transpose()?;
-            Kind::Transmissibility { reference }
-        }
-        "apparent-mass" => Kind::ApparentMass,
-        "impedance" => Kind::Impedance,
-        "dynamic-stiffness" => Kind::DynamicStiffness,
-        o => {
-            return Err(bad(format!(
-                "--kind `{o}`: expected transmissibility, apparent-mass, impedance or dynamic-stiffness"
-            )))
-        }
-    };
-    let response = match a.output.as_deref() {
-        None | Some("driving") => {
-            if matches!(kind, Kind::Transmissibility { .. }) {
-                return Err(bad("--output: transmissibility needs a response node (e.g. --output head)"));
-            }
-            Response::DrivingForce
-        }
-        Some(o) => {
-            let (name, suffix) = o.rsplit_once('.').map_or((o, ""), |(n, s)| (n, s));
-            if let Some(i) = model.elements.iter().position(|e| e.name == name).filter(|_| suffix == "f") {
-                Response::Element(i)
-            } else if let Some(n) = model.node(if ["x", "v", "a"].contains(&suffix) { name } else { o }) {
-                Response::Node(n)
-            } else {
-                return Err(bad(format!(
-                    "--output `{o}`: expected a node (`head`, `head.a`), an element force (`cushion.f`) or `driving`"
-                )));
-            }
-        }
-    };
+    linear::input(&model, &prep, &a.input, "--input")?;
+    let kind = linear::kind(&model, &a.kind, a.reference.as_deref())?;
+    linear::response(&model, a.output.as_deref(), kind)?;
     if !(a.f_min > 0.0 && a.f_max > a.f_min && a.points >= 2) {
         return Err(bad("frequency grid: need 0 < --f-min < --f-max and --points >= 2"));
     }
@@ -295,22 +242,14 @@ pub fn frf(a: FrfArgs) -> Result<(), Failure> {
             }
         })
         .collect();
-    let lin = Linear::new(sys, 0.0, &prep.start);
-    let h = lin.frequency_response(input, response, kind, &freqs);
-    let nan = nalgebra::Complex::new(f64::NAN, f64::NAN);
-    let h: Vec<_> = h.into_iter().map(|v| v.unwrap_or(nan)).collect();
+    let h = linear::frequency_response(&model, &a.input, a.output.as_deref(), &a.kind, a.reference.as_deref(), &freqs)?;
     let modulus: Vec<f64> = h.iter().map(|c| c.norm()).collect();
     let phase: Vec<f64> = h.iter().map(|c| c.arg().to_degrees()).collect();
     let mut csv = String::from("f,modulus,phase_deg,re,im\n");
     for i in 0..freqs.len() {
         let _ = writeln!(csv, "{:e},{:e},{:e},{:e},{:e}", freqs[i], modulus[i], phase[i], h[i].re, h[i].im);
     }
-    let unit = match kind {
-        Kind::Transmissibility { .. } => "-",
-        Kind::ApparentMass => "kg",
-        Kind::Impedance => "N s/m",
-        Kind::DynamicStiffness => "N/m",
-    };
+    let unit = linear::kind_unit(kind);
     let label = format!("{} ({}) / {}", a.output.as_deref().unwrap_or("driving force"), a.kind, a.input);
     let title = format!("{} — {label}", model.name);
     let y_label = format!("modulus ({unit})");
@@ -341,7 +280,7 @@ pub fn frf(a: FrfArgs) -> Result<(), Failure> {
         emit(&modulus_fig, png("frf_modulus.png").as_deref())?,
         emit(&phase_fig, png("frf_phase.png").as_deref())?,
     ];
-    let modes = lin.modes();
+    let modes = Linear::new(&prep.system, 0.0, &prep.start).modes();
     let peak = (0..freqs.len()).filter(|&i| modulus[i].is_finite()).max_by(|&i, &j| modulus[i].total_cmp(&modulus[j]));
     let mut text = format!("{}: exact frequency response linearized at the static equilibrium\n{label}\n", model.name);
     if let Some(i) = peak {
@@ -353,22 +292,22 @@ pub fn frf(a: FrfArgs) -> Result<(), Failure> {
         .map_err(|e| bad(format!("cannot create output folder {}: {e}", a.out.display())))?;
     let write = |name: &str, bytes: &[u8]| -> Result<(), Failure> {
         let p = a.out.join(name);
-        write_atomic(&p, bytes).map_err(|e| Failure { code: 1, message: format!("cannot write {}: {e}", p.display()) })
+        write_atomic(&p, bytes).map_err(|e| failed(format!("cannot write {}: {e}", p.display())))
     };
     write("frf.csv", csv.as_bytes())?;
     write("frf_modulus.svg", figs[0].as_bytes())?;
     write("frf_phase.svg", figs[1].as_bytes())?;
     write("frf.html", html_page(&format!("seatdyn frf: {}", model.name), &text, &figs).as_bytes())?;
-    print!("{text}");
     eprintln!("wrote {}", a.out.display());
-    Ok(())
+    Ok(text)
 }
 
 /// Runs `seatdyn modes`: prints the linear modes at the static equilibrium.
-pub fn modes(model_path: PathBuf, set: &[String]) -> Result<(), Failure> {
+pub fn modes(model_path: PathBuf, set: &[String]) -> Result<String, Failure> {
     let model = load(&model_path, set)?;
-    let prep = equilibrium_state(&model)?;
-    let lin = Linear::new(&prep.system, 0.0, &prep.start);
-    print!("{}: linear modes at the static equilibrium\n{}", model.name, modes_table(&model, &lin.modes()));
-    Ok(())
+    Ok(format!(
+        "{}: linear modes at the static equilibrium\n{}",
+        model.name,
+        modes_table(&model, &linear::modes(&model)?)
+    ))
 }

@@ -57,7 +57,7 @@
 
 use super::identifiability_report::{identifiability_json, identifiability_text};
 use super::records::{apply_fixed, band, overlay, read_records, simulate, simulate_with, PsdSpec, Record};
-use super::{bad, read_source, Failure};
+use super::{bad, failed, read_source, Failure};
 use crate::objective::Metric;
 use crate::output::write_atomic;
 use crate::report::{emit, html_page, Figure, Line};
@@ -75,18 +75,19 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 
 /// Arguments of `seatdyn identify`.
-#[derive(clap::Args)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
+#[derive(Debug)]
 pub struct IdentifyArgs {
     /// Identification file (TOML).
     pub file: PathBuf,
     /// Output folder (best.toml, history.csv, report.html, checkpoint.json).
-    #[arg(long, default_value = "out/identify")]
+    #[cfg_attr(feature = "cli", arg(long, default_value = "out/identify"))]
     pub out: PathBuf,
     /// Continue from the folder's checkpoint.
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub resume: bool,
     /// Also write the figures as PNG (convergence.png, fit-N.png).
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub png: bool,
 }
 
@@ -126,7 +127,7 @@ const MIGA_KEYS: [&str; 9] = [
 ];
 
 /// Runs `seatdyn identify`.
-pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
+pub fn identify(a: IdentifyArgs) -> Result<String, Failure> {
     let (src, dir) = read_source(&a.file, "identification file")?;
     let fname = src.file.clone();
     let root = src.root();
@@ -494,11 +495,9 @@ pub fn identify(a: IdentifyArgs) -> Result<(), Failure> {
         ("report.html", html_page("seatdyn identify", &text, &figs).into_bytes()),
     ] {
         let p = a.out.join(name);
-        write_atomic(&p, &bytes)
-            .map_err(|e| Failure { code: 1, message: format!("cannot write {}: {e}", p.display()) })?;
+        write_atomic(&p, &bytes).map_err(|e| failed(format!("cannot write {}: {e}", p.display())))?;
     }
-    print!("{text}");
-    Ok(())
+    Ok(text)
 }
 
 /// The `[identify]` settings of Levenberg–Marquardt. The default finite-difference

@@ -12,7 +12,7 @@
 //! of `"path" = value` lines (the `best.toml` that `seatdyn identify` writes).
 
 use super::records::{apply_fixed, band, overlay, read_records, simulate};
-use super::{bad, read_source, Failure};
+use super::{bad, failed, read_source, Failure};
 use crate::output::write_atomic;
 use crate::report::{emit, html_page, Figure, Line};
 use seatdyn_model::units::Dim;
@@ -22,18 +22,19 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 
 /// Arguments of `seatdyn validate`.
-#[derive(clap::Args)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
+#[derive(Debug)]
 pub struct ValidateArgs {
     /// Identification file (TOML) with `[[validation]]` (or `[[records]]`) records.
     pub file: PathBuf,
     /// Fitted parameters: `"path" = value` lines (the `best.toml` of `seatdyn identify`).
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub params: PathBuf,
     /// Output folder (validation.json, time-N.csv, psd-N.csv, report.html).
-    #[arg(long, default_value = "out/validate")]
+    #[cfg_attr(feature = "cli", arg(long, default_value = "out/validate"))]
     pub out: PathBuf,
     /// Also write the figures as PNG.
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub png: bool,
 }
 
@@ -58,7 +59,7 @@ fn peak(x: &[f64]) -> f64 {
 }
 
 /// Runs `seatdyn validate`.
-pub fn validate(a: ValidateArgs) -> Result<(), Failure> {
+pub fn validate(a: ValidateArgs) -> Result<String, Failure> {
     let (src, dir) = read_source(&a.file, "validation file")?;
     let fname = src.file.clone();
     let root = src.root();
@@ -96,7 +97,7 @@ pub fn validate(a: ValidateArgs) -> Result<(), Failure> {
         .map_err(|e| bad(format!("cannot create output folder {}: {e}", a.out.display())))?;
     let mut files: Vec<(String, Vec<u8>)> = vec![];
     for (i, r) in records.iter().enumerate() {
-        let y = simulate(&[], &[], r).map_err(|m| Failure { code: 1, message: format!("{}: {m}", r.name) })?;
+        let y = simulate(&[], &[], r).map_err(|m| failed(format!("{}: {m}", r.name)))?;
         let meas = &r.measured;
         let n = y.len().min(meas.len());
         let ref_rms = rms(meas).max(1e-300);
@@ -205,9 +206,7 @@ pub fn validate(a: ValidateArgs) -> Result<(), Failure> {
     files.push(("report.html".into(), html_page("seatdyn validate", &text, &figs).into_bytes()));
     for (name, bytes) in &files {
         let p = a.out.join(name);
-        write_atomic(&p, bytes)
-            .map_err(|e| Failure { code: 1, message: format!("cannot write {}: {e}", p.display()) })?;
+        write_atomic(&p, bytes).map_err(|e| failed(format!("cannot write {}: {e}", p.display())))?;
     }
-    print!("{text}");
-    Ok(())
+    Ok(text)
 }

@@ -1,50 +1,50 @@
 //! `seatdyn simulate`: a dynamic run and its result files.
 
-use super::comfort::figures_json;
-use super::{bad, load, Failure};
-use crate::output::{channel_stats, timeseries_csv, write_atomic};
+use super::{bad, failed, load, Failure};
+use crate::output::{timeseries_csv, write_atomic};
 use crate::report::{emit, html_page, Figure, Line};
-use seatdyn_model::simulate::{prepare, RunOptions};
-use seatdyn_signal::comfort::{comfort_reaction, figures};
+use crate::run::simulate;
+use seatdyn_model::simulate::RunOptions;
 use seatdyn_solve::Method;
 use std::collections::BTreeMap;
 use std::io::IsTerminal;
 use std::path::PathBuf;
 
 /// Arguments of `seatdyn simulate`.
-#[derive(clap::Args)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
+#[derive(Debug)]
 pub struct SimulateArgs {
     /// Model file (TOML).
     pub model: PathBuf,
     /// Change a parameter: PATH=VALUE, optionally with a unit (`cushion.k3=0.25kN/mm^3`).
-    #[arg(long = "set", value_name = "PATH=VALUE")]
+    #[cfg_attr(feature = "cli", arg(long = "set", value_name = "PATH=VALUE"))]
     pub set: Vec<String>,
     /// Record for an excitation: NAME=FILE (CSV with a time column).
-    #[arg(long = "input", value_name = "NAME=FILE")]
+    #[cfg_attr(feature = "cli", arg(long = "input", value_name = "NAME=FILE"))]
     pub input: Vec<String>,
     /// Run length, s (default: the model's, or the length of its input records).
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub duration: Option<f64>,
     /// Output sampling rate, Hz.
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub fs: Option<f64>,
     /// Integration method: dopri5, dop853 or radau5.
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub method: Option<String>,
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub rtol: Option<f64>,
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub atol: Option<f64>,
     /// Output folder.
-    #[arg(long, default_value = "out")]
+    #[cfg_attr(feature = "cli", arg(long, default_value = "out"))]
     pub out: PathBuf,
     /// Also write the report's plots as PNG.
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub png: bool,
 }
 
 /// Runs `seatdyn simulate`.
-pub fn run(args: SimulateArgs) -> Result<(), Failure> {
+pub fn run(args: SimulateArgs) -> Result<String, Failure> {
     let SimulateArgs { model: model_path, set, input, duration, fs, method, rtol, atol, out, png } = args;
     let model = load(&model_path, &set)?;
     let mut inputs = BTreeMap::new();
@@ -66,82 +66,22 @@ pub fn run(args: SimulateArgs) -> Result<(), Failure> {
         }
     }
     let opts = RunOptions { duration, fs, inputs, method, rtol, atol, ..RunOptions::default() };
-    let mut prep = prepare(&model, &opts)?;
     std::fs::create_dir_all(&out).map_err(|e| bad(format!("cannot create output folder {}: {e}", out.display())))?;
-    let t_end = (prep.n_samples - 1) as f64 / prep.fs;
-    let mut progress = Progress::new(t_end);
-    let started = std::time::Instant::now();
-    let result = prep.run(&mut |t| progress.update(t));
-    progress.finish();
-    let output = result.map_err(|e| Failure { code: 1, message: e.to_string() })?;
-    let wall = started.elapsed().as_secs_f64();
-
-    // summary.json
-    let mut channels = serde_json::Map::new();
-    let mut lines = vec![];
-    for name in &output.names {
-        let x = output.channel(name).unwrap_or_default();
-        let (rms, peak, crest) = channel_stats(&x);
-        channels.insert(name.clone(), serde_json::json!({ "rms": rms, "peak": peak, "crest_factor": crest }));
-        lines.push(format!("{name:<28} rms {rms:12.5e}  peak {peak:12.5e}  crest {crest:6.2}"));
-    }
-    // ISO 2631-1 vertical comfort (Wk, exact weighting) of every mass node's
-    // acceleration, with SEAT against the first base node's.
-    let mut comfort = serde_json::Map::new();
-    let wk = seatdyn_signal::weighting::Weighting::Wk;
-    let base_aw = model
-        .nodes
-        .iter()
-        .find(|n| n.kind == seatdyn_model::model::NodeKind::Base)
-        .and_then(|n| output.channel(&format!("{}.a", n.name)))
-        .map(|a| figures(&wk.apply_fft(&a, output.fs), output.fs, 1.0).aw);
-    for n in model.nodes.iter().filter(|n| matches!(n.kind, seatdyn_model::model::NodeKind::Mass(_))) {
-        let name = format!("{}.a", n.name);
-        if let Some(a) = output.channel(&name) {
-            let g = figures(&wk.apply_fft(&a, output.fs), output.fs, 1.0);
-            let mut j = figures_json(wk, &g);
-            if let Some(b) = base_aw.filter(|b| *b > 0.0) {
-                j["seat_percent"] = serde_json::json!(100.0 * g.aw / b);
-            }
-            lines.push(format!(
-                "{name:<28} Wk: a_w {:.4} m/s^2, VDV {:.4} m/s^1.75, MTVV {:.4} m/s^2, {}",
-                g.aw,
-                g.vdv,
-                g.mtvv_linear,
-                comfort_reaction(g.aw)
-            ));
-            comfort.insert(name, j);
-        }
-    }
-    let st = &output.stats;
-    let summary = serde_json::json!({
-        "model": model.name,
-        "model_file": model.file,
-        "duration_s": t_end,
-        "fs_hz": output.fs,
-        "samples": output.n_samples(),
-        "solver": {
-            "method": output.method.name(),
-            "rtol": prep.options.rtol,
-            "atol": prep.options.atol,
-            "steps_accepted": st.steps_accepted,
-            "steps_rejected": st.steps_rejected,
-            "rhs_evals": st.rhs_evals,
-            "jacobian_evals": st.jacobian_evals,
-            "lu_decompositions": st.lu_decompositions,
-            "events": st.events,
-            "wall_time_s": wall,
-        },
-        "equilibrium": prep.equilibrium.as_ref().map(|e| serde_json::json!({ "iterations": e.iterations, "residual_n": e.residual })),
-        "channels": channels,
-        "comfort": comfort,
+    let mut progress: Option<Progress> = None;
+    let result = simulate(&model, &opts, &mut |t, t_end| {
+        progress.get_or_insert_with(|| Progress::new(t_end)).update(t);
     });
-    let json = serde_json::to_string_pretty(&summary).expect("json");
+    if let Some(p) = &progress {
+        p.finish();
+    }
+    let run = result?;
+    let (output, summary) = (&run.output, &run.summary);
+    let json = serde_json::to_string_pretty(summary).expect("json");
     let write = |name: &str, bytes: &[u8]| -> Result<(), Failure> {
         let p = out.join(name);
-        write_atomic(&p, bytes).map_err(|e| Failure { code: 1, message: format!("cannot write {}: {e}", p.display()) })
+        write_atomic(&p, bytes).map_err(|e| failed(format!("cannot write {}: {e}", p.display())))
     };
-    write("timeseries.csv", timeseries_csv(&output).as_bytes())?;
+    write("timeseries.csv", timeseries_csv(output).as_bytes())?;
     write("summary.json", json.as_bytes())?;
 
     // report.html: displacement and acceleration of mass and base nodes, element forces.
@@ -168,19 +108,22 @@ pub fn run(args: SimulateArgs) -> Result<(), Failure> {
             figs.push(emit(&fig, png_path.as_deref())?);
         }
     }
+    let st = &output.stats;
+    let solver = &summary["solver"];
+    let wall = solver["wall_time_s"].as_f64().unwrap_or(f64::NAN);
     let text = format!(
         "{}\n{}\nsolver {} rtol {:e} atol {:e}: {} steps ({} rejected), {} rhs evaluations, {} events, {:.3} s wall\n\n{}",
         model.name,
         model.description,
         output.method.name(),
-        prep.options.rtol,
-        prep.options.atol,
+        solver["rtol"].as_f64().unwrap_or(f64::NAN),
+        solver["atol"].as_f64().unwrap_or(f64::NAN),
         st.steps_accepted,
         st.steps_rejected,
         st.rhs_evals,
         st.events,
         wall,
-        lines.join("\n")
+        run.lines.join("\n")
     );
     write("report.html", html_page(&format!("seatdyn simulate: {}", model.name), &text, &figs).as_bytes())?;
     eprintln!(
@@ -192,7 +135,7 @@ pub fn run(args: SimulateArgs) -> Result<(), Failure> {
         wall,
         out.display()
     );
-    Ok(())
+    Ok(String::new())
 }
 
 /// A progress bar on stderr, shown only once a run has lasted about a second and only

@@ -1,7 +1,7 @@
 //! `seatdyn lyapunov`, `seatdyn poincare` and `seatdyn bifurcation`: the nonlinear
 //! dynamics of a model forced periodically, each writing CSV, JSON and plots.
 
-use super::{bad, load, Failure};
+use super::{bad, failed, load, Failure};
 use crate::output::write_atomic;
 use crate::report::{emit, html_page, Figure, Line};
 use seatdyn_dynamics::classify::{classify, dominant_frequencies, Regime};
@@ -19,96 +19,100 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 /// Options shared by the three commands.
-#[derive(clap::Args, Clone)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
+#[derive(Debug, Clone)]
 pub struct Common {
     /// Model file (TOML).
     pub model: PathBuf,
-    #[arg(long = "set", value_name = "PATH=VALUE")]
+    #[cfg_attr(feature = "cli", arg(long = "set", value_name = "PATH=VALUE"))]
     pub set: Vec<String>,
     /// Forcing period, s (default: from the model's harmonic excitation).
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub period: Option<f64>,
     /// Forcing periods discarded before sampling.
-    #[arg(long, default_value_t = 300)]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = 300))]
     pub transient: usize,
     /// Integration method: dopri5, dop853 or radau5 (default: the model file's
     /// `[solver] method`; radau5 for models with stiff modes, such as a light cushion mass).
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub method: Option<String>,
-    #[arg(long, default_value_t = 1e-9)]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = 1e-9))]
     pub rtol: f64,
-    #[arg(long, default_value_t = 1e-12)]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = 1e-12))]
     pub atol: f64,
     /// Output folder.
-    #[arg(long, default_value = "out")]
+    #[cfg_attr(feature = "cli", arg(long, default_value = "out"))]
     pub out: PathBuf,
     /// Also write the plots as PNG.
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub png: bool,
 }
 
 /// Arguments of `seatdyn lyapunov`.
-#[derive(clap::Args)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
+#[derive(Debug)]
 pub struct LyapunovArgs {
-    #[command(flatten)]
+    #[cfg_attr(feature = "cli", command(flatten))]
     pub common: Common,
     /// Number of exponents (default: all).
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub exponents: Option<usize>,
     /// Averaging length, forcing periods.
-    #[arg(long, default_value_t = 1000)]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = 1000))]
     pub periods: usize,
 }
 
 /// Arguments of `seatdyn poincare`.
-#[derive(clap::Args)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
+#[derive(Debug)]
 pub struct PoincareArgs {
-    #[command(flatten)]
+    #[cfg_attr(feature = "cli", command(flatten))]
     pub common: Common,
     /// Node whose displacement and velocity are plotted (or a state name).
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub channel: String,
     /// Section points (forcing periods sampled).
-    #[arg(long, default_value_t = 200)]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = 200))]
     pub points: usize,
     /// Phase of the section within the period, 0..1.
-    #[arg(long, default_value_t = 0.0)]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = 0.0))]
     pub phase: f64,
     /// Also compute the largest Lyapunov exponent for the regime label.
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub lyapunov: bool,
 }
 
 /// Arguments of `seatdyn bifurcation`.
-#[derive(clap::Args)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
+#[derive(Debug)]
 pub struct BifurcationArgs {
-    #[command(flatten)]
+    #[cfg_attr(feature = "cli", command(flatten))]
     pub common: Common,
     /// Parameter path swept (e.g. `cushion.beta1`), in the file's unit for it.
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub param: String,
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub from: f64,
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub to: f64,
-    #[arg(long, default_value_t = 100)]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = 100))]
     pub steps: usize,
     /// Node (or state) sampled at the section.
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub channel: String,
     /// fresh (parallel), continuation, or forward-backward.
-    #[arg(long, default_value = "fresh")]
+    #[cfg_attr(feature = "cli", arg(long, default_value = "fresh"))]
     pub start: String,
     /// Section points per parameter value.
-    #[arg(long, default_value_t = 100)]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = 100))]
     pub samples: usize,
     /// Also compute the largest Lyapunov exponent per value (over `samples` periods).
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub lyapunov: bool,
 }
 
 pub fn dyn_failure(e: DynamicsError) -> Failure {
-    Failure { code: 1, message: e.to_string() }
+    failed(e.to_string())
 }
 
 /// The forcing period of a model: the given one, or that of its harmonic excitation(s).
@@ -189,8 +193,7 @@ fn write_files(out: &Path, files: &[(&str, Vec<u8>)]) -> Result<(), Failure> {
     std::fs::create_dir_all(out).map_err(|e| bad(format!("cannot create output folder {}: {e}", out.display())))?;
     for (name, bytes) in files {
         let p = out.join(name);
-        write_atomic(&p, bytes)
-            .map_err(|e| Failure { code: 1, message: format!("cannot write {}: {e}", p.display()) })?;
+        write_atomic(&p, bytes).map_err(|e| failed(format!("cannot write {}: {e}", p.display())))?;
     }
     Ok(())
 }
@@ -204,7 +207,7 @@ fn png(c: &Common, name: &str) -> Option<PathBuf> {
 }
 
 /// Runs `seatdyn lyapunov`.
-pub fn lyapunov(a: LyapunovArgs) -> Result<(), Failure> {
+pub fn lyapunov(a: LyapunovArgs) -> Result<String, Failure> {
     let c = &a.common;
     let model = load(&c.model, &c.set)?;
     reject_stick_slip(&model)?;
@@ -276,8 +279,7 @@ pub fn lyapunov(a: LyapunovArgs) -> Result<(), Failure> {
             ("lyapunov.html", html_page("seatdyn lyapunov", &text, &[svg]).into_bytes()),
         ],
     )?;
-    print!("{text}");
-    Ok(())
+    Ok(text)
 }
 
 /// The steady response of a forced system: its stroboscopic section and what it shows.
@@ -427,7 +429,7 @@ pub fn diagnosis_figures(
 
 /// Runs `seatdyn poincare`: the stroboscopic section with the four diagnostics (time
 /// history, phase portrait, Poincare map, spectrum) and a regime label.
-pub fn poincare(a: PoincareArgs) -> Result<(), Failure> {
+pub fn poincare(a: PoincareArgs) -> Result<String, Failure> {
     let c = &a.common;
     let model = load(&c.model, &c.set)?;
     let (mut sys, y0, period) = setup(&model, c.period)?;
@@ -479,8 +481,7 @@ pub fn poincare(a: PoincareArgs) -> Result<(), Failure> {
             ("poincare.html", html_page("seatdyn poincare", &text, &figs).into_bytes()),
         ],
     )?;
-    print!("{text}");
-    Ok(())
+    Ok(text)
 }
 
 /// One-sided amplitude spectrum (Hann) of `x`, without the DC bin.
@@ -492,7 +493,7 @@ fn spectrum_line(x: &[f64], fs: f64) -> (Vec<f64>, Vec<f64>) {
 }
 
 /// Runs `seatdyn bifurcation`.
-pub fn bifurcation(a: BifurcationArgs) -> Result<(), Failure> {
+pub fn bifurcation(a: BifurcationArgs) -> Result<String, Failure> {
     let c = &a.common;
     let model = load(&c.model, &c.set)?;
     if a.steps < 1 || a.samples < 2 || a.from.is_nan() || a.to.is_nan() {
@@ -622,6 +623,5 @@ pub fn bifurcation(a: BifurcationArgs) -> Result<(), Failure> {
             ("bifurcation.html", html_page("seatdyn bifurcation", &text, &figs).into_bytes()),
         ],
     )?;
-    print!("{text}");
-    Ok(())
+    Ok(text)
 }

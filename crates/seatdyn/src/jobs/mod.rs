@@ -1,5 +1,9 @@
-//! The commands of the `seatdyn` binary, one module each; `main.rs` only parses the
-//! command line. Every command returns a [`Failure`] carrying its exit code.
+//! Jobs: what each command of the `seatdyn` binary does, one module each, as library
+//! functions that the command line and the Python module both call. A job reads its
+//! inputs, computes through the library, writes its result folder and returns the text
+//! the command prints on stdout; it prints nothing itself (progress goes to stderr). The
+//! option structs derive `clap::Args` only with the `cli` feature, which the binary
+//! crate `seatdyn-cli` turns on.
 
 pub mod comfort;
 pub mod cushion;
@@ -13,25 +17,10 @@ pub mod simulate;
 pub mod spectrum;
 pub mod validate;
 
+pub use crate::failure::{bad, failed, Failure};
 use seatdyn_model::doc::Source;
-use seatdyn_model::{Model, ModelError};
+use seatdyn_model::Model;
 use std::path::{Path, PathBuf};
-
-/// A failure and the exit code it maps to (2: bad input, 1: the run failed).
-pub struct Failure {
-    pub code: u8,
-    pub message: String,
-}
-
-impl From<ModelError> for Failure {
-    fn from(e: ModelError) -> Self {
-        Failure { code: 2, message: e.to_string() }
-    }
-}
-
-pub fn bad(msg: impl Into<String>) -> Failure {
-    Failure { code: 2, message: msg.into() }
-}
 
 /// Splits `PATH=VALUE[unit]`.
 pub fn parse_set(s: &str) -> Result<(String, f64, Option<String>), Failure> {

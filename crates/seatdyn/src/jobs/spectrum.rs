@@ -1,94 +1,146 @@
 //! `seatdyn spectrum` and `seatdyn transmissibility`: Welch estimates from a CSV record
 //! (a `timeseries.csv` of seatdyn or any measured record with a uniform time column).
 
-use super::{bad, Failure};
+use super::{bad, failed, Failure};
 use crate::output::write_atomic;
 use crate::report::{emit, html_page, Figure, Line};
+use nalgebra::Complex;
 use seatdyn_model::records::load_columns;
-use seatdyn_signal::spectral::{frequency_response, welch, Detrend, Scaling, SpectralError, WelchConfig, Window};
+use seatdyn_signal::spectral::{
+    frequency_response, welch, Detrend, FrequencyResponse, Scaling, SpectralError, WelchConfig, Window,
+};
+/// A complex spectrum value.
+type Complex64 = Complex<f64>;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 /// Welch settings, with scipy.signal's defaults.
-#[derive(clap::Args, Clone)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
+#[derive(Debug, Clone)]
 pub struct WelchArgs {
     /// Window: hann, hamming, blackman, boxcar, flattop (periodic, as scipy).
-    #[arg(long, default_value = "hann")]
+    #[cfg_attr(feature = "cli", arg(long, default_value = "hann"))]
     pub window: String,
     /// Segment length, samples (default 256, or the record length if shorter).
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub nperseg: Option<usize>,
     /// Overlap, samples (default nperseg / 2).
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub noverlap: Option<usize>,
     /// FFT length, samples (default nperseg; larger zero-pads).
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub nfft: Option<usize>,
     /// Trend removed from each segment: constant, linear or none.
-    #[arg(long, default_value = "constant")]
+    #[cfg_attr(feature = "cli", arg(long, default_value = "constant"))]
     pub detrend: String,
     /// density (units^2/Hz) or spectrum (units^2).
-    #[arg(long, default_value = "density")]
+    #[cfg_attr(feature = "cli", arg(long, default_value = "density"))]
     pub scaling: String,
     /// Name of the time column.
-    #[arg(long, default_value = "t")]
+    #[cfg_attr(feature = "cli", arg(long, default_value = "t"))]
     pub time_column: String,
     /// Output folder.
-    #[arg(long, default_value = "out")]
+    #[cfg_attr(feature = "cli", arg(long, default_value = "out"))]
     pub out: PathBuf,
     /// Also write the plots as PNG.
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub png: bool,
 }
 
 /// Arguments of `seatdyn spectrum`.
-#[derive(clap::Args)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
+#[derive(Debug)]
 pub struct SpectrumArgs {
     /// CSV record with a header row.
     pub file: PathBuf,
     /// Channel(s) to analyse.
-    #[arg(long = "channel", required = true)]
+    #[cfg_attr(feature = "cli", arg(long = "channel", required = true))]
     pub channels: Vec<String>,
-    #[command(flatten)]
+    #[cfg_attr(feature = "cli", command(flatten))]
     pub welch: WelchArgs,
 }
 
 /// Arguments of `seatdyn transmissibility`.
-#[derive(clap::Args)]
+#[cfg_attr(feature = "cli", derive(clap::Args))]
+#[derive(Debug)]
 pub struct TransmissibilityArgs {
     /// CSV record with a header row.
     pub file: PathBuf,
     /// Input (reference) channel, e.g. base.a.
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub input: String,
     /// Output (response) channel, e.g. x2.a.
-    #[arg(long)]
+    #[cfg_attr(feature = "cli", arg(long))]
     pub output: String,
     /// Estimator: h1 (Pxy/Pxx, noise on the output) or h2 (Pyy/Pyx, noise on the input).
-    #[arg(long, default_value = "h1")]
+    #[cfg_attr(feature = "cli", arg(long, default_value = "h1"))]
     pub estimator: String,
     /// Bins below this coherence are left out of the plots and the peak (kept in the CSV).
-    #[arg(long, default_value_t = 0.5)]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = 0.5))]
     pub min_coherence: f64,
-    #[command(flatten)]
+    #[cfg_attr(feature = "cli", command(flatten))]
     pub welch: WelchArgs,
 }
 
 fn config(a: &WelchArgs, fs: f64) -> Result<WelchConfig, Failure> {
-    let window = Window::from_name(&a.window)
-        .ok_or_else(|| bad(format!("--window `{}`: expected hann, hamming, blackman, boxcar or flattop", a.window)))?;
-    let detrend = match a.detrend.as_str() {
+    welch_config(fs, window(&a.window)?, a.nperseg, a.noverlap, a.nfft, &a.detrend, &a.scaling)
+}
+
+/// The window called `name` (hann, hamming, blackman, boxcar, flattop: periodic, as
+/// scipy's `get_window`).
+pub fn window(name: &str) -> Result<Window, Failure> {
+    Window::from_name(name)
+        .ok_or_else(|| bad(format!("--window `{name}`: expected hann, hamming, blackman, boxcar or flattop")))
+}
+
+/// Welch settings from scipy's arguments: sampling rate `fs` (Hz), the window,
+/// `nperseg`, `noverlap`, `nfft` (None: scipy's defaults), `detrend` (constant, linear
+/// or none) and `scaling` (density: units^2/Hz; spectrum: units^2).
+pub fn welch_config(
+    fs: f64,
+    window: Window,
+    nperseg: Option<usize>,
+    noverlap: Option<usize>,
+    nfft: Option<usize>,
+    detrend: &str,
+    scaling: &str,
+) -> Result<WelchConfig, Failure> {
+    if !(fs.is_finite() && fs > 0.0) {
+        return Err(bad(format!("fs must be a finite rate > 0 Hz, found {fs}")));
+    }
+    if let Some(n) = nperseg.filter(|n| *n < 2) {
+        return Err(bad(format!("--nperseg must be at least 2 samples, found {n}")));
+    }
+    if let Window::Custom(w) = &window {
+        if w.len() < 2 || w.iter().any(|v| !v.is_finite()) {
+            return Err(bad("window: an array window needs at least 2 finite samples"));
+        }
+        if nperseg.is_some_and(|n| n != w.len()) {
+            return Err(bad(format!("nperseg must equal the window's length {}", w.len())));
+        }
+    }
+    let detrend = match detrend {
         "constant" => Detrend::Constant,
         "linear" => Detrend::Linear,
         "none" | "false" => Detrend::None,
         o => return Err(bad(format!("--detrend `{o}`: expected constant, linear or none"))),
     };
-    let scaling = match a.scaling.as_str() {
+    let scaling = match scaling {
         "density" => Scaling::Density,
         "spectrum" => Scaling::Spectrum,
         o => return Err(bad(format!("--scaling `{o}`: expected density or spectrum"))),
     };
-    Ok(WelchConfig { fs, window, nperseg: a.nperseg, noverlap: a.noverlap, nfft: a.nfft, detrend, scaling })
+    Ok(WelchConfig { fs, window, nperseg, noverlap, nfft, detrend, scaling })
+}
+
+/// The H1 (`Pxy / Pxx`, noise on the output) or H2 (`Pyy / Pyx`, noise on the input)
+/// estimate named `name`.
+pub fn estimator(r: &FrequencyResponse, name: &str) -> Result<Vec<Complex64>, Failure> {
+    match name {
+        "h1" | "H1" => Ok(r.h1()),
+        "h2" | "H2" => Ok(r.h2()),
+        o => Err(bad(format!("--estimator `{o}`: expected h1 or h2"))),
+    }
 }
 
 fn spectral_failure(file: &Path, e: SpectralError) -> Failure {
@@ -102,12 +154,12 @@ fn spectral_failure(file: &Path, e: SpectralError) -> Failure {
 fn write(out: &Path, name: &str, bytes: &[u8]) -> Result<(), Failure> {
     std::fs::create_dir_all(out).map_err(|e| bad(format!("cannot create output folder {}: {e}", out.display())))?;
     let p = out.join(name);
-    write_atomic(&p, bytes).map_err(|e| Failure { code: 1, message: format!("cannot write {}: {e}", p.display()) })
+    write_atomic(&p, bytes).map_err(|e| failed(format!("cannot write {}: {e}", p.display())))
 }
 
 /// Runs `seatdyn spectrum`: writes `spectrum.csv` (f, one PSD column per channel),
 /// `spectrum.svg` and `spectrum.html`.
-pub fn spectrum(a: SpectrumArgs) -> Result<(), Failure> {
+pub fn spectrum(a: SpectrumArgs) -> Result<String, Failure> {
     let names: Vec<&str> = a.channels.iter().map(String::as_str).collect();
     let table = load_columns(&a.file, &a.welch.time_column, &names)?;
     let cfg = config(&a.welch, 1.0 / table.dt)?;
@@ -164,23 +216,18 @@ pub fn spectrum(a: SpectrumArgs) -> Result<(), Failure> {
     write(&a.welch.out, "spectrum.csv", csv.as_bytes())?;
     write(&a.welch.out, "spectrum.svg", svg.as_bytes())?;
     write(&a.welch.out, "spectrum.html", html_page("seatdyn spectrum", &text, &[svg]).as_bytes())?;
-    print!("{text}");
     eprintln!("wrote {}", a.welch.out.display());
-    Ok(())
+    Ok(text)
 }
 
 /// Runs `seatdyn transmissibility`: writes `transmissibility.csv` (f, modulus, phase in
 /// degrees, real, imaginary, coherence), plots of modulus, phase and coherence, and an
 /// HTML page.
-pub fn transmissibility(a: TransmissibilityArgs) -> Result<(), Failure> {
+pub fn transmissibility(a: TransmissibilityArgs) -> Result<String, Failure> {
     let table = load_columns(&a.file, &a.welch.time_column, &[a.input.as_str(), a.output.as_str()])?;
     let cfg = config(&a.welch, 1.0 / table.dt)?;
     let r = frequency_response(&table.columns[0], &table.columns[1], &cfg).map_err(|e| spectral_failure(&a.file, e))?;
-    let h = match a.estimator.as_str() {
-        "h1" | "H1" => r.h1(),
-        "h2" | "H2" => r.h2(),
-        o => return Err(bad(format!("--estimator `{o}`: expected h1 or h2"))),
-    };
+    let h = estimator(&r, &a.estimator)?;
     let coh = r.coherence();
     let modulus: Vec<f64> = h.iter().map(|c| c.norm()).collect();
     let phase: Vec<f64> = h.iter().map(|c| c.arg().to_degrees()).collect();
@@ -251,7 +298,6 @@ pub fn transmissibility(a: TransmissibilityArgs) -> Result<(), Failure> {
         write(&a.welch.out, name, svg.as_bytes())?;
     }
     write(&a.welch.out, "transmissibility.html", html_page("seatdyn transmissibility", &text, &figs).as_bytes())?;
-    print!("{text}");
     eprintln!("wrote {}", a.welch.out.display());
-    Ok(())
+    Ok(text)
 }

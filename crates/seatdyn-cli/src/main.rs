@@ -1,8 +1,8 @@
-//! The `seatdyn` command line: argument parsing and dispatch (the commands live in
-//! `seatdyn::commands`).
+//! The `seatdyn` command line: argument parsing, dispatch to the library's jobs
+//! (`seatdyn::jobs`, `seatdyn::studies`), printing and exit codes. No numerics here.
 
 use clap::{Parser, Subcommand};
-use seatdyn::commands::{comfort, cushion, dynamics, frf, identify, inspect, simulate, spectrum, validate, Failure};
+use seatdyn::jobs::{comfort, cushion, dynamics, frf, identify, inspect, simulate, spectrum, validate, Failure};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -72,7 +72,7 @@ fn main() -> ExitCode {
             return ExitCode::from(if e.use_stderr() { 2 } else { 0 });
         }
     };
-    let r: Result<(), Failure> = match cli.command {
+    let r: Result<String, Failure> = match cli.command {
         Command::Simulate(a) => simulate::run(a),
         Command::Equilibrium { model, set } => inspect::equilibrium(model, &set),
         Command::Check { model } => inspect::check(model),
@@ -90,7 +90,10 @@ fn main() -> ExitCode {
         Command::Study { name, out, png } => seatdyn::studies::run(&name, &out, png),
     };
     match r {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(text) => {
+            print!("{text}");
+            ExitCode::SUCCESS
+        }
         Err(f) => {
             eprintln!("error: {}", f.message);
             ExitCode::from(f.code)

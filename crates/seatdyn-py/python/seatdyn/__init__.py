@@ -1,0 +1,42 @@
+"""seatdyn: vertical vibration of vehicle seats, cushions and seated people.
+
+A thin Python front end over the seatdyn Rust library: numpy arrays in and out, SI
+units (m, m/s, m/s^2, N, s, Hz), scipy.signal's names and conventions where scipy has
+an equivalent, and the GIL released during every computation.
+
+>>> import seatdyn
+>>> model = seatdyn.Model.load("models/suspension-seat.toml")
+>>> run = model.simulate(duration=10.0)
+>>> run["seat.a"]            # numpy array, m/s^2 at run.t
+>>> f, pxx = seatdyn.welch(run["seat.a"], fs=256.0, nperseg=1024)
+"""
+
+from ._seatdyn import (
+    Model,
+    Run,
+    StateSpace,
+    coherence,
+    comfort,
+    csd,
+    transmissibility,
+    weighting,
+    welch,
+)
+from .errors import InputError, InternalError, ModelError, RunError, SeatdynError
+
+__all__ = [
+    "Model",
+    "Run",
+    "StateSpace",
+    "welch",
+    "csd",
+    "coherence",
+    "transmissibility",
+    "weighting",
+    "comfort",
+    "SeatdynError",
+    "ModelError",
+    "InputError",
+    "RunError",
+    "InternalError",
+]

@@ -1,0 +1,130 @@
+"""Type stubs of the native module (units: SI; frequencies Hz, times s)."""
+
+from os import PathLike
+from typing import Any, Dict, Iterator, List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+ArrayLike = npt.ArrayLike
+FloatArray = npt.NDArray[np.float64]
+ComplexArray = npt.NDArray[np.complex128]
+
+class Model:
+    """A seat, cushion and occupant model (a seatdyn model file, TOML)."""
+
+    @staticmethod
+    def load(path: Union[str, PathLike]) -> "Model": ...
+    @staticmethod
+    def from_str(text: str, name: str = "<string>", dir: Union[str, PathLike] = ".") -> "Model": ...
+    @property
+    def name(self) -> str: ...
+    def set(self, path: str, value: float, unit: Optional[str] = None) -> float:
+        """Changes a parameter; returns its SI value."""
+    def parameters(self) -> Dict[str, float]:
+        """Every parameter path and its SI value."""
+    def copy(self) -> "Model": ...
+    def toml(self) -> str: ...
+    def check(self) -> Dict[str, Any]: ...
+    def equilibrium(self) -> Dict[str, Any]:
+        """positions (m), forces (N, tension positive), extensions (m), iterations, residual (N)."""
+    def simulate(
+        self,
+        duration: Optional[float] = None,
+        fs: Optional[float] = None,
+        inputs: Optional[Dict[str, Union[ArrayLike, Tuple[ArrayLike, ArrayLike]]]] = None,
+        method: Optional[str] = None,
+        rtol: Optional[float] = None,
+        atol: Optional[float] = None,
+    ) -> "Run": ...
+    def frf(
+        self,
+        input: str,
+        output: Optional[str] = None,
+        kind: str = "transmissibility",
+        frequencies: Optional[ArrayLike] = None,
+        reference: Optional[str] = None,
+    ) -> ComplexArray: ...
+    def modes(self) -> List[Dict[str, Any]]: ...
+    def linearize(self, inputs: Sequence[str], outputs: Sequence[str]) -> "StateSpace": ...
+
+class Run:
+    t: FloatArray
+    channels: List[str]
+    summary: Dict[str, Any]
+    def __getitem__(self, channel: str) -> FloatArray: ...
+    def __contains__(self, channel: str) -> bool: ...
+    def __len__(self) -> int: ...
+    def to_pandas(self) -> Any: ...
+
+class StateSpace:
+    A: FloatArray
+    B: FloatArray
+    C: FloatArray
+    D: FloatArray
+    states: List[str]
+    inputs: List[str]
+    outputs: List[str]
+    def __len__(self) -> int: ...
+    def __getitem__(self, i: int) -> FloatArray: ...
+    def __iter__(self) -> Iterator[FloatArray]: ...
+
+def welch(
+    x: ArrayLike,
+    fs: float = 1.0,
+    window: Union[str, ArrayLike] = "hann",
+    nperseg: Optional[int] = None,
+    noverlap: Optional[int] = None,
+    nfft: Optional[int] = None,
+    detrend: Union[str, bool] = "constant",
+    return_onesided: bool = True,
+    scaling: str = "density",
+    axis: int = -1,
+    average: str = "mean",
+) -> Tuple[FloatArray, FloatArray]: ...
+def csd(
+    x: ArrayLike,
+    y: ArrayLike,
+    fs: float = 1.0,
+    window: Union[str, ArrayLike] = "hann",
+    nperseg: Optional[int] = None,
+    noverlap: Optional[int] = None,
+    nfft: Optional[int] = None,
+    detrend: Union[str, bool] = "constant",
+    return_onesided: bool = True,
+    scaling: str = "density",
+    axis: int = -1,
+    average: str = "mean",
+) -> Tuple[FloatArray, ComplexArray]: ...
+def coherence(
+    x: ArrayLike,
+    y: ArrayLike,
+    fs: float = 1.0,
+    window: Union[str, ArrayLike] = "hann",
+    nperseg: Optional[int] = None,
+    noverlap: Optional[int] = None,
+    nfft: Optional[int] = None,
+    detrend: Union[str, bool] = "constant",
+    axis: int = -1,
+) -> Tuple[FloatArray, FloatArray]: ...
+def transmissibility(
+    x: ArrayLike,
+    y: ArrayLike,
+    fs: float,
+    estimator: str = "h1",
+    window: Union[str, ArrayLike] = "hann",
+    nperseg: Optional[int] = None,
+    noverlap: Optional[int] = None,
+    nfft: Optional[int] = None,
+    detrend: Union[str, bool] = "constant",
+) -> Tuple[FloatArray, ComplexArray, FloatArray]: ...
+def weighting(name: str, f: ArrayLike) -> ComplexArray: ...
+def comfort(
+    a: ArrayLike,
+    fs: float,
+    weighting: str = "Wk",
+    k: float = 1.0,
+    method: str = "fft",
+    tau: float = 1.0,
+    reference: Optional[ArrayLike] = None,
+) -> Dict[str, Any]: ...

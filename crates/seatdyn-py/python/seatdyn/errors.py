@@ -1,0 +1,40 @@
+"""The exceptions seatdyn raises.
+
+Every error is a :class:`SeatdynError`. Bad input is also a :class:`ValueError`
+(:class:`ModelError` for a problem located in an input file, :class:`InputError` for
+a bad argument); a run that fails (the integrator cannot meet its tolerance, a model
+diverges) is a :class:`RunError`, also a :class:`RuntimeError`.
+"""
+
+from typing import Optional
+
+
+class SeatdynError(Exception):
+    """Base class of every seatdyn error."""
+
+
+class ModelError(SeatdynError, ValueError):
+    """A problem in a model, study or identification file, or in a parameter change.
+
+    ``file`` names the file (or ``--set``), ``line`` is the 1-based line when known,
+    ``field`` the dotted field path (``elements.cushion.k3``) when the problem belongs
+    to a field; ``str(e)`` is the message the command line prints.
+    """
+
+    def __init__(self, message: str, file: str = "", line: Optional[int] = None, field: Optional[str] = None):
+        super().__init__(message)
+        self.file = file
+        self.line = line
+        self.field = field
+
+
+class InputError(SeatdynError, ValueError):
+    """A bad argument: a value out of range, a NaN in an array, a wrong shape."""
+
+
+class RunError(SeatdynError, RuntimeError):
+    """A computation that failed on valid input (for example a diverging model)."""
+
+
+class InternalError(SeatdynError, RuntimeError):
+    """A defect in seatdyn itself (a Rust panic caught before it could abort Python)."""

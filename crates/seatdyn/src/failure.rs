@@ -1,0 +1,39 @@
+//! The error every job and study returns: a message, the exit code it maps to on the
+//! command line (2: bad input, 1: the run failed), and, for a problem in an input file,
+//! where it is (file, line, field) so that the Python layer can raise it with those
+//! attributes.
+
+use seatdyn_model::ModelError;
+
+/// A failure and the exit code it maps to (2: bad input, 1: the run failed).
+#[derive(Debug, Clone)]
+pub struct Failure {
+    pub code: u8,
+    pub message: String,
+    /// The located input-file problem behind this failure, when there is one.
+    pub location: Option<ModelError>,
+}
+
+impl From<ModelError> for Failure {
+    fn from(e: ModelError) -> Self {
+        Failure { code: 2, message: e.to_string(), location: Some(e) }
+    }
+}
+
+impl std::fmt::Display for Failure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+impl std::error::Error for Failure {}
+
+/// Bad input (exit code 2).
+pub fn bad(msg: impl Into<String>) -> Failure {
+    Failure { code: 2, message: msg.into(), location: None }
+}
+
+/// A run that failed (exit code 1): a diverging model, a result that cannot be written.
+pub fn failed(msg: impl Into<String>) -> Failure {
+    Failure { code: 1, message: msg.into(), location: None }
+}

@@ -1,0 +1,105 @@
+//! A dynamic run with its summary figures: what `seatdyn simulate` computes before it
+//! writes `timeseries.csv`, `summary.json` and `report.html`, and what the Python
+//! module's `Model.simulate` returns.
+//!
+//! Channels are SI: displacements in m (positive up, from the unloaded geometry),
+//! velocities in m/s, accelerations in m/s^2, forces in N (tension positive).
+
+use crate::failure::{failed, Failure};
+use crate::jobs::comfort::figures_json;
+use crate::output::channel_stats;
+use seatdyn_model::model::NodeKind;
+use seatdyn_model::simulate::{prepare, Output, RunOptions};
+use seatdyn_model::Model;
+use seatdyn_signal::comfort::{comfort_reaction, figures};
+use seatdyn_signal::weighting::Weighting;
+
+/// A finished run: the sampled channels at `t = k / fs` and the figures of
+/// `summary.json`.
+pub struct Run {
+    pub output: Output,
+    /// The dictionary `seatdyn simulate` writes as `summary.json`.
+    pub summary: serde_json::Value,
+    /// One line per channel and per comfort figure, as the report shows them.
+    pub lines: Vec<String>,
+}
+
+impl Run {
+    /// The output times, s.
+    pub fn times(&self) -> Vec<f64> {
+        (0..self.output.n_samples()).map(|k| k as f64 / self.output.fs).collect()
+    }
+}
+
+/// Solves the static equilibrium (unless the model gives `[initial]`), integrates the
+/// model over the run with the options' overrides, and computes the summary: r.m.s.,
+/// peak and crest factor of every channel, and the ISO 2631-1 Wk figures of every
+/// mass node's acceleration (with SEAT % against the first base node's).
+/// `progress(t, t_end)` is called after every integration step with the time reached
+/// and the end of the run, s.
+pub fn simulate(model: &Model, opts: &RunOptions, progress: &mut dyn FnMut(f64, f64)) -> Result<Run, Failure> {
+    let mut prep = prepare(model, opts)?;
+    let t_end = (prep.n_samples - 1) as f64 / prep.fs;
+    let started = std::time::Instant::now();
+    let output = prep.run(&mut |t| progress(t, t_end)).map_err(|e| failed(e.to_string()))?;
+    let wall = started.elapsed().as_secs_f64();
+
+    let mut channels = serde_json::Map::new();
+    let mut lines = vec![];
+    for name in &output.names {
+        let x = output.channel(name).unwrap_or_default();
+        let (rms, peak, crest) = channel_stats(&x);
+        channels.insert(name.clone(), serde_json::json!({ "rms": rms, "peak": peak, "crest_factor": crest }));
+        lines.push(format!("{name:<28} rms {rms:12.5e}  peak {peak:12.5e}  crest {crest:6.2}"));
+    }
+    let mut comfort = serde_json::Map::new();
+    let wk = Weighting::Wk;
+    let base_aw = model
+        .nodes
+        .iter()
+        .find(|n| n.kind == NodeKind::Base)
+        .and_then(|n| output.channel(&format!("{}.a", n.name)))
+        .map(|a| figures(&wk.apply_fft(&a, output.fs), output.fs, 1.0).aw);
+    for n in model.nodes.iter().filter(|n| matches!(n.kind, NodeKind::Mass(_))) {
+        let name = format!("{}.a", n.name);
+        if let Some(a) = output.channel(&name) {
+            let g = figures(&wk.apply_fft(&a, output.fs), output.fs, 1.0);
+            let mut j = figures_json(wk, &g);
+            if let Some(b) = base_aw.filter(|b| *b > 0.0) {
+                j["seat_percent"] = serde_json::json!(100.0 * g.aw / b);
+            }
+            lines.push(format!(
+                "{name:<28} Wk: a_w {:.4} m/s^2, VDV {:.4} m/s^1.75, MTVV {:.4} m/s^2, {}",
+                g.aw,
+                g.vdv,
+                g.mtvv_linear,
+                comfort_reaction(g.aw)
+            ));
+            comfort.insert(name, j);
+        }
+    }
+    let st = &output.stats;
+    let summary = serde_json::json!({
+        "model": model.name,
+        "model_file": model.file,
+        "duration_s": t_end,
+        "fs_hz": output.fs,
+        "samples": output.n_samples(),
+        "solver": {
+            "method": output.method.name(),
+            "rtol": prep.options.rtol,
+            "atol": prep.options.atol,
+            "steps_accepted": st.steps_accepted,
+            "steps_rejected": st.steps_rejected,
+            "rhs_evals": st.rhs_evals,
+            "jacobian_evals": st.jacobian_evals,
+            "lu_decompositions": st.lu_decompositions,
+            "events": st.events,
+            "wall_time_s": wall,
+        },
+        "equilibrium": prep.equilibrium.as_ref().map(|e| serde_json::json!({ "iterations": e.iterations, "residual_n": e.residual })),
+        "channels": channels,
+        "comfort": comfort,
+    });
+    Ok(Run { output, summary, lines })
+}
