@@ -4,9 +4,9 @@ closed forms; and the error surface (exceptions, never a crash)."""
 
 import os
 import pickle
-import shutil
 import subprocess
 import threading
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -145,8 +145,8 @@ def test_linearize_freqresp_equals_exact_frf(model, inputs, outputs, frf_args):
     A, B, C, D = m.linearize(inputs, outputs)
     f = np.logspace(-1, np.log10(40.0), 200)
     w = 2 * np.pi * f
-    with np.testing.suppress_warnings() as sup:
-        sup.filter(scipy.signal.BadCoefficients)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", scipy.signal.BadCoefficients)
         _, h = scipy.signal.freqresp(scipy.signal.StateSpace(A, B, C, D), w)
     direct = np.array([(C @ np.linalg.solve(1j * wi * np.eye(len(A)) - A, B) + D)[0, 0] for wi in w])
     exact = m.frf(frequencies=f, **frf_args)
