@@ -291,26 +291,17 @@ impl Linear<'_> {
     pub fn state_space(&self, inputs: &[StateInput], outputs: &[StateOutput]) -> Result<StateSpace, String> {
         let n = self.a.nrows();
         let names = self.sys.node_names();
-        let mut seen = vec![];
-        for inp in inputs {
-            let node = match *inp {
-                StateInput::BaseDisplacement(k) | StateInput::BaseVelocity(k) | StateInput::BaseAcceleration(k) => {
-                    if !self.sys.is_base(k) {
-                        return Err(format!("input `{}`: not a base node (a base is driven by its motion)", names[k]));
-                    }
-                    k
-                }
-                StateInput::Force(k) => {
-                    if self.sys.mass_state(k).is_none() {
-                        return Err(format!("input `{}.f`: a force input needs a mass node", names[k]));
-                    }
-                    k
-                }
-            };
-            if seen.contains(&(node, matches!(inp, StateInput::Force(_)))) {
+        for (j, inp) in inputs.iter().enumerate() {
+            let (node, force) = Self::driven(inp);
+            if force && self.sys.mass_state(node).is_none() {
+                return Err(format!("input `{}.f`: a force input needs a mass node", names[node]));
+            }
+            if !force && !self.sys.is_base(node) {
+                return Err(format!("input `{}`: not a base node (a base is driven by its motion)", names[node]));
+            }
+            if inputs[..j].iter().any(|i| Self::driven(i) == (node, force)) {
                 return Err(format!("input `{}` given twice", names[node]));
             }
-            seen.push((node, matches!(inp, StateInput::Force(_))));
         }
         // Added states: a base's displacement (velocity and acceleration inputs) and
         // velocity (acceleration inputs).
@@ -332,7 +323,10 @@ impl Linear<'_> {
         }
         let nz = states.len();
         let m = inputs.len();
-        let vars = self.variables(inputs, &added, nz);
+        // (b_x, b_v) of each base input, from the exact Jacobian.
+        let columns: Vec<Option<(Vec<f64>, Vec<f64>)>> =
+            inputs.iter().map(|i| Self::base_of(i).map(|k| self.sys.base_input_columns(self.t, &self.y, k))).collect();
+        let vars = self.variables(inputs, &added, &columns, nz);
         // x' = G p for the model's states, G = [A | b_x b_v per base | e_v / m per force].
         let np = vars.tz.nrows();
         let mut g = DMatrix::zeros(n, np);
@@ -343,8 +337,8 @@ impl Linear<'_> {
                     let (ix, mass) = self.sys.mass_state(k).expect("checked");
                     g[(ix + 1, vars.col[j])] = 1.0 / mass;
                 }
-                StateInput::BaseDisplacement(k) | StateInput::BaseVelocity(k) | StateInput::BaseAcceleration(k) => {
-                    let (bx, bv) = self.sys.base_input_columns(self.t, &self.y, k);
+                StateInput::BaseDisplacement(_) | StateInput::BaseVelocity(_) | StateInput::BaseAcceleration(_) => {
+                    let (bx, bv) = columns[j].as_ref().expect("a base input");
                     for i in 0..n {
                         g[(i, vars.col[j])] = bx[i];
                         g[(i, vars.col[j] + 1)] = bv[i];
@@ -401,6 +395,16 @@ impl Linear<'_> {
         Ok(StateSpace { a, b, c, d, states })
     }
 
+    /// The node an input drives, and whether it is a force.
+    fn driven(i: &StateInput) -> (usize, bool) {
+        match *i {
+            StateInput::BaseDisplacement(k) | StateInput::BaseVelocity(k) | StateInput::BaseAcceleration(k) => {
+                (k, false)
+            }
+            StateInput::Force(k) => (k, true),
+        }
+    }
+
     fn base_of(i: &StateInput) -> Option<usize> {
         match *i {
             StateInput::BaseDisplacement(k) | StateInput::BaseVelocity(k) | StateInput::BaseAcceleration(k) => Some(k),
@@ -422,7 +426,13 @@ impl Linear<'_> {
         }
     }
 
-    fn variables(&self, inputs: &[StateInput], added: &[Option<usize>], nz: usize) -> Variables {
+    fn variables(
+        &self,
+        inputs: &[StateInput],
+        added: &[Option<usize>],
+        columns: &[Option<(Vec<f64>, Vec<f64>)>],
+        nz: usize,
+    ) -> Variables {
         let n = self.a.nrows();
         let mut col = vec![];
         let mut np = n;
@@ -439,11 +449,11 @@ impl Linear<'_> {
             let c = col[j];
             match *inp {
                 StateInput::Force(_) => tu[(c, j)] = 1.0,
-                StateInput::BaseDisplacement(k) => {
+                StateInput::BaseDisplacement(_) => {
                     // X = u, V = u', and y = x + b_v u.
                     tu[(c, j)] = 1.0;
                     td[(c + 1, j)] = 1.0;
-                    let (_, bv) = self.sys.base_input_columns(self.t, &self.y, k);
+                    let (_, bv) = columns[j].as_ref().expect("a base input");
                     for i in 0..n {
                         tu[(i, j)] += bv[i];
                     }

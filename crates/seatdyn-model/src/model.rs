@@ -238,11 +238,18 @@ impl Ctx<'_> {
 impl Model {
     /// Reads a model file.
     pub fn load(path: &Path) -> Result<Model, ModelError> {
+        let (file, text, dir) = Model::read(path)?;
+        Model::parse(&file, &text, &dir)
+    }
+
+    /// A model file's name (for messages), its text, and the folder its relative paths
+    /// are taken from: what [`Model::parse`] takes.
+    pub fn read(path: &Path) -> Result<(String, String, PathBuf), ModelError> {
         let file = path.display().to_string();
         let text = std::fs::read_to_string(path)
             .map_err(|e| ModelError::new(&file, None, None, format!("cannot read the model file: {e}")))?;
         let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-        Model::parse(&file, &text, &dir)
+        Ok((file, text, dir))
     }
 
     /// Parses model text; `file` names it in messages, `dir` resolves record paths.

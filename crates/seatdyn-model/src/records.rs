@@ -97,13 +97,18 @@ pub fn load_columns(path: &Path, time_column: &str, columns: &[&str]) -> Result<
     Ok(Table { t0: t[0], dt, columns: cols })
 }
 
+/// A record needs at least 4 samples (a step, and room for interpolation).
+fn enough_samples(source: &str, n: usize) -> Result<(), ModelError> {
+    if n < 4 {
+        return Err(ModelError::new(source, None, None, format!("a record needs at least 4 samples, found {n}")));
+    }
+    Ok(())
+}
+
 /// The step of a uniformly increasing time column of at least 4 samples (relative
 /// tolerance 1e-6 on each step), or the error naming `source` and `time_column`.
-fn uniform_step(source: &str, time_column: &str, t: &[f64]) -> Result<f64, ModelError> {
-    let file = source;
-    if t.len() < 4 {
-        return Err(ModelError::new(file, None, None, format!("a record needs at least 4 samples, found {}", t.len())));
-    }
+fn uniform_step(file: &str, time_column: &str, t: &[f64]) -> Result<f64, ModelError> {
+    enough_samples(file, t.len())?;
     let dt = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
     if dt.is_nan() || dt <= 0.0 {
         return Err(ModelError::new(file, None, Some(time_column), "time must increase"));
@@ -150,14 +155,7 @@ impl Record {
         if !(fs.is_finite() && fs > 0.0) {
             return Err(ModelError::new(source, None, Some("fs"), format!("must be a finite rate > 0 Hz, found {fs}")));
         }
-        if y.len() < 4 {
-            return Err(ModelError::new(
-                source,
-                None,
-                None,
-                format!("a record needs at least 4 samples, found {}", y.len()),
-            ));
-        }
+        enough_samples(source, y.len())?;
         Record::checked(source, 0.0, 1.0 / fs, y)
     }
 

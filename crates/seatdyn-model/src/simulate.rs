@@ -119,6 +119,11 @@ pub fn prepare(model: &Model, opts: &RunOptions) -> Result<Prepared, ModelError>
     if duration.is_nan() || duration <= 0.0 {
         return Err(ModelError::new("--duration", None, None, format!("must be > 0 s, found {duration}")));
     }
+    for (name, v) in [("--rtol", opts.rtol), ("--atol", opts.atol)] {
+        if let Some(v) = v.filter(|v| v.is_nan() || *v <= 0.0) {
+            return Err(ModelError::new(name, None, None, format!("must be > 0, found {v}")));
+        }
+    }
     let fs = opts.fs.unwrap_or(model.output.fs);
     if fs.is_nan() || fs <= 0.0 {
         return Err(ModelError::new("--fs", None, None, format!("must be > 0 Hz, found {fs}")));
@@ -198,22 +203,22 @@ fn build_track(model: &Model, ex: &Excitation, opts: &RunOptions) -> Result<(Tra
             (s.clone(), d)
         }
         ExcitationSource::Record { file: f, column, time_column, interpolation, scale } => {
+            let loaded;
             let rec = match opts.records.get(&ex.name) {
-                Some(r) => r.clone(),
+                Some(r) => r,
                 None => {
-                    let path = match opts.inputs.get(&ex.name) {
-                        Some(p) => p.clone(),
-                        None => match f {
-                            Some(f) => model.dir.join(f),
-                            None => {
-                                return Err(ModelError::new(file, None, Some(&format!("excitations.{}", ex.name)), format!(
-                                    "this excitation reads a record: give its file with `--input {}=FILE` (a CSV with columns `{time_column},{column}`)",
-                                    ex.name
-                                )))
-                            }
-                        },
+                    let path = match (opts.inputs.get(&ex.name), f) {
+                        (Some(p), _) => p.clone(),
+                        (None, Some(f)) => model.dir.join(f),
+                        (None, None) => {
+                            return Err(ModelError::new(file, None, Some(&format!("excitations.{}", ex.name)), format!(
+                                "this excitation reads a record: give its file with `--input {}=FILE` (a CSV with columns `{time_column},{column}`)",
+                                ex.name
+                            )))
+                        }
                     };
-                    load_column(&path, time_column, column)?
+                    loaded = load_column(&path, time_column, column)?;
+                    &loaded
                 }
             };
             let dur = rec.dt * rec.values.len() as f64;

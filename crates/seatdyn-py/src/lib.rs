@@ -18,7 +18,7 @@ use seatdyn::signal::weighting::Weighting;
 use seatdyn::solve::Method;
 use seatdyn::{bad, Failure};
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// The exception of `seatdyn.errors` for a library failure.
 fn to_py_err(py: Python<'_>, f: Failure) -> PyErr {
@@ -149,14 +149,7 @@ impl PyModel {
     /// Model.load(path) -> Model: reads a model file (TOML).
     #[staticmethod]
     fn load(py: Python<'_>, path: PathBuf) -> PyResult<PyModel> {
-        let file = path.display().to_string();
-        let text = std::fs::read_to_string(&path).map_err(|e| {
-            to_py_err(
-                py,
-                seatdyn::model::ModelError::new(&file, None, None, format!("cannot read the model file: {e}")).into(),
-            )
-        })?;
-        let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        let (file, text, dir) = seatdyn::model::Model::read(&path).map_err(|e| to_py_err(py, e.into()))?;
         PyModel::parse(py, file, text, dir)
     }
 
@@ -540,27 +533,39 @@ fn scipy_only(py: Python<'_>, return_onesided: bool, axis: i64, average: &str, n
     Ok(())
 }
 
+/// Welch settings from scipy's arguments; `window` and `detrend` default to scipy's
+/// 'hann' and 'constant'.
 #[allow(clippy::too_many_arguments)]
 fn config(
     py: Python<'_>,
     fs: f64,
-    window: &Bound<'_, PyAny>,
+    window: Option<&Bound<'_, PyAny>>,
     nperseg: Option<usize>,
     noverlap: Option<usize>,
     nfft: Option<usize>,
-    detrend: &Bound<'_, PyAny>,
+    detrend: Option<&Bound<'_, PyAny>>,
     scaling: &str,
 ) -> PyResult<spectral::WelchConfig> {
-    let detrend = if detrend.is_instance_of::<pyo3::types::PyBool>() {
+    let detrend = match detrend {
+        None => "constant".to_string(),
+        Some(d) => detrend_arg(py, d)?,
+    };
+    let w = match window {
+        None => Window::Hann,
+        Some(w) => window_arg(py, w)?,
+    };
+    spectrum::welch_config(fs, w, nperseg, noverlap, nfft, &detrend, scaling).map_err(|f| to_py_err(py, f))
+}
+
+/// scipy's `detrend`: 'constant', 'linear' or False.
+fn detrend_arg(py: Python<'_>, detrend: &Bound<'_, PyAny>) -> PyResult<String> {
+    if detrend.is_instance_of::<pyo3::types::PyBool>() {
         if detrend.extract::<bool>()? {
             return Err(input_err(py, "detrend=True: give 'constant', 'linear' or False"));
         }
-        "none".to_string()
-    } else {
-        detrend.extract::<String>().map_err(|_| input_err(py, "detrend: expected 'constant', 'linear' or False"))?
-    };
-    let w = window_arg(py, window)?;
-    spectrum::welch_config(fs, w, nperseg, noverlap, nfft, &detrend, scaling).map_err(|f| to_py_err(py, f))
+        return Ok("none".to_string());
+    }
+    detrend.extract::<String>().map_err(|_| input_err(py, "detrend: expected 'constant', 'linear' or False"))
 }
 
 /// welch(x, fs=1.0, window='hann', nperseg=None, noverlap=None, nfft=None,
@@ -585,8 +590,7 @@ fn welch<'py>(
     average: &str,
 ) -> PyResult<RealSpectrum<'py>> {
     scipy_only(py, return_onesided, axis, average, true)?;
-    let (hann, constant) = ("hann".into_pyobject(py)?.into_any(), "constant".into_pyobject(py)?.into_any());
-    let cfg = config(py, fs, window.unwrap_or(&hann), nperseg, noverlap, nfft, detrend.unwrap_or(&constant), scaling)?;
+    let cfg = config(py, fs, window, nperseg, noverlap, nfft, detrend, scaling)?;
     let xa = array1(py, x, "x")?;
     let xs = slice(py, &xa, "x")?;
     let s = compute(py, move || spectral::welch(xs, &cfg).map_err(spectral_err))?;
@@ -616,8 +620,7 @@ fn csd<'py>(
     average: &str,
 ) -> PyResult<ComplexSpectrum<'py>> {
     scipy_only(py, return_onesided, axis, average, true)?;
-    let (hann, constant) = ("hann".into_pyobject(py)?.into_any(), "constant".into_pyobject(py)?.into_any());
-    let cfg = config(py, fs, window.unwrap_or(&hann), nperseg, noverlap, nfft, detrend.unwrap_or(&constant), scaling)?;
+    let cfg = config(py, fs, window, nperseg, noverlap, nfft, detrend, scaling)?;
     let (xa, ya) = (array1(py, x, "x")?, array1(py, y, "y")?);
     let (xs, ys) = (slice(py, &xa, "x")?, slice(py, &ya, "y")?);
     let s = compute(py, move || spectral::csd(xs, ys, &cfg).map_err(spectral_err))?;
@@ -643,9 +646,7 @@ fn coherence<'py>(
     axis: i64,
 ) -> PyResult<RealSpectrum<'py>> {
     scipy_only(py, true, axis, "mean", true)?;
-    let (hann, constant) = ("hann".into_pyobject(py)?.into_any(), "constant".into_pyobject(py)?.into_any());
-    let cfg =
-        config(py, fs, window.unwrap_or(&hann), nperseg, noverlap, nfft, detrend.unwrap_or(&constant), "density")?;
+    let cfg = config(py, fs, window, nperseg, noverlap, nfft, detrend, "density")?;
     let (xa, ya) = (array1(py, x, "x")?, array1(py, y, "y")?);
     let (xs, ys) = (slice(py, &xa, "x")?, slice(py, &ya, "y")?);
     let s = compute(py, move || spectral::coherence(xs, ys, &cfg).map_err(spectral_err))?;
@@ -673,9 +674,7 @@ fn transmissibility<'py>(
     nfft: Option<usize>,
     detrend: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<Complex64>>, Bound<'py, PyArray1<f64>>)> {
-    let (hann, constant) = ("hann".into_pyobject(py)?.into_any(), "constant".into_pyobject(py)?.into_any());
-    let cfg =
-        config(py, fs, window.unwrap_or(&hann), nperseg, noverlap, nfft, detrend.unwrap_or(&constant), "density")?;
+    let cfg = config(py, fs, window, nperseg, noverlap, nfft, detrend, "density")?;
     let (xa, ya) = (array1(py, x, "x")?, array1(py, y, "y")?);
     let (xs, ys) = (slice(py, &xa, "x")?, slice(py, &ya, "y")?);
     let est = estimator.to_string();

@@ -105,11 +105,23 @@ pub fn frequency_response(
     reference: Option<&str>,
     freqs: &[f64],
 ) -> Result<Vec<Complex<f64>>, Failure> {
+    frequency_response_at(model, &equilibrium_state(model)?, input_node, output, kind_name, reference, freqs)
+}
+
+/// [`frequency_response`] about a state already prepared by [`equilibrium_state`].
+pub fn frequency_response_at(
+    model: &Model,
+    prep: &Prepared,
+    input_node: &str,
+    output: Option<&str>,
+    kind_name: &str,
+    reference: Option<&str>,
+    freqs: &[f64],
+) -> Result<Vec<Complex<f64>>, Failure> {
     if let Some(f) = freqs.iter().find(|f| !f.is_finite() || **f < 0.0) {
         return Err(bad(format!("frequencies: each must be a finite number >= 0 Hz, found {f}")));
     }
-    let prep = equilibrium_state(model)?;
-    let inp = input(model, &prep, input_node, "--input")?;
+    let inp = input(model, prep, input_node, "--input")?;
     let k = kind(model, kind_name, reference)?;
     let resp = response(model, output, k)?;
     let lin = Linear::new(&prep.system, 0.0, &prep.start);

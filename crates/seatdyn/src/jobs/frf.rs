@@ -226,6 +226,7 @@ pub fn frf(a: FrfArgs) -> Result<String, Failure> {
         return simulated(&a, &model, &freqs);
     }
     let prep = equilibrium_state(&model)?;
+    // The names are checked before the frequency grid, in the command's argument order.
     linear::input(&model, &prep, &a.input, "--input")?;
     let kind = linear::kind(&model, &a.kind, a.reference.as_deref())?;
     linear::response(&model, a.output.as_deref(), kind)?;
@@ -242,7 +243,15 @@ pub fn frf(a: FrfArgs) -> Result<String, Failure> {
             }
         })
         .collect();
-    let h = linear::frequency_response(&model, &a.input, a.output.as_deref(), &a.kind, a.reference.as_deref(), &freqs)?;
+    let h = linear::frequency_response_at(
+        &model,
+        &prep,
+        &a.input,
+        a.output.as_deref(),
+        &a.kind,
+        a.reference.as_deref(),
+        &freqs,
+    )?;
     let modulus: Vec<f64> = h.iter().map(|c| c.norm()).collect();
     let phase: Vec<f64> = h.iter().map(|c| c.arg().to_degrees()).collect();
     let mut csv = String::from("f,modulus,phase_deg,re,im\n");

@@ -58,13 +58,6 @@ pub fn run(args: SimulateArgs) -> Result<String, Failure> {
             Method::from_name(&m).ok_or_else(|| bad(format!("--method `{m}`: expected dopri5, dop853 or radau5")))?,
         ),
     };
-    for (name, v) in [("--rtol", rtol), ("--atol", atol)] {
-        if let Some(v) = v {
-            if v.is_nan() || v <= 0.0 {
-                return Err(bad(format!("{name} must be > 0, found {v}")));
-            }
-        }
-    }
     let opts = RunOptions { duration, fs, inputs, method, rtol, atol, ..RunOptions::default() };
     std::fs::create_dir_all(&out).map_err(|e| bad(format!("cannot create output folder {}: {e}", out.display())))?;
     let mut progress: Option<Progress> = None;
