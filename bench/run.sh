@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Benchmarks: seatdyn against scipy (solve_ivp, welch, differential_evolution) in the same run,
 # and the FE cushion against the issue goals (no scipy counterpart).
-# usage: bash bench/run.sh        (needs python3 with numpy and scipy; about 25 minutes, 14 of
+# usage: bash bench/run.sh        (needs python3 with numpy and scipy; about 30 minutes, 14 of
 #                                 them scipy's Bouc-Wen differential evolution)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -132,3 +132,10 @@ target/release/fe_bench preload
 target/release/fe_bench dynamic 0.025 60
 st=$(best_of 1 $bin study cushion-dynamic-stiffness --out "$out/study2")
 echo "seatdyn study cushion-dynamic-stiffness ${st} s (2 cores)"
+
+echo
+echo "== the Python module (a venv with the package installed the README's way, plus scipy)"
+venv="$out/venv"
+python3 -m venv "$venv"
+"$venv/bin/python" -m pip install --quiet --disable-pip-version-check ./crates/seatdyn-py scipy
+"$venv/bin/python" bench/python_api.py "$bin"
