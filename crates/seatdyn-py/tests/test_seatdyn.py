@@ -15,21 +15,7 @@ import scipy.signal
 
 import seatdyn
 
-REPO = Path(__file__).resolve().parents[3]
-MODELS = REPO / "models"
-
-
-def seatdyn_binary():
-    """The `seatdyn` binary of this checkout (built by `cargo test` or `cargo build`)."""
-    env = os.environ.get("SEATDYN_BIN")
-    if env:
-        return Path(env)
-    for profile in ("debug", "release"):
-        p = REPO / "target" / profile / "seatdyn"
-        if p.is_file():
-            return p
-    subprocess.run(["cargo", "build", "-p", "seatdyn-cli"], cwd=REPO, check=True)
-    return REPO / "target" / "debug" / "seatdyn"
+from helpers import MODELS, seatdyn_binary
 
 
 def test_simulate_equals_cli_timeseries_bit_for_bit(tmp_path):

@@ -8,6 +8,7 @@
 //! - [`jobs`]: each command as a library function that writes its result folder and
 //!   returns the text the command prints;
 //! - [`studies`]: the seed studies end to end;
+//! - [`sweep`]: design points and one sweep point evaluated (for `seatdyn.sweep`);
 //! - [`objective`], [`rig`]: identification objectives and co-simulation units;
 //! - [`output`], [`report`]: result files, plots and HTML pages.
 //!
@@ -24,6 +25,7 @@ pub mod report;
 pub mod rig;
 pub mod run;
 pub mod studies;
+pub mod sweep;
 
 pub use failure::{bad, failed, Failure};
 pub use seatdyn_dynamics as dynamics;

@@ -15,14 +15,18 @@ from ._seatdyn import (
     Model,
     Run,
     StateSpace,
+    bifurcation,
     coherence,
     comfort,
     csd,
+    lyapunov,
+    poincare,
     transmissibility,
     weighting,
     welch,
 )
 from .errors import InputError, InternalError, ModelError, RunError, SeatdynError
+from .sweep import grid, latin_hypercube, point_seed, sweep
 
 __all__ = [
     "Model",
@@ -34,6 +38,13 @@ __all__ = [
     "transmissibility",
     "weighting",
     "comfort",
+    "lyapunov",
+    "poincare",
+    "bifurcation",
+    "sweep",
+    "grid",
+    "latin_hypercube",
+    "point_seed",
     "SeatdynError",
     "ModelError",
     "InputError",

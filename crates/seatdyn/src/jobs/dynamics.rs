@@ -6,7 +6,7 @@ use crate::output::write_atomic;
 use crate::report::{emit, html_page, Figure, Line};
 use seatdyn_dynamics::classify::{classify, dominant_frequencies, Regime};
 use seatdyn_dynamics::lyapunov::{spectrum, LyapunovSettings};
-use seatdyn_dynamics::orbit::{orbit_diagram, Start};
+use seatdyn_dynamics::orbit::{orbit_diagram, OrbitPoint, Start};
 use seatdyn_dynamics::poincare::{stroboscopic, Integration};
 use seatdyn_dynamics::DynamicsError;
 use seatdyn_model::elements::{FrictionModel, Law};
@@ -18,14 +18,12 @@ use seatdyn_solve::{integrate_switching, OdeSystem, Options, Stats};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-/// Options shared by the three commands.
+/// How a forced response is computed: the forcing period, the transient discarded
+/// and the integration. What the three commands, their Python functions and sweep
+/// tasks share.
 #[cfg_attr(feature = "cli", derive(clap::Args))]
 #[derive(Debug, Clone)]
-pub struct Common {
-    /// Model file (TOML).
-    pub model: PathBuf,
-    #[cfg_attr(feature = "cli", arg(long = "set", value_name = "PATH=VALUE"))]
-    pub set: Vec<String>,
+pub struct Forcing {
     /// Forcing period, s (default: from the model's harmonic excitation).
     #[cfg_attr(feature = "cli", arg(long))]
     pub period: Option<f64>,
@@ -40,6 +38,24 @@ pub struct Common {
     pub rtol: f64,
     #[cfg_attr(feature = "cli", arg(long, default_value_t = 1e-12))]
     pub atol: f64,
+}
+
+impl Default for Forcing {
+    fn default() -> Forcing {
+        Forcing { period: None, transient: 300, method: None, rtol: 1e-9, atol: 1e-12 }
+    }
+}
+
+/// Options shared by the three commands.
+#[cfg_attr(feature = "cli", derive(clap::Args))]
+#[derive(Debug, Clone)]
+pub struct Common {
+    /// Model file (TOML).
+    pub model: PathBuf,
+    #[cfg_attr(feature = "cli", arg(long = "set", value_name = "PATH=VALUE"))]
+    pub set: Vec<String>,
+    #[cfg_attr(feature = "cli", command(flatten))]
+    pub forcing: Forcing,
     /// Output folder.
     #[cfg_attr(feature = "cli", arg(long, default_value = "out"))]
     pub out: PathBuf,
@@ -177,16 +193,16 @@ pub(crate) fn section_tolerance(amplitude: f64, rtol: f64) -> f64 {
     1e-6f64.max(20.0 * rtol) * amplitude
 }
 
-fn integration(c: &Common, model: &Model) -> Result<Integration, Failure> {
-    if c.rtol.is_nan() || c.rtol <= 0.0 || c.atol.is_nan() || c.atol <= 0.0 {
+fn integration(f: &Forcing, model: &Model) -> Result<Integration, Failure> {
+    if f.rtol.is_nan() || f.rtol <= 0.0 || f.atol.is_nan() || f.atol <= 0.0 {
         return Err(bad("--rtol and --atol must be > 0"));
     }
-    let method = match &c.method {
+    let method = match &f.method {
         Some(m) => seatdyn_solve::Method::from_name(m)
             .ok_or_else(|| bad(format!("--method `{m}`: expected dopri5, dop853 or radau5")))?,
         None => model.solver.method,
     };
-    Ok(Integration { method, rtol: c.rtol, atol: c.atol })
+    Ok(Integration { method, rtol: f.rtol, atol: f.atol })
 }
 
 fn write_files(out: &Path, files: &[(&str, Vec<u8>)]) -> Result<(), Failure> {
@@ -206,18 +222,34 @@ fn png(c: &Common, name: &str) -> Option<PathBuf> {
     })
 }
 
-/// Runs `seatdyn lyapunov`.
-pub fn lyapunov(a: LyapunovArgs) -> Result<String, Failure> {
-    let c = &a.common;
-    let model = load(&c.model, &c.set)?;
-    reject_stick_slip(&model)?;
-    let (mut sys, y0, period) = setup(&model, c.period)?;
+/// Lyapunov exponents of a forced model and how their running averages converged.
+pub struct Exponents {
+    /// Forcing period, s.
+    pub period: f64,
+    /// Exponents, 1/s, largest first.
+    pub exponents: Vec<f64>,
+    /// (averaging time s, running exponents 1/s), `history_points` of them.
+    pub history: Vec<(f64, Vec<f64>)>,
+    /// The figures of `lyapunov.json`.
+    pub json: serde_json::Value,
+}
+
+/// The `count` largest Lyapunov exponents (all when `None`) of `model` forced
+/// periodically, averaged over `periods` forcing periods after the transient, with
+/// renormalization once a period.
+pub fn exponents(model: &Model, f: &Forcing, count: Option<usize>, periods: usize) -> Result<Exponents, Failure> {
+    reject_stick_slip(model)?;
+    let (mut sys, y0, period) = setup(model, f.period)?;
     let n = sys.dim();
-    let int = integration(c, &model)?;
+    let int = integration(f, model)?;
+    let count = count.unwrap_or(n);
+    if count == 0 || count > n || periods == 0 {
+        return Err(bad(format!("need 1 <= exponents <= {n} (the state dimension) and periods >= 1")));
+    }
     let s = LyapunovSettings {
-        exponents: a.exponents.unwrap_or(n),
-        transient: c.transient as f64 * period,
-        duration: a.periods as f64 * period,
+        exponents: count,
+        transient: f.transient as f64 * period,
+        duration: periods as f64 * period,
         renormalize: period,
         history_points: 100,
         method: int.method,
@@ -225,18 +257,6 @@ pub fn lyapunov(a: LyapunovArgs) -> Result<String, Failure> {
         atol: int.atol,
     };
     let r = spectrum(&mut sys, 0.0, &y0, &s).map_err(dyn_failure)?;
-    let mut csv = String::from("t_averaged");
-    for i in 0..s.exponents {
-        let _ = write!(csv, ",lambda{}", i + 1);
-    }
-    csv.push('\n');
-    for (t, l) in &r.history {
-        let _ = write!(csv, "{t:e}");
-        for v in l {
-            let _ = write!(csv, ",{v:e}");
-        }
-        csv.push('\n');
-    }
     let json = serde_json::json!({
         "model": model.name,
         "period_s": period,
@@ -247,8 +267,30 @@ pub fn lyapunov(a: LyapunovArgs) -> Result<String, Failure> {
         "transient_s": s.transient,
         "states": sys.state_names(),
     });
+    Ok(Exponents { period, exponents: r.exponents.clone(), history: r.history.clone(), json })
+}
+
+/// Runs `seatdyn lyapunov`.
+pub fn lyapunov(a: LyapunovArgs) -> Result<String, Failure> {
+    let c = &a.common;
+    let model = load(&c.model, &c.set)?;
+    let r = exponents(&model, &c.forcing, a.exponents, a.periods)?;
+    let period = r.period;
+    let count = r.exponents.len();
+    let mut csv = String::from("t_averaged");
+    for i in 0..count {
+        let _ = write!(csv, ",lambda{}", i + 1);
+    }
+    csv.push('\n');
+    for (t, l) in &r.history {
+        let _ = write!(csv, "{t:e}");
+        for v in l {
+            let _ = write!(csv, ",{v:e}");
+        }
+        csv.push('\n');
+    }
     let ts: Vec<f64> = r.history.iter().map(|h| h.0).collect();
-    let curves: Vec<Vec<f64>> = (0..s.exponents.min(6)).map(|i| r.history.iter().map(|h| h.1[i]).collect()).collect();
+    let curves: Vec<Vec<f64>> = (0..count.min(6)).map(|i| r.history.iter().map(|h| h.1[i]).collect()).collect();
     let labels: Vec<String> = (0..curves.len()).map(|i| format!("lambda{}", i + 1)).collect();
     let lines = curves.iter().zip(&labels).map(|(y, l)| Line { label: l, x: &ts, y }).collect();
     let title = format!("{}: Lyapunov exponents, convergence", model.name);
@@ -263,18 +305,19 @@ pub fn lyapunov(a: LyapunovArgs) -> Result<String, Failure> {
         paired: false,
     };
     let svg = emit(&fig, png(c, "lyapunov.png").as_deref())?;
+    let per_period: Vec<f64> = r.exponents.iter().map(|l| l * period).collect();
     let text = format!(
         "{}: forcing period {period:.6} s\nexponents (1/s): {}\nper period: {}\nsum {:.8} 1/s (the mean divergence of the flow)\n",
         model.name,
         r.exponents.iter().map(|v| format!("{v:.5}")).collect::<Vec<_>>().join(", "),
-        r.per_period(period).iter().map(|v| format!("{v:.5}")).collect::<Vec<_>>().join(", "),
-        r.sum()
+        per_period.iter().map(|v| format!("{v:.5}")).collect::<Vec<_>>().join(", "),
+        r.exponents.iter().sum::<f64>()
     );
     write_files(
         &c.out,
         &[
             ("lyapunov.csv", csv.into_bytes()),
-            ("lyapunov.json", serde_json::to_string_pretty(&json).expect("json").into_bytes()),
+            ("lyapunov.json", serde_json::to_string_pretty(&r.json).expect("json").into_bytes()),
             ("lyapunov.svg", svg.clone().into_bytes()),
             ("lyapunov.html", html_page("seatdyn lyapunov", &text, &[svg]).into_bytes()),
         ],
@@ -427,35 +470,67 @@ pub fn diagnosis_figures(
     Ok(figs)
 }
 
+/// A stroboscopic section with its diagnosis.
+pub struct Section {
+    pub diagnosis: Diagnosis,
+    /// Forcing period, s.
+    pub period: f64,
+    /// Names of the state components of each section point.
+    pub states: Vec<String>,
+    /// The figures of `poincare.json`.
+    pub json: serde_json::Value,
+}
+
+/// The stroboscopic section of `model` (`points` forcing periods after the transient,
+/// at `phase` in [0, 1) of the period), observed on `channel` (a mass node or a state),
+/// with its regime label (and the largest Lyapunov exponent when `lyapunov`).
+pub fn section(
+    model: &Model,
+    f: &Forcing,
+    channel: &str,
+    points: usize,
+    phase: f64,
+    lyapunov: bool,
+) -> Result<Section, Failure> {
+    let (mut sys, y0, period) = setup(model, f.period)?;
+    let states = channel_states(&sys, model, channel)?;
+    let int = integration(f, model)?;
+    if !(0.0..1.0).contains(&phase) || points < 2 {
+        return Err(bad("--phase must be in [0, 1) and --points at least 2"));
+    }
+    if lyapunov {
+        reject_stick_slip(model)?;
+    }
+    let d = diagnose(&mut sys, &y0, period, states, f.transient, points, phase, lyapunov, &int)?;
+    let json = serde_json::json!({
+        "model": model.name, "period_s": period, "regime": d.regime.label(),
+        "period_k": match d.regime { Regime::Periodic(k) => Some(k), _ => None },
+        "largest_exponent_per_s": d.exponent,
+        "dominant_frequencies_hz": d.peaks.iter().map(|p| p.0).collect::<Vec<_>>(),
+    });
+    Ok(Section { diagnosis: d, period, states: sys.state_names(), json })
+}
+
 /// Runs `seatdyn poincare`: the stroboscopic section with the four diagnostics (time
 /// history, phase portrait, Poincare map, spectrum) and a regime label.
 pub fn poincare(a: PoincareArgs) -> Result<String, Failure> {
     let c = &a.common;
     let model = load(&c.model, &c.set)?;
-    let (mut sys, y0, period) = setup(&model, c.period)?;
-    let states = channel_states(&sys, &model, &a.channel)?;
-    let int = integration(c, &model)?;
-    if !(0.0..1.0).contains(&a.phase) || a.points < 2 {
-        return Err(bad("--phase must be in [0, 1) and --points at least 2"));
-    }
-    if a.lyapunov {
-        reject_stick_slip(&model)?;
-    }
-    let d = diagnose(&mut sys, &y0, period, states, c.transient, a.points, a.phase, a.lyapunov, &int)?;
-    let names = sys.state_names();
-    let mut csv = format!("period,{}\n", names.join(","));
+    let r = section(&model, &c.forcing, &a.channel, a.points, a.phase, a.lyapunov)?;
+    let (d, period) = (&r.diagnosis, r.period);
+    let mut csv = format!("period,{}\n", r.states.join(","));
     for (j, p) in d.sections.iter().enumerate() {
         let _ = writeln!(csv, "{j},{}", p.iter().map(|v| format!("{v:e}")).collect::<Vec<_>>().join(","));
     }
     if c.png {
         let _ = std::fs::create_dir_all(&c.out);
     }
-    let figs = diagnosis_figures(&d, &a.channel, &model.name, c.png.then_some((c.out.as_path(), "")))?;
+    let figs = diagnosis_figures(d, &a.channel, &model.name, c.png.then_some((c.out.as_path(), "")))?;
     let mut text = format!(
         "{}: forcing period {period:.6} s, {} sections after {} transient periods\nregime: {}",
         model.name,
         a.points,
-        c.transient,
+        c.forcing.transient,
         d.regime.label()
     );
     if let Some(l) = d.exponent {
@@ -467,17 +542,11 @@ pub fn poincare(a: PoincareArgs) -> Result<String, Failure> {
         a.channel,
         d.peaks.iter().map(|(f, a)| format!("{f:.4} Hz ({a:.3e})")).collect::<Vec<_>>().join(", ")
     );
-    let json = serde_json::json!({
-        "model": model.name, "period_s": period, "regime": d.regime.label(),
-        "period_k": match d.regime { Regime::Periodic(k) => Some(k), _ => None },
-        "largest_exponent_per_s": d.exponent,
-        "dominant_frequencies_hz": d.peaks.iter().map(|p| p.0).collect::<Vec<_>>(),
-    });
     write_files(
         &c.out,
         &[
             ("poincare.csv", csv.into_bytes()),
-            ("poincare.json", serde_json::to_string_pretty(&json).expect("json").into_bytes()),
+            ("poincare.json", serde_json::to_string_pretty(&r.json).expect("json").into_bytes()),
             ("poincare.html", html_page("seatdyn poincare", &text, &figs).into_bytes()),
         ],
     )?;
@@ -492,38 +561,61 @@ fn spectrum_line(x: &[f64], fs: f64) -> (Vec<f64>, Vec<f64>) {
     v.into_iter().unzip()
 }
 
-/// Runs `seatdyn bifurcation`.
-pub fn bifurcation(a: BifurcationArgs) -> Result<String, Failure> {
-    let c = &a.common;
-    let model = load(&c.model, &c.set)?;
-    if a.steps < 1 || a.samples < 2 || a.from.is_nan() || a.to.is_nan() {
-        return Err(bad("need --steps >= 1, --samples >= 2 and finite --from/--to"));
+/// A brute-force orbit diagram: the section of the channel at each parameter value.
+pub struct OrbitDiagram {
+    pub orbit: Vec<OrbitPoint>,
+    /// Largest Lyapunov exponent per point, 1/s, when asked for.
+    pub exponents: Vec<Option<f64>>,
+    /// State index of the channel observed.
+    pub index: usize,
+    /// Wall time of the sweep, s.
+    pub seconds: f64,
+    /// The figures of `bifurcation.json`.
+    pub json: serde_json::Value,
+}
+
+/// The orbit diagram of `model` over parameter `param` (in the file's unit for it) at
+/// `values`, sampling `channel` (a mass node or a state) at `samples` sections per
+/// value; `start` is "fresh" (each value from the equilibrium, in parallel),
+/// "continuation" or "forward-backward".
+#[allow(clippy::too_many_arguments)]
+pub fn orbits(
+    model: &Model,
+    f: &Forcing,
+    param: &str,
+    values: &[f64],
+    channel: &str,
+    start: &str,
+    samples: usize,
+    lyapunov: bool,
+) -> Result<OrbitDiagram, Failure> {
+    if values.is_empty() || samples < 2 || values.iter().any(|v| !v.is_finite()) {
+        return Err(bad("need at least one finite parameter value and --samples >= 2"));
     }
-    let start = match a.start.as_str() {
+    let start_kind = match start {
         "fresh" => Start::Fresh,
         "continuation" => Start::Continuation,
         "forward-backward" => Start::ForwardBackward,
         o => return Err(bad(format!("--start `{o}`: expected fresh, continuation or forward-backward"))),
     };
-    if a.lyapunov {
-        reject_stick_slip(&model)?;
+    if lyapunov {
+        reject_stick_slip(model)?;
     }
-    let params: Vec<f64> = (0..=a.steps).map(|i| a.from + (a.to - a.from) * i as f64 / a.steps as f64).collect();
     // Check the path and channel once, with clear messages, before the sweep.
     let mut probe = model.clone();
-    probe.set(&a.param, params[0], None)?;
-    let (sys0, _, _) = setup(&probe, c.period)?;
-    let (ix, _) = channel_states(&sys0, &model, &a.channel)?;
-    let int = integration(c, &model)?;
+    probe.set(param, values[0], None)?;
+    let (sys0, _, _) = setup(&probe, f.period)?;
+    let (ix, _) = channel_states(&sys0, model, channel)?;
+    let int = integration(f, model)?;
     let build = |p: f64| -> Result<(System, Vec<f64>, f64), DynamicsError> {
         let mut m = model.clone();
-        m.set(&a.param, p, None).map_err(|e| DynamicsError::Invalid(e.to_string()))?;
-        setup(&m, c.period).map_err(|f| DynamicsError::Invalid(f.message))
+        m.set(param, p, None).map_err(|e| DynamicsError::Invalid(e.to_string()))?;
+        setup(&m, f.period).map_err(|f| DynamicsError::Invalid(f.message))
     };
     let started = std::time::Instant::now();
-    let orbit = orbit_diagram(&params, build, start, c.transient, a.samples, &int).map_err(dyn_failure)?;
+    let orbit = orbit_diagram(values, build, start_kind, f.transient, samples, &int).map_err(dyn_failure)?;
     // Largest exponents from each point's final section state, in parallel.
-    let lyap: Vec<Option<f64>> = if a.lyapunov {
+    let exponents: Vec<Option<f64>> = if lyapunov {
         use rayon::prelude::*;
         orbit
             .par_iter()
@@ -532,7 +624,7 @@ pub fn bifurcation(a: BifurcationArgs) -> Result<String, Failure> {
                 let s = LyapunovSettings {
                     exponents: 1,
                     transient: 0.0,
-                    duration: a.samples as f64 * period,
+                    duration: samples as f64 * period,
                     renormalize: period,
                     rtol: int.rtol,
                     atol: int.atol,
@@ -545,21 +637,40 @@ pub fn bifurcation(a: BifurcationArgs) -> Result<String, Failure> {
     } else {
         vec![None; orbit.len()]
     };
-    let elapsed = started.elapsed().as_secs_f64();
+    let seconds = started.elapsed().as_secs_f64();
     let amplitude = orbit.iter().flat_map(|o| o.section.iter().map(|s| s[ix].abs())).fold(0.0, f64::max).max(1e-300);
-    let period = forcing_period(&model, c.period)?;
+    let period = forcing_period(model, f.period)?;
+    let regimes: Vec<serde_json::Value> = orbit
+        .iter()
+        .zip(&exponents)
+        .map(|(o, l)| {
+            let xs: Vec<f64> = o.section.iter().map(|s| s[ix]).collect();
+            let regime = classify(&xs, 16, section_tolerance(amplitude, int.rtol), *l, 1e-3 / period);
+            serde_json::json!({ "parameter": o.parameter, "forward": o.forward, "regime": regime.label(), "largest_exponent_per_s": l })
+        })
+        .collect();
+    let json = serde_json::json!({ "model": model.name, "parameter": param, "channel": channel, "period_s": period, "regimes": regimes, "seconds": seconds });
+    Ok(OrbitDiagram { orbit, exponents, index: ix, seconds, json })
+}
+
+/// Runs `seatdyn bifurcation`.
+pub fn bifurcation(a: BifurcationArgs) -> Result<String, Failure> {
+    let c = &a.common;
+    let model = load(&c.model, &c.set)?;
+    if a.steps < 1 || a.samples < 2 || a.from.is_nan() || a.to.is_nan() {
+        return Err(bad("need --steps >= 1, --samples >= 2 and finite --from/--to"));
+    }
+    let params: Vec<f64> = (0..=a.steps).map(|i| a.from + (a.to - a.from) * i as f64 / a.steps as f64).collect();
+    let r = orbits(&model, &c.forcing, &a.param, &params, &a.channel, &a.start, a.samples, a.lyapunov)?;
+    let ix = r.index;
     let mut csv = String::from("parameter,forward,value\n");
-    let mut regimes = vec![];
     let (mut px, mut py) = (vec![], vec![]);
-    for (o, l) in orbit.iter().zip(&lyap) {
-        let xs: Vec<f64> = o.section.iter().map(|s| s[ix]).collect();
-        for v in &xs {
-            let _ = writeln!(csv, "{:e},{},{v:e}", o.parameter, o.forward);
+    for o in &r.orbit {
+        for s in &o.section {
+            let _ = writeln!(csv, "{:e},{},{:e}", o.parameter, o.forward, s[ix]);
             px.push(o.parameter);
-            py.push(*v);
+            py.push(s[ix]);
         }
-        let regime = classify(&xs, 16, section_tolerance(amplitude, int.rtol), *l, 1e-3 / period);
-        regimes.push(serde_json::json!({ "parameter": o.parameter, "forward": o.forward, "regime": regime.label(), "largest_exponent_per_s": l }));
     }
     let title = format!("{}: orbit diagram of {} over {}", model.name, a.channel, a.param);
     let mut figs = vec![emit(
@@ -576,8 +687,8 @@ pub fn bifurcation(a: BifurcationArgs) -> Result<String, Failure> {
         png(c, "bifurcation.png").as_deref(),
     )?];
     if a.lyapunov {
-        let lx: Vec<f64> = orbit.iter().map(|o| o.parameter).collect();
-        let ly: Vec<f64> = lyap.iter().map(|l| l.unwrap_or(f64::NAN)).collect();
+        let lx: Vec<f64> = r.orbit.iter().map(|o| o.parameter).collect();
+        let ly: Vec<f64> = r.exponents.iter().map(|l| l.unwrap_or(f64::NAN)).collect();
         figs.push(emit(
             &Figure {
                 title: "largest Lyapunov exponent",
@@ -593,33 +704,33 @@ pub fn bifurcation(a: BifurcationArgs) -> Result<String, Failure> {
         )?);
     }
     let mut text = format!(
-        "{title}\n{} values from {} to {} ({} start), {} transient + {} sampled periods each, {elapsed:.2} s\n",
+        "{title}\n{} values from {} to {} ({} start), {} transient + {} sampled periods each, {:.2} s\n",
         params.len(),
         a.from,
         a.to,
         a.start,
-        c.transient,
-        a.samples
+        c.forcing.transient,
+        a.samples,
+        r.seconds
     );
     let mut last = String::new();
-    for r in &regimes {
-        let label = r["regime"].as_str().unwrap_or("").to_string();
+    for g in r.json["regimes"].as_array().into_iter().flatten() {
+        let label = g["regime"].as_str().unwrap_or("").to_string();
         if label != last {
             let _ = writeln!(
                 text,
                 "  from {} ({}): {label}",
-                r["parameter"],
-                if r["forward"].as_bool() == Some(true) { "forward" } else { "backward" }
+                g["parameter"],
+                if g["forward"].as_bool() == Some(true) { "forward" } else { "backward" }
             );
             last = label;
         }
     }
-    let json = serde_json::json!({ "model": model.name, "parameter": a.param, "channel": a.channel, "period_s": period, "regimes": regimes, "seconds": elapsed });
     write_files(
         &c.out,
         &[
             ("bifurcation.csv", csv.into_bytes()),
-            ("bifurcation.json", serde_json::to_string_pretty(&json).expect("json").into_bytes()),
+            ("bifurcation.json", serde_json::to_string_pretty(&r.json).expect("json").into_bytes()),
             ("bifurcation.html", html_page("seatdyn bifurcation", &text, &figs).into_bytes()),
         ],
     )?;

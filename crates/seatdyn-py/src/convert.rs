@@ -1,0 +1,107 @@
+//! Conversions between Python / numpy and the library: errors to exceptions, the GIL
+//! released around a computation, array and JSON conversions.
+
+use nalgebra::DMatrix;
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use seatdyn::{bad, Failure};
+
+/// The exception of `seatdyn.errors` for a library failure.
+pub(crate) fn to_py_err(py: Python<'_>, f: Failure) -> PyErr {
+    let made = (|| -> PyResult<PyErr> {
+        let errors = py.import("seatdyn.errors")?;
+        let exc = match (&f.location, f.code) {
+            (Some(loc), _) => errors.getattr("ModelError")?.call1((
+                f.message.clone(),
+                loc.file.clone(),
+                loc.line,
+                loc.field.clone(),
+            ))?,
+            (None, 2) => errors.getattr("InputError")?.call1((f.message.clone(),))?,
+            (None, _) => errors.getattr("RunError")?.call1((f.message.clone(),))?,
+        };
+        Ok(PyErr::from_value(exc))
+    })();
+    made.unwrap_or_else(|e| e)
+}
+
+/// Runs `work` without the GIL; a panic inside it becomes `seatdyn.errors.InternalError`.
+pub(crate) fn compute<T: Send>(py: Python<'_>, work: impl FnOnce() -> Result<T, Failure> + Send) -> PyResult<T> {
+    let r = py.detach(|| std::panic::catch_unwind(std::panic::AssertUnwindSafe(work)));
+    match r {
+        Ok(Ok(v)) => Ok(v),
+        Ok(Err(f)) => Err(to_py_err(py, f)),
+        Err(panic) => {
+            let what = panic
+                .downcast_ref::<String>()
+                .cloned()
+                .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
+                .unwrap_or_else(|| "unknown panic".into());
+            let errors = py.import("seatdyn.errors")?;
+            Err(PyErr::from_value(
+                errors
+                    .getattr("InternalError")?
+                    .call1((format!("internal error (please report it with the input that caused it): {what}"),))?,
+            ))
+        }
+    }
+}
+
+pub(crate) fn input_err(py: Python<'_>, msg: impl Into<String>) -> PyErr {
+    to_py_err(py, bad(msg))
+}
+
+/// A 1-D float64 array as a slice (no copy when it is contiguous), or InputError.
+pub(crate) fn slice<'a>(py: Python<'_>, a: &'a PyReadonlyArray1<'_, f64>, what: &str) -> PyResult<&'a [f64]> {
+    a.as_slice().map_err(|_| input_err(py, format!("{what}: expected a contiguous 1-D float64 array")))
+}
+
+/// An array-like argument as a contiguous 1-D float64 numpy array (numpy converts
+/// lists and other dtypes; a 2-D array is refused with its shape).
+pub(crate) fn array1<'py>(py: Python<'py>, x: &Bound<'py, PyAny>, what: &str) -> PyResult<PyReadonlyArray1<'py, f64>> {
+    let np = py.import("numpy")?;
+    let arr =
+        np.call_method1("ascontiguousarray", (x, "float64")).map_err(|e| input_err(py, format!("{what}: {e}")))?;
+    let ndim: usize = arr.getattr("ndim")?.extract()?;
+    if ndim != 1 {
+        let shape = arr.getattr("shape")?.str()?.to_string();
+        return Err(input_err(py, format!("{what}: expected a 1-D array, found shape {shape}")));
+    }
+    Ok(arr.cast_into::<PyArray1<f64>>()?.readonly())
+}
+
+/// A serde_json value as a Python object (dict, list, float, int, str, bool, None).
+pub(crate) fn json_to_py<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResult<Bound<'py, PyAny>> {
+    Ok(match v {
+        serde_json::Value::Null => py.None().into_bound(py),
+        serde_json::Value::Bool(b) => b.into_pyobject(py)?.to_owned().into_any(),
+        serde_json::Value::Number(n) => match n.as_i64() {
+            Some(i) => i.into_pyobject(py)?.into_any(),
+            None => n.as_f64().unwrap_or(f64::NAN).into_pyobject(py)?.into_any(),
+        },
+        serde_json::Value::String(s) => s.into_pyobject(py)?.into_any(),
+        serde_json::Value::Array(a) => {
+            let l = PyList::empty(py);
+            for x in a {
+                l.append(json_to_py(py, x)?)?;
+            }
+            l.into_any()
+        }
+        serde_json::Value::Object(o) => {
+            let d = PyDict::new(py);
+            for (k, x) in o {
+                d.set_item(k, json_to_py(py, x)?)?;
+            }
+            d.into_any()
+        }
+    })
+}
+
+pub(crate) fn matrix<'py>(py: Python<'py>, m: &DMatrix<f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let rows: Vec<Vec<f64>> = m.row_iter().map(|r| r.iter().copied().collect()).collect();
+    if m.nrows() == 0 {
+        return PyArray1::<f64>::from_vec(py, vec![]).reshape([0, m.ncols()]);
+    }
+    PyArray2::from_vec2(py, &rows).map_err(|e| input_err(py, e.to_string()))
+}

@@ -1,0 +1,126 @@
+//! `seatdyn.lyapunov`, `seatdyn.poincare` and `seatdyn.bifurcation`: the figures of the
+//! CLI's `lyapunov.json`, `poincare.json` and `bifurcation.json`, with the sampled data
+//! as numpy arrays.
+
+use crate::convert::*;
+use crate::model::PyModel;
+use numpy::{PyArray1, PyArray2};
+use pyo3::prelude::*;
+use seatdyn::jobs::dynamics::{self, Forcing};
+
+/// The forcing options every dynamics function takes.
+pub(crate) fn forcing(period: Option<f64>, transient: usize, method: Option<String>, rtol: f64, atol: f64) -> Forcing {
+    Forcing { period, transient, method, rtol, atol }
+}
+
+/// Rows of equal length as a 2-D array (0 x `width` when there are none).
+fn rows<'py>(py: Python<'py>, r: &[Vec<f64>], width: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    matrix(py, &nalgebra::DMatrix::from_fn(r.len(), width, |i, j| r[i][j]))
+}
+
+/// lyapunov(model, exponents=None, periods=1000, period=None, transient=300,
+/// method=None, rtol=1e-9, atol=1e-12) -> dict: the `exponents` largest Lyapunov
+/// exponents (1/s; all when None) of the periodically forced model, averaged over
+/// `periods` forcing periods after `transient` ones: the keys of `seatdyn lyapunov`'s
+/// lyapunov.json, plus `t_averaged` (s) and `history` (running exponents, 1/s, one row
+/// per time).
+#[pyfunction]
+#[pyo3(signature = (model, exponents = None, periods = 1000, period = None, transient = 300, method = None, rtol = 1e-9, atol = 1e-12))]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn lyapunov<'py>(
+    py: Python<'py>,
+    model: &PyModel,
+    exponents: Option<usize>,
+    periods: usize,
+    period: Option<f64>,
+    transient: usize,
+    method: Option<String>,
+    rtol: f64,
+    atol: f64,
+) -> PyResult<Bound<'py, PyAny>> {
+    let (m, f) = (model.inner.clone(), forcing(period, transient, method, rtol, atol));
+    let r = compute(py, move || dynamics::exponents(&m, &f, exponents, periods))?;
+    let d = json_to_py(py, &r.json)?;
+    let t: Vec<f64> = r.history.iter().map(|h| h.0).collect();
+    let h: Vec<Vec<f64>> = r.history.iter().map(|h| h.1.clone()).collect();
+    d.set_item("t_averaged", PyArray1::from_vec(py, t))?;
+    d.set_item("history", rows(py, &h, r.exponents.len())?)?;
+    Ok(d)
+}
+
+/// poincare(model, channel, points=200, phase=0.0, lyapunov=False, period=None,
+/// transient=300, method=None, rtol=1e-9, atol=1e-12) -> dict: the stroboscopic
+/// section (`points` forcing periods after `transient`, at `phase` in [0, 1) of the
+/// period) observed on `channel` (a mass node or a state): the keys of poincare.json
+/// (`regime`, `period_k`, `dominant_frequencies_hz`, ...), plus `sections` (one state
+/// per row, SI), `states` (their names), and `x`, `v` (the channel's displacement, m,
+/// and velocity, m/s, 64 samples a period, from the first section) with `fs` (Hz).
+#[pyfunction]
+#[pyo3(signature = (model, channel, points = 200, phase = 0.0, lyapunov = false, period = None, transient = 300, method = None, rtol = 1e-9, atol = 1e-12))]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn poincare<'py>(
+    py: Python<'py>,
+    model: &PyModel,
+    channel: String,
+    points: usize,
+    phase: f64,
+    lyapunov: bool,
+    period: Option<f64>,
+    transient: usize,
+    method: Option<String>,
+    rtol: f64,
+    atol: f64,
+) -> PyResult<Bound<'py, PyAny>> {
+    let (m, f) = (model.inner.clone(), forcing(period, transient, method, rtol, atol));
+    let s = compute(py, move || dynamics::section(&m, &f, &channel, points, phase, lyapunov))?;
+    let d = json_to_py(py, &s.json)?;
+    d.set_item("sections", rows(py, &s.diagnosis.sections, s.states.len())?)?;
+    d.set_item("states", s.states)?;
+    d.set_item("x", PyArray1::from_vec(py, s.diagnosis.x))?;
+    d.set_item("v", PyArray1::from_vec(py, s.diagnosis.v))?;
+    d.set_item("fs", s.diagnosis.fs)?;
+    Ok(d)
+}
+
+/// bifurcation(model, param, values, channel, start="fresh", samples=100,
+/// lyapunov=False, period=None, transient=300, method=None, rtol=1e-9, atol=1e-12)
+/// -> dict: the brute-force orbit diagram of `channel` over parameter `param` (in the
+/// model file's unit for it) at `values`: the keys of bifurcation.json (`regimes`, one
+/// dict per value), plus the diagram's points as arrays `parameter`, `forward` (False
+/// on the backward leg of "forward-backward") and `value` (the channel's section
+/// values, SI), as bifurcation.csv has them.
+#[pyfunction]
+#[pyo3(signature = (model, param, values, channel, start = "fresh".to_string(), samples = 100, lyapunov = false, period = None, transient = 300, method = None, rtol = 1e-9, atol = 1e-12))]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn bifurcation<'py>(
+    py: Python<'py>,
+    model: &PyModel,
+    param: String,
+    values: &Bound<'py, PyAny>,
+    channel: String,
+    start: String,
+    samples: usize,
+    lyapunov: bool,
+    period: Option<f64>,
+    transient: usize,
+    method: Option<String>,
+    rtol: f64,
+    atol: f64,
+) -> PyResult<Bound<'py, PyAny>> {
+    let values = slice(py, &array1(py, values, "values")?, "values")?.to_vec();
+    let (m, f) = (model.inner.clone(), forcing(period, transient, method, rtol, atol));
+    let r = compute(py, move || dynamics::orbits(&m, &f, &param, &values, &channel, &start, samples, lyapunov))?;
+    let d = json_to_py(py, &r.json)?;
+    let (mut p, mut fwd, mut v) = (vec![], vec![], vec![]);
+    for o in &r.orbit {
+        for s in &o.section {
+            p.push(o.parameter);
+            fwd.push(o.forward);
+            v.push(s[r.index]);
+        }
+    }
+    d.set_item("parameter", PyArray1::from_vec(py, p))?;
+    d.set_item("forward", PyArray1::from_vec(py, fwd))?;
+    d.set_item("value", PyArray1::from_vec(py, v))?;
+    Ok(d)
+}
