@@ -137,5 +137,6 @@ echo
 echo "== the Python module (a venv with the package installed the README's way, plus scipy)"
 venv="$out/venv"
 python3 -m venv "$venv"
-"$venv/bin/python" -m pip install --quiet --disable-pip-version-check ./crates/seatdyn-py scipy
+"$venv/bin/python" -m pip install --quiet --disable-pip-version-check ./crates/seatdyn-py scipy "dask[distributed]"
 "$venv/bin/python" bench/python_api.py "$bin"
+"$venv/bin/python" bench/sweep_dask.py

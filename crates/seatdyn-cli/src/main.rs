@@ -80,14 +80,14 @@ fn main() -> ExitCode {
         Command::Transmissibility(a) => spectrum::transmissibility(a),
         Command::Frf(a) => frf::frf(a),
         Command::Comfort(a) => comfort::comfort(a),
-        Command::Cushion(a) => cushion::cushion(a),
+        Command::Cushion(a) => cushion::cushion(a).map(|f| f.text),
         Command::Lyapunov(a) => dynamics::lyapunov(a),
         Command::Poincare(a) => dynamics::poincare(a),
         Command::Bifurcation(a) => dynamics::bifurcation(a),
-        Command::Identify(a) => identify::identify(a),
-        Command::Validate(a) => validate::validate(a),
+        Command::Identify(a) => identify::identify(a).map(|f| f.text),
+        Command::Validate(a) => validate::validate(a).map(|f| f.text),
         Command::Modes { model, set } => frf::modes(model, &set),
-        Command::Study { name, out, png } => seatdyn::studies::run(&name, &out, png),
+        Command::Study { name, out, png } => seatdyn::studies::run(&name, &out, png).map(|f| f.text),
     };
     match r {
         Ok(text) => {

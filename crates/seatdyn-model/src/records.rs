@@ -97,6 +97,45 @@ pub fn load_columns(path: &Path, time_column: &str, columns: &[&str]) -> Result<
     Ok(Table { t0: t[0], dt, columns: cols })
 }
 
+/// Takes `columns` against `time_column` from a table already in memory (column name
+/// -> samples; `source` names it in errors), with the checks of [`load_columns`]: the
+/// columns exist and have equal lengths, every sample is finite, and time increases
+/// uniformly.
+pub fn table_columns(
+    source: &str,
+    data: &std::collections::BTreeMap<String, Vec<f64>>,
+    time_column: &str,
+    columns: &[&str],
+) -> Result<Table, ModelError> {
+    let names: Vec<&str> = data.keys().map(String::as_str).collect();
+    let get = |c: &str| {
+        data.get(c).ok_or_else(|| {
+            ModelError::new(source, None, Some(c), format!("no column `{c}` (columns: {})", names.join(", ")))
+        })
+    };
+    let t = get(time_column)?;
+    let mut cols = vec![];
+    for c in columns {
+        let x = get(c)?;
+        if x.len() != t.len() {
+            return Err(ModelError::new(
+                source,
+                None,
+                Some(c),
+                format!("{} samples, but the time column `{time_column}` has {}", x.len(), t.len()),
+            ));
+        }
+        cols.push(x.clone());
+    }
+    for (c, x) in std::iter::once((time_column, t)).chain(columns.iter().copied().zip(&cols)) {
+        if let Some(k) = x.iter().position(|v| !v.is_finite()) {
+            return Err(ModelError::new(source, None, Some(c), format!("sample {k} is {}, not a finite number", x[k])));
+        }
+    }
+    let dt = uniform_step(source, time_column, t)?;
+    Ok(Table { t0: t[0], dt, columns: cols })
+}
+
 /// A record needs at least 4 samples (a step, and room for interpolation).
 fn enough_samples(source: &str, n: usize) -> Result<(), ModelError> {
     if n < 4 {

@@ -7,6 +7,7 @@
 
 mod convert;
 mod dynamics;
+mod jobs;
 mod model;
 mod spectral;
 mod sweep;
@@ -29,6 +30,11 @@ fn _seatdyn(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(dynamics::lyapunov, m)?)?;
     m.add_function(wrap_pyfunction!(dynamics::poincare, m)?)?;
     m.add_function(wrap_pyfunction!(dynamics::bifurcation, m)?)?;
+    m.add_function(wrap_pyfunction!(jobs::identify, m)?)?;
+    m.add_function(wrap_pyfunction!(jobs::validate, m)?)?;
+    m.add_function(wrap_pyfunction!(jobs::cushion, m)?)?;
+    m.add_function(wrap_pyfunction!(jobs::study, m)?)?;
+    m.add_function(wrap_pyfunction!(jobs::cushion_case, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::grid, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::latin_hypercube, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::point_seed, m)?)?;

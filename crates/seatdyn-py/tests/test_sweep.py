@@ -27,7 +27,7 @@ def seat():
 
 @pytest.fixture(scope="module")
 def design():
-    return seatdyn.latin_hypercube({"floor.rms": (0.5, 2.0), "cushion.k1": (2.0e4, 6.0e4)}, 60, seed=11)
+    return seatdyn.latin_hypercube({"floor.rms": (0.5, 2.0), "cushion_damper.c": (400.0, 1000.0)}, 60, seed=11)
 
 
 @pytest.fixture(scope="module")

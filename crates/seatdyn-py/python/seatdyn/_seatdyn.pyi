@@ -24,6 +24,8 @@ class Model:
     def parameters(self) -> Dict[str, float]:
         """Every parameter path and its SI value."""
     def copy(self) -> "Model": ...
+    def reseed(self, seed: int) -> int: ...
+    def _point(self, point: Sequence[Tuple[str, float]], index: int, seed: int) -> "Model": ...
     def toml(self) -> str: ...
     def check(self) -> Dict[str, Any]: ...
     def equilibrium(self) -> Dict[str, Any]:
@@ -128,3 +130,81 @@ def comfort(
     tau: float = 1.0,
     reference: Optional[ArrayLike] = None,
 ) -> Dict[str, Any]: ...
+
+Path = Union[str, PathLike]
+Table = Union[Dict[str, ArrayLike], Any]  # a dict of column -> array, or a pandas DataFrame
+
+def lyapunov(
+    model: Model,
+    exponents: Optional[int] = None,
+    periods: int = 1000,
+    period: Optional[float] = None,
+    transient: int = 300,
+    method: Optional[str] = None,
+    rtol: float = 1e-9,
+    atol: float = 1e-12,
+) -> Dict[str, Any]: ...
+def poincare(
+    model: Model,
+    channel: str,
+    points: int = 200,
+    phase: float = 0.0,
+    lyapunov: bool = False,
+    period: Optional[float] = None,
+    transient: int = 300,
+    method: Optional[str] = None,
+    rtol: float = 1e-9,
+    atol: float = 1e-12,
+) -> Dict[str, Any]: ...
+def bifurcation(
+    model: Model,
+    param: str,
+    values: ArrayLike,
+    channel: str,
+    start: str = "fresh",
+    samples: int = 100,
+    lyapunov: bool = False,
+    period: Optional[float] = None,
+    transient: int = 300,
+    method: Optional[str] = None,
+    rtol: float = 1e-9,
+    atol: float = 1e-12,
+) -> Dict[str, Any]: ...
+def identify(
+    file: Path, out: Path = "out/identify", resume: bool = False, png: bool = False, tables: Optional[Dict[str, Table]] = None
+) -> Dict[str, Any]: ...
+def validate(
+    file: Path, params: Path, out: Path = "out/validate", png: bool = False, tables: Optional[Dict[str, Table]] = None
+) -> Dict[str, Any]: ...
+def cushion(
+    file: Path,
+    deflection_unit: str,
+    force_unit: str,
+    deflection: str = "deflection",
+    force: str = "force",
+    time: Optional[str] = None,
+    frequency: Optional[float] = None,
+    preload: Optional[float] = None,
+    fit: Sequence[str] = (),
+    monotonic: bool = False,
+    coefficient_units: Optional[str] = None,
+    static_deflection: Optional[float] = None,
+    thickness: Optional[float] = None,
+    area: Optional[float] = None,
+    out: Path = "out",
+    png: bool = False,
+) -> Dict[str, Any]: ...
+def study(name: str, out: Path = "out", png: bool = False) -> Dict[str, Any]: ...
+def cushion_case(study: str, preload: float, magnitude: float) -> Dict[str, Any]: ...
+def grid(factors: Sequence[Tuple[str, Sequence[float]]]) -> List[List[Tuple[str, float]]]: ...
+def latin_hypercube(bounds: Sequence[Tuple[str, float, float]], n: int, seed: int = 0) -> List[List[Tuple[str, float]]]: ...
+def point_seed(seed: int, index: int) -> int: ...
+def _check_task(name: str, options: Optional[Dict[str, Any]] = None) -> None: ...
+def _evaluate(
+    model: Model,
+    points: Sequence[Sequence[Tuple[str, float]]],
+    indices: Sequence[int],
+    seed: int,
+    name: str,
+    options: Optional[Dict[str, Any]] = None,
+) -> List[Union[Dict[str, Any], BaseException]]: ...

@@ -74,7 +74,10 @@ def _run_chunk(model, points, indices, seed, task, options, on_error):
         out = []
         for p, i in zip(points, indices):
             try:
-                value = task(model._point(list(p.items()), i, seed), **(options or {}))
+                if model is None:
+                    value = task(dict(p), **(options or {}))
+                else:
+                    value = task(model._point(list(p.items()), i, seed), **(options or {}))
                 if not isinstance(value, Mapping):
                     value = {"value": value}
                 out.append((i, dict(value), None))
@@ -123,7 +126,10 @@ def sweep(
       (Hz) and ``largest_exponent`` (1/s) with ``lyapunov=True``.
     - a callable ``f(model, **options)`` receiving the point's ``Model`` and returning
       a dict of figures (or one value, column ``value``); it must be picklable (a
-      module-level function) to run on a Dask cluster.
+      module-level function) to run on a Dask cluster. With ``model=None`` the
+      callable receives the point itself, ``f(point_dict, **options)``: a sweep over
+      something other than one model file, such as study 2's FE cases
+      (``seatdyn.cushion_case``).
 
     Every point's random excitations are reseeded from ``point_seed(seed, index)``,
     so a Monte-Carlo sweep draws a new excitation per point and the same numbers on
@@ -141,8 +147,10 @@ def sweep(
 
     if on_error not in ("raise", "record"):
         raise InputError(f"on_error `{on_error}`: expected 'raise' or 'record'")
-    if not isinstance(model, _seatdyn.Model):
-        raise InputError(f"model: expected a seatdyn.Model, found {type(model).__name__}")
+    if model is None and not callable(task):
+        raise InputError("model=None needs a callable task (it receives each point as a dict)")
+    if model is not None and not isinstance(model, _seatdyn.Model):
+        raise InputError(f"model: expected a seatdyn.Model or None, found {type(model).__name__}")
     options = dict(options or {})
     if isinstance(task, str):
         _seatdyn._check_task(task, options)

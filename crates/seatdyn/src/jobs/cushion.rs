@@ -2,7 +2,7 @@
 //! static deflection, polynomial and hyperfoam fits, dynamic-loop figures, ISO 2439 and
 //! ISO 3386-1 figures).
 
-use super::{bad, failed, Failure};
+use super::{bad, failed, Failure, Findings};
 use crate::output::write_atomic;
 use crate::report::{emit, html_page, Figure, Line};
 use seatdyn_model::cushion::{
@@ -68,7 +68,7 @@ pub struct CushionArgs {
 }
 
 /// Runs `seatdyn cushion`.
-pub fn cushion(a: CushionArgs) -> Result<String, Failure> {
+pub fn cushion(a: CushionArgs) -> Result<Findings, Failure> {
     let kx = unit_factor(&a.deflection_unit, Dim::LENGTH).map_err(|m| bad(format!("--deflection-unit: {m}")))?;
     let kf = unit_factor(&a.force_unit, Dim::FORCE).map_err(|m| bad(format!("--force-unit: {m}")))?;
     let cols = [a.deflection.as_str(), a.force.as_str()];
@@ -314,5 +314,5 @@ pub fn cushion(a: CushionArgs) -> Result<String, Failure> {
         let p = a.out.join(&name);
         write_atomic(&p, &bytes).map_err(|e| failed(format!("cannot write {}: {e}", p.display())))?;
     }
-    Ok(text)
+    Ok(Findings { text, figures: json })
 }

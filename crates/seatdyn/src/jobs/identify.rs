@@ -56,8 +56,10 @@
 //! ```
 
 use super::identifiability_report::{identifiability_json, identifiability_text};
-use super::records::{apply_fixed, band, overlay, read_records, simulate, simulate_with, PsdSpec, Record};
-use super::{bad, failed, read_source, Failure};
+use super::records::{
+    apply_fixed, band, overlay, read_records, simulate, simulate_with, PsdSpec, Record, Sources, Tables,
+};
+use super::{bad, failed, read_source, Failure, Findings};
 use crate::objective::Metric;
 use crate::output::write_atomic;
 use crate::report::{emit, html_page, Figure, Line};
@@ -89,6 +91,9 @@ pub struct IdentifyArgs {
     /// Also write the figures as PNG (convergence.png, fit-N.png).
     #[cfg_attr(feature = "cli", arg(long))]
     pub png: bool,
+    /// Records in memory, by the `file` name the identification file gives them.
+    #[cfg_attr(feature = "cli", arg(skip))]
+    pub tables: Tables,
 }
 
 /// The optimizer and its settings (`[identify] optimizer`).
@@ -127,7 +132,7 @@ const MIGA_KEYS: [&str; 9] = [
 ];
 
 /// Runs `seatdyn identify`.
-pub fn identify(a: IdentifyArgs) -> Result<String, Failure> {
+pub fn identify(a: IdentifyArgs) -> Result<Findings, Failure> {
     let (src, dir) = read_source(&a.file, "identification file")?;
     let fname = src.file.clone();
     let root = src.root();
@@ -311,7 +316,15 @@ pub fn identify(a: IdentifyArgs) -> Result<String, Failure> {
     });
     let tr_spec =
         (tr_weight > 0.0).then_some(PsdSpec { band: tr_band, nperseg: psd_nperseg, overlap: psd_overlap, log: true });
-    let records = read_records(&root, "records", &dir, &fname, &model, psd_spec.as_ref(), tr_spec.as_ref())?;
+    let records = read_records(
+        &Sources { dir: &dir, tables: &a.tables },
+        &root,
+        "records",
+        &fname,
+        &model,
+        psd_spec.as_ref(),
+        tr_spec.as_ref(),
+    )?;
     // Check every record once with the starting values, for clear messages.
     let mid: Vec<f64> = space.from_unit(&vec![0.5; space.dim()]);
     for r in &records {
@@ -497,7 +510,7 @@ pub fn identify(a: IdentifyArgs) -> Result<String, Failure> {
         let p = a.out.join(name);
         write_atomic(&p, &bytes).map_err(|e| failed(format!("cannot write {}: {e}", p.display())))?;
     }
-    Ok(text)
+    Ok(Findings { text, figures: json })
 }
 
 /// The `[identify]` settings of Levenberg–Marquardt. The default finite-difference

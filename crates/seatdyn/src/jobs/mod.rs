@@ -12,12 +12,21 @@ pub mod frf;
 mod identifiability_report;
 pub mod identify;
 pub mod inspect;
-pub(crate) mod records;
+pub mod records;
 pub mod simulate;
 pub mod spectrum;
 pub mod validate;
 
 pub use crate::failure::{bad, failed, Failure};
+
+/// What a job that fits, checks or studies gives back: the text the command prints
+/// and the figures of the main JSON file it wrote (`result.json`, `validation.json`,
+/// `cushion.json`, a study's `summary.json`), for callers that go on with them.
+#[derive(Debug, Clone)]
+pub struct Findings {
+    pub text: String,
+    pub figures: serde_json::Value,
+}
 use seatdyn_model::doc::Source;
 use seatdyn_model::Model;
 use std::path::{Path, PathBuf};

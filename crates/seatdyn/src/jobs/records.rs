@@ -7,7 +7,7 @@ use crate::objective::{PsdMisfit, TransmissibilityMisfit};
 use crate::report::{emit, Figure, Line};
 use seatdyn_model::doc::Reader;
 use seatdyn_model::model::ExcitationSource;
-use seatdyn_model::records::load_columns;
+use seatdyn_model::records::{load_columns, table_columns};
 use seatdyn_model::simulate::{excitation_track, prepare, RunOptions};
 use seatdyn_model::units::Dim;
 use seatdyn_model::Model;
@@ -16,6 +16,18 @@ use seatdyn_signal::spectral::WelchConfig;
 use seatdyn_signal::{Signal, Track};
 use std::collections::BTreeMap;
 use std::path::Path;
+
+/// Records held in memory instead of CSV files: a `[[records]]` entry whose `file`
+/// is a key here reads its columns (name -> samples) from this table (the Python
+/// module's numpy arrays).
+pub type Tables = BTreeMap<String, BTreeMap<String, Vec<f64>>>;
+
+/// Where records are read from: tables in memory first, else CSV files relative to
+/// `dir` (the identification file's folder).
+pub(crate) struct Sources<'a> {
+    pub(crate) dir: &'a Path,
+    pub(crate) tables: &'a Tables,
+}
 
 /// The PSD comparison settings (`psd_band`, `psd_nperseg`, `psd_overlap`,
 /// `psd_scale` of `[identify]`).
@@ -87,9 +99,9 @@ pub(crate) fn simulate_with(paths: &[String], x: &[f64], rec: &Record, rtol: Opt
 /// output when `psd` is given and its transmissibility from the input when
 /// `transmissibility` is (its `log` flag is not used).
 pub(crate) fn read_records(
+    from: &Sources,
     root: &Reader,
     key: &str,
-    dir: &Path,
     fname: &str,
     model: &Model,
     psd: Option<&PsdSpec>,
@@ -97,10 +109,14 @@ pub(crate) fn read_records(
 ) -> Result<Vec<Record>, Failure> {
     let mut records = vec![];
     for (i, r) in root.tables(key)?.iter().enumerate() {
-        let file = dir.join(r.req_string("file")?);
+        let name = r.req_string("file")?;
         let (input, measured) = (r.req_string("input")?, r.req_string("measured")?);
         let tcol = r.string("time_column")?.unwrap_or_else(|| "t".into());
-        let tab = load_columns(&file, &tcol, &[input.as_str(), measured.as_str()])?;
+        let wanted = [input.as_str(), measured.as_str()];
+        let tab = match from.tables.get(&name) {
+            Some(t) => table_columns(&format!("table `{name}`"), t, &tcol, &wanted)?,
+            None => load_columns(&from.dir.join(&name), &tcol, &wanted)?,
+        };
         let n = tab.columns[0].len();
         // The window is in the record's own time (its time column); the run starts at
         // the record's first sample.

@@ -11,8 +11,8 @@
 //! `set` table for a load case) or, without any, its `[[records]]`. BEST is a TOML file
 //! of `"path" = value` lines (the `best.toml` that `seatdyn identify` writes).
 
-use super::records::{apply_fixed, band, overlay, read_records, simulate};
-use super::{bad, failed, read_source, Failure};
+use super::records::{apply_fixed, band, overlay, read_records, simulate, Sources, Tables};
+use super::{bad, failed, read_source, Failure, Findings};
 use crate::output::write_atomic;
 use crate::report::{emit, html_page, Figure, Line};
 use seatdyn_model::units::Dim;
@@ -36,6 +36,9 @@ pub struct ValidateArgs {
     /// Also write the figures as PNG.
     #[cfg_attr(feature = "cli", arg(long))]
     pub png: bool,
+    /// Records in memory, by the `file` name the identification file gives them.
+    #[cfg_attr(feature = "cli", arg(skip))]
+    pub tables: Tables,
 }
 
 /// The deviations of one record.
@@ -59,7 +62,7 @@ fn peak(x: &[f64]) -> f64 {
 }
 
 /// Runs `seatdyn validate`.
-pub fn validate(a: ValidateArgs) -> Result<String, Failure> {
+pub fn validate(a: ValidateArgs) -> Result<Findings, Failure> {
     let (src, dir) = read_source(&a.file, "validation file")?;
     let fname = src.file.clone();
     let root = src.root();
@@ -84,7 +87,7 @@ pub fn validate(a: ValidateArgs) -> Result<String, Failure> {
         return Err(id.err("psd_overlap", "psd_overlap must be in [0, 1) and psd_nperseg >= 8").into());
     }
     let key = if root.tables("validation")?.is_empty() { "records" } else { "validation" };
-    let records = read_records(&root, key, &dir, &fname, &model, None, None)?;
+    let records = read_records(&Sources { dir: &dir, tables: &a.tables }, &root, key, &fname, &model, None, None)?;
 
     let mut text =
         format!("{fname}: validation of {} on {} record(s) ([[{key}]])\n", a.params.display(), records.len());
@@ -208,5 +211,5 @@ pub fn validate(a: ValidateArgs) -> Result<String, Failure> {
         let p = a.out.join(name);
         write_atomic(&p, bytes).map_err(|e| failed(format!("cannot write {}: {e}", p.display())))?;
     }
-    Ok(text)
+    Ok(Findings { text, figures: json })
 }

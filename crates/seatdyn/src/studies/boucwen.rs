@@ -8,6 +8,7 @@
 use super::synthetic::{noisy_records, records_block, Case, Channels, Noise};
 use super::{fitted, need, output_folder, study_model, write_file, StudyModel};
 use crate::jobs::identify::{identify, IdentifyArgs};
+use crate::jobs::Findings;
 use crate::jobs::{bad, failed, read_source, Failure};
 use crate::report::html_page;
 use rand::{Rng, SeedableRng};
@@ -59,7 +60,7 @@ fn test_rmse(model: &Model, excitation: &str, output: &str, data: &Path, out: &P
 }
 
 /// Runs the study described by `file`, writing everything into `out`.
-pub fn run(file: &Path, out: &Path, png: bool) -> Result<String, Failure> {
+pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
     let started = std::time::Instant::now();
     let (src, dir) = read_source(file, "study file")?;
     let fname = src.file.clone();
@@ -134,9 +135,15 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<String, Failure> {
     let id_file = out.join("identify.toml");
     write_file(&id_file, id.as_bytes())?;
     let fit_started = std::time::Instant::now();
-    let log = identify(IdentifyArgs { file: id_file, out: out.join("identify"), resume: false, png })?;
+    let found = identify(IdentifyArgs {
+        file: id_file,
+        out: out.join("identify"),
+        resume: false,
+        png,
+        tables: Default::default(),
+    })?;
     let fit_seconds = fit_started.elapsed().as_secs_f64();
-    let (_, values, result) = fitted(&out.join("identify"))?;
+    let (_, values, result) = fitted(&found);
     // 4. Test sets: the fitted model and the true one.
     let mut fitted = truth.clone();
     for (p, v) in paths.iter().zip(&values) {
@@ -187,5 +194,5 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<String, Failure> {
     write_file(&out.join("summary.json"), serde_json::to_string_pretty(&summary).expect("json").as_bytes())?;
     write_file(&out.join("report.txt"), text.as_bytes())?;
     write_file(&out.join("report.html"), html_page(&title, &text, &[]).as_bytes())?;
-    Ok(log + &text)
+    Ok(Findings { text: found.text + &text, figures: summary })
 }

@@ -6,9 +6,10 @@
 //! the seat's response is made from it by `synthetic::noisy_records`.
 
 use super::synthetic::{identification_text, noisy_records, records_block, Case, Channels, Noise};
-use super::{need, output_folder, read_json, study_model, write_file, StudyModel};
+use super::{need, output_folder, study_model, write_file, StudyModel};
 use crate::jobs::identify::{identify, IdentifyArgs};
 use crate::jobs::validate::{validate, ValidateArgs};
+use crate::jobs::Findings;
 use crate::jobs::{bad, read_source, Failure};
 use crate::report::html_page;
 use seatdyn_model::road::{road_signal, Vehicle};
@@ -28,7 +29,7 @@ fn laden_vehicle(text: &str, node: &str, mass: f64) -> Result<String, String> {
 }
 
 /// Runs the study described by `file`, writing everything into `out`.
-pub fn run(file: &Path, out: &Path, png: bool) -> Result<String, Failure> {
+pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
     let started = std::time::Instant::now();
     let (src, dir) = read_source(file, "study file")?;
     let fname = src.file.clone();
@@ -90,18 +91,24 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<String, Failure> {
     let id_file = out.join("identify.toml");
     write_file(&id_file, id_text.as_bytes())?;
     let fit_started = std::time::Instant::now();
-    let mut log = identify(IdentifyArgs { file: id_file.clone(), out: out.join("identify"), resume: false, png })?;
+    let found = identify(IdentifyArgs {
+        file: id_file.clone(),
+        out: out.join("identify"),
+        resume: false,
+        png,
+        tables: Default::default(),
+    })?;
     let fit_seconds = fit_started.elapsed().as_secs_f64();
-    log += &validate(ValidateArgs {
+    let checked = validate(ValidateArgs {
         file: id_file,
         params: out.join("identify/best.toml"),
         out: out.join("validate"),
         png,
+        tables: Default::default(),
     })?;
 
     // 4. The report: true against fitted values, intervals, validation deviations.
-    let result = read_json(&out.join("identify/result.json"))?;
-    let validation = read_json(&out.join("validate/validation.json"))?;
+    let (result, validation) = (&found.figures, &checked.figures);
     let truth: std::collections::BTreeMap<String, f64> = seat.param_list().into_iter().collect();
     let mut text = format!("{title}\n\n");
     let _ = writeln!(
@@ -163,5 +170,5 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<String, Failure> {
     write_file(&out.join("summary.json"), serde_json::to_string_pretty(&summary).expect("json").as_bytes())?;
     write_file(&out.join("report.txt"), text.as_bytes())?;
     write_file(&out.join("report.html"), html_page(&title, &text, &[]).as_bytes())?;
-    Ok(log + &text)
+    Ok(Findings { text: found.text.clone() + &checked.text + &text, figures: summary })
 }

@@ -80,11 +80,17 @@ pub fn run(
     let file = out.join("identify.toml");
     write_file(&file, text.as_bytes())?;
     let started = std::time::Instant::now();
-    let log = identify(IdentifyArgs { file: file.clone(), out: out.join("fit"), resume: false, png: false })?;
+    let found = identify(IdentifyArgs {
+        file: file.clone(),
+        out: out.join("fit"),
+        resume: false,
+        png: false,
+        tables: Default::default(),
+    })?;
     let seconds = started.elapsed().as_secs_f64();
 
     // The fitted loops against the measured ones, and the parameter table.
-    let (paths, x, json) = fitted(&out.join("fit"))?;
+    let (paths, x, json) = fitted(&found);
     // The same records read for the force and for the cushion's extension (both nodes
     // are prescribed: the extension does not depend on the fitted law).
     let stroke_ch = Channels { output: &stroke, ..ch };
@@ -175,5 +181,5 @@ pub fn run(
         "per_record": json["per_record"],
     });
     write_file(&out.join("summary.json"), serde_json::to_string_pretty(&summary).expect("json").as_bytes())?;
-    Ok((s, svg, log))
+    Ok((s, svg, found.text))
 }

@@ -5,6 +5,7 @@
 //! `K(f) = G_xF / G_xx` (indenter force over platform displacement) with coherence.
 //! The report plots modulus and phase per preload and per magnitude (Figures 2, 3, 7).
 
+use crate::jobs::Findings;
 use crate::jobs::{bad, failed, read_source, Failure};
 use crate::output::write_atomic;
 use crate::report::{emit, html_page, Figure, Line};
@@ -351,8 +352,45 @@ struct Study {
     block: Option<Block>,
 }
 
+/// The figures of one case, as `summary.json` lists them.
+fn case_json(r: &CaseResult) -> serde_json::Value {
+    serde_json::json!({
+        "preload_n": r.case.preload,
+        "magnitude_ms2": r.case.magnitude,
+        "static_deflection_m": r.deflection,
+        "seconds": r.seconds,
+        "assembly_s": r.assembly_s,
+        "solve_s": r.solve_s,
+        "newton_iterations": r.newton_iterations,
+        "factorizations": r.factorizations,
+        "max_coupling_error_n": r.coupling.iter().skip(1).fold(0.0f64, |m, &e| m.max(e)),
+        "frequencies_hz": r.f,
+        "modulus_n_per_m": r.modulus,
+        "phase_deg": r.phase,
+        "coherence": r.coherence,
+    })
+}
+
+/// One case of the study file `file` run on its own: the indenter rig on the FE
+/// cushion at `preload` N and platform magnitude `magnitude` m/s^2 r.m.s., with the
+/// figures `summary.json` gives each case (dynamic stiffness modulus in N/m, phase in
+/// degrees and coherence over `frequencies_hz`, static deflection in m). What a sweep
+/// distributes, one case per task.
+pub fn study_case(file: &Path, preload: f64, magnitude: f64) -> Result<serde_json::Value, Failure> {
+    if !(preload.is_finite() && preload > 0.0 && magnitude.is_finite() && magnitude > 0.0) {
+        return Err(bad(format!(
+            "a case needs a preload > 0 N and a magnitude > 0 m/s^2, found {preload} N, {magnitude} m/s^2"
+        )));
+    }
+    let (src, dir) = read_source(file, "study file")?;
+    let study = read_study(&src.root(), &dir, &src.file)?;
+    let r = run_case(&study.setup, Case { preload, magnitude })
+        .map_err(|e| failed(format!("case {preload} N, {magnitude} m/s^2: {e}")))?;
+    Ok(case_json(&r))
+}
+
 /// Runs the study described by `file`, writing its report into `out`.
-pub fn run(file: &Path, out: &Path, png: bool) -> Result<String, Failure> {
+pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
     let started = std::time::Instant::now();
     let (src, dir) = read_source(file, "study file")?;
     let fname = src.file.clone();
@@ -396,7 +434,8 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<String, Failure> {
         (Some(cfg), Some(block)) => Some(calibrate(setup, cfg, block, &results)?),
         _ => None,
     };
-    write_outputs(setup, &results, fit.as_ref(), title, out, png, started.elapsed().as_secs_f64())
+    let figures = write_outputs(setup, &results, fit.as_ref(), title, out, png, started.elapsed().as_secs_f64())?;
+    Ok(Findings { text: String::new(), figures })
 }
 
 /// Everything a case's result depends on, as text: a cached result is reused only when
@@ -598,7 +637,7 @@ fn write_outputs(
     out: &Path,
     png: bool,
     seconds: f64,
-) -> Result<String, Failure> {
+) -> Result<serde_json::Value, Failure> {
     let io = |p: &Path| {
         let name = p.display().to_string();
         move |e: std::io::Error| failed(format!("{name}: {e}"))
@@ -870,17 +909,7 @@ fn write_outputs(
         "elements": q.elements,
         "nodes": q.nodes,
         "seconds": seconds,
-        "cases": results.iter().map(|r| serde_json::json!({
-            "preload_n": r.case.preload,
-            "magnitude_ms2": r.case.magnitude,
-            "static_deflection_m": r.deflection,
-            "seconds": r.seconds,
-            "assembly_s": r.assembly_s,
-            "solve_s": r.solve_s,
-            "newton_iterations": r.newton_iterations,
-            "factorizations": r.factorizations,
-            "max_coupling_error_n": r.coupling.iter().skip(1).fold(0.0f64, |m, &e| m.max(e)),
-        })).collect::<Vec<_>>(),
+        "cases": results.iter().map(case_json).collect::<Vec<_>>(),
         "fit": fit.map(|f| serde_json::json!({
             "initial": f.initial, "fitted": f.fitted, "target_parameters": f.truth, "misfit": f.cost, "evaluations": f.evaluations,
         })),
@@ -888,5 +917,5 @@ fn write_outputs(
     let p = out.join("summary.json");
     write_atomic(&p, serde_json::to_string_pretty(&json).unwrap_or_default().as_bytes()).map_err(io(&p))?;
     eprintln!("wrote {}", out.join("report.html").display());
-    Ok(String::new())
+    Ok(json)
 }

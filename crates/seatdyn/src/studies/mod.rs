@@ -11,6 +11,7 @@ pub mod suspension_calibration;
 pub mod suspension_seat;
 pub mod synthetic;
 
+use crate::jobs::Findings;
 use crate::jobs::{bad, failed, Failure};
 use seatdyn_model::doc::Reader;
 use std::path::{Path, PathBuf};
@@ -71,23 +72,18 @@ pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
     crate::output::write_atomic(path, bytes).map_err(|e| failed(format!("cannot write {}: {e}", path.display())))
 }
 
-/// A JSON file that a command the study ran has written.
-pub fn read_json(path: &Path) -> Result<serde_json::Value, Failure> {
-    let text = std::fs::read_to_string(path).map_err(|e| bad(format!("{}: {e}", path.display())))?;
-    serde_json::from_str(&text).map_err(|e| bad(format!("{}: {e}", path.display())))
-}
-
-/// The fitted parameters in an identification's output folder: their paths, values and
-/// the whole `result.json`.
-pub fn fitted(dir: &Path) -> Result<(Vec<String>, Vec<f64>, serde_json::Value), Failure> {
-    let v = read_json(&dir.join("result.json"))?;
+/// The fitted parameters of an identification: their paths, values and the whole
+/// figures of its `result.json`.
+pub fn fitted(found: &Findings) -> (Vec<String>, Vec<f64>, serde_json::Value) {
+    let v = &found.figures;
     let paths = v["parameters"].as_array().into_iter().flatten().map(|s| s.as_str().unwrap_or("").to_string());
     let values = v["values"].as_array().into_iter().flatten().map(|x| x.as_f64().unwrap_or(f64::NAN));
-    Ok((paths.collect(), values.collect(), v))
+    (paths.collect(), values.collect(), v.clone())
 }
 
-/// Runs the study named by its file.
-pub fn run(name: &str, out: &Path, png: bool) -> Result<String, Failure> {
+/// Runs the study named by its file: the report text and the figures of its
+/// `summary.json`.
+pub fn run(name: &str, out: &Path, png: bool) -> Result<Findings, Failure> {
     let file = locate(name)?;
     let stem = file.file_stem().and_then(|s| s.to_str()).unwrap_or("");
     match stem {

@@ -7,6 +7,7 @@
 //! source's cascade).
 
 use crate::jobs::dynamics::{channel_states, diagnose, diagnosis_figures, dyn_failure, setup};
+use crate::jobs::Findings;
 use crate::jobs::{bad, failed, read_source, Failure};
 use crate::output::write_atomic;
 use crate::report::{emit, html_page, Figure, Line};
@@ -55,7 +56,7 @@ fn label(points: &[f64], rtol: f64) -> String {
 }
 
 /// Runs the study described by `file`, writing its report into `out`.
-pub fn run(file: &Path, out: &Path, png: bool) -> Result<String, Failure> {
+pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
     let started = std::time::Instant::now();
     let (src, dir) = read_source(file, "study file")?;
     let fname = src.file.clone();
@@ -326,7 +327,19 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<String, Failure> {
     for (p, (e, r)) in params.iter().zip(exps.iter().zip(&regimes)) {
         let _ = writeln!(ecsv, "{p:e},{e:e},{r}");
     }
-    for (name, bytes) in [("orbit.csv", csv), ("lyapunov.csv", ecsv), ("report.txt", s.clone())] {
+    let summary = serde_json::json!({
+        "parameter": param,
+        "body_transmissibility_peak": { "modulus": bpk, "frequency_hz": bpf },
+        "orbit_diagram": params.iter().zip(regimes.iter().zip(&exps)).map(|(p, (r, e))| serde_json::json!({
+            "parameter": p, "regime": r, "largest_exponent_per_s": e,
+        })).collect::<Vec<_>>(),
+        "largest_exponent_per_s": max_exp,
+        "regime_map_amplitude": { "betas": betas, "amplitudes_n": amps, "frequency_hz": freq, "regimes": map_a },
+        "regime_map_frequency": { "betas": betas, "frequencies_hz": freqs, "amplitude_n": f0, "regimes": map_f },
+    });
+    let json = serde_json::to_string_pretty(&summary).expect("json");
+    for (name, bytes) in [("orbit.csv", csv), ("lyapunov.csv", ecsv), ("report.txt", s.clone()), ("summary.json", json)]
+    {
         let p = out.join(name);
         write_atomic(&p, bytes.as_bytes()).map_err(|e| failed(format!("cannot write {}: {e}", p.display())))?;
     }
@@ -334,5 +347,5 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<String, Failure> {
     write_atomic(&p, html_page("seatdyn study: pilot on a nonlinear cushion", &s, &figs).as_bytes())
         .map_err(|e| failed(format!("cannot write {}: {e}", p.display())))?;
     eprintln!("wrote {}", out.display());
-    Ok(s)
+    Ok(Findings { text: s, figures: summary })
 }

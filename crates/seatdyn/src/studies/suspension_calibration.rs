@@ -90,6 +90,8 @@ pub struct Calibration {
     /// The identifications' own reports (what `seatdyn identify` prints), in order.
     pub log: String,
     pub figures: Vec<String>,
+    /// The figures of its `summary.json`.
+    pub summary: serde_json::Value,
 }
 
 /// H1 of `y` over `x` as a random-input estimate.
@@ -153,7 +155,14 @@ pub fn run(
         .map_err(bad)?;
     let nl_file = out.join("identify-nonlinear.toml");
     write_file(&nl_file, text.as_bytes())?;
-    let mut log = identify(IdentifyArgs { file: nl_file.clone(), out: out.join("nonlinear"), resume: false, png })?;
+    let nonlinear = identify(IdentifyArgs {
+        file: nl_file.clone(),
+        out: out.join("nonlinear"),
+        resume: false,
+        png,
+        tables: Default::default(),
+    })?;
+    let mut log = nonlinear.text.clone();
     let nl_seconds = started.elapsed().as_secs_f64();
     // The same time-domain objective at the generating (Table 1) parameters.
     let (src, _) = read_source(&nl_file, "generated file")?;
@@ -172,12 +181,19 @@ pub fn run(
         identification_text(&template(&set.linear)?, "[calibration] linear", linear.path, &records).map_err(bad)?;
     let lin_file = out.join("identify-linear.toml");
     write_file(&lin_file, text.as_bytes())?;
-    log += &identify(IdentifyArgs { file: lin_file.clone(), out: out.join("linear"), resume: false, png })?;
+    let lin_found = identify(IdentifyArgs {
+        file: lin_file.clone(),
+        out: out.join("linear"),
+        resume: false,
+        png,
+        tables: Default::default(),
+    })?;
+    log += &lin_found.text;
     let lin_seconds = started.elapsed().as_secs_f64() - nl_seconds;
 
     // 4. Predictions over the whole records with the fitted parameters.
-    let (nl_paths, nl_x, nl_json) = fitted(&out.join("nonlinear"))?;
-    let (lin_paths, lin_x, lin_json) = fitted(&out.join("linear"))?;
+    let (nl_paths, nl_x, nl_json) = fitted(&nonlinear);
+    let (lin_paths, lin_x, lin_json) = fitted(&lin_found);
     let compare = format!(
         "[identify]\nmodel = {:?}\n{}",
         mechanism.path.display().to_string(),
@@ -414,5 +430,5 @@ pub fn run(
         figures.push(svg);
         log += &cushion_log;
     }
-    Ok(Calibration { text: s, log, figures })
+    Ok(Calibration { text: s, log, figures, summary })
 }

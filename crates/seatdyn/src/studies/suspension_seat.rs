@@ -6,6 +6,7 @@
 
 use super::cushion_calibration::Rig;
 use super::suspension_calibration::{run as calibrate, Settings as CalibrationSettings, Subject};
+use crate::jobs::Findings;
 use crate::jobs::{bad, failed, read_source, Failure};
 use crate::output::write_atomic;
 use crate::report::{emit, html_page, Figure, Line};
@@ -155,7 +156,7 @@ fn cushion_loop(
 }
 
 /// Runs the study described by `file` and writes its report into `out`.
-pub fn run(file: &Path, out: &Path, png: bool) -> Result<String, Failure> {
+pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
     let started = std::time::Instant::now();
     let (src, dir) = read_source(file, "study file")?;
     let fname = src.file.clone();
@@ -283,6 +284,7 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<String, Failure> {
     // Summary.
     let mut s = format!("{title}\nstudy file {fname}\n\n");
     let mut log = String::new();
+    let mut summary = serde_json::Value::Null;
     let _ = writeln!(
         s,
         "Complete seat ({}), H1 of {} over {}, Welch Hann {nperseg} samples:",
@@ -364,6 +366,7 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<String, Failure> {
         s.push_str(&c.text);
         figs.extend(c.figures);
         log = c.log;
+        summary = c.summary;
     }
     let _ = writeln!(s, "\nwall time {:.2} s", started.elapsed().as_secs_f64());
 
@@ -390,7 +393,7 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<String, Failure> {
     }
     write("report.html", html_page("seatdyn study: suspension seat", &s, &figs).as_bytes())?;
     eprintln!("wrote {}", out.display());
-    Ok(log + &s)
+    Ok(Findings { text: log + &s, figures: summary })
 }
 
 /// The exact transmissibility (frequency grid, modulus) of a model linearized at rest,

@@ -5,7 +5,7 @@
 //! A fit to noise-free records returns the true values to the integration tolerance.
 
 use super::write_file;
-use crate::jobs::records::{read_records, simulate, Record};
+use crate::jobs::records::{read_records, simulate, Record, Sources, Tables};
 use crate::jobs::{failed, read_source, Failure};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -97,7 +97,7 @@ pub fn noisy_records(
 /// The `[[records]]` of an identification file the study wrote, for `model`.
 pub(crate) fn generated_records(file: &Path, model: &Model) -> Result<Vec<Record>, Failure> {
     let (src, dir) = read_source(file, "generated file")?;
-    read_records(&src.root(), "records", &dir, &src.file, model, None, None)
+    read_records(&Sources { dir: &dir, tables: &Tables::new() }, &src.root(), "records", &src.file, model, None, None)
 }
 
 /// `[[key]]` tables of records `{name}.csv` for an identification file: the input
