@@ -776,7 +776,7 @@ fn cushion_command() {
 
 /// `seatdyn study boucwen-benchmark` with three estimation periods (one left out): the
 /// grey-box fit reaches a test RMSE below 1e-5 m on both official test sets
-/// (../shared/data/boucwen; the goal, published black-box results about
+/// (data/boucwen, the benchmark's MAT-files; the goal, published black-box results about
 /// 1.2e-5 m), and the report flags the benchmark's beta (seatdyn's `kappa`) with gamma
 /// and delta as redundant (references.md: only beta*gamma and beta*delta matter).
 #[test]
@@ -786,7 +786,7 @@ fn study_boucwen_benchmark() {
         .unwrap()
         .replace("periods = 5\n", "periods = 3\n")
         .replace("../models/", &format!("{}/models/", repo().display()))
-        .replace("../../shared/", &format!("{}/../shared/", repo().display()));
+        .replace("\"../data/", &format!("\"{}/data/", repo().display()));
     std::fs::write(dir.join("boucwen-benchmark.toml"), study).unwrap();
     let out =
         exe().arg("study").arg(dir.join("boucwen-benchmark.toml")).arg("--out").arg(dir.join("o")).output().unwrap();
@@ -797,6 +797,24 @@ fn study_boucwen_benchmark() {
     let red: Vec<&str> = j["redundant"].as_array().unwrap().iter().filter_map(|v| v.as_str()).collect();
     assert!(red.contains(&"hysteresis.kappa"), "{red:?}");
     assert!(!red.contains(&"spring.k") && !red.contains(&"mass.mass"), "{red:?}");
+}
+
+/// The Bouc-Wen study checks its test data before any work: with the data folder
+/// missing it exits 2 at once, naming the file it could not read.
+#[test]
+fn study_boucwen_benchmark_without_its_data_fails_first() {
+    let dir = tmpdir("boucwen-nodata");
+    let study = std::fs::read_to_string(repo().join("studies/boucwen-benchmark.toml"))
+        .unwrap()
+        .replace("../models/", &format!("{}/models/", repo().display()))
+        .replace("\"../data/boucwen\"", "\"no-such-folder\"");
+    std::fs::write(dir.join("boucwen-benchmark.toml"), study).unwrap();
+    let out =
+        exe().arg("study").arg(dir.join("boucwen-benchmark.toml")).arg("--out").arg(dir.join("o")).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("no-such-folder/uval_multisine.mat") && err.contains("cannot read"), "{err}");
+    assert!(!dir.join("o/identify").exists(), "the identification must not have started");
 }
 
 /// `seatdyn study bus-seat` on short records and a small GA (2 islands x 6, one

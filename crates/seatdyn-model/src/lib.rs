@@ -13,6 +13,7 @@ pub mod elements;
 pub mod equilibrium;
 pub mod error;
 pub mod linear;
+pub mod mat;
 pub mod model;
 pub mod records;
 pub mod road;

@@ -13,7 +13,7 @@ use crate::jobs::{bad, failed, read_source, Failure};
 use crate::report::html_page;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use seatdyn_model::records::load_column;
+use seatdyn_model::mat;
 use seatdyn_model::simulate::{prepare, RunOptions};
 use seatdyn_model::units::Dim;
 use seatdyn_model::Model;
@@ -43,20 +43,45 @@ fn run_on(model: &Model, excitation: &str, output: &str, u: &[f64], fs: f64, tmp
     out.channel(output).ok_or_else(|| bad(format!("no model channel `{output}`")))
 }
 
+/// The official test sets: input (N) and output (m) vectors at `fs` Hz.
+struct TestSets {
+    fs: f64,
+    multisine: (Vec<f64>, Vec<f64>),
+    sinesweep: (Vec<f64>, Vec<f64>),
+}
+
+/// Reads the four MAT-files of the test sets from `data` (`uval_multisine.mat`, ...,
+/// each holding the variable of its name), checking that each pair has one length.
+fn read_test_sets(data: &Path, fs: f64) -> Result<TestSets, Failure> {
+    let pair = |name: &str| -> Result<(Vec<f64>, Vec<f64>), Failure> {
+        let (u, y) = (format!("uval_{name}"), format!("yval_{name}"));
+        let uv = mat::load_vector(&data.join(format!("{u}.mat")), Some(&u))?;
+        let yv = mat::load_vector(&data.join(format!("{y}.mat")), Some(&y))?;
+        if uv.len() != yv.len() || uv.len() < 16 {
+            return Err(bad(format!("{}: {u} has {} samples, {y} {}", data.display(), uv.len(), yv.len())));
+        }
+        Ok((uv, yv))
+    };
+    Ok(TestSets { fs, multisine: pair("multisine")?, sinesweep: pair("sinesweep")? })
+}
+
 /// RMSE on the official multisine (three periods, the last compared with the
 /// steady-state period) and sine-sweep (from rest) test sets.
-fn test_rmse(model: &Model, excitation: &str, output: &str, data: &Path, out: &Path) -> Result<(f64, f64), Failure> {
-    let ms = data.join("test_multisine.csv");
-    let (u, y) = (load_column(&ms, "t", "u")?, load_column(&ms, "t", "y")?);
-    let n = u.values.len();
-    let fs = 1.0 / u.dt;
-    let three: Vec<f64> = (0..3 * n).map(|k| u.values[k % n]).collect();
-    let sim = run_on(model, excitation, output, &three, fs, &out.join("test-multisine-input.csv"))?;
-    let e_ms = rmse(&sim[2 * n..], &y.values);
-    let sw = data.join("test_sinesweep.csv");
-    let (u, y) = (load_column(&sw, "t", "u")?, load_column(&sw, "t", "y")?);
-    let sim = run_on(model, excitation, output, &u.values, fs, &out.join("test-sinesweep-input.csv"))?;
-    Ok((e_ms, rmse(&sim, &y.values)))
+fn test_rmse(
+    model: &Model,
+    excitation: &str,
+    output: &str,
+    sets: &TestSets,
+    out: &Path,
+) -> Result<(f64, f64), Failure> {
+    let (u, y) = &sets.multisine;
+    let n = u.len();
+    let three: Vec<f64> = (0..3 * n).map(|k| u[k % n]).collect();
+    let sim = run_on(model, excitation, output, &three, sets.fs, &out.join("test-multisine-input.csv"))?;
+    let e_ms = rmse(&sim[2 * n..], y);
+    let (u, y) = &sets.sinesweep;
+    let sim = run_on(model, excitation, output, u, sets.fs, &out.join("test-sinesweep-input.csv"))?;
+    Ok((e_ms, rmse(&sim, y)))
 }
 
 /// Runs the study described by `file`, writing everything into `out`.
@@ -76,7 +101,9 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
     if !(0.0 < f_lo && f_lo < f_hi && f_hi < fs / 2.0) || samples < 16 || skip >= periods {
         return Err(bad(format!("{fname}: [estimation] needs 0 < f_lo < f_hi < fs/2, samples >= 16, skip < periods")));
     }
-    let data = dir.join(need(&root, &fname, "test")?.req_string("data")?);
+    // The test sets are read before any work, so that a missing file stops the study at once.
+    let test = need(&root, &fname, "test")?;
+    let sets = read_test_sets(&dir.join(test.req_string("data")?), test.req_number("fs", Dim::FREQUENCY)?.si)?;
     let fit = root.tables("fit")?;
     if fit.is_empty() {
         return Err(bad(format!("{fname}: no [[fit]] parameters")));
@@ -149,8 +176,8 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
     for (p, v) in paths.iter().zip(&values) {
         fitted.set(p, *v, None)?;
     }
-    let (ms_fit, sw_fit) = test_rmse(&fitted, &excitation, &output, &data, &out)?;
-    let (ms_true, sw_true) = test_rmse(&truth, &excitation, &output, &data, &out)?;
+    let (ms_fit, sw_fit) = test_rmse(&fitted, &excitation, &output, &sets, &out)?;
+    let (ms_true, sw_true) = test_rmse(&truth, &excitation, &output, &sets, &out)?;
     let true_values: std::collections::BTreeMap<String, f64> = truth.param_list().into_iter().collect();
     let mut text = format!("{title}\n\n");
     let _ = writeln!(
