@@ -1,7 +1,7 @@
 //! The `seatdyn` command line: argument parsing, dispatch to the library's jobs
 //! (`seatdyn::jobs`, `seatdyn::studies`), printing and exit codes. No numerics here.
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use seatdyn::jobs::{comfort, cushion, dynamics, frf, identify, inspect, simulate, spectrum, validate, Failure};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -65,7 +65,12 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    let cli = match Cli::try_parse() {
+    // Values may be negative numbers (`--duration -1` reaches the value check and its
+    // message instead of clap's "unexpected argument").
+    let command = Cli::command().mut_subcommands(|sub| {
+        sub.mut_args(|a| if a.get_action().takes_values() { a.allow_negative_numbers(true) } else { a })
+    });
+    let cli = match command.try_get_matches().and_then(|m| Cli::from_arg_matches(&m)) {
         Ok(c) => c,
         Err(e) => {
             let _ = e.print();

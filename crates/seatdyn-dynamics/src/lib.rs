@@ -24,3 +24,14 @@ pub enum DynamicsError {
     #[error("{0}")]
     Invalid(String),
 }
+
+/// The step budget of a forced integration: this many attempted steps per forcing
+/// period. A forced seat model needs tens to hundreds a period; a run that needs more
+/// has a collapsing step size (a diverging or far too stiff model, or a forcing period
+/// far longer than the model's time scales) and stops with `TooManySteps`.
+pub const STEPS_PER_PERIOD: u64 = 100_000;
+
+/// The step budget of an integration over `periods` forcing periods.
+pub(crate) fn step_budget(periods: f64) -> u64 {
+    (STEPS_PER_PERIOD as f64 * periods.max(1.0)).min(1e15) as u64
+}

@@ -168,14 +168,39 @@ pub fn spectrum<S: Switching>(
     if !(s.renormalize > 0.0 && s.duration >= s.renormalize) || s.transient < 0.0 {
         return Err(DynamicsError::Invalid("need transient >= 0 and duration >= renormalize > 0".into()));
     }
-    let opts = Options { rtol: s.rtol, atol: s.atol, dense_output: false, ..Options::default() };
+    if !(t0 + s.transient + s.duration).is_finite() {
+        return Err(DynamicsError::Invalid(format!(
+            "the run would end at t = {:e} s: a transient of {:e} s and an average over {:e} s are beyond floating point",
+            t0 + s.transient + s.duration,
+            s.transient,
+            s.duration
+        )));
+    }
+    let opts = Options {
+        rtol: s.rtol,
+        atol: s.atol,
+        dense_output: false,
+        max_steps: crate::step_budget(1.0),
+        ..Options::default()
+    };
+    let transient_opts = Options { max_steps: crate::step_budget(s.transient / s.renormalize), ..opts.clone() };
     let mut stats = Stats::default();
     // Transient on the state alone.
     let mut y = y0.to_vec();
     let mut t = t0;
     let mut h = 0.0;
     if s.transient > 0.0 {
-        integrate_switching(sys, s.method, &mut t, &mut y, t0 + s.transient, &opts, &mut h, &mut stats, |_, _| {})?;
+        integrate_switching(
+            sys,
+            s.method,
+            &mut t,
+            &mut y,
+            t0 + s.transient,
+            &transient_opts,
+            &mut h,
+            &mut stats,
+            |_, _| {},
+        )?;
     }
     // Augmented state with identity tangent vectors.
     let mut z = vec![0.0; n * (k + 1)];

@@ -42,13 +42,26 @@ pub fn stroboscopic<S: Switching>(
     if period.is_nan() || period <= 0.0 {
         return Err(DynamicsError::Invalid(format!("the forcing period must be > 0 s, found {period}")));
     }
+    let t_last = t0 + (transient as f64 + phase + points as f64) * period;
+    if !t_last.is_finite() {
+        return Err(DynamicsError::Invalid(format!(
+            "the run would end at t = {t_last:e} s: {transient} + {points} periods of {period:e} s are beyond floating point"
+        )));
+    }
     // Only the states at the section times are needed: no dense output.
-    let opts = Options { rtol: int.rtol, atol: int.atol, dense_output: false, ..Options::default() };
+    let opts = Options {
+        rtol: int.rtol,
+        atol: int.atol,
+        dense_output: false,
+        max_steps: crate::step_budget(1.0),
+        ..Options::default()
+    };
     let mut stats = Stats::default();
     let (mut t, mut y, mut h) = (t0, y0.to_vec(), 0.0);
     let t_first = t0 + (transient as f64 + phase) * period;
     if t_first > t0 {
-        integrate_switching(sys, int.method, &mut t, &mut y, t_first, &opts, &mut h, &mut stats, |_, _| {})?;
+        let first = Options { max_steps: crate::step_budget(transient as f64 + phase), ..opts.clone() };
+        integrate_switching(sys, int.method, &mut t, &mut y, t_first, &first, &mut h, &mut stats, |_, _| {})?;
     }
     let mut out = vec![y.clone()];
     for j in 1..points {

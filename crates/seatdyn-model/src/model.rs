@@ -89,12 +89,20 @@ pub struct Excitation {
     pub fs: f64,
 }
 
+/// The range of relative tolerances an integration can honour: below about 100 times
+/// the double-precision epsilon no step meets it; 1 or more is no tolerance at all.
+pub const MIN_RTOL: f64 = 1e-14;
+pub const MAX_RTOL: f64 = 1.0;
+
 #[derive(Debug, Clone)]
 pub struct SolverSettings {
     pub method: Method,
     pub rtol: f64,
     pub atol: f64,
     pub max_step: f64,
+    /// Largest number of attempted steps of a run (`[solver] max_steps`); by default
+    /// `simulate::DEFAULT_STEPS` plus `simulate::STEPS_PER_SAMPLE` per output sample.
+    pub max_steps: Option<u64>,
 }
 
 #[derive(Debug, Clone)]
@@ -366,7 +374,8 @@ impl Model {
         }
 
         // Solver and output.
-        let mut solver = SolverSettings { method: Method::Dopri5, rtol: 1e-6, atol: 1e-9, max_step: f64::INFINITY };
+        let mut solver =
+            SolverSettings { method: Method::Dopri5, rtol: 1e-6, atol: 1e-9, max_step: f64::INFINITY, max_steps: None };
         if let Some(s) = root.table("solver")? {
             if let Some(m) = s.string("method")? {
                 solver.method = Method::from_name(&m)
@@ -375,7 +384,14 @@ impl Model {
             solver.rtol = ctx.opt_positive(&s, "rtol", Dim::NONE, solver.rtol)?;
             solver.atol = ctx.opt_positive(&s, "atol", Dim::NONE, solver.atol)?;
             solver.max_step = ctx.opt_positive(&s, "max_step", Dim::TIME, solver.max_step)?;
-            s.finish(&["method", "rtol", "atol", "max_step"])?;
+            if !(MIN_RTOL..MAX_RTOL).contains(&solver.rtol) {
+                return Err(s.err("rtol", format!("{:?}; expected {MIN_RTOL:e} <= rtol < {MAX_RTOL}", solver.rtol)));
+            }
+            solver.max_steps = s.integer("max_steps")?;
+            if solver.max_steps == Some(0) {
+                return Err(s.err("max_steps", "expected at least 1"));
+            }
+            s.finish(&["method", "rtol", "atol", "max_step", "max_steps"])?;
         }
         let mut output = OutputSettings { fs: 256.0, duration: None };
         if let Some(o) = root.table("output")? {
@@ -522,6 +538,18 @@ impl Model {
     /// Checks the relations between parameters that `--set` could break (single
     /// values are checked against their bounds).
     fn validate_values(&self) -> Result<(), String> {
+        if !(MIN_RTOL..MAX_RTOL).contains(&self.solver.rtol) {
+            return Err(format!("solver.rtol {:?}: expected {MIN_RTOL:e} <= rtol < {MAX_RTOL}", self.solver.rtol));
+        }
+        for (name, v) in [
+            ("output.fs", self.output.fs),
+            ("solver.atol", self.solver.atol),
+            ("solver.max_step", self.solver.max_step),
+        ] {
+            if v.is_nan() || v <= 0.0 {
+                return Err(format!("{name} {v:?}: expected a value > 0"));
+            }
+        }
         for e in &self.elements {
             if let Law::EndStop { u_min, u_max, .. } = e.law {
                 if u_min >= u_max {

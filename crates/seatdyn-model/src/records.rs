@@ -34,45 +34,138 @@ pub struct Table {
     pub columns: Vec<Vec<f64>>,
 }
 
-/// Reads the named columns of a CSV file (header row, one sample per row, every
-/// requested cell a finite number) without any condition on their values.
+/// How a delimited record is written: its field delimiter and whether numbers use a
+/// decimal comma (as spreadsheets in many locales export them with `;`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Dialect {
+    pub delimiter: u8,
+    pub decimal_comma: bool,
+}
+
+impl Dialect {
+    /// The delimiter of a header line: a tab or `;` when the line has one (outside
+    /// quotes), else `,`; decimal commas when the delimiter is not `,` and a cell of
+    /// the first rows after the header (`data`) reads like `1,5`.
+    fn detect<'a>(header: &str, data: impl Iterator<Item = &'a str>) -> Dialect {
+        let outside_quotes = |line: &str, c: char| {
+            let mut quoted = false;
+            line.chars()
+                .filter(|&ch| {
+                    if ch == '"' {
+                        quoted = !quoted;
+                    }
+                    !quoted && ch == c
+                })
+                .count()
+        };
+        let delimiter = if outside_quotes(header, '\t') > 0 {
+            b'\t'
+        } else if outside_quotes(header, ';') > 0 {
+            b';'
+        } else {
+            b','
+        };
+        let mut data = data;
+        let decimal_comma = delimiter != b','
+            && data.any(|d| {
+                d.split(delimiter as char).any(|c| {
+                    let c = c.trim().trim_matches('"');
+                    c.contains(',') && c.replace(',', ".").parse::<f64>().is_ok()
+                })
+            });
+        Dialect { delimiter, decimal_comma }
+    }
+
+    /// A cell as a number in this dialect.
+    fn number(&self, cell: &str) -> Option<f64> {
+        let c = cell.trim();
+        if self.decimal_comma {
+            c.replace(',', ".").parse().ok()
+        } else {
+            c.parse().ok()
+        }
+    }
+}
+
+/// Reads the named columns of a delimited record without any condition on their
+/// values. The file has a header row of column names, optionally a units row after it
+/// (a row with no number in it, such as `s,m/s^2`), then one sample per row, every
+/// requested cell a finite number. Fields are separated by `,`, `;` or tabs (detected
+/// from the header) and may be quoted; with `;` or tabs, decimal commas are read too.
+/// Lines starting with `#` and blank lines are skipped.
 pub fn load_raw(path: &Path, columns: &[&str]) -> Result<Vec<Vec<f64>>, ModelError> {
     let file = path.display().to_string();
     let text = std::fs::read_to_string(path)
         .map_err(|e| ModelError::new(&file, None, None, format!("cannot read the record: {e}")))?;
-    let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty() && !l.starts_with('#'));
-    let (hl, header) = lines.next().ok_or_else(|| ModelError::new(&file, None, None, "the record is empty"))?;
-    let names: Vec<&str> = header.split(',').map(|s| s.trim().trim_matches('"')).collect();
-    let find = |c: &str| {
-        names.iter().position(|n| *n == c).ok_or_else(|| {
-            ModelError::new(
+    let mut content = text.lines().filter(|l| !l.trim().is_empty() && !l.starts_with('#'));
+    let header = content.next().ok_or_else(|| ModelError::new(&file, None, None, "the record is empty"))?;
+    let dialect = Dialect::detect(header, content.take(3));
+    let mut reader = csv::ReaderBuilder::new()
+        .delimiter(dialect.delimiter)
+        .has_headers(false)
+        .flexible(true)
+        .comment(Some(b'#'))
+        .trim(csv::Trim::All)
+        .from_reader(text.as_bytes());
+    let mut rows = reader.records();
+    let mut next = |what: &str| -> Result<Option<(usize, csv::StringRecord)>, ModelError> {
+        loop {
+            match rows.next() {
+                None => return Ok(None),
+                Some(Ok(r)) if r.iter().all(|c| c.is_empty()) => continue,
+                Some(Ok(r)) => return Ok(Some((r.position().map_or(0, |p| p.line() as usize), r))),
+                Some(Err(e)) => return Err(ModelError::new(&file, None, None, format!("{what}: {e}"))),
+            }
+        }
+    };
+    let (hl, names) = next("header")?.ok_or_else(|| ModelError::new(&file, None, None, "the record is empty"))?;
+    let names: Vec<String> = names.iter().map(str::to_string).collect();
+    let find = |c: &str| -> Result<usize, ModelError> {
+        let at: Vec<usize> = names.iter().enumerate().filter(|(_, n)| *n == c).map(|(i, _)| i).collect();
+        match at.as_slice() {
+            [i] => Ok(*i),
+            [] => Err(ModelError::new(
                 &file,
-                Some(hl + 1),
+                Some(hl),
                 Some(c),
                 format!("no column `{c}` in the header (columns: {})", names.join(", ")),
-            )
-        })
+            )),
+            many => Err(ModelError::new(
+                &file,
+                Some(hl),
+                Some(c),
+                format!(
+                    "column `{c}` appears {} times (columns {}): rename them",
+                    many.len(),
+                    many.iter().map(|i| (i + 1).to_string()).collect::<Vec<_>>().join(", ")
+                ),
+            )),
+        }
     };
     let idx: Vec<usize> = columns.iter().map(|c| find(c)).collect::<Result<_, _>>()?;
     let mut cols: Vec<Vec<f64>> = vec![vec![]; columns.len()];
-    for (ln, line) in lines {
-        let cells: Vec<&str> = line.split(',').collect();
+    let mut first = true;
+    while let Some((ln, cells)) = next("row")? {
         if cells.len() != names.len() {
             return Err(ModelError::new(
                 &file,
-                Some(ln + 1),
+                Some(ln),
                 None,
                 format!("expected {} columns, found {}", names.len(), cells.len()),
             ));
         }
+        // A units row: right after the header, no cell a number.
+        if std::mem::take(&mut first) && cells.iter().all(|c| dialect.number(c).is_none()) {
+            continue;
+        }
         for (k, &ci) in idx.iter().enumerate() {
-            let s = cells[ci].trim();
-            match s.parse::<f64>() {
-                Ok(x) if x.is_finite() => cols[k].push(x),
+            let s = &cells[ci];
+            match dialect.number(s) {
+                Some(x) if x.is_finite() => cols[k].push(x),
                 _ => {
                     return Err(ModelError::new(
                         &file,
-                        Some(ln + 1),
+                        Some(ln),
                         Some(columns[k]),
                         format!("expected a finite number, found `{s}`"),
                     ))

@@ -4,7 +4,7 @@
 
 use crate::equilibrium::{self, Equilibrium};
 use crate::error::ModelError;
-use crate::model::{Excitation, ExcitationSource, Model};
+use crate::model::{Excitation, ExcitationSource, Model, MAX_RTOL, MIN_RTOL};
 use crate::records::{load_column, Record};
 use crate::system::System;
 use seatdyn_signal::excitation::TrackOptions;
@@ -12,6 +12,13 @@ use seatdyn_signal::{Quantity, Signal, Track};
 use seatdyn_solve::{integrate_switching, Method, OdeSystem, Options, Stats};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
+
+/// The step budget of a run without `[solver] max_steps`: this many attempted steps
+/// plus [`STEPS_PER_SAMPLE`] per output sample. The bundled models take 1 to 3 steps a
+/// sample; a run that needs a hundred times more has a collapsing step size (a stiff
+/// law run with an explicit method, or a diverging response) and stops with a message.
+pub const DEFAULT_STEPS: u64 = 1_000_000;
+pub const STEPS_PER_SAMPLE: u64 = 200;
 
 /// Run settings that override the model file.
 #[derive(Debug, Clone, Default)]
@@ -29,6 +36,8 @@ pub struct RunOptions {
     pub method: Option<Method>,
     pub rtol: Option<f64>,
     pub atol: Option<f64>,
+    /// Step budget, overriding `[solver] max_steps`.
+    pub max_steps: Option<u64>,
     /// Tracks built beforehand by [`excitation_track`], by excitation name, used instead
     /// of building them from the model's signals (an identification builds each
     /// record's track once, not once per run).
@@ -117,16 +126,27 @@ pub fn prepare(model: &Model, opts: &RunOptions) -> Result<Prepared, ModelError>
         )
     })?;
     if duration.is_nan() || duration <= 0.0 {
-        return Err(ModelError::new("--duration", None, None, format!("must be > 0 s, found {duration}")));
+        return Err(ModelError::new("--duration", None, None, format!("must be > 0 s, found {duration:?}")));
     }
     for (name, v) in [("--rtol", opts.rtol), ("--atol", opts.atol)] {
         if let Some(v) = v.filter(|v| v.is_nan() || *v <= 0.0) {
             return Err(ModelError::new(name, None, None, format!("must be > 0, found {v}")));
         }
     }
+    if opts.max_steps == Some(0) {
+        return Err(ModelError::new("--max-steps", None, None, "expected at least 1"));
+    }
+    if let Some(r) = opts.rtol.filter(|r| !(MIN_RTOL..MAX_RTOL).contains(r)) {
+        return Err(ModelError::new(
+            "--rtol",
+            None,
+            None,
+            format!("{r:?}; expected {MIN_RTOL:e} <= rtol < {MAX_RTOL}"),
+        ));
+    }
     let fs = opts.fs.unwrap_or(model.output.fs);
     if fs.is_nan() || fs <= 0.0 {
-        return Err(ModelError::new("--fs", None, None, format!("must be > 0 Hz, found {fs}")));
+        return Err(ModelError::new("--fs", None, None, format!("must be > 0 Hz, found {fs:?}")));
     }
     let mut system = System::new(model, motion, forces);
     let samples = (duration * fs).round().max(1.0);
@@ -144,6 +164,14 @@ pub fn prepare(model: &Model, opts: &RunOptions) -> Result<Prepared, ModelError>
         ));
     }
     let n_samples = samples as usize;
+    if n_samples < 2 {
+        return Err(ModelError::new(
+            "--duration",
+            None,
+            None,
+            format!("the run of {duration:?} s at {fs:?} Hz has {n_samples} output sample; it needs at least 2"),
+        ));
+    }
     let mut start = vec![0.0; system.dim()];
     let equilibrium = match &model.initial {
         Some(init) => {
@@ -164,6 +192,10 @@ pub fn prepare(model: &Model, opts: &RunOptions) -> Result<Prepared, ModelError>
         rtol: opts.rtol.unwrap_or(model.solver.rtol),
         atol: opts.atol.unwrap_or(model.solver.atol),
         max_step: model.solver.max_step,
+        max_steps: opts
+            .max_steps
+            .or(model.solver.max_steps)
+            .unwrap_or(DEFAULT_STEPS + STEPS_PER_SAMPLE * n_samples as u64),
         ..Options::default()
     };
     Ok(Prepared {

@@ -179,8 +179,9 @@ impl PyModel {
     /// (the same numbers as `seatdyn simulate`'s timeseries.csv). `duration` s and `fs`
     /// Hz default to the model's; `inputs` maps a `record` excitation's name to a 1-D
     /// array sampled at `fs` (from t = 0) or to a `(t, y)` pair; `method` is "dopri5",
-    /// "dop853" or "radau5".
-    #[pyo3(signature = (duration = None, fs = None, inputs = None, method = None, rtol = None, atol = None))]
+    /// "dop853" or "radau5"; `max_steps` the step budget (default: the model's
+    /// `[solver] max_steps`, else 1e6 plus 200 per output sample).
+    #[pyo3(signature = (duration = None, fs = None, inputs = None, method = None, rtol = None, atol = None, max_steps = None))]
     #[allow(clippy::too_many_arguments)]
     fn simulate(
         &self,
@@ -191,6 +192,7 @@ impl PyModel {
         method: Option<&str>,
         rtol: Option<f64>,
         atol: Option<f64>,
+        max_steps: Option<u64>,
     ) -> PyResult<PyRun> {
         let method = match method {
             None => None,
@@ -218,7 +220,7 @@ impl PyModel {
                 records.insert(name, rec.map_err(|e| to_py_err(py, e.into()))?);
             }
         }
-        let opts = RunOptions { duration, fs, method, rtol, atol, records, ..RunOptions::default() };
+        let opts = RunOptions { duration, fs, method, rtol, atol, max_steps, records, ..RunOptions::default() };
         let m = self.inner.clone();
         let run = compute(py, move || seatdyn::run::simulate(&m, &opts, &mut |_, _| {}))?;
         PyRun::new(py, run)

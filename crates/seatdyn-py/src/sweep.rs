@@ -103,11 +103,12 @@ fn task(py: Python<'_>, name: &str, options: Option<&Bound<'_, PyDict>>) -> PyRe
                 method,
                 rtol: o.take("rtol")?,
                 atol: o.take("atol")?,
+                max_steps: o.take("max_steps")?,
                 ..RunOptions::default()
             };
             let channels = o.take("channels")?.unwrap_or_default();
             let weighting = weighting_arg(py, &o.take::<String>("weighting")?.unwrap_or_else(|| "Wk".into()))?;
-            o.finish("duration, fs, method, rtol, atol, channels, weighting")?;
+            o.finish("duration, fs, method, rtol, atol, max_steps, channels, weighting")?;
             Task::Simulate { options, channels, weighting }
         }
         "frf" => {

@@ -338,3 +338,14 @@ def test_to_pandas():
     assert isinstance(df, pd.DataFrame)
     assert list(df.columns) == run.channels
     assert np.array_equal(df.index.values, run.t)
+
+
+def test_step_budget_and_diverging_runs_fail_cleanly():
+    """A negative damper makes the seat diverge: the run stops with RunError (its step
+    budget, or a non-finite channel named with its time), never returns NaN or hangs."""
+    m = seatdyn.Model.load(MODELS / "suspension-seat.toml")
+    m.set("suspension_damper.c", -5000.0)
+    with pytest.raises(seatdyn.RunError):
+        m.simulate(duration=1.0, max_steps=20000)
+    with pytest.raises(ValueError):
+        seatdyn.Model.load(MODELS / "suspension-seat.toml").simulate(max_steps=0)

@@ -229,6 +229,7 @@ impl Signal {
     /// velocity and acceleration.
     pub fn track(&self, quantity: Quantity, opts: &TrackOptions) -> Result<Track, SignalError> {
         self.validate()?;
+        self.check_size(opts.fs)?;
         let order = quantity.order();
         match self {
             Signal::Triangle { .. } if order != 0 => {
@@ -290,6 +291,41 @@ impl Signal {
                 sampled_track(values, *t0, *dt, quantity, opts.band, *interpolation, false)
             }
         }
+    }
+
+    /// Bytes per generated sample: the samples, their displacement, velocity and
+    /// acceleration, the complex spectrum and the FFT buffers.
+    const BYTES_PER_SAMPLE: f64 = 96.0;
+
+    /// Refuses a sampled signal (sweep, random, ISO 7096, shaped, record) that is
+    /// shorter than 4 samples at `fs` (Hz), or whose generation would exceed the
+    /// memory budget ([`crate::limits`]).
+    fn check_size(&self, fs: f64) -> Result<(), SignalError> {
+        let (duration, rate, what) = match self {
+            Signal::Sweep { duration, .. } => (*duration, fs, "sweep"),
+            Signal::Random { duration, .. } => (*duration, fs, "random signal"),
+            Signal::Iso7096 { duration, .. } => (*duration, fs, "ISO 7096 input"),
+            Signal::Shaped { duration, .. } => (*duration, fs, "shaped random signal"),
+            Signal::Record { values, interpolation, .. } => {
+                let up = if *interpolation == Interpolation::BandLimited { 8.0 } else { 1.0 };
+                let bytes = values.len() as f64 * up * Self::BYTES_PER_SAMPLE;
+                return crate::limits::check_memory(bytes, &format!("a record of {} samples", values.len()))
+                    .map_err(SignalError::Invalid);
+            }
+            _ => return Ok(()),
+        };
+        if !(rate.is_finite() && rate > 0.0) {
+            return Err(SignalError::Invalid(format!("the {what} needs a sampling rate > 0 Hz, found {rate}")));
+        }
+        let n = duration * rate;
+        if n.is_nan() || n < 4.0 {
+            return Err(SignalError::Invalid(format!(
+                "the {what}'s duration {duration} s is shorter than 4 samples at {rate} Hz ({:.3e} s)",
+                4.0 / rate
+            )));
+        }
+        crate::limits::check_memory(n * Self::BYTES_PER_SAMPLE, &format!("the {what} ({n:.3e} samples)"))
+            .map_err(SignalError::Invalid)
     }
 
     fn validate(&self) -> Result<(), SignalError> {
@@ -392,9 +428,13 @@ fn sampled_track(
     }
     let fs = 1.0 / dt;
     let order = quantity.order();
+    finite("signal", vals)?;
     let mut x = apply_power(vals, fs, -order, band);
     let mut v = apply_power(vals, fs, 1 - order, band);
     let mut a = apply_power(vals, fs, 2 - order, band);
+    finite("displacement", &x)?;
+    finite("velocity", &v)?;
+    finite("acceleration", &a)?;
     if periodic {
         x.push(x[0]);
         v.push(v[0]);
@@ -407,6 +447,18 @@ fn sampled_track(
         return Ok(Track::Motion(Arc::new(Hermite5::new(t0, dt / UP as f64, x, v, a))));
     }
     Ok(Track::Motion(Arc::new(Hermite5::new(t0, dt, x, v, a))))
+}
+
+/// `Err` naming the quantity when a sample is not finite (an amplitude too large for
+/// floating point, or a signal whose integration overflows).
+fn finite(what: &str, x: &[f64]) -> Result<(), SignalError> {
+    match x.iter().position(|v| !v.is_finite()) {
+        None => Ok(()),
+        Some(k) => Err(SignalError::Invalid(format!(
+            "the excitation's {what} is not finite at sample {k} ({}): its amplitude is too large",
+            x[k]
+        ))),
+    }
 }
 
 /// Band-limited Gaussian noise: complex normal amplitudes on the FFT bins inside

@@ -48,6 +48,12 @@ pub fn apply_power(x: &[f64], fs: f64, power: i32, band: Band) -> Vec<f64> {
         let iw = Complex::new(0.0, 2.0 * std::f64::consts::PI * f);
         *c *= iw.powi(power);
     }
+    // The DC and Nyquist bins of a real signal's spectrum are real; make them exactly so,
+    // so that a non-finite spectrum (an overflowing input) cannot fail the inverse.
+    spec[0].im = 0.0;
+    if let (0, Some(last)) = (len % 2, spec.last_mut()) {
+        last.im = 0.0;
+    }
     inv.process(&mut spec, &mut buf).expect("fft length");
     let scale = 1.0 / len as f64;
     buf.truncate(n);

@@ -13,6 +13,7 @@ pub mod comfort;
 pub mod excitation;
 pub mod fdint;
 pub mod interp;
+pub mod limits;
 pub mod spectral;
 pub mod standard;
 pub mod weighting;

@@ -66,9 +66,21 @@ where
     S: Switching,
     F: FnMut(&S, &Dense),
 {
+    // `max_steps` bounds the whole call, however many events split it into segments
+    // (a chattering switch must not restart the count at every crossing).
+    let attempted = |s: &Stats| s.steps_accepted + s.steps_rejected;
+    let start = attempted(stats);
+    let mut segment = opts.clone();
     while *t < t_end {
+        segment.max_steps = opts.max_steps.saturating_sub(attempted(stats) - start);
+        if segment.max_steps == 0 {
+            return Err(SolveError::TooManySteps { t: *t, max_steps: opts.max_steps });
+        }
         let s: &S = sys;
-        let stop = integrate(s, method, t, y, t_end, opts, h, stats, |d| on_step(s, d))?;
+        let stop = integrate(s, method, t, y, t_end, &segment, h, stats, |d| on_step(s, d)).map_err(|e| match e {
+            SolveError::TooManySteps { t, .. } => SolveError::TooManySteps { t, max_steps: opts.max_steps },
+            other => other,
+        })?;
         match stop {
             Stop::Reached => break,
             Stop::Event { index } => sys.on_event(index, *t, y),

@@ -102,7 +102,7 @@ pub struct Stats {
 pub enum SolveError {
     #[error("step size {h:e} s at t = {t} s is below the floating-point resolution of t; the model may be discontinuous or unstable there")]
     StepTooSmall { t: f64, h: f64 },
-    #[error("more than {max_steps} steps before t = {t} s (raise max_steps or check the model)")]
+    #[error("more than {max_steps} steps before t = {t} s: the step size collapsed (a stiff or diverging model; raise [solver] max_steps, try method = \"radau5\", or check the parameters)")]
     TooManySteps { t: f64, max_steps: u64 },
     #[error("the state became non-finite at t = {t} s (the model diverged)")]
     NonFinite { t: f64 },

@@ -106,6 +106,30 @@ pub fn emit(fig: &Figure, png: Option<&std::path::Path>) -> Result<String, crate
     Ok(figure_svg(fig))
 }
 
+/// The most points a curve is drawn with: about two per pixel of the plot's width.
+const MAX_DRAWN: usize = 4000;
+
+/// A curve of more than `max` points reduced to the smallest and largest value of each
+/// of `max / 2` consecutive runs, in their order: the same picture at plot resolution
+/// (a 60 s record at 10 kHz draws as fast as a short one).
+fn envelope(pts: Vec<(f64, f64)>, max: usize) -> Vec<(f64, f64)> {
+    if pts.len() <= max {
+        return pts;
+    }
+    let run = pts.len().div_ceil(max / 2);
+    let mut out = Vec::with_capacity(max + 2);
+    for chunk in pts.chunks(run) {
+        let lo = chunk.iter().enumerate().min_by(|a, b| a.1 .1.total_cmp(&b.1 .1)).map_or(0, |m| m.0);
+        let hi = chunk.iter().enumerate().max_by(|a, b| a.1 .1.total_cmp(&b.1 .1)).map_or(0, |m| m.0);
+        let (first, second) = if lo <= hi { (lo, hi) } else { (hi, lo) };
+        out.push(chunk[first]);
+        if second != first {
+            out.push(chunk[second]);
+        }
+    }
+    out
+}
+
 /// Draws `fig` on any plotters backend.
 fn render<DB: DrawingBackend>(root: &DrawingArea<DB, plotters::coord::Shift>, fig: &Figure) {
     register_font();
@@ -172,14 +196,15 @@ fn draw<DB, X, Y>(
     for (i, l) in fig.lines.iter().enumerate() {
         let (c, dashed) =
             if fig.paired { (COLORS[(i / 2) % COLORS.len()], i % 2 == 1) } else { (COLORS[i % COLORS.len()], false) };
-        // Thin long lines to about 4000 points for a readable, small SVG.
-        let stride = if fig.points { 1 } else { (l.x.len() / 4000).max(1) };
-        let pts =
+        let finite: Vec<(f64, f64)> =
             l.x.iter()
                 .zip(l.y.iter())
-                .step_by(stride)
                 .filter(|(a, b)| a.is_finite() && b.is_finite() && (!fig.x_log || **a > 0.0) && (!y_log || **b > 0.0))
-                .map(|(a, b)| (*a, *b));
+                .map(|(a, b)| (*a, *b))
+                .collect();
+        // Long curves drawn as their envelope at plot resolution: a readable, small SVG
+        // that keeps every peak.
+        let pts = if fig.points { finite } else { envelope(finite, MAX_DRAWN) }.into_iter();
         let drawn = if fig.points {
             chart.draw_series(pts.map(|p| Circle::new(p, 1, c.filled())))
         } else if dashed {
@@ -244,4 +269,23 @@ pub fn html_page(title: &str, summary: &str, figures: &[String]) -> String {
     }
     h.push_str("</body></html>\n");
     h
+}
+
+#[cfg(test)]
+mod tests {
+    use super::envelope;
+
+    /// The envelope keeps every run's extremes (so the global ones), in time order,
+    /// within the point budget; a short curve is untouched.
+    #[test]
+    fn envelope_keeps_the_extremes_in_order() {
+        let pts: Vec<(f64, f64)> = (0..100_000).map(|k| (k as f64, ((k * 7919) % 1000) as f64 - 500.0)).collect();
+        let e = envelope(pts.clone(), 4000);
+        assert!(e.len() <= 4002, "{}", e.len());
+        assert!(e.windows(2).all(|w| w[0].0 < w[1].0));
+        let (lo, hi) = pts.iter().fold((f64::MAX, f64::MIN), |a, p| (a.0.min(p.1), a.1.max(p.1)));
+        assert!(e.iter().any(|p| p.1 == lo) && e.iter().any(|p| p.1 == hi));
+        let short: Vec<(f64, f64)> = pts[..10].to_vec();
+        assert_eq!(envelope(short.clone(), 4000), short);
+    }
 }

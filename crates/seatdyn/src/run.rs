@@ -31,6 +31,26 @@ impl Run {
     }
 }
 
+/// Fails, naming the channel and the time, when a channel's samples or its r.m.s. are
+/// not finite numbers: a run never reports NaN, infinity or an overflowed figure.
+fn finite_channel(name: &str, x: &[f64], rms: f64, fs: f64) -> Result<(), Failure> {
+    if let Some(k) = x.iter().position(|v| !v.is_finite()) {
+        return Err(failed(format!(
+            "channel `{name}` is {} at t = {} s: the response diverges or an input is too large",
+            x[k],
+            k as f64 / fs
+        )));
+    }
+    if !rms.is_finite() {
+        let (k, top) = x.iter().enumerate().fold((0, 0.0f64), |a, (i, v)| if v.abs() > a.1 { (i, v.abs()) } else { a });
+        return Err(failed(format!(
+            "channel `{name}` reaches {top:e} at t = {} s and its r.m.s. overflows: the response diverges or an input is too large",
+            k as f64 / fs
+        )));
+    }
+    Ok(())
+}
+
 /// Solves the static equilibrium (unless the model gives `[initial]`), integrates the
 /// model over the run with the options' overrides, and computes the summary: r.m.s.,
 /// peak and crest factor of every channel, and the ISO 2631-1 Wk figures of every
@@ -49,6 +69,7 @@ pub fn simulate(model: &Model, opts: &RunOptions, progress: &mut dyn FnMut(f64, 
     for name in &output.names {
         let x = output.channel(name).unwrap_or_default();
         let (rms, peak, crest) = channel_stats(&x);
+        finite_channel(name, &x, rms, output.fs)?;
         channels.insert(name.clone(), serde_json::json!({ "rms": rms, "peak": peak, "crest_factor": crest }));
         lines.push(format!("{name:<28} rms {rms:12.5e}  peak {peak:12.5e}  crest {crest:6.2}"));
     }
@@ -64,6 +85,12 @@ pub fn simulate(model: &Model, opts: &RunOptions, progress: &mut dyn FnMut(f64, 
         let name = format!("{}.a", n.name);
         if let Some(a) = output.channel(&name) {
             let g = figures(&wk.apply_fft(&a, output.fs), output.fs, 1.0);
+            if ![g.aw, g.vdv, g.msdv, g.mtvv_linear].iter().all(|v| v.is_finite()) {
+                return Err(failed(format!(
+                    "channel `{name}`: its ISO 2631-1 figures overflow (VDV {:e}): the response diverges",
+                    g.vdv
+                )));
+            }
             let mut j = figures_json(wk, &g);
             if let Some(b) = base_aw.filter(|b| *b > 0.0) {
                 j["seat_percent"] = serde_json::json!(100.0 * g.aw / b);

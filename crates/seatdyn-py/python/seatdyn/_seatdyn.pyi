@@ -38,6 +38,7 @@ class Model:
         method: Optional[str] = None,
         rtol: Optional[float] = None,
         atol: Optional[float] = None,
+        max_steps: Optional[int] = None,
     ) -> "Run": ...
     def frf(
         self,

@@ -108,6 +108,13 @@ pub fn channel_figures(
     }
     let aw = weigh(w, a, fs, method)?;
     let g = figures(&aw, fs, tau);
+    if ![g.aw, g.vdv, g.msdv, g.mtvv_linear, g.mtvv_exponential, g.crest_factor].iter().all(|v| v.is_finite()) {
+        let top = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        return Err(failed(format!(
+            "the ISO 2631-1 figures overflow (VDV {:e}): samples up to {top:e} are too large for them",
+            g.vdv
+        )));
+    }
     let mut j = figures_json(w, &g);
     if let Some(r) = reference {
         if r.len() != a.len() {
@@ -115,7 +122,10 @@ pub fn channel_figures(
         }
         let floor = weigh(w, r, fs, method)?;
         let fg = figures(&floor, fs, tau);
-        j["seat_percent"] = serde_json::json!(seat_percent(g.aw, fg.aw));
+        // SEAT is undefined against a reference without vibration: no figure then.
+        if fg.aw > 0.0 && fg.aw.is_finite() {
+            j["seat_percent"] = serde_json::json!(seat_percent(g.aw, fg.aw));
+        }
         j["reference_aw"] = serde_json::json!(fg.aw);
     }
     if method == "filter" {
@@ -147,6 +157,9 @@ pub fn comfort(a: ComfortArgs) -> Result<String, Failure> {
         })
         .collect::<Result<_, _>>()?;
     let ks = per_channel(&a.k, n, "--k", 1.0)?;
+    if let Some(k) = ks.iter().find(|k| !(k.is_finite() && **k > 0.0)) {
+        return Err(bad(format!("--k {k}: expected a multiplying factor > 0 (ISO 2631-1: 1.4 for x and y, 1 for z)")));
+    }
     if a.tau.is_nan() || a.tau <= 0.0 {
         return Err(bad(format!("--tau must be > 0 s, found {}", a.tau)));
     }

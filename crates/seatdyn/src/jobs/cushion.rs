@@ -13,6 +13,11 @@ use seatdyn_model::units::{unit_factor, Dim};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
+/// The highest power of a polynomial fit (cushion laws in use stop at 5 or 7).
+const MAX_POWER: i32 = 9;
+/// The most terms of a hyperfoam fit (Abaqus and MARC allow up to 6; foams need 1-3).
+const MAX_FOAM_TERMS: usize = 6;
+
 /// Arguments of `seatdyn cushion`.
 #[cfg_attr(feature = "cli", derive(clap::Args))]
 #[derive(Debug)]
@@ -152,8 +157,16 @@ pub fn cushion(a: CushionArgs) -> Result<Findings, Failure> {
                     .map(|p| p.trim().parse())
                     .collect::<Result<_, _>>()
                     .map_err(|_| bad(format!("--fit `{spec}`: powers must be integers")))?;
+                if let Some(p) = powers.iter().find(|p| !(0..=MAX_POWER).contains(*p)) {
+                    return Err(bad(format!("--fit `{spec}`: power {p}; expected powers 0 to {MAX_POWER}")));
+                }
                 let fit = fit_polynomial(&cl.x, &cl.f, &powers, a.monotonic)
                     .map_err(|m| bad(format!("--fit {spec}: {m}")))?;
+                if !(fit.rms_residual.is_finite() && fit.coefficients.iter().all(|c| c.is_finite())) {
+                    return Err(failed(format!(
+                        "--fit {spec}: the least-squares fit is not finite (ill-conditioned powers)"
+                    )));
+                }
                 let terms: Vec<String> =
                     fit.powers.iter().zip(&fit.coefficients).map(|(p, c)| format!("k{p} = {c:.6e} N/m^{p}")).collect();
                 let _ = writeln!(
@@ -178,13 +191,27 @@ pub fn cushion(a: CushionArgs) -> Result<Findings, Failure> {
             "hyperfoam" => {
                 let terms: usize =
                     rest.trim().parse().map_err(|_| bad(format!("--fit `{spec}`: expected the number of terms")))?;
+                if !(1..=MAX_FOAM_TERMS).contains(&terms) {
+                    return Err(bad(format!("--fit `{spec}`: {terms} terms; expected 1 to {MAX_FOAM_TERMS}")));
+                }
                 let (h, area) = match (a.thickness, a.area) {
-                    (Some(h), Some(ar)) if h > 0.0 && ar > 0.0 => (h, ar),
-                    _ => return Err(bad("--fit hyperfoam needs --thickness (m) and --area (m^2), both > 0")),
+                    (Some(h), Some(ar)) if h.is_finite() && ar.is_finite() && h > 0.0 && ar > 0.0 => (h, ar),
+                    _ => {
+                        return Err(bad("--fit hyperfoam needs --thickness (m) and --area (m^2), both finite and > 0"))
+                    }
                 };
+                let deepest = cl.x.iter().fold(0.0f64, |m, v| m.max(*v));
+                if h <= deepest {
+                    return Err(bad(format!(
+                        "--thickness {h} m: the specimen must be thicker than its largest deflection, {deepest} m"
+                    )));
+                }
                 let lambda: Vec<f64> = cl.x.iter().map(|d| 1.0 - d / h).collect();
                 let stress: Vec<f64> = cl.f.iter().map(|f| -f / area).collect();
                 let fit = fit_hyperfoam(&lambda, &stress, terms).map_err(|m| bad(format!("--fit {spec}: {m}")))?;
+                if !(fit.rms_residual.is_finite() && fit.mu.iter().chain(&fit.alpha).all(|v| v.is_finite())) {
+                    return Err(failed(format!("--fit {spec}: the hyperfoam fit did not converge to finite values")));
+                }
                 let _ = writeln!(
                     text,
                     "hyperfoam fit (beta = 0): mu = {:?} Pa, alpha = {:?} (r.m.s. residual {:.3} Pa)",

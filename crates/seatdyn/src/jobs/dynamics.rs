@@ -134,7 +134,11 @@ pub fn dyn_failure(e: DynamicsError) -> Failure {
 /// The forcing period of a model: the given one, or that of its harmonic excitation(s).
 pub fn forcing_period(model: &Model, given: Option<f64>) -> Result<f64, Failure> {
     if let Some(p) = given {
-        return if p > 0.0 { Ok(p) } else { Err(bad(format!("--period must be > 0 s, found {p}"))) };
+        return if p.is_finite() && p > 0.0 {
+            Ok(p)
+        } else {
+            Err(bad(format!("--period must be a finite time > 0 s, found {p}")))
+        };
     }
     let freqs: Vec<f64> = model
         .excitations
@@ -152,10 +156,25 @@ pub fn forcing_period(model: &Model, given: Option<f64>) -> Result<f64, Failure>
     }
 }
 
+/// Refuses a run of `transient + periods` forcing periods that ends beyond floating
+/// point (a period near 1e308 s).
+fn run_span(period: f64, transient: usize, periods: usize) -> Result<(), Failure> {
+    let end = (transient as f64 + periods as f64 + 1.0) * period;
+    if end.is_finite() {
+        Ok(())
+    } else {
+        Err(bad(format!(
+            "--period {period:e} s: {transient} transient and {periods} sampled periods would end at t = {end:e} s"
+        )))
+    }
+}
+
 /// The model's system at its start state (static equilibrium or `[initial]`).
 pub fn setup(model: &Model, given_period: Option<f64>) -> Result<(System, Vec<f64>, f64), Failure> {
     let period = forcing_period(model, given_period)?;
-    let prep = prepare(model, &RunOptions { duration: Some(period), ..RunOptions::default() })?;
+    // Two output samples over one period: only the system and its start state are used.
+    let opts = RunOptions { duration: Some(period), fs: Some(2.0 / period), ..RunOptions::default() };
+    let prep = prepare(model, &opts)?;
     Ok((prep.system, prep.start, period))
 }
 
@@ -243,9 +262,13 @@ pub fn exponents(model: &Model, f: &Forcing, count: Option<usize>, periods: usiz
     let n = sys.dim();
     let int = integration(f, model)?;
     let count = count.unwrap_or(n);
-    if count == 0 || count > n || periods == 0 {
-        return Err(bad(format!("need 1 <= exponents <= {n} (the state dimension) and periods >= 1")));
+    if count == 0 || count > n {
+        return Err(bad(format!("--exponents {count}: expected 1 to {n} (the state dimension)")));
     }
+    if periods == 0 {
+        return Err(bad("--periods 0: expected at least 1 forcing period to average over"));
+    }
+    run_span(period, f.transient, periods)?;
     let s = LyapunovSettings {
         exponents: count,
         transient: f.transient as f64 * period,
@@ -498,6 +521,7 @@ pub fn section(
     if !(0.0..1.0).contains(&phase) || points < 2 {
         return Err(bad("--phase must be in [0, 1) and --points at least 2"));
     }
+    run_span(period, f.transient, points)?;
     if lyapunov {
         reject_stick_slip(model)?;
     }

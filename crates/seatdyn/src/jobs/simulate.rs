@@ -35,6 +35,10 @@ pub struct SimulateArgs {
     pub rtol: Option<f64>,
     #[cfg_attr(feature = "cli", arg(long))]
     pub atol: Option<f64>,
+    /// Step budget of the run (default: the model's `[solver] max_steps`, else 1e6 plus
+    /// 200 per output sample): the run fails when the step size collapses.
+    #[cfg_attr(feature = "cli", arg(long))]
+    pub max_steps: Option<u64>,
     /// Output folder.
     #[cfg_attr(feature = "cli", arg(long, default_value = "out"))]
     pub out: PathBuf,
@@ -45,7 +49,7 @@ pub struct SimulateArgs {
 
 /// Runs `seatdyn simulate`.
 pub fn run(args: SimulateArgs) -> Result<String, Failure> {
-    let SimulateArgs { model: model_path, set, input, duration, fs, method, rtol, atol, out, png } = args;
+    let SimulateArgs { model: model_path, set, input, duration, fs, method, rtol, atol, max_steps, out, png } = args;
     let model = load(&model_path, &set)?;
     let mut inputs = BTreeMap::new();
     for i in &input {
@@ -58,7 +62,7 @@ pub fn run(args: SimulateArgs) -> Result<String, Failure> {
             Method::from_name(&m).ok_or_else(|| bad(format!("--method `{m}`: expected dopri5, dop853 or radau5")))?,
         ),
     };
-    let opts = RunOptions { duration, fs, inputs, method, rtol, atol, ..RunOptions::default() };
+    let opts = RunOptions { duration, fs, inputs, method, rtol, atol, max_steps, ..RunOptions::default() };
     std::fs::create_dir_all(&out).map_err(|e| bad(format!("cannot create output folder {}: {e}", out.display())))?;
     let mut progress: Option<Progress> = None;
     let result = simulate(&model, &opts, &mut |t, t_end| {

@@ -111,6 +111,10 @@ pub fn welch_config(
     if let Some(n) = nperseg.filter(|n| *n < 2) {
         return Err(bad(format!("--nperseg must be at least 2 samples, found {n}")));
     }
+    // A segment's FFT needs about six buffers of nfft values (input, window, spectra).
+    let segment = nfft.or(nperseg).unwrap_or(256) as f64;
+    seatdyn_signal::limits::check_memory(48.0 * segment, &format!("an FFT of {segment} points (--nfft/--nperseg)"))
+        .map_err(bad)?;
     if let Window::Custom(w) = &window {
         if w.len() < 2 || w.iter().any(|v| !v.is_finite()) {
             return Err(bad("window: an array window needs at least 2 finite samples"));
@@ -157,6 +161,15 @@ fn write(out: &Path, name: &str, bytes: &[u8]) -> Result<(), Failure> {
     write_atomic(&p, bytes).map_err(|e| failed(format!("cannot write {}: {e}", p.display())))
 }
 
+/// Fails (exit 1) when a channel's PSD is not finite: its samples are too large for
+/// their squares (about 1e154 and beyond).
+fn finite_psd(file: &std::path::Path, channel: &str, p: &[f64]) -> Result<(), Failure> {
+    if p.iter().all(|v| v.is_finite()) {
+        return Ok(());
+    }
+    Err(failed(format!("{}: the PSD of `{channel}` overflows: its values are too large to square", file.display())))
+}
+
 /// Runs `seatdyn spectrum`: writes `spectrum.csv` (f, one PSD column per channel),
 /// `spectrum.svg` and `spectrum.html`.
 pub fn spectrum(a: SpectrumArgs) -> Result<String, Failure> {
@@ -164,8 +177,10 @@ pub fn spectrum(a: SpectrumArgs) -> Result<String, Failure> {
     let table = load_columns(&a.file, &a.welch.time_column, &names)?;
     let cfg = config(&a.welch, 1.0 / table.dt)?;
     let mut spectra = vec![];
-    for col in &table.columns {
-        spectra.push(welch(col, &cfg).map_err(|e| spectral_failure(&a.file, e))?);
+    for (col, name) in table.columns.iter().zip(&names) {
+        let s = welch(col, &cfg).map_err(|e| spectral_failure(&a.file, e))?;
+        finite_psd(&a.file, name, &s.p)?;
+        spectra.push(s);
     }
     let f = &spectra[0].f;
     let mut csv = String::from("f");
@@ -224,9 +239,22 @@ pub fn spectrum(a: SpectrumArgs) -> Result<String, Failure> {
 /// degrees, real, imaginary, coherence), plots of modulus, phase and coherence, and an
 /// HTML page.
 pub fn transmissibility(a: TransmissibilityArgs) -> Result<String, Failure> {
+    if !(0.0..=1.0).contains(&a.min_coherence) {
+        return Err(bad(format!("--min-coherence {}: expected a coherence in [0, 1]", a.min_coherence)));
+    }
     let table = load_columns(&a.file, &a.welch.time_column, &[a.input.as_str(), a.output.as_str()])?;
     let cfg = config(&a.welch, 1.0 / table.dt)?;
     let r = frequency_response(&table.columns[0], &table.columns[1], &cfg).map_err(|e| spectral_failure(&a.file, e))?;
+    finite_psd(&a.file, &a.input, &r.pxx)?;
+    finite_psd(&a.file, &a.output, &r.pyy)?;
+    let (divisor, psd) = if a.estimator == "h2" { (&a.output, &r.pyy) } else { (&a.input, &r.pxx) };
+    if psd.iter().all(|p| *p == 0.0) {
+        return Err(bad(format!(
+            "{}: channel `{divisor}` carries no vibration (its PSD is zero at every frequency): {} is undefined",
+            a.file.display(),
+            a.estimator.to_uppercase()
+        )));
+    }
     let h = estimator(&r, &a.estimator)?;
     let coh = r.coherence();
     let modulus: Vec<f64> = h.iter().map(|c| c.norm()).collect();

@@ -1,0 +1,263 @@
+"""A generated corpus of hostile inputs against the `seatdyn` command line.
+
+usage: python3 tests/hostile/corpus.py [--bin target/debug/seatdyn] [--jobs 2]
+                                       [--report out/hostile.json] [--limit N]
+
+Every case runs under a 30 s time limit and a 4 GB address-space limit. Outcomes:
+
+- "refused": exit 2 with a message naming the file, option or field at fault;
+- "failed":  exit 1 with a message (a run that cannot finish, said so);
+- "ok":      exit 0 with finite results (no NaN, infinity or null figure in the JSON
+             written, no "NaN"/"inf" on stdout);
+- defects:   "panic" (exit 101), "hang" (time limit), "memory" (abort or kill under
+             the memory limit), "nonfinite" (exit 0 with a non-finite figure),
+             "unlocated" (a refusal that names nothing), "other" (any other exit).
+
+The corpus: every parameter of several bundled models set to extreme values (1e308,
+-1e308, 0, 1e-300, -1, 1e6) through `simulate --set`; hostile values of every numeric
+option of simulate, spectrum, transmissibility, comfort, cushion, frf, lyapunov,
+poincare and bifurcation; damaged CSV records (empty, NaN, duplicate or quoted column
+names, uneven time, huge values, all zeros); and damaged model files (lines dropped,
+values replaced). Exits 1 when any defect occurs; prints the counts per class.
+"""
+
+import argparse
+import json
+import math
+import os
+import random
+import re
+import resource
+import shutil
+import subprocess
+import sys
+import tempfile
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[2]
+MODELS = REPO / "models"
+TIME_LIMIT = 30.0
+MEMORY_LIMIT = 4 * 1024**3
+EXTREMES = ["1e308", "-1e308", "0", "1e-300", "-1", "1e6"]
+OPTION_VALUES = ["0", "-1", "1e308", "nan", "inf", "1e-300", "99999999"]
+DEFECTS = ("panic", "hang", "memory", "nonfinite", "unlocated", "other")
+
+
+def limit_memory():
+    resource.setrlimit(resource.RLIMIT_AS, (MEMORY_LIMIT, MEMORY_LIMIT))
+
+
+def parameters(binary, model):
+    out = subprocess.run([binary, "check", str(model)], capture_output=True, text=True, check=True).stdout
+    return [m.group(1) for m in re.finditer(r"^\s{2}(\S+\.\S+)\s+\S+$", out, re.M)]
+
+
+def write_records(folder):
+    """Damaged and awkward CSV records, each a (name, text) pair."""
+    t = [k / 256 for k in range(1024)]
+    rng = random.Random(3)
+    x = [math.sin(2 * math.pi * 5 * v) + 0.1 * rng.gauss(0, 1) for v in t]
+    y = [0.8 * a + 0.05 * rng.gauss(0, 1) for a in x]
+
+    def table(header, rows):
+        return header + "\n" + "\n".join(",".join(repr(c) if isinstance(c, float) else str(c) for c in r) for r in rows) + "\n"
+
+    good = list(zip(t, x, y))
+    records = {
+        "good.csv": table("t,a,b", good),
+        "empty.csv": "",
+        "header_only.csv": "t,a,b\n",
+        "three_rows.csv": table("t,a,b", good[:3]),
+        "nan_cell.csv": table("t,a,b", good[:500] + [(good[500][0], "nan", 0.0)] + good[501:]),
+        "inf_cell.csv": table("t,a,b", good[:10] + [(good[10][0], "inf", 0.0)] + good[11:]),
+        "text_cell.csv": table("t,a,b", good[:10] + [(good[10][0], "abc", 0.0)] + good[11:]),
+        "duplicate_columns.csv": table("t,a,a", good),
+        "quoted_names.csv": table('t,"a,1","b""q"', good),
+        "uneven_time.csv": table("t,a,b", good[:100] + [(good[100][0] + 0.5, 0.0, 0.0)] + good[101:]),
+        "decreasing_time.csv": table("t,a,b", list(reversed(good))),
+        "huge.csv": table("t,a,b", [(r[0], 1e308 * (1 if k % 2 else -1), 1e308) for k, r in enumerate(good)]),
+        "zeros.csv": table("t,a,b", [(r[0], 0.0, 0.0) for r in good]),
+        "short_row.csv": "t,a,b\n0,1\n",
+        "binary.csv": "\x00\x01\x02\xff" * 64,
+    }
+    for name, text in records.items():
+        (folder / name).write_text(text, encoding="latin-1")
+    return sorted(records)
+
+
+def model_mutations(model_text, n, seed):
+    """`n` damaged copies of a model file: a line dropped, a value replaced by a
+    string, an array, a huge number or nothing, a table duplicated."""
+    rng = random.Random(seed)
+    lines = model_text.splitlines()
+    out = []
+    for _ in range(n):
+        mutated = list(lines)
+        i = rng.randrange(len(mutated))
+        kind = rng.randrange(5)
+        if kind == 0:
+            del mutated[i]
+        elif kind == 1 and "=" in mutated[i]:
+            key = mutated[i].split("=")[0]
+            mutated[i] = key + "= " + rng.choice(['"x"', "[1, 2]", "1e999", "", "-0", "nan", "{ value = 1 }", '""'])
+        elif kind == 2:
+            mutated.insert(i, mutated[i])
+        elif kind == 3:
+            mutated[i] = mutated[i][: rng.randrange(len(mutated[i]) + 1)]
+        else:
+            mutated.insert(i, rng.choice(["[nodes.]", "[elements.x]\ntype = \"spring\"", "[[excitations]]", "= 1"]))
+        out.append("\n".join(mutated) + "\n")
+    return out
+
+
+def cases(binary, work):
+    """Every case: (class, name, argv)."""
+    out = []
+    short = ["--duration", "0.5", "--max-steps", "200000"]
+    for model in ["suspension-seat", "bus-seat", "quarter-car", "wan-schimmels-4dof", "duffing"]:
+        path = MODELS / f"{model}.toml"
+        for p in parameters(binary, path):
+            for v in EXTREMES:
+                # A 1 MHz output rate is legitimate heavy work, not hostile input: the ISO
+                # 2631 weighting of each mass acceleration pads 20 s, a 2e7-point FFT
+                # (about 16 s in a debug build). 1e308 covers the extreme (refused).
+                if p == "output.fs" and v == "1e6":
+                    continue
+                out.append(("parameter", f"{model} {p}={v}", ["simulate", str(path), "--set", f"{p}={v}", *short]))
+    seat = str(MODELS / "suspension-seat.toml")
+    for opt in ["--duration", "--fs", "--rtol", "--atol", "--max-steps"]:
+        for v in OPTION_VALUES:
+            out.append(("simulate option", f"{opt} {v}", ["simulate", seat, opt, v] + ([] if opt == "--duration" else ["--duration", "2"])))
+    out.append(("simulate option", "--method bogus", ["simulate", seat, "--method", "bogus", "--duration", "2"]))
+    out.append(("simulate option", "--input missing", ["simulate", seat, "--input", "floor=/nonexistent.csv"]))
+    out.append(("simulate option", "--set nan", ["simulate", seat, "--set", "floor.rms=nan"]))
+    records = write_records(work)
+    for r in records:
+        f = str(work / r)
+        out += [
+            ("record", f"spectrum {r}", ["spectrum", f, "--channel", "a", "--nperseg", "256"]),
+            ("record", f"transmissibility {r}", ["transmissibility", f, "--input", "a", "--output", "b", "--nperseg", "256"]),
+            ("record", f"comfort {r}", ["comfort", f, "--channel", "a", "--reference", "b"]),
+            ("record", f"cushion {r}", ["cushion", f, "--deflection", "a", "--force", "b", "--deflection-unit", "m", "--force-unit", "N"]),
+        ]
+    good = str(work / "good.csv")
+    for opt, extra in [
+        ("--nperseg", []),
+        ("--noverlap", []),
+        ("--nfft", []),
+    ]:
+        for v in OPTION_VALUES:
+            out.append(("record option", f"spectrum {opt} {v}", ["spectrum", good, "--channel", "a", opt, v, *extra]))
+            out.append(("record option", f"transmissibility {opt} {v}", ["transmissibility", good, "--input", "a", "--output", "b", opt, v]))
+    for v in OPTION_VALUES + ["2"]:
+        out.append(("record option", f"transmissibility --min-coherence {v}", ["transmissibility", good, "--input", "a", "--output", "b", "--min-coherence", v]))
+        out.append(("record option", f"comfort --k {v}", ["comfort", good, "--channel", "a", "--k", v]))
+        out.append(("record option", f"comfort --tau {v}", ["comfort", good, "--channel", "a", "--tau", v]))
+    for fit in ["poly:99", "poly:", "poly:a", "hyperfoam:0", "hyperfoam:99", "bogus"]:
+        out.append(("record option", f"cushion --fit {fit}", ["cushion", good, "--deflection", "a", "--force", "b", "--deflection-unit", "m", "--force-unit", "N", "--fit", fit]))
+    for v in OPTION_VALUES:
+        out.append(("record option", f"cushion --thickness {v}", ["cushion", good, "--deflection", "a", "--force", "b", "--deflection-unit", "m", "--force-unit", "N", "--fit", "hyperfoam:1", "--thickness", v, "--area", "0.1"]))
+    duffing = str(MODELS / "duffing.toml")
+    dyn = ["--transient", "5"]
+    for v in OPTION_VALUES:
+        out += [
+            ("dynamics option", f"lyapunov --exponents {v}", ["lyapunov", duffing, "--exponents", v, "--periods", "5", *dyn]),
+            ("dynamics option", f"lyapunov --periods {v}", ["lyapunov", duffing, "--periods", v, *dyn]) if v not in ("1e308", "99999999") else ("dynamics option", f"lyapunov --period {v}", ["lyapunov", duffing, "--period", v, "--periods", "5", *dyn]),
+            ("dynamics option", f"poincare --points {v}", ["poincare", duffing, "--channel", "mass", "--points", v, *dyn]) if v not in ("1e308", "99999999") else ("dynamics option", f"poincare --phase {v}", ["poincare", duffing, "--channel", "mass", "--phase", v, "--points", "5", *dyn]),
+            ("dynamics option", f"bifurcation --from {v}", ["bifurcation", duffing, "--param", "forcing.amplitude", "--from", v, "--to", "0.3", "--steps", "2", "--samples", "4", "--channel", "mass", *dyn]),
+            ("dynamics option", f"frf --frequencies {v}", ["frf", seat, "--input", "base", "--output", "x2", "--f-min", v]),
+        ]
+    text = (MODELS / "suspension-seat.toml").read_text()
+    for k, m in enumerate(model_mutations(text, 120, 11)):
+        f = work / f"mutated-{k}.toml"
+        f.write_text(m)
+        out.append(("model file", f"mutation {k}", ["simulate", str(f), *short]))
+    return out
+
+
+def non_finite_json(folder):
+    """The first non-finite figure (null, or a number that is not finite) in the JSON
+    files of an output folder, as 'file: path', or None."""
+    for f in sorted(Path(folder).glob("*.json")):
+        try:
+            doc = json.loads(f.read_text(), parse_constant=lambda c: float("nan"))
+        except ValueError:
+            return f"{f.name}: not JSON"
+        stack = [("", doc)]
+        while stack:
+            path, v = stack.pop()
+            if isinstance(v, dict):
+                stack += [(f"{path}.{k}", x) for k, x in v.items()]
+            elif isinstance(v, list):
+                stack += [(f"{path}[{i}]", x) for i, x in enumerate(v)]
+            elif isinstance(v, float) and not math.isfinite(v):
+                return f"{f.name}: {path} = {v}"
+            elif v is None and re.search(r"(rms|peak|aw|vdv|msdv|mtvv|crest|stiffness|modulus|exponents_per)", path):
+                return f"{f.name}: {path} = null"
+    return None
+
+
+def located(stderr, argv):
+    """Whether a refusal names what is at fault: a file it was given, an option or
+    a field."""
+    words = [Path(a).name for a in argv if "/" in a] + [a for a in argv if a.startswith("--")]
+    return any(w and w in stderr for w in words) or "field" in stderr or "line" in stderr
+
+
+def run_case(binary, work, case):
+    kind, name, argv = case
+    out = Path(tempfile.mkdtemp(dir=work))
+    full = [binary, *argv, "--out", str(out)] if argv[0] != "check" else [binary, *argv]
+    try:
+        r = subprocess.run(full, capture_output=True, text=True, timeout=TIME_LIMIT, preexec_fn=limit_memory, errors="replace")
+    except subprocess.TimeoutExpired:
+        return kind, name, "hang", ""
+    err = r.stderr.strip()
+    if r.returncode == 0:
+        bad = non_finite_json(out) or (re.search(r"\b(NaN|inf)\b", r.stdout) and "stdout: " + r.stdout[:200])
+        outcome = ("nonfinite", bad) if bad else ("ok", "")
+    elif r.returncode == 2:
+        outcome = ("refused", err[-300:]) if err and located(err, argv) else ("unlocated", err[-300:])
+    elif r.returncode == 1:
+        outcome = ("failed", err[-300:]) if err else ("other", "exit 1 without a message")
+    elif r.returncode == 101:
+        outcome = ("panic", err[-500:])
+    elif r.returncode in (134, -6, -9, 137) or "memory allocation" in err:
+        outcome = ("memory", err[-300:])
+    else:
+        outcome = ("other", f"exit {r.returncode}: {err[-300:]}")
+    shutil.rmtree(out, ignore_errors=True)
+    return kind, name, *outcome
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--bin", default=os.environ.get("SEATDYN_BIN", str(REPO / "target" / "debug" / "seatdyn")))
+    ap.add_argument("--jobs", type=int, default=os.cpu_count() or 2)
+    ap.add_argument("--report")
+    ap.add_argument("--limit", type=int)
+    a = ap.parse_args()
+    with tempfile.TemporaryDirectory() as tmp:
+        work = Path(tmp)
+        all_cases = cases(a.bin, work)[: a.limit]
+        with ThreadPoolExecutor(a.jobs) as pool:
+            results = list(pool.map(lambda c: run_case(a.bin, work, c), all_cases))
+    counts = {}
+    for kind, _, outcome, _ in results:
+        counts.setdefault(kind, {}).setdefault(outcome, 0)
+        counts[kind][outcome] += 1
+    print(f"{len(results)} hostile inputs")
+    for kind, c in counts.items():
+        print(f"  {kind:16s} " + ", ".join(f"{k} {v}" for k, v in sorted(c.items())))
+    defects = [r for r in results if r[2] in DEFECTS]
+    for kind, name, outcome, detail in defects:
+        print(f"DEFECT {outcome}: {kind}: {name}: {detail}")
+    if a.report:
+        Path(a.report).parent.mkdir(parents=True, exist_ok=True)
+        Path(a.report).write_text(json.dumps([dict(zip(("class", "case", "outcome", "detail"), r)) for r in results], indent=1))
+    sys.exit(1 if defects else 0)
+
+
+if __name__ == "__main__":
+    main()
