@@ -166,7 +166,7 @@ def cases(binary, work):
             ("dynamics option", f"lyapunov --periods {v}", ["lyapunov", duffing, "--periods", v, *dyn]) if v not in ("1e308", "99999999") else ("dynamics option", f"lyapunov --period {v}", ["lyapunov", duffing, "--period", v, "--periods", "5", *dyn]),
             ("dynamics option", f"poincare --points {v}", ["poincare", duffing, "--channel", "mass", "--points", v, *dyn]) if v not in ("1e308", "99999999") else ("dynamics option", f"poincare --phase {v}", ["poincare", duffing, "--channel", "mass", "--phase", v, "--points", "5", *dyn]),
             ("dynamics option", f"bifurcation --from {v}", ["bifurcation", duffing, "--param", "forcing.amplitude", "--from", v, "--to", "0.3", "--steps", "2", "--samples", "4", "--channel", "mass", *dyn]),
-            ("dynamics option", f"frf --frequencies {v}", ["frf", seat, "--input", "base", "--output", "x2", "--f-min", v]),
+            ("dynamics option", f"frf --f-min {v}", ["frf", seat, "--input", "base", "--output", "x2", "--f-min", v]),
         ]
     text = (MODELS / "suspension-seat.toml").read_text()
     for k, m in enumerate(model_mutations(text, 120, 11)):

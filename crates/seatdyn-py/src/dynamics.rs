@@ -8,9 +8,24 @@ use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use seatdyn::jobs::dynamics::{self, Forcing};
 
-/// The forcing options every dynamics function takes.
-pub(crate) fn forcing(period: Option<f64>, transient: usize, method: Option<String>, rtol: f64, atol: f64) -> Forcing {
-    Forcing { period, transient, method, rtol, atol }
+/// The forcing options every dynamics function takes; those not given are the
+/// command line's defaults (`Forcing::default()`: 300 transient periods, rtol 1e-9,
+/// atol 1e-12).
+pub(crate) fn forcing(
+    period: Option<f64>,
+    transient: Option<usize>,
+    method: Option<String>,
+    rtol: Option<f64>,
+    atol: Option<f64>,
+) -> Forcing {
+    let d = Forcing::default();
+    Forcing {
+        period,
+        transient: transient.unwrap_or(d.transient),
+        method,
+        rtol: rtol.unwrap_or(d.rtol),
+        atol: atol.unwrap_or(d.atol),
+    }
 }
 
 /// Rows of equal length as a 2-D array (0 x `width` when there are none).
@@ -25,7 +40,7 @@ fn rows<'py>(py: Python<'py>, r: &[Vec<f64>], width: usize) -> PyResult<Bound<'p
 /// lyapunov.json, plus `t_averaged` (s) and `history` (running exponents, 1/s, one row
 /// per time).
 #[pyfunction]
-#[pyo3(signature = (model, exponents = None, periods = 1000, period = None, transient = 300, method = None, rtol = 1e-9, atol = 1e-12))]
+#[pyo3(signature = (model, exponents = None, periods = 1000, period = None, transient = None, method = None, rtol = None, atol = None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn lyapunov<'py>(
     py: Python<'py>,
@@ -33,18 +48,17 @@ pub(crate) fn lyapunov<'py>(
     exponents: Option<usize>,
     periods: usize,
     period: Option<f64>,
-    transient: usize,
+    transient: Option<usize>,
     method: Option<String>,
-    rtol: f64,
-    atol: f64,
+    rtol: Option<f64>,
+    atol: Option<f64>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let (m, f) = (model.inner.clone(), forcing(period, transient, method, rtol, atol));
     let r = compute(py, move || dynamics::exponents(&m, &f, exponents, periods))?;
     let d = json_to_py(py, &r.json)?;
-    let t: Vec<f64> = r.history.iter().map(|h| h.0).collect();
-    let h: Vec<Vec<f64>> = r.history.iter().map(|h| h.1.clone()).collect();
+    let (t, h): (Vec<f64>, Vec<Vec<f64>>) = r.result.history.into_iter().unzip();
     d.set_item("t_averaged", PyArray1::from_vec(py, t))?;
-    d.set_item("history", rows(py, &h, r.exponents.len())?)?;
+    d.set_item("history", rows(py, &h, r.result.exponents.len())?)?;
     Ok(d)
 }
 
@@ -56,7 +70,7 @@ pub(crate) fn lyapunov<'py>(
 /// per row, SI), `states` (their names), and `x`, `v` (the channel's displacement, m,
 /// and velocity, m/s, 64 samples a period, from the first section) with `fs` (Hz).
 #[pyfunction]
-#[pyo3(signature = (model, channel, points = 200, phase = 0.0, lyapunov = false, period = None, transient = 300, method = None, rtol = 1e-9, atol = 1e-12))]
+#[pyo3(signature = (model, channel, points = 200, phase = 0.0, lyapunov = false, period = None, transient = None, method = None, rtol = None, atol = None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn poincare<'py>(
     py: Python<'py>,
@@ -66,10 +80,10 @@ pub(crate) fn poincare<'py>(
     phase: f64,
     lyapunov: bool,
     period: Option<f64>,
-    transient: usize,
+    transient: Option<usize>,
     method: Option<String>,
-    rtol: f64,
-    atol: f64,
+    rtol: Option<f64>,
+    atol: Option<f64>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let (m, f) = (model.inner.clone(), forcing(period, transient, method, rtol, atol));
     let s = compute(py, move || dynamics::section(&m, &f, &channel, points, phase, lyapunov))?;
@@ -90,7 +104,7 @@ pub(crate) fn poincare<'py>(
 /// on the backward leg of "forward-backward") and `value` (the channel's section
 /// values, SI), as bifurcation.csv has them.
 #[pyfunction]
-#[pyo3(signature = (model, param, values, channel, start = "fresh".to_string(), samples = 100, lyapunov = false, period = None, transient = 300, method = None, rtol = 1e-9, atol = 1e-12))]
+#[pyo3(signature = (model, param, values, channel, start = "fresh".to_string(), samples = 100, lyapunov = false, period = None, transient = None, method = None, rtol = None, atol = None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn bifurcation<'py>(
     py: Python<'py>,
@@ -102,10 +116,10 @@ pub(crate) fn bifurcation<'py>(
     samples: usize,
     lyapunov: bool,
     period: Option<f64>,
-    transient: usize,
+    transient: Option<usize>,
     method: Option<String>,
-    rtol: f64,
-    atol: f64,
+    rtol: Option<f64>,
+    atol: Option<f64>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let values = slice(py, &array1(py, values, "values")?, "values")?.to_vec();
     let (m, f) = (model.inner.clone(), forcing(period, transient, method, rtol, atol));

@@ -245,7 +245,7 @@ impl PyModel {
     ) -> PyResult<Bound<'py, PyArray1<Complex64>>> {
         let freqs: Vec<f64> = match frequencies {
             Some(f) => slice(py, &array1(py, f, "frequencies")?, "frequencies")?.to_vec(),
-            None => (0..400).map(|k| 0.1 * 500f64.powf(k as f64 / 399.0)).collect(),
+            None => seatdyn::linear::default_frequencies(),
         };
         let m = self.inner.clone();
         let h = compute(py, move || {

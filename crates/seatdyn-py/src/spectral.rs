@@ -250,9 +250,7 @@ pub(crate) fn comfort<'py>(
     reference: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let w = weighting_arg(py, weighting)?;
-    if !(k.is_finite() && k > 0.0) {
-        return Err(input_err(py, format!("k: the axis multiplying factor must be a finite number > 0, found {k}")));
-    }
+    comfort_job::axis_factor(k).map_err(|f| to_py_err(py, f))?;
     let aa = array1(py, a, "a")?;
     let xs = slice(py, &aa, "a")?;
     let ra = reference.map(|r| array1(py, r, "reference")).transpose()?;

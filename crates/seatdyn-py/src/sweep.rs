@@ -76,10 +76,10 @@ impl<'py> Options<'py> {
     fn forcing(&self) -> PyResult<seatdyn::jobs::dynamics::Forcing> {
         Ok(forcing(
             self.take("period")?,
-            self.take("transient")?.unwrap_or(300),
+            self.take("transient")?,
             self.take("method")?,
-            self.take("rtol")?.unwrap_or(1e-9),
-            self.take("atol")?.unwrap_or(1e-12),
+            self.take("rtol")?,
+            self.take("atol")?,
         ))
     }
 }
@@ -113,9 +113,7 @@ fn task(py: Python<'_>, name: &str, options: Option<&Bound<'_, PyDict>>) -> PyRe
         }
         "frf" => {
             let input = o.take("input")?.ok_or_else(|| input_err(py, "task `frf`: option `input` is required"))?;
-            let frequencies: Vec<f64> = o
-                .take("frequencies")?
-                .unwrap_or_else(|| (0..400).map(|k| 0.1 * 500f64.powf(k as f64 / 399.0)).collect());
+            let frequencies: Vec<f64> = o.take("frequencies")?.unwrap_or_else(seatdyn::linear::default_frequencies);
             let t = Task::Frf {
                 input,
                 output: o.take("output")?,

@@ -94,6 +94,12 @@ pub fn response(model: &Model, output: Option<&str>, kind: Kind) -> Result<Respo
     }
 }
 
+/// The frequencies of a response when none are given: 400 values log-spaced over
+/// 0.1-50 Hz, Hz.
+pub fn default_frequencies() -> Vec<f64> {
+    (0..400).map(|k| 0.1 * 500f64.powf(k as f64 / 399.0)).collect()
+}
+
 /// The exact frequency response at `freqs` (Hz) of `output` to a harmonic excitation
 /// of node `input`, as the ratio `kind` (see [`kind`], [`response`]). NaN where the
 /// linear system is singular.

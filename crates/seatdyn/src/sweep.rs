@@ -217,7 +217,7 @@ pub fn evaluate(
         }
         Task::Lyapunov { forcing, exponents, periods } => {
             let r = dynamics::exponents(&m, forcing, *exponents, *periods)?;
-            for (i, l) in r.exponents.iter().enumerate() {
+            for (i, l) in r.result.exponents.iter().enumerate() {
                 num(format!("lambda{}", i + 1), *l);
             }
         }

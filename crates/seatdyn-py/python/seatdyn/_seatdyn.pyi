@@ -140,10 +140,10 @@ def lyapunov(
     exponents: Optional[int] = None,
     periods: int = 1000,
     period: Optional[float] = None,
-    transient: int = 300,
+    transient: Optional[int] = None,  # 300
     method: Optional[str] = None,
-    rtol: float = 1e-9,
-    atol: float = 1e-12,
+    rtol: Optional[float] = None,  # 1e-9
+    atol: Optional[float] = None,  # 1e-12
 ) -> Dict[str, Any]: ...
 def poincare(
     model: Model,
@@ -152,10 +152,10 @@ def poincare(
     phase: float = 0.0,
     lyapunov: bool = False,
     period: Optional[float] = None,
-    transient: int = 300,
+    transient: Optional[int] = None,  # 300
     method: Optional[str] = None,
-    rtol: float = 1e-9,
-    atol: float = 1e-12,
+    rtol: Optional[float] = None,  # 1e-9
+    atol: Optional[float] = None,  # 1e-12
 ) -> Dict[str, Any]: ...
 def bifurcation(
     model: Model,
@@ -166,10 +166,10 @@ def bifurcation(
     samples: int = 100,
     lyapunov: bool = False,
     period: Optional[float] = None,
-    transient: int = 300,
+    transient: Optional[int] = None,  # 300
     method: Optional[str] = None,
-    rtol: float = 1e-9,
-    atol: float = 1e-12,
+    rtol: Optional[float] = None,  # 1e-9
+    atol: Optional[float] = None,  # 1e-12
 ) -> Dict[str, Any]: ...
 def identify(
     file: Path, out: Path = "out/identify", resume: bool = False, png: bool = False, tables: Optional[Dict[str, Table]] = None

@@ -54,6 +54,15 @@ pub fn weigh(w: Weighting, x: &[f64], fs: f64, method: &str) -> Result<Vec<f64>,
     }
 }
 
+/// Checks an ISO 2631-1 axis multiplying factor `k` (1.4 for x and y, 1 for z).
+pub fn axis_factor(k: f64) -> Result<f64, Failure> {
+    if k.is_finite() && k > 0.0 {
+        Ok(k)
+    } else {
+        Err(bad(format!("--k {k}: expected a multiplying factor > 0 (ISO 2631-1: 1.4 for x and y, 1 for z)")))
+    }
+}
+
 /// JSON of one channel's figures.
 pub fn figures_json(w: Weighting, g: &Figures) -> serde_json::Value {
     serde_json::json!({
@@ -157,8 +166,8 @@ pub fn comfort(a: ComfortArgs) -> Result<String, Failure> {
         })
         .collect::<Result<_, _>>()?;
     let ks = per_channel(&a.k, n, "--k", 1.0)?;
-    if let Some(k) = ks.iter().find(|k| !(k.is_finite() && **k > 0.0)) {
-        return Err(bad(format!("--k {k}: expected a multiplying factor > 0 (ISO 2631-1: 1.4 for x and y, 1 for z)")));
+    for k in &ks {
+        axis_factor(*k)?;
     }
     if a.tau.is_nan() || a.tau <= 0.0 {
         return Err(bad(format!("--tau must be > 0 s, found {}", a.tau)));

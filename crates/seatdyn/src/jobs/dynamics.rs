@@ -5,7 +5,7 @@ use super::{bad, failed, load, Failure};
 use crate::output::write_atomic;
 use crate::report::{emit, html_page, Figure, Line};
 use seatdyn_dynamics::classify::{classify, dominant_frequencies, Regime};
-use seatdyn_dynamics::lyapunov::{spectrum, LyapunovSettings};
+use seatdyn_dynamics::lyapunov::{spectrum, LyapunovResult, LyapunovSettings};
 use seatdyn_dynamics::orbit::{orbit_diagram, OrbitPoint, Start};
 use seatdyn_dynamics::poincare::{stroboscopic, Integration};
 use seatdyn_dynamics::DynamicsError;
@@ -245,10 +245,8 @@ fn png(c: &Common, name: &str) -> Option<PathBuf> {
 pub struct Exponents {
     /// Forcing period, s.
     pub period: f64,
-    /// Exponents, 1/s, largest first.
-    pub exponents: Vec<f64>,
-    /// (averaging time s, running exponents 1/s), `history_points` of them.
-    pub history: Vec<(f64, Vec<f64>)>,
+    /// The exponents (1/s, largest first) and their running averages.
+    pub result: LyapunovResult,
     /// The figures of `lyapunov.json`.
     pub json: serde_json::Value,
 }
@@ -290,15 +288,14 @@ pub fn exponents(model: &Model, f: &Forcing, count: Option<usize>, periods: usiz
         "transient_s": s.transient,
         "states": sys.state_names(),
     });
-    Ok(Exponents { period, exponents: r.exponents.clone(), history: r.history.clone(), json })
+    Ok(Exponents { period, result: r, json })
 }
 
 /// Runs `seatdyn lyapunov`.
 pub fn lyapunov(a: LyapunovArgs) -> Result<String, Failure> {
     let c = &a.common;
     let model = load(&c.model, &c.set)?;
-    let r = exponents(&model, &c.forcing, a.exponents, a.periods)?;
-    let period = r.period;
+    let Exponents { period, result: r, json } = exponents(&model, &c.forcing, a.exponents, a.periods)?;
     let count = r.exponents.len();
     let mut csv = String::from("t_averaged");
     for i in 0..count {
@@ -328,19 +325,18 @@ pub fn lyapunov(a: LyapunovArgs) -> Result<String, Failure> {
         paired: false,
     };
     let svg = emit(&fig, png(c, "lyapunov.png").as_deref())?;
-    let per_period: Vec<f64> = r.exponents.iter().map(|l| l * period).collect();
     let text = format!(
         "{}: forcing period {period:.6} s\nexponents (1/s): {}\nper period: {}\nsum {:.8} 1/s (the mean divergence of the flow)\n",
         model.name,
         r.exponents.iter().map(|v| format!("{v:.5}")).collect::<Vec<_>>().join(", "),
-        per_period.iter().map(|v| format!("{v:.5}")).collect::<Vec<_>>().join(", "),
-        r.exponents.iter().sum::<f64>()
+        r.per_period(period).iter().map(|v| format!("{v:.5}")).collect::<Vec<_>>().join(", "),
+        r.sum()
     );
     write_files(
         &c.out,
         &[
             ("lyapunov.csv", csv.into_bytes()),
-            ("lyapunov.json", serde_json::to_string_pretty(&r.json).expect("json").into_bytes()),
+            ("lyapunov.json", serde_json::to_string_pretty(&json).expect("json").into_bytes()),
             ("lyapunov.svg", svg.clone().into_bytes()),
             ("lyapunov.html", html_page("seatdyn lyapunov", &text, &[svg]).into_bytes()),
         ],

@@ -74,11 +74,11 @@ pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
 
 /// The fitted parameters of an identification: their paths, values and the whole
 /// figures of its `result.json`.
-pub fn fitted(found: &Findings) -> (Vec<String>, Vec<f64>, serde_json::Value) {
+pub fn fitted(found: &Findings) -> (Vec<String>, Vec<f64>, &serde_json::Value) {
     let v = &found.figures;
     let paths = v["parameters"].as_array().into_iter().flatten().map(|s| s.as_str().unwrap_or("").to_string());
     let values = v["values"].as_array().into_iter().flatten().map(|x| x.as_f64().unwrap_or(f64::NAN));
-    (paths.collect(), values.collect(), v.clone())
+    (paths.collect(), values.collect(), v)
 }
 
 /// Runs the study named by its file: the report text and the figures of its
