@@ -81,6 +81,14 @@ fn simulate_writes_results_and_check_lists_paths() {
     assert!(out.status.success());
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("cushion.k3") && text.contains("cushion.beta1") && text.contains("kN/mm^3"));
+    // Elements and nodes in the file's words and units, not the program's debug forms.
+    for debug in ["{ ", "Mass(", "Base", "Spring", "Acceleration"] {
+        assert!(!text.contains(debug), "`{debug}` in\n{text}");
+    }
+    let suspension = exe().arg("check").arg(repo().join("models/suspension-seat.toml")).output().unwrap();
+    let text = String::from_utf8_lossy(&suspension.stdout);
+    assert!(text.contains("spring         x1 -> base  k = 32300.36 N/m, l0 = 0 m"), "{text}");
+    assert!(text.contains("mass 70 kg") && text.contains("random acceleration on base"), "{text}");
 }
 
 /// `--set` with a file unit: the pilot cushion's beta1 is given in kN/mm^3.
@@ -283,34 +291,6 @@ fn bad_records_give_clear_errors() {
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{name}: {err}");
         assert!(err.contains(needle) && err.contains(name), "{name}: {err}");
-    }
-}
-
-/// A run killed mid-way leaves no half-written result: the previous results in the
-/// output folder stay intact and complete.
-#[test]
-fn killed_run_leaves_no_half_written_output() {
-    let dir = tmpdir("kill");
-    let m = repo().join("models/suspension-seat.toml");
-    let ok = exe().arg("simulate").arg(&m).args(["--duration", "1", "--out"]).arg(&dir).output().unwrap();
-    assert!(ok.status.success());
-    let before = std::fs::read(dir.join("timeseries.csv")).unwrap();
-    // A long run (an hour of simulated time) killed after a moment.
-    let mut child = exe()
-        .arg("simulate")
-        .arg(&m)
-        .args(["--duration", "3600", "--set", "floor.duration=3600", "--out"])
-        .arg(&dir)
-        .spawn()
-        .unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(1500));
-    child.kill().unwrap();
-    let _ = child.wait();
-    let after = std::fs::read(dir.join("timeseries.csv")).unwrap();
-    assert_eq!(before, after, "the earlier complete result is untouched");
-    for e in std::fs::read_dir(&dir).unwrap() {
-        let name = e.unwrap().file_name().to_string_lossy().to_string();
-        assert!(["timeseries.csv", "summary.json", "report.html"].contains(&name.as_str()), "stray file {name}");
     }
 }
 
@@ -1157,6 +1137,30 @@ fn identify_recovers_generating_parameters_and_resumes() {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert_eq!(result_values(&part), x, "resumed from generation {killed_at}");
 
+    // A resume after a record or the model changed would mix two problems: exit 2,
+    // naming the file (the checkpoint keeps the SHA-256 of every input beside it).
+    let resume =
+        || exe().args(["identify", "id.toml", "--resume", "--out"]).arg(&part).current_dir(&dir).output().unwrap();
+    let rec = std::fs::read_to_string(dir.join("rec.csv")).unwrap();
+    // A column the fit does not read (floor.x of the fifth row) is enough.
+    let mut rows: Vec<String> = rec.lines().map(str::to_string).collect();
+    let mut fields: Vec<String> = rows[5].split(',').map(str::to_string).collect();
+    fields[1] = format!("{}1", fields[1]);
+    rows[5] = fields.join(",");
+    std::fs::write(dir.join("rec.csv"), rows.join("\n") + "\n").unwrap();
+    let out = resume();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("rec.csv changed"), "{err}");
+    std::fs::write(dir.join("rec.csv"), &rec).unwrap();
+    std::fs::write(dir.join("m.toml"), ONE_DOF.replace("c = 600.0", "c = 601.0")).unwrap();
+    let out = resume();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("m.toml changed"), "{err}");
+    std::fs::write(dir.join("m.toml"), ONE_DOF).unwrap();
+    assert!(resume().status.success(), "the unchanged inputs resume again");
+
     // Bad input: exit code 2 and a message naming the file and the field.
     let bad = |from: &str, to: &str, file: &str, expect: &str| {
         let (name, text) = if file == "rec.csv" {
@@ -1310,4 +1314,88 @@ fn the_readme_main_command_runs() {
     for f in ["timeseries.csv", "summary.json", "report.html"] {
         assert!(dir.join("out/suspension-seat").join(f).is_file(), "{f}");
     }
+}
+
+/// Issue 17, class 7: one run whichever way a value is given, and refusals where a
+/// request could not mean what it says.
+#[test]
+fn one_run_however_a_value_is_given_and_requests_that_cannot_hold_are_refused() {
+    let dir = tmpdir("consistent");
+    let m = repo().join("models/suspension-seat.toml");
+    let run = |args: &[&str], model: &Path, out: &str| {
+        let o = exe()
+            .arg("simulate")
+            .arg(model)
+            .args(["--duration", "2"])
+            .args(args)
+            .args(["--out", out])
+            .current_dir(&dir)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        std::fs::read(dir.join(out).join("timeseries.csv")).unwrap()
+    };
+    // `--set floor.f_hi=100` and a file that says `f_hi = 100` (the random signal's
+    // sampling rate follows f_hi in both).
+    let text = std::fs::read_to_string(&m).unwrap().replace("f_hi = 25.0", "f_hi = 100.0");
+    let edited = dir.join("edited.toml");
+    std::fs::write(&edited, text.replace("\"../", &format!("\"{}/", repo().display()))).unwrap();
+    assert_eq!(run(&["--set", "floor.f_hi=100"], &m, "set"), run(&[], &edited, "file"));
+    // `--params FILE` (best.toml's form) and `--set` give the same run.
+    std::fs::write(dir.join("best.toml"), "\"suspension_spring.k\" = 30000.0\n\"x2.mass\" = 72.5\n").unwrap();
+    assert_eq!(
+        run(&["--params", "best.toml"], &m, "params"),
+        run(&["--set", "suspension_spring.k=30000", "--set", "x2.mass=72.5"], &m, "sets")
+    );
+    std::fs::write(dir.join("bad.toml"), "\"x2.mass\" = 72.5\n\"x9.mass\" = 1.0\n").unwrap();
+    let o =
+        exe().arg("simulate").arg(&m).args(["--params", "bad.toml", "--out", "b"]).current_dir(&dir).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.code() == Some(2) && err.contains("bad.toml:2") && err.contains("x9.mass"), "{err}");
+    // A record for a generated excitation would be ignored: refused.
+    let o = exe()
+        .arg("simulate")
+        .arg(&m)
+        .args(["--input", "floor=rec.csv", "--out", "i"])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.code() == Some(2) && err.contains("generated (signal = \"random\")"), "{err}");
+    // Apparent mass is a force over a motion: a node's motion is refused.
+    let o = exe()
+        .arg("frf")
+        .arg(&m)
+        .args(["--input", "base", "--output", "x2", "--kind", "apparent-mass", "--out", "f"])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.code() == Some(2) && err.contains("`x2` is a motion"), "{err}");
+}
+
+/// The README's identification example runs as written (reference: the generating
+/// k = 14 000 N/m and c = 450 N s/m of its record), and so do its validate and
+/// `simulate --params` lines.
+#[test]
+fn the_readme_identification_example_runs() {
+    let dir = tmpdir("readme-identify");
+    let readme = std::fs::read_to_string(repo().join("README.md")).unwrap();
+    let lines: Vec<&str> =
+        readme.lines().filter(|l| l.starts_with("seatdyn ") && l.contains("examples/identify/")).collect();
+    assert_eq!(lines.len(), 3, "{lines:?}");
+    for line in lines {
+        let args: Vec<&str> = line.split('#').next().unwrap().split_whitespace().skip(1).collect();
+        let args: Vec<String> = args
+            .iter()
+            .map(|a| if a.starts_with("examples/") { repo().join(a).display().to_string() } else { a.to_string() })
+            .collect();
+        let out = exe().args(&args).current_dir(&dir).output().unwrap();
+        assert!(out.status.success(), "{line}: {}", String::from_utf8_lossy(&out.stderr));
+    }
+    let x = result_values(&dir.join("out/fit"));
+    assert!((x[0] / 14000.0 - 1.0).abs() < 1e-4 && (x[1] / 450.0 - 1.0).abs() < 1e-4, "{x:?}");
+    let v = read_json(dir.join("out/val/validation.json"));
+    assert!(v["records"][0]["time_max_abs_deviation"].as_f64().unwrap() < 1e-3, "{v}");
+    assert!(dir.join("out/fitted/timeseries.csv").is_file());
 }

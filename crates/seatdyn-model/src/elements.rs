@@ -186,6 +186,24 @@ impl LocalJac {
 }
 
 impl Law {
+    /// The model file's `type = "..."` of this law.
+    pub fn type_name(&self) -> &'static str {
+        match self {
+            Law::Spring { .. } => "spring",
+            Law::Damper { .. } => "damper",
+            Law::Polynomial { .. } => "polynomial",
+            Law::BoucWen { .. } => "bouc_wen",
+            Law::Kernel { .. } => "kernel",
+            Law::Maxwell { .. } => "maxwell",
+            Law::PowerDamper(_) => "power_damper",
+            Law::SeriesDamper { .. } => "series_damper",
+            Law::Friction { .. } => "friction",
+            Law::EndStop { .. } => "end_stop",
+            Law::Contact { .. } => "contact",
+            Law::Foam(_) => "hyperfoam",
+        }
+    }
+
     /// Number of internal states.
     pub fn n_states(&self) -> usize {
         match self {

@@ -87,6 +87,22 @@ pub struct Excitation {
     pub band: Band,
     /// Sampling rate for generated sampled signals, Hz.
     pub fs: f64,
+    /// Whether the file gave `fs`; if not, the rate follows the signal's parameters
+    /// when `--set` changes them ([`default_rate`]), as if the file had said so.
+    pub fs_given: bool,
+}
+
+/// The rate a generated signal is sampled at when its table gives no `fs`, Hz: 20
+/// samples a period of the highest sweep frequency; 8 a period of a random band's upper
+/// edge, at least 256 Hz; 256 Hz for ISO 7096. `None`: the rate chosen when the file
+/// was read stays (road profiles, whose band is fixed when they are generated).
+pub fn default_rate(source: &ExcitationSource) -> Option<f64> {
+    match source {
+        ExcitationSource::Generated(Signal::Sweep { f0, f1, .. }) => Some(f0.max(*f1) * 20.0),
+        ExcitationSource::Generated(Signal::Random { f_hi, .. }) => Some((f_hi * 8.0).max(256.0)),
+        ExcitationSource::Generated(Signal::Iso7096 { .. }) => Some(256.0),
+        _ => None,
+    }
 }
 
 /// The range of relative tolerances an integration can honour: below about 100 times
@@ -523,6 +539,9 @@ impl Model {
             Some((_, v)) => {
                 **v = si;
                 drop(params);
+                for x in self.excitations.iter_mut().filter(|x| !x.fs_given) {
+                    x.fs = default_rate(&x.source).unwrap_or(x.fs);
+                }
                 self.validate_values().map_err(|m| ModelError::new("--set", None, Some(&path), m))?;
                 Ok(si)
             }
@@ -921,6 +940,7 @@ fn parse_excitation(
     let pad = t.boolean("pad")?.unwrap_or(true);
     let band = Band { pad, ..band };
     let mut fs = ctx.num(t, "fs", Dim::FREQUENCY)?;
+    let fs_given = fs.is_some();
     let common = ["node", "quantity", "signal", "band", "pad", "fs"];
     let finish = |t: &Reader, extra: &[&str]| -> Result<(), ModelError> {
         let mut k: Vec<&str> = common.to_vec();
@@ -964,7 +984,6 @@ fn parse_excitation(
                 Some("log") | Some("logarithmic") => true,
                 Some(o) => return Err(t.err("spacing", format!("expected \"linear\" or \"log\", found `{o}`"))),
             };
-            fs.get_or_insert(f0.max(f1) * 20.0);
             finish(t, &["amplitude", "f0", "f1", "duration", "spacing"])?;
             ExcitationSource::Generated(Signal::Sweep { amplitude, f0, f1, duration, logarithmic })
         }
@@ -992,7 +1011,6 @@ fn parse_excitation(
             }
             let duration = ctx.positive(t, "duration", Dim::TIME)?;
             let seed = t.integer("seed")?.unwrap_or(1);
-            fs.get_or_insert((f_hi * 8.0).max(256.0));
             finish(t, &["rms", "f_lo", "f_hi", "duration", "seed"])?;
             ExcitationSource::Generated(Signal::Random { rms, f_lo, f_hi, duration, seed })
         }
@@ -1012,7 +1030,6 @@ fn parse_excitation(
                 ));
             }
             let seed = t.integer("seed")?.unwrap_or(1);
-            fs.get_or_insert(256.0);
             finish(t, &["class", "duration", "period", "seed"])?;
             ExcitationSource::Generated(Signal::Iso7096 { class, duration, period, seed })
         }
@@ -1098,5 +1115,6 @@ fn parse_excitation(
             ))
         }
     };
-    Ok(Excitation { name: name.to_string(), node, quantity, source, band, fs: fs.unwrap_or(1024.0) })
+    let fs = fs.or_else(|| default_rate(&source)).unwrap_or(1024.0);
+    Ok(Excitation { name: name.to_string(), node, quantity, source, band, fs, fs_given })
 }

@@ -94,6 +94,11 @@ impl Dialect {
 /// from the header) and may be quoted; with `;` or tabs, decimal commas are read too.
 /// Lines starting with `#` and blank lines are skipped.
 pub fn load_raw(path: &Path, columns: &[&str]) -> Result<Vec<Vec<f64>>, ModelError> {
+    load_rows(path, columns).map(|(cols, _)| cols)
+}
+
+/// [`load_raw`], with the file line of every sample.
+fn load_rows(path: &Path, columns: &[&str]) -> Result<(Vec<Vec<f64>>, Vec<usize>), ModelError> {
     let file = path.display().to_string();
     let text = std::fs::read_to_string(path)
         .map_err(|e| ModelError::new(&file, None, None, format!("cannot read the record: {e}")))?;
@@ -144,6 +149,7 @@ pub fn load_raw(path: &Path, columns: &[&str]) -> Result<Vec<Vec<f64>>, ModelErr
     };
     let idx: Vec<usize> = columns.iter().map(|c| find(c)).collect::<Result<_, _>>()?;
     let mut cols: Vec<Vec<f64>> = vec![vec![]; columns.len()];
+    let mut lines = vec![];
     let mut first = true;
     while let Some((ln, cells)) = next("row")? {
         if cells.len() != names.len() {
@@ -158,6 +164,7 @@ pub fn load_raw(path: &Path, columns: &[&str]) -> Result<Vec<Vec<f64>>, ModelErr
         if std::mem::take(&mut first) && cells.iter().all(|c| dialect.number(c).is_none()) {
             continue;
         }
+        lines.push(ln);
         for (k, &ci) in idx.iter().enumerate() {
             let s = &cells[ci];
             match dialect.number(s) {
@@ -173,7 +180,7 @@ pub fn load_raw(path: &Path, columns: &[&str]) -> Result<Vec<Vec<f64>>, ModelErr
             }
         }
     }
-    Ok(cols)
+    Ok((cols, lines))
 }
 
 /// Reads `columns` against `time_column` from the CSV file at `path`. Every row must
@@ -183,10 +190,10 @@ pub fn load_columns(path: &Path, time_column: &str, columns: &[&str]) -> Result<
     let file = path.display().to_string();
     let mut all = vec![time_column];
     all.extend_from_slice(columns);
-    let mut raw = load_raw(path, &all)?;
+    let (mut raw, lines) = load_rows(path, &all)?;
     let t = raw.remove(0);
     let cols = raw;
-    let dt = uniform_step(&file, time_column, &t)?;
+    let dt = uniform_step(&file, time_column, &t, Some(&lines))?;
     Ok(Table { t0: t[0], dt, columns: cols })
 }
 
@@ -225,7 +232,7 @@ pub fn table_columns(
             return Err(ModelError::new(source, None, Some(c), format!("sample {k} is {}, not a finite number", x[k])));
         }
     }
-    let dt = uniform_step(source, time_column, t)?;
+    let dt = uniform_step(source, time_column, t, None)?;
     Ok(Table { t0: t[0], dt, columns: cols })
 }
 
@@ -237,27 +244,58 @@ fn enough_samples(source: &str, n: usize) -> Result<(), ModelError> {
     Ok(())
 }
 
-/// The step of a uniformly increasing time column of at least 4 samples (relative
-/// tolerance 1e-6 on each step), or the error naming `source` and `time_column`.
-fn uniform_step(file: &str, time_column: &str, t: &[f64]) -> Result<f64, ModelError> {
+/// The step of a uniformly increasing time column of at least 4 samples, or the error
+/// naming `source`, `time_column` and the row (the file line of sample k when `lines`
+/// is given, else the sample number). Instruments print rounded times (t = k/256 at 6
+/// decimals), so a step may differ from the typical (median) step by up to 1 % of it;
+/// a gap, a repeated or a reversed time differs by more and is refused at its row. The
+/// step is the least-squares slope of t against k, and 1/N exactly when that is within
+/// 1e-7 of the step of a whole rate of N Hz (the rate the logger was set to).
+fn uniform_step(file: &str, time_column: &str, t: &[f64], lines: Option<&[usize]>) -> Result<f64, ModelError> {
     enough_samples(file, t.len())?;
-    let dt = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
-    if dt.is_nan() || dt <= 0.0 {
+    let n = t.len();
+    if t[n - 1].is_nan() || t[n - 1] <= t[0] {
         return Err(ModelError::new(file, None, Some(time_column), "time must increase"));
     }
-    for k in 1..t.len() {
+    let mut steps: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
+    let mid = steps.len() / 2;
+    let typical = *steps.select_nth_unstable_by(mid, f64::total_cmp).1;
+    let refuse = |k: usize, what: String| {
+        let (line, at) = match lines {
+            Some(l) => (Some(l[k]), format!("line {}", l[k])),
+            None => (None, format!("sample {}", k + 1)),
+        };
+        ModelError::new(
+            file,
+            line,
+            Some(time_column),
+            format!("time is not uniformly sampled: {what}, at t = {} ({at})", t[k]),
+        )
+    };
+    for k in 1..n {
         let step = t[k] - t[k - 1];
-        if (step - dt).abs() > 1e-6 * dt + 1e-9 * t[k].abs() {
-            return Err(ModelError::new(
-                file,
-                None,
-                Some(time_column),
-                format!(
-                    "time is not uniformly sampled: step {step} s before t = {} (row {}), mean step {dt} s",
-                    t[k],
-                    k + 1
-                ),
-            ));
+        if step.is_nan() || (step - typical).abs() > 0.01 * typical {
+            return Err(refuse(k, format!("a step of {step} s where the record steps {typical} s")));
+        }
+    }
+    // Least squares t = t0 + k dt, in k centred on the middle of the record.
+    let kc = (n - 1) as f64 / 2.0;
+    let tm = t.iter().sum::<f64>() / n as f64;
+    let (mut sxy, mut sxx) = (0.0, 0.0);
+    for (k, &tk) in t.iter().enumerate() {
+        let x = k as f64 - kc;
+        sxy += x * (tk - tm);
+        sxx += x * x;
+    }
+    let mut dt = sxy / sxx;
+    let rate = (1.0 / dt).round();
+    if rate >= 1.0 && ((1.0 / rate) - dt).abs() <= 1e-7 * dt {
+        dt = 1.0 / rate;
+    }
+    for (k, &tk) in t.iter().enumerate() {
+        let drift = tk - (t[0] + k as f64 * dt);
+        if drift.is_nan() || drift.abs() > 0.1 * dt {
+            return Err(refuse(k, format!("{drift:e} s away from uniform sampling at {dt} s")));
         }
     }
     Ok(dt)
@@ -278,7 +316,7 @@ impl Record {
         if let Some(k) = t.iter().position(|v| !v.is_finite()) {
             return Err(ModelError::new(source, None, Some("t"), format!("time {k} is {}, not a finite number", t[k])));
         }
-        let dt = uniform_step(source, "t", t)?;
+        let dt = uniform_step(source, "t", t, None)?;
         Record::checked(source, t[0], dt, y)
     }
 

@@ -84,7 +84,19 @@ impl Output {
 pub fn prepare(model: &Model, opts: &RunOptions) -> Result<Prepared, ModelError> {
     let file = model.file.clone();
     for name in opts.inputs.keys().chain(opts.records.keys()) {
-        if !model.excitations.iter().any(|e| &e.name == name) {
+        if let Some(ex) = model.excitations.iter().find(|e| &e.name == name) {
+            if let ExcitationSource::Generated(s) = &ex.source {
+                return Err(ModelError::new(
+                    "--input",
+                    None,
+                    Some(name),
+                    format!(
+                        "excitation `{name}` of {file} is generated (signal = \"{}\"), so a record would not drive it: give it `signal = \"record\"` (with `column` and `time_column`) in the model file to drive it from a record",
+                        s.kind()
+                    ),
+                ));
+            }
+        } else {
             let known: Vec<&str> = model.excitations.iter().map(|e| e.name.as_str()).collect();
             return Err(ModelError::new(
                 "--input",

@@ -80,3 +80,40 @@ fn duplicate_missing_and_bad_cells_are_refused_with_their_place() {
     let e = load_raw(&p, &["a"]).unwrap_err().to_string();
     assert!(e.contains("short.csv:3:") && e.contains("expected 2 columns, found 1"), "{e}");
 }
+
+/// Reference: t = k / 256 exactly. A logger that prints time rounded to 6 decimals
+/// (t = 0.003906, 0.007813, ...) gives the same record: the step comes out within the
+/// rounding over the record's length, and the samples are the same.
+#[test]
+fn rounded_time_columns_are_read_as_uniform() {
+    let mut exact = String::from("t,a\n");
+    let mut rounded = String::from("t,a\n");
+    for k in 0..2560 {
+        let (t, a) = (k as f64 / 256.0, (k as f64 * 0.37).sin());
+        exact += &format!("{t:?},{a:?}\n");
+        rounded += &format!("{t:.6},{a:?}\n");
+    }
+    let e = load_columns(&write("exact.csv", &exact), "t", &["a"]).unwrap();
+    let r = load_columns(&write("rounded.csv", &rounded), "t", &["a"]).unwrap();
+    assert_eq!(e.dt, 1.0 / 256.0);
+    assert_eq!(r.dt, e.dt);
+    assert_eq!(r.columns, e.columns);
+}
+
+/// A gap (the sample of file line 101 missing, so that line jumps two steps) is refused at that line, not at the
+/// first row; a repeated time likewise.
+#[test]
+fn a_gap_in_time_is_named_at_its_line() {
+    let mut gap = String::from("t,a\n");
+    for k in (0..400).filter(|&k| k != 99) {
+        gap += &format!("{:?},1.0\n", k as f64 / 100.0);
+    }
+    let e = load_columns(&write("gap.csv", &gap), "t", &["a"]).unwrap_err().to_string();
+    assert!(e.contains(":101:") && e.contains("line 101") && e.contains("t = 1"), "{e}");
+    let mut repeated = String::from("t,a\n");
+    for k in 0..400 {
+        repeated += &format!("{:?},1.0\n", (if k == 250 { k - 1 } else { k }) as f64 / 100.0);
+    }
+    let e = load_columns(&write("repeated.csv", &repeated), "t", &["a"]).unwrap_err().to_string();
+    assert!(e.contains("line 252"), "{e}");
+}

@@ -112,6 +112,17 @@ impl PyModel {
         Ok(v)
     }
 
+    /// model.set_params(path) -> dict: applies a parameters file of `"PATH" = VALUE`
+    /// lines (an identification's best.toml; each value in the model file's unit for
+    /// that path, as `set`), as `simulate --params`; returns the values applied.
+    fn set_params(&mut self, py: Python<'_>, path: PathBuf) -> PyResult<std::collections::BTreeMap<String, f64>> {
+        let applied = seatdyn::jobs::apply_params(&mut self.inner, &path).map_err(|e| to_py_err(py, e))?;
+        for (p, v) in &applied {
+            self.changes.push((p.clone(), *v, None));
+        }
+        Ok(applied.into_iter().collect())
+    }
+
     /// model.parameters() -> dict: every parameter path and its value in SI units.
     fn parameters(&mut self) -> BTreeMap<String, f64> {
         self.inner.param_list().into_iter().collect()

@@ -19,3 +19,14 @@ def seatdyn_binary():
             return p
     subprocess.run(["cargo", "build", "-p", "seatdyn-cli"], cwd=REPO, check=True)
     return REPO / "target" / "debug" / "seatdyn"
+
+
+def json_figures(path):
+    """The figures of a JSON file a command wrote, without the `provenance` record the
+    result set adds (checked here: what produced the file and the set's files)."""
+    import json
+
+    data = json.loads(Path(path).read_text())
+    prov = data.pop("provenance")
+    assert prov["seatdyn"] and prov["command"] and Path(path).name in prov["files"]
+    return data

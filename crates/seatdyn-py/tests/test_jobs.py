@@ -2,14 +2,13 @@
 files (the same figures, as Python objects), closed forms, and a known truth
 recovered by identification from numpy arrays."""
 
-import json
 import subprocess
 
 import numpy as np
 import pytest
 
 import seatdyn
-from helpers import MODELS, REPO, seatdyn_binary
+from helpers import MODELS, REPO, json_figures, seatdyn_binary
 
 RANDOM_FLOOR = """
 signal = "random"
@@ -97,14 +96,14 @@ def test_identify_from_numpy_arrays_recovers_the_truth_and_equals_the_cli(tmp_pa
         for row in zip(*table.values()):
             f.write(",".join(repr(float(v)) for v in row) + "\n")
     cli("identify", tmp_path / "identify.toml", "--out", tmp_path / "cli")
-    assert found == json.loads((tmp_path / "cli" / "result.json").read_text())
-    assert found == json.loads((tmp_path / "py" / "result.json").read_text())
+    assert found == json_figures(tmp_path / "cli" / "result.json")
+    assert found == json_figures(tmp_path / "py" / "result.json")
 
     # Validation on the same arrays: the fitted model reproduces the record.
     checked = seatdyn.validate(
         tmp_path / "identify.toml", tmp_path / "py" / "best.toml", out=tmp_path / "val", tables={"record.csv": table}
     )
-    assert checked == json.loads((tmp_path / "val" / "validation.json").read_text())
+    assert checked == json_figures(tmp_path / "val" / "validation.json")
     assert abs(checked["records"][0]["rms_relative_difference"]) < 1e-5
 
 
@@ -136,7 +135,7 @@ def test_cushion_kelvin_voigt_loop(tmp_path):
     f = k * x + c * 0.004 * w * np.cos(w * t)
     np.savetxt(tmp_path / "kv.csv", np.c_[t, x, f], delimiter=",", header="t,deflection,force", comments="")
     d = seatdyn.cushion(tmp_path / "kv.csv", "m", "N", time="t", frequency=5.0, fit=["poly:0,1"], out=tmp_path / "o")
-    assert d == json.loads((tmp_path / "o" / "cushion.json").read_text())
+    assert d == json_figures(tmp_path / "o" / "cushion.json")
     assert d["dynamic"]["storage_stiffness"] == pytest.approx(k, rel=1e-9)
     assert d["dynamic"]["loss_factor"] == pytest.approx(c * w / k, rel=1e-9)
     assert d["fits"][0]["coefficients_si"][1] == pytest.approx(k, rel=1e-9)
@@ -169,9 +168,9 @@ def small_pilot_study(tmp_path):
 def test_study_returns_its_summary(tmp_path):
     study = small_pilot_study(tmp_path)
     figures = seatdyn.study(str(study), out=tmp_path / "py")
-    assert figures == json.loads((tmp_path / "py" / "summary.json").read_text())
+    assert figures == json_figures(tmp_path / "py" / "summary.json")
     cli("study", study, "--out", tmp_path / "cli")
-    cli_figures = json.loads((tmp_path / "cli" / "summary.json").read_text())
+    cli_figures = json_figures(tmp_path / "cli" / "summary.json")
     assert figures == cli_figures
     assert [r["parameter"] for r in figures["orbit_diagram"]] == pytest.approx([0.0, 0.4, 0.8])
     assert len(figures["regime_map_amplitude"]["regimes"]) == 2
@@ -189,14 +188,14 @@ def test_dynamics_functions_equal_the_cli_json(tmp_path):
     m = seatdyn.Model.load(DUFFING)
     ly = seatdyn.lyapunov(m, periods=50, transient=20)
     cli("lyapunov", DUFFING, "--periods", 50, "--transient", 20, "--out", tmp_path / "l")
-    cli_ly = json.loads((tmp_path / "l" / "lyapunov.json").read_text())
+    cli_ly = json_figures(tmp_path / "l" / "lyapunov.json")
     assert {k: ly[k] for k in cli_ly} == cli_ly
     assert ly["history"].shape == (len(ly["t_averaged"]), 2)
     assert ly["exponents_per_s"][0] > 0.05  # chaos at gamma = 0.5
 
     po = seatdyn.poincare(m, "mass", points=30, transient=50)
     cli("poincare", DUFFING, "--channel", "mass", "--points", 30, "--transient", 50, "--out", tmp_path / "p")
-    cli_po = json.loads((tmp_path / "p" / "poincare.json").read_text())
+    cli_po = json_figures(tmp_path / "p" / "poincare.json")
     assert {k: po[k] for k in cli_po} == cli_po
     assert po["sections"].shape == (30, 2) and po["states"] == ["mass.x", "mass.v"]
     assert po["regime"] != "period-1"
@@ -206,7 +205,7 @@ def test_dynamics_functions_equal_the_cli_json(tmp_path):
         "bifurcation", DUFFING, "--param", "forcing.amplitude", "--from", 0.2, "--to", 0.25, "--steps", 1,
         "--channel", "mass", "--samples", 16, "--transient", 100, "--out", tmp_path / "b",
     )
-    cli_bi = json.loads((tmp_path / "b" / "bifurcation.json").read_text())
+    cli_bi = json_figures(tmp_path / "b" / "bifurcation.json")
     assert bi["regimes"] == cli_bi["regimes"]
     assert bi["regimes"][0]["regime"] == "period-1"
     table = np.loadtxt(tmp_path / "b" / "bifurcation.csv", delimiter=",", skiprows=1, usecols=(0, 2))

@@ -15,7 +15,7 @@ import scipy.signal
 
 import seatdyn
 
-from helpers import MODELS, seatdyn_binary
+from helpers import MODELS, json_figures, seatdyn_binary
 
 
 def test_simulate_equals_cli_timeseries_bit_for_bit(tmp_path):
@@ -36,9 +36,8 @@ def test_simulate_equals_cli_timeseries_bit_for_bit(tmp_path):
     assert np.array_equal(table[:, 0], run.t)
     for i, name in enumerate(run.channels):
         assert np.array_equal(table[:, i + 1], run[name]), name
-    import json
 
-    cli_summary = json.loads((out / "summary.json").read_text())
+    cli_summary = json_figures(out / "summary.json")
     for name, figures in cli_summary["channels"].items():
         assert figures == run.summary["channels"][name], name
 

@@ -170,6 +170,21 @@ pub enum SignalError {
 }
 
 impl Signal {
+    /// The model file's `signal = "..."` name of this kind of signal.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Signal::Constant { .. } => "constant",
+            Signal::Triangle { .. } => "triangle",
+            Signal::Harmonic { .. } => "harmonic",
+            Signal::Multisine { .. } => "multisine",
+            Signal::Sweep { .. } => "sweep",
+            Signal::Random { .. } => "random",
+            Signal::Iso7096 { .. } => "iso7096",
+            Signal::Shaped { .. } => "iso8608",
+            Signal::Record { .. } => "record",
+        }
+    }
+
     /// Samples the signal's own quantity on `t = k / fs`, `k < n`.
     pub fn samples(&self, fs: f64, n: usize) -> Vec<f64> {
         match self {
@@ -418,6 +433,10 @@ fn sampled_track(
     how: Interpolation,
     periodic: bool,
 ) -> Result<Track, SignalError> {
+    if quantity == Quantity::Force && periodic {
+        let closed: Vec<f64> = vals.iter().chain(vals.first()).copied().collect();
+        return Ok(Track::Channel(Arc::new(SampledChannel::new(t0, dt, &closed, how).repeating())));
+    }
     if quantity == Quantity::Force {
         return Ok(Track::Channel(Arc::new(SampledChannel::new(t0, dt, vals, how))));
     }
@@ -446,7 +465,9 @@ fn sampled_track(
         let (x, v, a) = (upsample(&x, UP), upsample(&v, UP), upsample(&a, UP));
         return Ok(Track::Motion(Arc::new(Hermite5::new(t0, dt / UP as f64, x, v, a))));
     }
-    Ok(Track::Motion(Arc::new(Hermite5::new(t0, dt, x, v, a))))
+    let h = Hermite5::new(t0, dt, x, v, a);
+    // A generated signal is periodic over its duration: it repeats in a longer run.
+    Ok(Track::Motion(Arc::new(if periodic { h.repeating() } else { h })))
 }
 
 /// `Err` naming the quantity when a sample is not finite (an amplitude too large for
@@ -516,6 +537,24 @@ mod tests {
         }
         let s = Signal::Record { t0: 0.0, dt: 1.0 / fs, values, interpolation: Interpolation::Linear };
         assert!(s.track(Quantity::Acceleration, &TrackOptions { fs, band }).is_err());
+    }
+
+    /// Reference: the definition of a periodic signal, x(t + T) = x(t): a random
+    /// signal generated over `duration` repeats after it (base motion and force), so a
+    /// run longer than the signal keeps its r.m.s. instead of falling to zero.
+    #[test]
+    fn random_signals_repeat_after_their_duration() {
+        let s = Signal::Random { rms: 1.0, f_lo: 0.5, f_hi: 20.0, duration: 8.0, seed: 3 };
+        for q in [Quantity::Acceleration, Quantity::Force] {
+            let tr = s.track(q, &TrackOptions { fs: 256.0, ..opts() }).unwrap();
+            for k in 0..200 {
+                let t = k as f64 * 0.0397;
+                let (a, b, c) = (tr.eval(t), tr.eval(t + 8.0), tr.eval(t + 24.0));
+                let tol = 1e-9 * (1.0 + a.x.abs() + a.a.abs());
+                assert!((a.x - b.x).abs() < tol && (a.x - c.x).abs() < tol, "{q:?} x at {t}");
+                assert!((a.a - b.a).abs() < tol && (a.v - c.v).abs() < tol, "{q:?} v, a at {t}");
+            }
+        }
     }
 
     /// Reference: Parseval (exact r.m.s.), the band (no power outside it), seed

@@ -4,11 +4,15 @@
 /// a uniform grid: the displacement is a C2 piecewise quintic that matches all three at
 /// every sample, and velocity and acceleration are its exact derivatives, so the three
 /// are mutually consistent everywhere. Outside the record the end values are held
-/// (zero velocity and acceleration).
+/// (zero velocity and acceleration), or, for a [`repeating`](Hermite5::repeating)
+/// record, it repeats.
 #[derive(Debug, Clone)]
 pub struct Hermite5 {
     t0: f64,
     dt: f64,
+    /// Whether the record repeats with its span as the period (its last sample equals
+    /// its first).
+    periodic: bool,
     /// End samples (x, v, a), held outside the record.
     first: (f64, f64, f64),
     last: (f64, f64, f64),
@@ -38,7 +42,13 @@ impl Hermite5 {
                 ]
             })
             .collect();
-        Hermite5 { t0, dt, first: (x[0], v[0], a[0]), last: (x[n - 1], v[n - 1], a[n - 1]), coef }
+        Hermite5 { t0, dt, periodic: false, first: (x[0], v[0], a[0]), last: (x[n - 1], v[n - 1], a[n - 1]), coef }
+    }
+
+    /// The same record repeated before and after its span (a periodic signal whose
+    /// samples close the period: the last equals the first).
+    pub fn repeating(self) -> Hermite5 {
+        Hermite5 { periodic: true, ..self }
     }
 
     /// Time of the last sample, s.
@@ -49,7 +59,10 @@ impl Hermite5 {
     /// Displacement, velocity and acceleration at `t`.
     pub fn eval(&self, t: f64) -> (f64, f64, f64) {
         let segments = self.coef.len();
-        let pos = (t - self.t0) / self.dt;
+        let mut pos = (t - self.t0) / self.dt;
+        if self.periodic {
+            pos = pos.rem_euclid(segments as f64);
+        }
         if pos <= 0.0 {
             return if pos == 0.0 { self.first } else { (self.first.0, 0.0, 0.0) };
         }
@@ -99,31 +112,42 @@ pub struct SampledChannel {
     y: Vec<f64>,
     /// Second derivatives at the knots (cubic spline); empty for linear.
     m: Vec<f64>,
+    /// Whether the samples repeat with their span as the period.
+    periodic: bool,
 }
 
 impl SampledChannel {
     /// Samples `y` at `t0 + k dt` (at least 2).
     pub fn new(t0: f64, dt: f64, y: &[f64], how: Interpolation) -> SampledChannel {
         match how {
-            Interpolation::Linear => SampledChannel { t0, dt, y: y.to_vec(), m: vec![] },
+            Interpolation::Linear => SampledChannel { t0, dt, y: y.to_vec(), m: vec![], periodic: false },
             Interpolation::Cubic => {
                 let m = natural_spline(y, dt);
-                SampledChannel { t0, dt, y: y.to_vec(), m }
+                SampledChannel { t0, dt, y: y.to_vec(), m, periodic: false }
             }
             Interpolation::BandLimited => {
                 let up = 8;
                 let fine = upsample(y, up);
                 let dtf = dt / up as f64;
                 let m = natural_spline(&fine, dtf);
-                SampledChannel { t0, dt: dtf, y: fine, m }
+                SampledChannel { t0, dt: dtf, y: fine, m, periodic: false }
             }
         }
+    }
+
+    /// The same samples repeated before and after their span (the last sample must
+    /// close the period: equal the first).
+    pub fn repeating(self) -> SampledChannel {
+        SampledChannel { periodic: true, ..self }
     }
 
     /// The value at `t`.
     pub fn eval(&self, t: f64) -> f64 {
         let n = self.y.len();
-        let pos = (t - self.t0) / self.dt;
+        let mut pos = (t - self.t0) / self.dt;
+        if self.periodic {
+            pos = pos.rem_euclid((n - 1) as f64);
+        }
         if pos <= 0.0 {
             return self.y[0];
         }

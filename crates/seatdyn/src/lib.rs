@@ -10,7 +10,9 @@
 //! - [`studies`]: the seed studies end to end;
 //! - [`sweep`]: design points and one sweep point evaluated (for `seatdyn.sweep`);
 //! - [`objective`], [`rig`]: identification objectives and co-simulation units;
-//! - [`output`], [`report`]: result files, plots and HTML pages.
+//! - [`output`], [`report`]: result files, plots and HTML pages;
+//! - [`result_set`], [`provenance`]: a result folder published as one set, and what
+//!   produced it.
 //!
 //! The simulation itself lives in `seatdyn-model` (model files, assembly, runs),
 //! `seatdyn-solve` (integrators) and `seatdyn-signal` (excitations, spectra, comfort),
@@ -21,7 +23,9 @@ pub mod jobs;
 pub mod linear;
 pub mod objective;
 pub mod output;
+pub mod provenance;
 pub mod report;
+pub mod result_set;
 pub mod rig;
 pub mod run;
 pub mod studies;

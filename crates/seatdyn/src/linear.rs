@@ -58,6 +58,16 @@ pub fn kind(model: &Model, kind: &str, reference: Option<&str>) -> Result<Kind, 
     })
 }
 
+/// The name of a ratio `kind`, as `--kind` spells it.
+pub fn kind_label(kind: Kind) -> &'static str {
+    match kind {
+        Kind::Transmissibility { .. } => "transmissibility",
+        Kind::ApparentMass => "apparent mass",
+        Kind::Impedance => "impedance",
+        Kind::DynamicStiffness => "dynamic stiffness",
+    }
+}
+
 /// The unit of a ratio `kind`.
 pub fn kind_unit(kind: Kind) -> &'static str {
     match kind {
@@ -84,6 +94,12 @@ pub fn response(model: &Model, output: Option<&str>, kind: Kind) -> Result<Respo
             if let Some(i) = model.elements.iter().position(|e| e.name == name).filter(|_| suffix == "f") {
                 Ok(Response::Element(i))
             } else if let Some(n) = model.node(if ["x", "v", "a"].contains(&suffix) { name } else { o }) {
+                if !matches!(kind, Kind::Transmissibility { .. }) {
+                    return Err(bad(format!(
+                        "--output `{o}`: {} is a force over a motion of the input, and `{o}` is a motion; use `driving` (the driving-point force), an element force (`cushion.f`), or --kind transmissibility for the motion of `{o}`",
+                        kind_label(kind)
+                    )));
+                }
                 Ok(Response::Node(n))
             } else {
                 Err(bad(format!(

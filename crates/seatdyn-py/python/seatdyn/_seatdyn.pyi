@@ -21,6 +21,8 @@ class Model:
     def name(self) -> str: ...
     def set(self, path: str, value: float, unit: Optional[str] = None) -> float:
         """Changes a parameter; returns its SI value."""
+    def set_params(self, path: Union[str, PathLike]) -> Dict[str, float]:
+        """Applies a parameters file (an identification's best.toml) as `simulate --params`."""
     def parameters(self) -> Dict[str, float]:
         """Every parameter path and its SI value."""
     def copy(self) -> "Model": ...

@@ -2,7 +2,7 @@
 //! figures for the simulate summary.
 
 use super::{bad, failed, Failure};
-use crate::output::write_atomic;
+use crate::result_set::ResultSet;
 use seatdyn_model::records::load_columns;
 use seatdyn_signal::comfort::{axis_sum, comfort_reaction, figures, seat_percent, Figures};
 use seatdyn_signal::weighting::{filter_error, Weighting};
@@ -226,10 +226,9 @@ pub fn comfort(a: ComfortArgs) -> Result<String, Failure> {
         let _ = writeln!(text, "axis sum a_v = {av:.4} m/s^2: {}", comfort_reaction(av));
         json.insert("axis_sum".into(), serde_json::json!({ "av": av, "comfort_reaction": comfort_reaction(av) }));
     }
-    std::fs::create_dir_all(&a.out)
-        .map_err(|e| bad(format!("cannot create output folder {}: {e}", a.out.display())))?;
-    let p = a.out.join("comfort.json");
-    write_atomic(&p, serde_json::to_string_pretty(&json).expect("json").as_bytes())
-        .map_err(|e| failed(format!("cannot write {}: {e}", p.display())))?;
+    let mut set = ResultSet::begin(&a.out)?;
+    set.provenance.input_file(&a.file);
+    set.summary("comfort.json", serde_json::Value::Object(json));
+    set.publish()?;
     Ok(text)
 }

@@ -3,8 +3,8 @@
 //! ISO 3386-1 figures).
 
 use super::{bad, failed, Failure, Findings};
-use crate::output::write_atomic;
 use crate::report::{emit, html_page, Figure, Line};
+use crate::result_set::ResultSet;
 use seatdyn_model::cushion::{
     branches, central_line, dynamic_loop, fit_hyperfoam, fit_polynomial, hyperfoam_stress, iso2439, iso3386_cv40,
 };
@@ -282,9 +282,9 @@ pub fn cushion(a: CushionArgs) -> Result<Findings, Failure> {
     for (label, y) in &fit_curves {
         lines.push(Line { label, x: &cx, y });
     }
-    std::fs::create_dir_all(&a.out)
-        .map_err(|e| bad(format!("cannot create output folder {}: {e}", a.out.display())))?;
-    let png = |n: &str| a.png.then(|| a.out.join(n));
+    let mut set = ResultSet::begin(&a.out)?;
+    set.provenance.input_file(&a.file);
+    let png = |n: &str| a.png.then(|| set.dir().join(n));
     let title = format!("force-deflection loop — {file}");
     let mut figs = vec![emit(
         &Figure {
@@ -329,17 +329,15 @@ pub fn cushion(a: CushionArgs) -> Result<Findings, Failure> {
         }
         csv.push('\n');
     }
-    for (name, bytes) in [
-        ("cushion.csv", csv.into_bytes()),
-        ("cushion.json", serde_json::to_string_pretty(&json).expect("json").into_bytes()),
-        ("cushion.html", html_page("seatdyn cushion", &text, &figs).into_bytes()),
-    ]
-    .into_iter()
-    .map(|(n, b)| (n.to_string(), b))
-    .chain(extra_files)
+    for (name, bytes) in
+        [("cushion.csv", csv.into_bytes()), ("cushion.html", html_page("seatdyn cushion", &text, &figs).into_bytes())]
+            .into_iter()
+            .map(|(n, b)| (n.to_string(), b))
+            .chain(extra_files)
     {
-        let p = a.out.join(&name);
-        write_atomic(&p, &bytes).map_err(|e| failed(format!("cannot write {}: {e}", p.display())))?;
+        set.write(&name, &bytes)?;
     }
+    set.summary("cushion.json", json.clone());
+    set.publish()?;
     Ok(Findings { text, figures: json })
 }

@@ -2,8 +2,8 @@
 //! dynamics of a model forced periodically, each writing CSV, JSON and plots.
 
 use super::{bad, failed, load, Failure};
-use crate::output::write_atomic;
 use crate::report::{emit, html_page, Figure, Line};
+use crate::result_set::ResultSet;
 use seatdyn_dynamics::classify::{classify, dominant_frequencies, Regime};
 use seatdyn_dynamics::lyapunov::{spectrum, LyapunovResult, LyapunovSettings};
 use seatdyn_dynamics::orbit::{orbit_diagram, OrbitPoint, Start};
@@ -224,21 +224,29 @@ fn integration(f: &Forcing, model: &Model) -> Result<Integration, Failure> {
     Ok(Integration { method, rtol: f.rtol, atol: f.atol })
 }
 
-fn write_files(out: &Path, files: &[(&str, Vec<u8>)]) -> Result<(), Failure> {
-    std::fs::create_dir_all(out).map_err(|e| bad(format!("cannot create output folder {}: {e}", out.display())))?;
-    for (name, bytes) in files {
-        let p = out.join(name);
-        write_atomic(&p, bytes).map_err(|e| failed(format!("cannot write {}: {e}", p.display())))?;
-    }
-    Ok(())
+/// Begins the result set of a dynamics command (its model file as the input).
+fn begin(c: &Common) -> Result<ResultSet, Failure> {
+    let mut set = ResultSet::begin(&c.out)?;
+    set.provenance.input_file(&c.model);
+    Ok(set)
 }
 
-/// Where a PNG goes when `--png` is given (the output folder is created for it).
-fn png(c: &Common, name: &str) -> Option<PathBuf> {
-    c.png.then(|| {
-        let _ = std::fs::create_dir_all(&c.out);
-        c.out.join(name)
-    })
+/// Writes `files` and the main JSON `summary` into `set` and publishes it.
+fn publish(
+    mut set: ResultSet,
+    files: Vec<(&str, Vec<u8>)>,
+    summary: (&str, &serde_json::Value),
+) -> Result<(), Failure> {
+    for (name, bytes) in files {
+        set.write(name, &bytes)?;
+    }
+    set.summary(summary.0, summary.1.clone());
+    set.publish().map(|_| ())
+}
+
+/// Where a PNG goes in the set when `--png` is given.
+fn png(c: &Common, set: &ResultSet, name: &str) -> Option<PathBuf> {
+    c.png.then(|| set.dir().join(name))
 }
 
 /// Lyapunov exponents of a forced model and how their running averages converged.
@@ -295,6 +303,7 @@ pub fn exponents(model: &Model, f: &Forcing, count: Option<usize>, periods: usiz
 pub fn lyapunov(a: LyapunovArgs) -> Result<String, Failure> {
     let c = &a.common;
     let model = load(&c.model, &c.set)?;
+    let set = begin(c)?;
     let Exponents { period, result: r, json } = exponents(&model, &c.forcing, a.exponents, a.periods)?;
     let count = r.exponents.len();
     let mut csv = String::from("t_averaged");
@@ -324,7 +333,7 @@ pub fn lyapunov(a: LyapunovArgs) -> Result<String, Failure> {
         points: false,
         paired: false,
     };
-    let svg = emit(&fig, png(c, "lyapunov.png").as_deref())?;
+    let svg = emit(&fig, png(c, &set, "lyapunov.png").as_deref())?;
     let text = format!(
         "{}: forcing period {period:.6} s\nexponents (1/s): {}\nper period: {}\nsum {:.8} 1/s (the mean divergence of the flow)\n",
         model.name,
@@ -332,14 +341,14 @@ pub fn lyapunov(a: LyapunovArgs) -> Result<String, Failure> {
         r.per_period(period).iter().map(|v| format!("{v:.5}")).collect::<Vec<_>>().join(", "),
         r.sum()
     );
-    write_files(
-        &c.out,
-        &[
+    publish(
+        set,
+        vec![
             ("lyapunov.csv", csv.into_bytes()),
-            ("lyapunov.json", serde_json::to_string_pretty(&json).expect("json").into_bytes()),
             ("lyapunov.svg", svg.clone().into_bytes()),
             ("lyapunov.html", html_page("seatdyn lyapunov", &text, &[svg]).into_bytes()),
         ],
+        ("lyapunov.json", &json),
     )?;
     Ok(text)
 }
@@ -536,16 +545,14 @@ pub fn section(
 pub fn poincare(a: PoincareArgs) -> Result<String, Failure> {
     let c = &a.common;
     let model = load(&c.model, &c.set)?;
+    let set = begin(c)?;
     let r = section(&model, &c.forcing, &a.channel, a.points, a.phase, a.lyapunov)?;
     let (d, period) = (&r.diagnosis, r.period);
     let mut csv = format!("period,{}\n", r.states.join(","));
     for (j, p) in d.sections.iter().enumerate() {
         let _ = writeln!(csv, "{j},{}", p.iter().map(|v| format!("{v:e}")).collect::<Vec<_>>().join(","));
     }
-    if c.png {
-        let _ = std::fs::create_dir_all(&c.out);
-    }
-    let figs = diagnosis_figures(d, &a.channel, &model.name, c.png.then_some((c.out.as_path(), "")))?;
+    let figs = diagnosis_figures(d, &a.channel, &model.name, c.png.then_some((set.dir(), "")))?;
     let mut text = format!(
         "{}: forcing period {period:.6} s, {} sections after {} transient periods\nregime: {}",
         model.name,
@@ -562,13 +569,13 @@ pub fn poincare(a: PoincareArgs) -> Result<String, Failure> {
         a.channel,
         d.peaks.iter().map(|(f, a)| format!("{f:.4} Hz ({a:.3e})")).collect::<Vec<_>>().join(", ")
     );
-    write_files(
-        &c.out,
-        &[
+    publish(
+        set,
+        vec![
             ("poincare.csv", csv.into_bytes()),
-            ("poincare.json", serde_json::to_string_pretty(&r.json).expect("json").into_bytes()),
             ("poincare.html", html_page("seatdyn poincare", &text, &figs).into_bytes()),
         ],
+        ("poincare.json", &r.json),
     )?;
     Ok(text)
 }
@@ -677,6 +684,7 @@ pub fn orbits(
 pub fn bifurcation(a: BifurcationArgs) -> Result<String, Failure> {
     let c = &a.common;
     let model = load(&c.model, &c.set)?;
+    let set = begin(c)?;
     if a.steps < 1 || a.samples < 2 || a.from.is_nan() || a.to.is_nan() {
         return Err(bad("need --steps >= 1, --samples >= 2 and finite --from/--to"));
     }
@@ -704,7 +712,7 @@ pub fn bifurcation(a: BifurcationArgs) -> Result<String, Failure> {
             points: true,
             paired: false,
         },
-        png(c, "bifurcation.png").as_deref(),
+        png(c, &set, "bifurcation.png").as_deref(),
     )?];
     if a.lyapunov {
         let lx: Vec<f64> = r.orbit.iter().map(|o| o.parameter).collect();
@@ -720,7 +728,7 @@ pub fn bifurcation(a: BifurcationArgs) -> Result<String, Failure> {
                 points: false,
                 paired: false,
             },
-            png(c, "lyapunov.png").as_deref(),
+            png(c, &set, "lyapunov.png").as_deref(),
         )?);
     }
     let mut text = format!(
@@ -746,13 +754,13 @@ pub fn bifurcation(a: BifurcationArgs) -> Result<String, Failure> {
             last = label;
         }
     }
-    write_files(
-        &c.out,
-        &[
+    publish(
+        set,
+        vec![
             ("bifurcation.csv", csv.into_bytes()),
-            ("bifurcation.json", serde_json::to_string_pretty(&r.json).expect("json").into_bytes()),
             ("bifurcation.html", html_page("seatdyn bifurcation", &text, &figs).into_bytes()),
         ],
+        ("bifurcation.json", &r.json),
     )?;
     Ok(text)
 }

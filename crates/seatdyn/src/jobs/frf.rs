@@ -1,10 +1,10 @@
 //! `seatdyn frf` and `seatdyn modes`: the exact frequency response and the linear modes
 //! of a model linearized at its static equilibrium.
 
-use super::{bad, failed, load, Failure};
+use super::{bad, load, Failure};
 use crate::linear::{self, equilibrium_state, node};
-use crate::output::write_atomic;
 use crate::report::{emit, html_page, Figure, Line};
+use crate::result_set::ResultSet;
 use seatdyn_model::linear::{Linear, Mode};
 use seatdyn_model::Model;
 use std::fmt::Write as _;
@@ -155,9 +155,9 @@ fn simulated(a: &FrfArgs, model: &Model, freqs: &[f64]) -> Result<String, Failur
     let moduli: Vec<Vec<f64>> = curves.iter().map(|c| c.2.iter().map(|h| h.norm()).collect()).collect();
     let lines = curves.iter().zip(&moduli).map(|(c, m)| Line { label: &c.0, x: &c.1, y: m }).collect();
     let title = format!("{} — {output_ch} / {input_ch} by {}", model.name, a.method);
-    std::fs::create_dir_all(&a.out)
-        .map_err(|e| bad(format!("cannot create output folder {}: {e}", a.out.display())))?;
-    let png = a.png.then(|| a.out.join("frf_modulus.png"));
+    let mut set = ResultSet::begin(&a.out)?;
+    set.provenance.input_file(&a.model);
+    let png = a.png.then(|| set.dir().join("frf_modulus.png"));
     let fig = Figure {
         title: &title,
         x_label: "frequency (Hz)",
@@ -170,21 +170,22 @@ fn simulated(a: &FrfArgs, model: &Model, freqs: &[f64]) -> Result<String, Failur
     };
     let svg = emit(&fig, png.as_deref())?;
     let mut text = format!("{title}\n");
+    let mut peaks = vec![];
     for (label, f, h, _) in &curves {
         if let Some(i) = (0..f.len()).max_by(|&i, &j| h[i].norm().total_cmp(&h[j].norm())) {
             let _ = writeln!(text, "{label}: peak modulus {:.4} at {:.3} Hz", h[i].norm(), f[i]);
+            peaks.push(serde_json::json!({ "curve": label, "peak_modulus": h[i].norm(), "peak_frequency_hz": f[i] }));
         }
     }
-    std::fs::create_dir_all(&a.out)
-        .map_err(|e| bad(format!("cannot create output folder {}: {e}", a.out.display())))?;
     for (name, bytes) in [
         ("frf.csv", csv.into_bytes()),
         ("frf_modulus.svg", svg.clone().into_bytes()),
         ("frf.html", html_page("seatdyn frf", &text, &[svg]).into_bytes()),
     ] {
-        let p = a.out.join(name);
-        write_atomic(&p, &bytes).map_err(|e| failed(format!("cannot write {}: {e}", p.display())))?;
+        set.write(name, &bytes)?;
     }
+    set.summary("summary.json", serde_json::json!({ "method": a.method, "curves": peaks }));
+    set.publish()?;
     Ok(text)
 }
 
@@ -262,9 +263,9 @@ pub fn frf(a: FrfArgs) -> Result<String, Failure> {
     let label = format!("{} ({}) / {}", a.output.as_deref().unwrap_or("driving force"), a.kind, a.input);
     let title = format!("{} — {label}", model.name);
     let y_label = format!("modulus ({unit})");
-    std::fs::create_dir_all(&a.out)
-        .map_err(|e| bad(format!("cannot create output folder {}: {e}", a.out.display())))?;
-    let png = |n: &str| a.png.then(|| a.out.join(n));
+    let mut set = ResultSet::begin(&a.out)?;
+    set.provenance.input_file(&a.model);
+    let png = |n: &str| a.png.then(|| set.dir().join(n));
     let modulus_fig = Figure {
         title: &title,
         x_label: "frequency (Hz)",
@@ -292,22 +293,21 @@ pub fn frf(a: FrfArgs) -> Result<String, Failure> {
     let modes = Linear::new(&prep.system, 0.0, &prep.start).modes();
     let peak = (0..freqs.len()).filter(|&i| modulus[i].is_finite()).max_by(|&i, &j| modulus[i].total_cmp(&modulus[j]));
     let mut text = format!("{}: exact frequency response linearized at the static equilibrium\n{label}\n", model.name);
+    let mut figures = serde_json::json!({ "method": "exact", "kind": a.kind, "unit": unit });
     if let Some(i) = peak {
         let _ = writeln!(text, "peak modulus {:.5} {unit} at {:.4} Hz", modulus[i], freqs[i]);
+        figures["peak_modulus"] = modulus[i].into();
+        figures["peak_frequency_hz"] = freqs[i].into();
     }
     text.push('\n');
     text.push_str(&modes_table(&model, &modes));
-    std::fs::create_dir_all(&a.out)
-        .map_err(|e| bad(format!("cannot create output folder {}: {e}", a.out.display())))?;
-    let write = |name: &str, bytes: &[u8]| -> Result<(), Failure> {
-        let p = a.out.join(name);
-        write_atomic(&p, bytes).map_err(|e| failed(format!("cannot write {}: {e}", p.display())))
-    };
-    write("frf.csv", csv.as_bytes())?;
-    write("frf_modulus.svg", figs[0].as_bytes())?;
-    write("frf_phase.svg", figs[1].as_bytes())?;
-    write("frf.html", html_page(&format!("seatdyn frf: {}", model.name), &text, &figs).as_bytes())?;
-    eprintln!("wrote {}", a.out.display());
+    set.write("frf.csv", csv.as_bytes())?;
+    set.write("frf_modulus.svg", figs[0].as_bytes())?;
+    set.write("frf_phase.svg", figs[1].as_bytes())?;
+    set.write("frf.html", html_page(&format!("seatdyn frf: {}", model.name), &text, &figs).as_bytes())?;
+    set.summary("summary.json", figures);
+    let out = set.publish()?;
+    eprintln!("wrote {}", out.display());
     Ok(text)
 }
 

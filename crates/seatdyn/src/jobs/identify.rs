@@ -61,8 +61,9 @@ use super::records::{
 };
 use super::{bad, failed, read_source, Failure, Findings};
 use crate::objective::Metric;
-use crate::output::write_atomic;
+use crate::provenance::{check_inputs, inputs_file, write_inputs, Input};
 use crate::report::{emit, html_page, Figure, Line};
+use crate::result_set::ResultSet;
 use seatdyn_identify::cmaes::CmaSettings;
 use seatdyn_identify::de::DeSettings;
 use seatdyn_identify::identifiability::{analyze, Identifiability};
@@ -137,7 +138,8 @@ pub fn identify(a: IdentifyArgs) -> Result<Findings, Failure> {
     let fname = src.file.clone();
     let root = src.root();
     let id = root.table("identify")?.ok_or_else(|| bad(format!("{fname}: missing table [identify]")))?;
-    let mut model = Model::load(&dir.join(id.req_string("model")?))?;
+    let model_file = dir.join(id.req_string("model")?);
+    let mut model = Model::load(&model_file)?;
     // Fixed settings first: they may change the solver tolerance the LM step follows.
     apply_fixed(&root, &fname, &mut model)?;
     let num = |k: &str, d: f64| -> Result<f64, Failure> { Ok(id.number(k, Dim::NONE)?.map_or(d, |n| n.si)) };
@@ -372,9 +374,26 @@ pub fn identify(a: IdentifyArgs) -> Result<Findings, Failure> {
         Some(out)
     };
     let residuals = |x: &[f64]| residuals_at(x, None);
-    std::fs::create_dir_all(&a.out)
-        .map_err(|e| bad(format!("cannot create output folder {}: {e}", a.out.display())))?;
-    let ck = a.out.join("checkpoint.json");
+    let mut set = ResultSet::begin(&a.out)?;
+    for f in [&a.file, &model_file] {
+        let i = Input::file(f).map_err(|e| bad(format!("{}: {e}", f.display())))?;
+        set.provenance.add(i);
+    }
+    for r in &records {
+        set.provenance.add(r.origin.clone());
+    }
+    // The checkpoint lives in the result folder itself (it must outlive a kill), with
+    // the digests of the inputs it was written from beside it.
+    std::fs::create_dir_all(set.dest()).map_err(|e| failed(format!("cannot write {}: {e}", a.out.display())))?;
+    let ck = set.dest().join("checkpoint.json");
+    let uses_checkpoint = !matches!(optimizer, Optimizer::Lm(_));
+    if a.resume && uses_checkpoint {
+        check_inputs(&ck, &set.provenance.inputs).map_err(|m| bad(format!("{}: {m}", ck.display())))?;
+    } else if uses_checkpoint {
+        let _ = std::fs::remove_file(&ck);
+        write_inputs(&ck, &set.provenance.inputs)
+            .map_err(|e| failed(format!("cannot write {}: {e}", inputs_file(&ck).display())))?;
+    }
     let tty = std::io::stderr().is_terminal();
     let mut report = |p: &Progress| {
         let line = format!(
@@ -487,7 +506,7 @@ pub fn identify(a: IdentifyArgs) -> Result<Findings, Failure> {
             points: false,
             paired: false,
         },
-        a.png.then(|| a.out.join("convergence.png")).as_deref(),
+        a.png.then(|| set.dir().join("convergence.png")).as_deref(),
     )?];
     let mut breakdown = serde_json::Map::new();
     for (i, r) in records.iter().enumerate() {
@@ -497,19 +516,19 @@ pub fn identify(a: IdentifyArgs) -> Result<Findings, Failure> {
         breakdown.insert(r.name.clone(), serde_json::json!(e));
         let t: Vec<f64> = (r.range.0..r.range.0 + y.len()).map(|k| r.t0 + k as f64 * r.dt).collect();
         let title = format!("{}: fitted and measured {}", r.name, r.output);
-        let png = a.png.then(|| a.out.join(format!("fit-{}.png", i + 1)));
+        let png = a.png.then(|| set.dir().join(format!("fit-{}.png", i + 1)));
         figs.push(overlay(&title, &r.output, &t, &r.measured, "fitted", &y, png.as_deref())?);
     }
     let json = serde_json::json!({ "parameters": paths, "values": result.x, "objective": result.cost, "reason": result.reason, "generations": result.generations, "evaluations": result.evaluations, "global_objective": global_cost, "polish": polished.as_ref().map(|p| serde_json::json!({ "method": p.0, "iterations": p.1, "evaluations": p.2, "converged": p.3, "objective": p.4 })), "per_record": breakdown, "identifiability": ident.as_ref().map(|i| identifiability_json(&paths, i)) });
     for (name, bytes) in [
         ("best.toml", best.into_bytes()),
         ("history.csv", hist.into_bytes()),
-        ("result.json", serde_json::to_string_pretty(&json).expect("json").into_bytes()),
         ("report.html", html_page("seatdyn identify", &text, &figs).into_bytes()),
     ] {
-        let p = a.out.join(name);
-        write_atomic(&p, &bytes).map_err(|e| failed(format!("cannot write {}: {e}", p.display())))?;
+        set.write(name, &bytes)?;
     }
+    set.summary("result.json", json.clone());
+    set.publish()?;
     Ok(Findings { text, figures: json })
 }
 

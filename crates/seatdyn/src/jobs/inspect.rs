@@ -1,6 +1,7 @@
 //! `seatdyn equilibrium` and `seatdyn check`: look at a model without running it.
 
 use super::{load, Failure};
+use seatdyn_model::model::{ExcitationSource, NodeKind};
 use seatdyn_model::simulate::{prepare, RunOptions};
 use seatdyn_model::Model;
 use seatdyn_solve::OdeSystem;
@@ -80,17 +81,45 @@ pub fn check(model_path: PathBuf) -> Result<String, Failure> {
     let mut model = Model::load(&model_path)?;
     let mut s = String::new();
     let _ = writeln!(s, "{}: {} — valid", model.file, if model.name.is_empty() { "(unnamed)" } else { &model.name });
+    let params = model.param_list();
+    // The parameters under `prefix.`, as `name = value unit` in the file's units.
+    let fields = |prefix: &str| -> String {
+        let mut v = vec![];
+        for (p, x) in &params {
+            let Some(field) = p.strip_prefix(prefix).and_then(|r| r.strip_prefix('.')) else { continue };
+            let (value, unit) = match model.units.get(p) {
+                Some((u, f)) => (x / f, u.clone()),
+                None => (*x, model.meta.get(p).map(|m| m.dim.si_name()).unwrap_or_default()),
+            };
+            let plain = unit.is_empty() || unit == "1" || unit.contains("dimensionless");
+            let unit = if plain { String::new() } else { format!(" {unit}") };
+            v.push(format!("{field} = {value}{unit}"));
+        }
+        v.join(", ")
+    };
     let _ = writeln!(s, "\nnodes:");
     for n in &model.nodes {
-        let _ = writeln!(s, "  {:<20} {:?}  preload {} N", n.name, n.kind, n.preload);
+        let kind = match n.kind {
+            NodeKind::Mass(m) => format!("mass {m} kg"),
+            NodeKind::Base => "base (moved by its excitation)".into(),
+            NodeKind::Fixed => "fixed".into(),
+        };
+        let preload = if n.preload != 0.0 { format!(", preload {} N", n.preload) } else { String::new() };
+        let _ = writeln!(s, "  {:<20} {kind}{preload}", n.name);
     }
-    let _ = writeln!(s, "\nelements:");
+    let _ = writeln!(s, "\nelements (a -> b: extension u = x_a - x_b, force tension-positive):");
     for e in &model.elements {
-        let _ = writeln!(s, "  {:<20} {} -> {}  {:?}", e.name, model.nodes[e.a].name, model.nodes[e.b].name, e.law);
+        let (a, b) = (&model.nodes[e.a].name, &model.nodes[e.b].name);
+        let _ = writeln!(s, "  {:<20} {:<14} {a} -> {b}  {}", e.name, e.law.type_name(), fields(&e.name));
     }
     let _ = writeln!(s, "\nexcitations:");
     for x in &model.excitations {
-        let _ = writeln!(s, "  {:<20} on {} ({:?})", x.name, model.nodes[x.node].name, x.quantity);
+        let signal = match &x.source {
+            ExcitationSource::Generated(g) => g.kind(),
+            ExcitationSource::Record { .. } => "record",
+        };
+        let q = format!("{:?}", x.quantity).to_lowercase();
+        let _ = writeln!(s, "  {:<20} {signal} {q} on {}  {}", x.name, model.nodes[x.node].name, fields(&x.name));
     }
     let sys = seatdyn_model::System::new(&model, vec![], vec![]);
     let _ = writeln!(s, "\nstates ({}): {}", sys.dim(), sys.state_names().join(", "));

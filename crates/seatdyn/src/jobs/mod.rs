@@ -57,11 +57,33 @@ pub fn parse_set(s: &str) -> Result<(String, f64, Option<String>), Failure> {
 
 pub fn load(model: &Path, set: &[String]) -> Result<Model, Failure> {
     let mut m = Model::load(model)?;
+    apply_set(&mut m, set)?;
+    Ok(m)
+}
+
+/// Applies `--set PATH=VALUE[unit]` changes.
+pub fn apply_set(m: &mut Model, set: &[String]) -> Result<(), Failure> {
     for s in set {
         let (p, v, u) = parse_set(s)?;
         m.set(&p, v, u.as_deref())?;
     }
-    Ok(m)
+    Ok(())
+}
+
+/// Applies a parameters file (`"PATH" = VALUE` per line, as an identification's
+/// `best.toml`): each value in the unit the model file gave that path, as `--set` and
+/// identification take it; an unknown path or a value out of bounds is refused at its
+/// line. Returns the values applied.
+pub fn apply_params(m: &mut Model, file: &Path) -> Result<Vec<(String, f64)>, Failure> {
+    let (src, _) = read_source(file, "parameters file")?;
+    let root = src.root();
+    let mut applied = vec![];
+    for k in root.keys() {
+        let v = root.req_number(&k, seatdyn_model::units::Dim::NONE)?.si;
+        m.set(&k, v, None).map_err(|e| root.err(&k, e.message))?;
+        applied.push((k, v));
+    }
+    Ok(applied)
 }
 
 /// Reads and parses a TOML input file (`what` names it in errors: "study file"); also

@@ -4,6 +4,7 @@
 
 use super::{bad, Failure};
 use crate::objective::{PsdMisfit, TransmissibilityMisfit};
+use crate::provenance::Input;
 use crate::report::{emit, Figure, Line};
 use seatdyn_model::doc::Reader;
 use seatdyn_model::model::ExcitationSource;
@@ -59,6 +60,8 @@ pub(crate) struct Record {
     pub(crate) input_window: Vec<f64>,
     /// Sample range compared.
     pub(crate) range: (usize, usize),
+    /// The file (or in-memory table) the record was read from, with its digest.
+    pub(crate) origin: Input,
 }
 
 /// A frequency band `key = [f_lo, f_hi]` (Hz, 0 <= f_lo < f_hi) of table `t`, if given.
@@ -113,9 +116,16 @@ pub(crate) fn read_records(
         let (input, measured) = (r.req_string("input")?, r.req_string("measured")?);
         let tcol = r.string("time_column")?.unwrap_or_else(|| "t".into());
         let wanted = [input.as_str(), measured.as_str()];
-        let tab = match from.tables.get(&name) {
-            Some(t) => table_columns(&format!("table `{name}`"), t, &tcol, &wanted)?,
-            None => load_columns(&from.dir.join(&name), &tcol, &wanted)?,
+        let (tab, origin) = match from.tables.get(&name) {
+            Some(t) => {
+                let label = format!("table `{name}`");
+                (table_columns(&label, t, &tcol, &wanted)?, Input::table(&label, t))
+            }
+            None => {
+                let p = from.dir.join(&name);
+                let tab = load_columns(&p, &tcol, &wanted)?;
+                (tab, Input::file(&p).map_err(|e| bad(format!("{}: {e}", p.display())))?)
+            }
         };
         let n = tab.columns[0].len();
         // The window is in the record's own time (its time column); the run starts at
@@ -230,6 +240,7 @@ pub(crate) fn read_records(
             t0: tab.t0,
             measured,
             range,
+            origin,
         });
     }
     if records.is_empty() {

@@ -1,10 +1,12 @@
 //! `seatdyn simulate`: a dynamic run and its result files.
 
-use super::{bad, failed, load, Failure};
-use crate::output::{timeseries_csv, write_atomic};
+use super::{apply_params, apply_set, bad, Failure};
+use crate::output::timeseries_csv;
 use crate::report::{emit, html_page, Figure, Line};
+use crate::result_set::ResultSet;
 use crate::run::simulate;
 use seatdyn_model::simulate::RunOptions;
+use seatdyn_model::Model;
 use seatdyn_solve::Method;
 use std::collections::BTreeMap;
 use std::io::IsTerminal;
@@ -19,6 +21,10 @@ pub struct SimulateArgs {
     /// Change a parameter: PATH=VALUE, optionally with a unit (`cushion.k3=0.25kN/mm^3`).
     #[cfg_attr(feature = "cli", arg(long = "set", value_name = "PATH=VALUE"))]
     pub set: Vec<String>,
+    /// Parameters from a file of `"PATH" = VALUE` lines (an identification's
+    /// `best.toml`), applied before `--set`.
+    #[cfg_attr(feature = "cli", arg(long, value_name = "FILE"))]
+    pub params: Option<PathBuf>,
     /// Record for an excitation: NAME=FILE (CSV with a time column).
     #[cfg_attr(feature = "cli", arg(long = "input", value_name = "NAME=FILE"))]
     pub input: Vec<String>,
@@ -49,8 +55,13 @@ pub struct SimulateArgs {
 
 /// Runs `seatdyn simulate`.
 pub fn run(args: SimulateArgs) -> Result<String, Failure> {
-    let SimulateArgs { model: model_path, set, input, duration, fs, method, rtol, atol, max_steps, out, png } = args;
-    let model = load(&model_path, &set)?;
+    let SimulateArgs { model: model_path, set, params, input, duration, fs, method, rtol, atol, max_steps, out, png } =
+        args;
+    let mut model = Model::load(&model_path)?;
+    if let Some(p) = &params {
+        apply_params(&mut model, p)?;
+    }
+    apply_set(&mut model, &set)?;
     let mut inputs = BTreeMap::new();
     for i in &input {
         let (n, f) = i.split_once('=').ok_or_else(|| bad(format!("--input `{i}`: expected NAME=FILE")))?;
@@ -63,7 +74,14 @@ pub fn run(args: SimulateArgs) -> Result<String, Failure> {
         ),
     };
     let opts = RunOptions { duration, fs, inputs, method, rtol, atol, max_steps, ..RunOptions::default() };
-    std::fs::create_dir_all(&out).map_err(|e| bad(format!("cannot create output folder {}: {e}", out.display())))?;
+    let mut set = ResultSet::begin(&out)?;
+    set.provenance.input_file(&model_path);
+    if let Some(p) = &params {
+        set.provenance.input_file(p);
+    }
+    for f in opts.inputs.values() {
+        set.provenance.input_file(f);
+    }
     let mut progress: Option<Progress> = None;
     let result = simulate(&model, &opts, &mut |t, t_end| {
         progress.get_or_insert_with(|| Progress::new(t_end)).update(t);
@@ -73,13 +91,8 @@ pub fn run(args: SimulateArgs) -> Result<String, Failure> {
     }
     let run = result?;
     let (output, summary) = (&run.output, &run.summary);
-    let json = serde_json::to_string_pretty(summary).expect("json");
-    let write = |name: &str, bytes: &[u8]| -> Result<(), Failure> {
-        let p = out.join(name);
-        write_atomic(&p, bytes).map_err(|e| failed(format!("cannot write {}: {e}", p.display())))
-    };
-    write("timeseries.csv", timeseries_csv(output).as_bytes())?;
-    write("summary.json", json.as_bytes())?;
+    set.write("timeseries.csv", timeseries_csv(output).as_bytes())?;
+    set.summary("summary.json", summary.clone());
 
     // report.html: displacement and acceleration of mass and base nodes, element forces.
     let t: Vec<f64> = (0..output.n_samples()).map(|k| k as f64 / output.fs).collect();
@@ -101,7 +114,7 @@ pub fn run(args: SimulateArgs) -> Result<String, Failure> {
                 points: false,
                 paired: false,
             };
-            let png_path = png.then(|| out.join(format!("{what}.png")));
+            let png_path = png.then(|| set.dir().join(format!("{what}.png")));
             figs.push(emit(&fig, png_path.as_deref())?);
         }
     }
@@ -122,7 +135,8 @@ pub fn run(args: SimulateArgs) -> Result<String, Failure> {
         wall,
         run.lines.join("\n")
     );
-    write("report.html", html_page(&format!("seatdyn simulate: {}", model.name), &text, &figs).as_bytes())?;
+    set.write("report.html", html_page(&format!("seatdyn simulate: {}", model.name), &text, &figs).as_bytes())?;
+    let out = set.publish()?;
     eprintln!(
         "{}: {} samples at {} Hz, {} steps, {:.3} s; wrote {}",
         model.name,

@@ -2,8 +2,8 @@
 //! (a `timeseries.csv` of seatdyn or any measured record with a uniform time column).
 
 use super::{bad, failed, Failure};
-use crate::output::write_atomic;
 use crate::report::{emit, html_page, Figure, Line};
+use crate::result_set::ResultSet;
 use nalgebra::Complex;
 use seatdyn_model::records::load_columns;
 use seatdyn_signal::spectral::{
@@ -155,12 +155,6 @@ fn spectral_failure(file: &Path, e: SpectralError) -> Failure {
     bad(format!("{}: {e}{hint}", file.display()))
 }
 
-fn write(out: &Path, name: &str, bytes: &[u8]) -> Result<(), Failure> {
-    std::fs::create_dir_all(out).map_err(|e| bad(format!("cannot create output folder {}: {e}", out.display())))?;
-    let p = out.join(name);
-    write_atomic(&p, bytes).map_err(|e| failed(format!("cannot write {}: {e}", p.display())))
-}
-
 /// Fails (exit 1) when a channel's PSD is not finite: its samples are too large for
 /// their squares (about 1e154 and beyond).
 fn finite_psd(file: &std::path::Path, channel: &str, p: &[f64]) -> Result<(), Failure> {
@@ -198,9 +192,9 @@ pub fn spectrum(a: SpectrumArgs) -> Result<String, Failure> {
     let unit = if cfg.scaling == Scaling::Density { "units^2/Hz" } else { "units^2" };
     let lines = names.iter().zip(&spectra).map(|(n, s)| Line { label: n, x: &s.f[1..], y: &s.p[1..] }).collect();
     let title = format!("PSD — {}", a.file.display());
-    std::fs::create_dir_all(&a.welch.out)
-        .map_err(|e| bad(format!("cannot create output folder {}: {e}", a.welch.out.display())))?;
-    let png = a.welch.png.then(|| a.welch.out.join("spectrum.png"));
+    let mut set = ResultSet::begin(&a.welch.out)?;
+    set.provenance.input_file(&a.file);
+    let png = a.welch.png.then(|| set.dir().join("spectrum.png"));
     let fig = Figure {
         title: &title,
         x_label: "frequency (Hz)",
@@ -212,26 +206,37 @@ pub fn spectrum(a: SpectrumArgs) -> Result<String, Failure> {
         paired: false,
     };
     let svg = emit(&fig, png.as_deref())?;
+    let nfft = (f.len() - 1) * 2;
+    let nperseg = cfg.nperseg.unwrap_or(nfft);
     let mut text = format!(
-        "{}: fs {} Hz, {} samples, window {}, nperseg {}, {} segments, resolution {:.4} Hz\n",
+        "{}: fs {} Hz, {} samples, window {}, nperseg {nperseg}, nfft {nfft}, {} segments, resolution {:.4} Hz\n",
         a.file.display(),
         super::rate(cfg.fs),
         table.columns[0].len(),
         a.welch.window,
-        (f.len() - 1) * 2,
         spectra[0].segments,
         f[1] - f[0]
     );
+    let mut channels = serde_json::Map::new();
     for (n, s) in names.iter().zip(&spectra) {
         if cfg.scaling == Scaling::Density {
             let rms = (s.p.iter().sum::<f64>() * (f[1] - f[0])).sqrt();
             let _ = writeln!(text, "{n}: r.m.s. from the PSD {rms:.6e}");
+            channels.insert(n.to_string(), serde_json::json!({ "rms_from_psd": rms }));
         }
     }
-    write(&a.welch.out, "spectrum.csv", csv.as_bytes())?;
-    write(&a.welch.out, "spectrum.svg", svg.as_bytes())?;
-    write(&a.welch.out, "spectrum.html", html_page("seatdyn spectrum", &text, &[svg]).as_bytes())?;
-    eprintln!("wrote {}", a.welch.out.display());
+    set.write("spectrum.csv", csv.as_bytes())?;
+    set.write("spectrum.svg", svg.as_bytes())?;
+    set.write("spectrum.html", html_page("seatdyn spectrum", &text, &[svg]).as_bytes())?;
+    set.summary(
+        "summary.json",
+        serde_json::json!({
+            "fs": cfg.fs, "samples": table.columns[0].len(), "window": a.welch.window, "nperseg": nperseg,
+            "nfft": nfft, "segments": spectra[0].segments, "resolution_hz": f[1] - f[0], "channels": channels,
+        }),
+    );
+    let out = set.publish()?;
+    eprintln!("wrote {}", out.display());
     Ok(text)
 }
 
@@ -271,10 +276,10 @@ pub fn transmissibility(a: TransmissibilityArgs) -> Result<String, Failure> {
     let (modulus_kept, phase_kept) = (keep(&modulus), keep(&phase));
     let peak =
         (1..r.f.len()).filter(|&i| modulus_kept[i].is_finite()).max_by(|&i, &j| modulus[i].total_cmp(&modulus[j]));
-    std::fs::create_dir_all(&a.welch.out)
-        .map_err(|e| bad(format!("cannot create output folder {}: {e}", a.welch.out.display())))?;
+    let mut set = ResultSet::begin(&a.welch.out)?;
+    set.provenance.input_file(&a.file);
     let mk = |name: &str, title: &str, y_label: &str, y: &[f64], y_log: bool| {
-        let png = a.welch.png.then(|| a.welch.out.join(format!("{name}.png")));
+        let png = a.welch.png.then(|| set.dir().join(format!("{name}.png")));
         emit(
             &Figure {
                 title,
@@ -308,6 +313,10 @@ pub fn transmissibility(a: TransmissibilityArgs) -> Result<String, Failure> {
         r.segments,
         r.f[1] - r.f[0],
     );
+    let mut figures = serde_json::json!({
+        "estimator": est, "fs": cfg.fs, "segments": r.segments, "resolution_hz": r.f[1] - r.f[0],
+        "min_coherence": a.min_coherence,
+    });
     match peak {
         Some(i) => {
             let _ = writeln!(
@@ -315,17 +324,21 @@ pub fn transmissibility(a: TransmissibilityArgs) -> Result<String, Failure> {
                 "peak modulus {:.4} at {:.3} Hz (bins with coherence >= {})",
                 modulus[i], r.f[i], a.min_coherence
             );
+            figures["peak_modulus"] = modulus[i].into();
+            figures["peak_frequency_hz"] = r.f[i].into();
         }
         None => {
             let _ = writeln!(text, "no bin reaches coherence {}", a.min_coherence);
         }
     }
-    write(&a.welch.out, "transmissibility.csv", csv.as_bytes())?;
+    set.write("transmissibility.csv", csv.as_bytes())?;
     for (name, svg) in ["transmissibility_modulus.svg", "transmissibility_phase.svg", "coherence.svg"].iter().zip(&figs)
     {
-        write(&a.welch.out, name, svg.as_bytes())?;
+        set.write(name, svg.as_bytes())?;
     }
-    write(&a.welch.out, "transmissibility.html", html_page("seatdyn transmissibility", &text, &figs).as_bytes())?;
-    eprintln!("wrote {}", a.welch.out.display());
+    set.write("transmissibility.html", html_page("seatdyn transmissibility", &text, &figs).as_bytes())?;
+    set.summary("summary.json", figures);
+    let out = set.publish()?;
+    eprintln!("wrote {}", out.display());
     Ok(text)
 }

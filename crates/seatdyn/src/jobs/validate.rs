@@ -12,9 +12,9 @@
 //! of `"path" = value` lines (the `best.toml` that `seatdyn identify` writes).
 
 use super::records::{apply_fixed, band, overlay, read_records, simulate, Sources, Tables};
-use super::{bad, failed, read_source, Failure, Findings};
-use crate::output::write_atomic;
+use super::{apply_params, bad, failed, read_source, Failure, Findings};
 use crate::report::{emit, html_page, Figure, Line};
+use crate::result_set::ResultSet;
 use seatdyn_model::units::Dim;
 use seatdyn_model::Model;
 use seatdyn_signal::spectral::{welch, WelchConfig};
@@ -67,16 +67,10 @@ pub fn validate(a: ValidateArgs) -> Result<Findings, Failure> {
     let fname = src.file.clone();
     let root = src.root();
     let id = root.table("identify")?.ok_or_else(|| bad(format!("{fname}: missing table [identify]")))?;
-    let mut model = Model::load(&dir.join(id.req_string("model")?))?;
+    let model_file = dir.join(id.req_string("model")?);
+    let mut model = Model::load(&model_file)?;
     apply_fixed(&root, &fname, &mut model)?;
-    let (psrc, _) = read_source(&a.params, "parameters file")?;
-    let proot = psrc.root();
-    let mut fitted = vec![];
-    for k in proot.keys() {
-        let v = proot.req_number(&k, Dim::NONE)?.si;
-        model.set(&k, v, None).map_err(|e| proot.err(&k, e.message))?;
-        fitted.push((k, v));
-    }
+    let fitted = apply_params(&mut model, &a.params)?;
     let band = band(&id, "psd_band")?.unwrap_or((0.5, 100.0));
     // Welch segment: the file's psd_nperseg, else 4096 samples or the largest power of
     // two within a quarter of the record (at least four segments).
@@ -96,8 +90,13 @@ pub fn validate(a: ValidateArgs) -> Result<Findings, Failure> {
     }
     let mut figs = vec![];
     let mut summary = vec![];
-    std::fs::create_dir_all(&a.out)
-        .map_err(|e| bad(format!("cannot create output folder {}: {e}", a.out.display())))?;
+    let mut set = ResultSet::begin(&a.out)?;
+    set.provenance.input_file(&a.file);
+    set.provenance.input_file(&model_file);
+    set.provenance.input_file(&a.params);
+    for r in &records {
+        set.provenance.add(r.origin.clone());
+    }
     let mut files: Vec<(String, Vec<u8>)> = vec![];
     for (i, r) in records.iter().enumerate() {
         let y = simulate(&[], &[], r).map_err(|m| failed(format!("{}: {m}", r.name)))?;
@@ -169,7 +168,7 @@ pub fn validate(a: ValidateArgs) -> Result<Findings, Failure> {
         }
         files.push((format!("time-{}.csv", i + 1), tcsv.into_bytes()));
         files.push((format!("psd-{}.csv", i + 1), fcsv.into_bytes()));
-        let png = |tag: &str| a.png.then(|| a.out.join(format!("{tag}-{}.png", i + 1)));
+        let png = |tag: &str| a.png.then(|| set.dir().join(format!("{tag}-{}.png", i + 1)));
         let title = format!("{}: {} simulated and measured", r.name, r.output);
         figs.push(overlay(&title, &r.output, &d.t, &meas[..n], "simulated", &y[..n], png("time").as_deref())?);
         let title = format!("{}: PSD of {}", r.name, r.output);
@@ -205,11 +204,11 @@ pub fn validate(a: ValidateArgs) -> Result<Findings, Failure> {
         )?);
     }
     let json = serde_json::json!({ "parameters": fitted.iter().map(|(k, v)| serde_json::json!({ "path": k, "value": v })).collect::<Vec<_>>(), "psd_band": [band.0, band.1], "records": summary });
-    files.push(("validation.json".into(), serde_json::to_string_pretty(&json).expect("json").into_bytes()));
     files.push(("report.html".into(), html_page("seatdyn validate", &text, &figs).into_bytes()));
     for (name, bytes) in &files {
-        let p = a.out.join(name);
-        write_atomic(&p, bytes).map_err(|e| failed(format!("cannot write {}: {e}", p.display())))?;
+        set.write(name, bytes)?;
     }
+    set.summary("validation.json", json.clone());
+    set.publish()?;
     Ok(Findings { text, figures: json })
 }

@@ -390,7 +390,8 @@ pub fn study_case(file: &Path, preload: f64, magnitude: f64) -> Result<serde_jso
 }
 
 /// Runs the study described by `file`, writing its report into `out`.
-pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
+/// Finished cases are kept in `cache` (and reused by a run with the same settings).
+pub fn run(file: &Path, out: &Path, cache: &Path, png: bool) -> Result<Findings, Failure> {
     let started = std::time::Instant::now();
     let (src, dir) = read_source(file, "study file")?;
     let fname = src.file.clone();
@@ -406,8 +407,7 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
         q.max_aspect_ratio,
         cases.len()
     );
-    let cache = out.join("cases");
-    std::fs::create_dir_all(&cache).map_err(|e| failed(format!("{}: {e}", cache.display())))?;
+    std::fs::create_dir_all(cache).map_err(|e| failed(format!("{}: {e}", cache.display())))?;
     let results: Vec<CaseResult> = cases
         .par_iter()
         .map(|&c| {
@@ -916,6 +916,5 @@ fn write_outputs(
     });
     let p = out.join("summary.json");
     write_atomic(&p, serde_json::to_string_pretty(&json).unwrap_or_default().as_bytes()).map_err(io(&p))?;
-    eprintln!("wrote {}", out.join("report.html").display());
     Ok(json)
 }

@@ -13,6 +13,7 @@ pub mod synthetic;
 
 use crate::jobs::Findings;
 use crate::jobs::{bad, failed, Failure};
+use crate::result_set::ResultSet;
 use seatdyn_model::doc::Reader;
 use std::path::{Path, PathBuf};
 
@@ -83,18 +84,29 @@ pub fn fitted(found: &Findings) -> (Vec<String>, Vec<f64>, &serde_json::Value) {
 
 /// Runs the study named by its file: the report text and the figures of its
 /// `summary.json`.
+///
+/// The whole folder is one result set ([`ResultSet`]): the study writes into a staging
+/// folder, its nested identifications and validations included, and the set replaces
+/// `out` only when the study has finished. What must survive a kill (study 2's
+/// finished cases) is kept in `out` itself.
 pub fn run(name: &str, out: &Path, png: bool) -> Result<Findings, Failure> {
     let file = locate(name)?;
     let stem = file.file_stem().and_then(|s| s.to_str()).unwrap_or("");
-    match stem {
-        "suspension-seat" => suspension_seat::run(&file, out, png),
-        "pilot-cushion-chaos" => pilot_cushion::run(&file, out, png),
-        "cushion-dynamic-stiffness" => cushion_stiffness::run(&file, out, png),
-        "bus-seat" => bus_seat::run(&file, out, png),
-        "boucwen-benchmark" => boucwen::run(&file, out, png),
+    let mut set = ResultSet::begin(out)?;
+    set.provenance.input_file(&file);
+    let staging = set.dir().to_path_buf();
+    let found = match stem {
+        "suspension-seat" => suspension_seat::run(&file, &staging, png),
+        "pilot-cushion-chaos" => pilot_cushion::run(&file, &staging, png),
+        "cushion-dynamic-stiffness" => cushion_stiffness::run(&file, &staging, &set.dest().join("cases"), png),
+        "bus-seat" => bus_seat::run(&file, &staging, png),
+        "boucwen-benchmark" => boucwen::run(&file, &staging, png),
         _ => Err(bad(format!(
             "{}: unknown study kind `{stem}` (known: suspension-seat, cushion-dynamic-stiffness, bus-seat, pilot-cushion-chaos, boucwen-benchmark)",
             file.display()
         ))),
-    }
+    }?;
+    let dest = set.publish()?;
+    eprintln!("wrote {}", dest.display());
+    Ok(found)
 }

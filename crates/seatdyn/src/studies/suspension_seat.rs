@@ -392,7 +392,6 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
         write(&format!("figure{}.svg", i + 1), f.as_bytes())?;
     }
     write("report.html", html_page("seatdyn study: suspension seat", &s, &figs).as_bytes())?;
-    eprintln!("wrote {}", out.display());
     Ok(Findings { text: log + &s, figures: summary })
 }
 
