@@ -9,6 +9,9 @@ use std::process::ExitCode;
 #[derive(Parser)]
 #[command(name = "seatdyn", version, about = "Vertical vibration of vehicle seats, cushions and seated people")]
 struct Cli {
+    /// No progress display on stderr (results and errors are still printed).
+    #[arg(long, short, global = true)]
+    quiet: bool,
     #[command(subcommand)]
     command: Command,
 }
@@ -77,6 +80,7 @@ fn main() -> ExitCode {
             return ExitCode::from(if e.use_stderr() { 2 } else { 0 });
         }
     };
+    seatdyn::progress::set_quiet(cli.quiet);
     let r: Result<String, Failure> = match cli.command {
         Command::Simulate(a) => simulate::run(a),
         Command::Equilibrium { model, set } => inspect::equilibrium(model, &set),

@@ -1399,3 +1399,69 @@ fn the_readme_identification_example_runs() {
     assert!(v["records"][0]["time_max_abs_deviation"].as_f64().unwrap() < 1e-3, "{v}");
     assert!(dir.join("out/fitted/timeseries.csv").is_file());
 }
+
+/// An installed binary finds its studies wherever it runs: from a folder with no
+/// `studies/`, the study file is the copy built into seatdyn (written to
+/// SEATDYN_BUNDLE_DIR), byte for byte the repository's, and stderr says so.
+#[test]
+fn studies_are_found_from_any_folder() {
+    let dir = tmpdir("bundle");
+    std::fs::write(dir.join("a-file"), "not a folder").unwrap();
+    let out = exe()
+        .args(["study", "pilot-cushion-chaos", "--out", "a-file"])
+        .env("SEATDYN_BUNDLE_DIR", dir.join("cache"))
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("(the copy built into seatdyn)"), "{err}");
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("a-file: it is a file"), "{err}");
+    let copy = std::fs::read_dir(dir.join("cache")).unwrap().next().unwrap().unwrap().path();
+    for f in ["studies/pilot-cushion-chaos.toml", "models/pilot-cushion-5dof.toml", "data/boucwen/uval_multisine.mat"] {
+        assert_eq!(std::fs::read(copy.join(f)).unwrap(), std::fs::read(repo().join(f)).unwrap(), "{f}");
+    }
+    let out = exe().args(["study", "no-such-study"]).current_dir(&dir).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.code() == Some(2) && err.contains("bus-seat") && err.contains("boucwen-benchmark"), "{err}");
+}
+
+/// `--fs` for records without a time column (a logger's `;`-separated export with
+/// decimal commas): spectrum, transmissibility and comfort give the same numbers as
+/// on the plain CSV with its time column (reference: that CSV).
+#[test]
+fn records_without_time_read_at_fs() {
+    let dir = tmpdir("fs");
+    let (mut plain, mut logger) = (String::from("t,a,b\n"), String::from("a;b\n"));
+    for k in 0..4096 {
+        let t = k as f64 / 256.0;
+        let a = (2.0 * std::f64::consts::PI * 4.0 * t).sin() + 0.3 * (k as f64 * 1.7).sin();
+        let b = 0.5 * (2.0 * std::f64::consts::PI * 4.0 * t + 0.3).sin() + 0.1 * (k as f64 * 0.9).cos();
+        plain += &format!("{t:?},{a:?},{b:?}\n");
+        logger += &format!("{};{}\n", format!("{a:?}").replace('.', ","), format!("{b:?}").replace('.', ","));
+    }
+    std::fs::write(dir.join("plain.csv"), plain).unwrap();
+    std::fs::write(dir.join("logger.csv"), logger).unwrap();
+    let run = |args: &[&str], out: &str| {
+        let o = exe().args(args).args(["--out", out]).current_dir(&dir).output().unwrap();
+        assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+    };
+    run(&["spectrum", "plain.csv", "--channel", "a", "--channel", "b"], "s1");
+    run(&["spectrum", "logger.csv", "--fs", "256", "--channel", "a", "--channel", "b"], "s2");
+    let csv = |p: &str| std::fs::read_to_string(dir.join(p)).unwrap();
+    assert_eq!(csv("s1/spectrum.csv"), csv("s2/spectrum.csv"));
+    run(&["transmissibility", "plain.csv", "--input", "a", "--output", "b"], "t1");
+    run(&["transmissibility", "logger.csv", "--fs", "256", "--input", "a", "--output", "b"], "t2");
+    assert_eq!(csv("t1/transmissibility.csv"), csv("t2/transmissibility.csv"));
+    run(&["comfort", "plain.csv", "--channel", "a"], "c1");
+    run(&["comfort", "logger.csv", "--fs", "256", "--channel", "a"], "c2");
+    let figures = |p: &str| {
+        let mut v = read_json(dir.join(p));
+        v.as_object_mut().unwrap().remove("provenance");
+        v
+    };
+    assert_eq!(figures("c1/comfort.json"), figures("c2/comfort.json"));
+    let o = exe().args(["spectrum", "logger.csv", "--fs", "0", "--channel", "a"]).current_dir(&dir).output().unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.code() == Some(2) && err.contains("--fs") && err.contains("> 0 Hz"), "{err}");
+}

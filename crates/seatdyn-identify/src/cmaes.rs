@@ -146,6 +146,18 @@ fn normals(rng: &mut ChaCha8Rng, n: usize) -> Vec<f64> {
     (0..n).map(|_| StandardNormal.sample(rng)).collect()
 }
 
+impl CmaSettings {
+    /// The population size and the generation limit for `n` parameters: the given
+    /// ones, else pycma's defaults (4 + floor(3 ln n) and 100 + 150 (n + 3)^2 / sqrt(lambda)).
+    pub fn sizes(&self, n: usize) -> (usize, usize) {
+        let lambda = self.popsize.unwrap_or(4 + (3.0 * (n as f64).ln()).floor() as usize).max(2);
+        let generations = self
+            .max_generations
+            .unwrap_or((100.0 + 150.0 * ((n + 3) as f64).powi(2) / (lambda as f64).sqrt()) as usize);
+        (lambda, generations)
+    }
+}
+
 /// Minimizes `obj` over `space` from `x0` (physical values). Checkpoint, resume and
 /// progress as in [`crate::de::minimize`].
 pub fn minimize<O: Objective>(
@@ -162,10 +174,8 @@ pub fn minimize<O: Objective>(
     if x0.len() != n || s.sigma0.is_nan() || s.sigma0 <= 0.0 {
         return Err(IdentifyError::Invalid("CMA-ES needs one start value per parameter and sigma0 > 0".into()));
     }
-    let lambda = s.popsize.unwrap_or(4 + (3.0 * (n as f64).ln()).floor() as usize).max(2);
+    let (lambda, max_generations) = s.sizes(n);
     let st = Strategy::new(n, lambda);
-    let max_generations =
-        s.max_generations.unwrap_or((100.0 + 150.0 * ((n + 3) as f64).powi(2) / (lambda as f64).sqrt()) as usize);
     let flat_span = 10 + (30 * n).div_ceil(lambda);
     let to_unit = |x: &[f64]| -> Vec<f64> { x.iter().map(|v| bound_transform(*v, 0.0, 1.0)).collect() };
     let mut state = match (resume, checkpoint) {

@@ -197,6 +197,27 @@ pub fn load_columns(path: &Path, time_column: &str, columns: &[&str]) -> Result<
     Ok(Table { t0: t[0], dt, columns: cols })
 }
 
+/// Reads `columns` of a record sampled at `fs` Hz from its first row (a record with
+/// no time column, or whose time column is to be ignored), with the cell checks of
+/// [`load_columns`].
+pub fn load_columns_at(path: &Path, fs: f64, columns: &[&str]) -> Result<Table, ModelError> {
+    let file = path.display().to_string();
+    if !(fs.is_finite() && fs > 0.0) {
+        return Err(ModelError::new("--fs", None, None, format!("{fs}: expected a sampling rate > 0 Hz")));
+    }
+    let cols = load_raw(path, columns)?;
+    enough_samples(&file, cols.first().map_or(0, Vec::len))?;
+    Ok(Table { t0: 0.0, dt: 1.0 / fs, columns: cols })
+}
+
+/// Reads `columns` of a record: against its `time_column`, or at `fs` Hz when given.
+pub fn load_record(path: &Path, time_column: &str, fs: Option<f64>, columns: &[&str]) -> Result<Table, ModelError> {
+    match fs {
+        Some(fs) => load_columns_at(path, fs, columns),
+        None => load_columns(path, time_column, columns),
+    }
+}
+
 /// Takes `columns` against `time_column` from a table already in memory (column name
 /// -> samples; `source` names it in errors), with the checks of [`load_columns`]: the
 /// columns exist and have equal lengths, every sample is finite, and time increases

@@ -7,7 +7,7 @@
 //!   frequency responses, modes);
 //! - [`jobs`]: each command as a library function that writes its result folder and
 //!   returns the text the command prints;
-//! - [`studies`]: the seed studies end to end;
+//! - [`studies`]: the seed studies end to end ([`bundle`]: their files, built in);
 //! - [`sweep`]: design points and one sweep point evaluated (for `seatdyn.sweep`);
 //! - [`objective`], [`rig`]: identification objectives and co-simulation units;
 //! - [`output`], [`report`]: result files, plots and HTML pages;
@@ -18,11 +18,13 @@
 //! `seatdyn-solve` (integrators) and `seatdyn-signal` (excitations, spectra, comfort),
 //! re-exported here as [`model`], [`solve`] and [`signal`].
 
+pub mod bundle;
 pub mod failure;
 pub mod jobs;
 pub mod linear;
 pub mod objective;
 pub mod output;
+pub mod progress;
 pub mod provenance;
 pub mod report;
 pub mod result_set;

@@ -3,7 +3,7 @@
 
 use super::{bad, failed, Failure};
 use crate::result_set::ResultSet;
-use seatdyn_model::records::load_columns;
+use seatdyn_model::records::load_record;
 use seatdyn_signal::comfort::{axis_sum, comfort_reaction, figures, seat_percent, Figures};
 use seatdyn_signal::weighting::{filter_error, Weighting};
 use std::fmt::Write as _;
@@ -35,6 +35,10 @@ pub struct ComfortArgs {
     pub tau: f64,
     #[cfg_attr(feature = "cli", arg(long, default_value = "t"))]
     pub time_column: String,
+    /// Sampling rate, Hz, for a record without a time column (the time column, if
+    /// any, is then not read).
+    #[cfg_attr(feature = "cli", arg(long))]
+    pub fs: Option<f64>,
     /// Output folder (comfort.json).
     #[cfg_attr(feature = "cli", arg(long, default_value = "out"))]
     pub out: PathBuf,
@@ -176,7 +180,7 @@ pub fn comfort(a: ComfortArgs) -> Result<String, Failure> {
     if let Some(r) = &a.reference {
         names.push(r);
     }
-    let table = load_columns(&a.file, &a.time_column, &names)?;
+    let table = load_record(&a.file, &a.time_column, a.fs, &names)?;
     let fs = 1.0 / table.dt;
     let mut text = format!(
         "{}: fs {} Hz, {:.1} s, weighting by {}\n",

@@ -61,6 +61,7 @@ use super::records::{
 };
 use super::{bad, failed, read_source, Failure, Findings};
 use crate::objective::Metric;
+use crate::progress::Stage;
 use crate::provenance::{check_inputs, inputs_file, write_inputs, Input};
 use crate::report::{emit, html_page, Figure, Line};
 use crate::result_set::ResultSet;
@@ -74,7 +75,6 @@ use seatdyn_identify::{Outcome, Parameter, Progress, Space};
 use seatdyn_model::units::Dim;
 use seatdyn_model::Model;
 use std::fmt::Write as _;
-use std::io::IsTerminal;
 use std::path::PathBuf;
 
 /// Arguments of `seatdyn identify`.
@@ -394,17 +394,16 @@ pub fn identify(a: IdentifyArgs) -> Result<Findings, Failure> {
         write_inputs(&ck, &set.provenance.inputs)
             .map_err(|e| failed(format!("cannot write {}: {e}", inputs_file(&ck).display())))?;
     }
-    let tty = std::io::stderr().is_terminal();
+    let max_generations = match &optimizer {
+        Optimizer::De(st) => st.max_generations,
+        Optimizer::Miga(st) => st.max_generations,
+        Optimizer::Cma(st) => st.sizes(space.dim()).1,
+        Optimizer::Lm(st) => st.max_iterations,
+    };
+    let stage = Stage::new("identify", max_generations as u64, "generations");
     let mut report = |p: &Progress| {
-        let line = format!(
-            "generation {:>4}: best {:.6e}, median {:.6e}, {} evaluations, {:.1} s",
-            p.generation, p.best, p.median, p.evaluations, p.seconds
-        );
-        if tty {
-            eprint!("\r{line}");
-        } else {
-            eprintln!("{line}");
-        }
+        let note = format!("best {:.6e}, median {:.6e}, {} evaluations", p.best, p.median, p.evaluations);
+        stage.set(p.generation as u64, &note);
     };
     let lm_outcome = |st: &LmSettings, x0: &[f64]| -> Result<Outcome, Failure> {
         let fit = levenberg_marquardt(&residuals, &space, x0, st).map_err(|e| bad(format!("{fname}: {e}")))?;
@@ -429,9 +428,7 @@ pub fn identify(a: IdentifyArgs) -> Result<Findings, Failure> {
                 .map_err(|e| bad(format!("{fname}: {e}")))?
         }
     };
-    if tty {
-        eprintln!();
-    }
+    stage.finish(&format!("{} evaluations, objective {:.6e}", result.evaluations, result.cost));
     let global_cost = result.cost;
     // (method, iterations, evaluations, converged, objective)
     let polished: Option<(&str, usize, u64, bool, f64)> = match &polish {

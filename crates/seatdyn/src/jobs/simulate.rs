@@ -2,6 +2,7 @@
 
 use super::{apply_params, apply_set, bad, Failure};
 use crate::output::timeseries_csv;
+use crate::progress::Stage;
 use crate::report::{emit, html_page, Figure, Line};
 use crate::result_set::ResultSet;
 use crate::run::simulate;
@@ -9,7 +10,6 @@ use seatdyn_model::simulate::RunOptions;
 use seatdyn_model::Model;
 use seatdyn_solve::Method;
 use std::collections::BTreeMap;
-use std::io::IsTerminal;
 use std::path::PathBuf;
 
 /// Arguments of `seatdyn simulate`.
@@ -82,12 +82,13 @@ pub fn run(args: SimulateArgs) -> Result<String, Failure> {
     for f in opts.inputs.values() {
         set.provenance.input_file(f);
     }
-    let mut progress: Option<Progress> = None;
+    let mut progress: Option<(Stage, f64)> = None;
     let result = simulate(&model, &opts, &mut |t, t_end| {
-        progress.get_or_insert_with(|| Progress::new(t_end)).update(t);
+        let (stage, end) = progress.get_or_insert_with(|| (Stage::new("simulate", 100, "%"), t_end));
+        stage.set((t / end.max(1e-12) * 100.0) as u64, &format!("t = {t:.2} s of {end:.2} s"));
     });
-    if let Some(p) = &progress {
-        p.finish();
+    if let Some((stage, _)) = &progress {
+        stage.finish("");
     }
     let run = result?;
     let (output, summary) = (&run.output, &run.summary);
@@ -147,43 +148,4 @@ pub fn run(args: SimulateArgs) -> Result<String, Failure> {
         out.display()
     );
     Ok(String::new())
-}
-
-/// A progress bar on stderr, shown only once a run has lasted about a second and only
-/// when stderr is a terminal.
-struct Progress {
-    bar: Option<indicatif::ProgressBar>,
-    started: std::time::Instant,
-    t_end: f64,
-    shown: bool,
-}
-
-impl Progress {
-    fn new(t_end: f64) -> Progress {
-        let bar = std::io::stderr().is_terminal().then(|| {
-            let b = indicatif::ProgressBar::with_draw_target(Some(1000), indicatif::ProgressDrawTarget::hidden());
-            b.set_style(
-                indicatif::ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {percent}% of {msg}")
-                    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-            );
-            b.set_message(format!("{t_end:.1} s simulated"));
-            b
-        });
-        Progress { bar, started: std::time::Instant::now(), t_end, shown: false }
-    }
-
-    fn update(&mut self, t: f64) {
-        let Some(b) = &self.bar else { return };
-        if !self.shown && self.started.elapsed().as_secs_f64() > 1.0 {
-            b.set_draw_target(indicatif::ProgressDrawTarget::stderr_with_hz(4));
-            self.shown = true;
-        }
-        b.set_position((t / self.t_end.max(1e-12) * 1000.0) as u64);
-    }
-
-    fn finish(&self) {
-        if let Some(b) = &self.bar {
-            b.finish_and_clear();
-        }
-    }
 }

@@ -5,7 +5,7 @@ use super::{bad, failed, Failure};
 use crate::report::{emit, html_page, Figure, Line};
 use crate::result_set::ResultSet;
 use nalgebra::Complex;
-use seatdyn_model::records::load_columns;
+use seatdyn_model::records::load_record;
 use seatdyn_signal::spectral::{
     frequency_response, welch, Detrend, FrequencyResponse, Scaling, SpectralError, WelchConfig, Window,
 };
@@ -39,6 +39,10 @@ pub struct WelchArgs {
     /// Name of the time column.
     #[cfg_attr(feature = "cli", arg(long, default_value = "t"))]
     pub time_column: String,
+    /// Sampling rate, Hz, for a record without a time column (the time column, if
+    /// any, is then not read).
+    #[cfg_attr(feature = "cli", arg(long))]
+    pub fs: Option<f64>,
     /// Output folder.
     #[cfg_attr(feature = "cli", arg(long, default_value = "out"))]
     pub out: PathBuf,
@@ -168,7 +172,7 @@ fn finite_psd(file: &std::path::Path, channel: &str, p: &[f64]) -> Result<(), Fa
 /// `spectrum.svg` and `spectrum.html`.
 pub fn spectrum(a: SpectrumArgs) -> Result<String, Failure> {
     let names: Vec<&str> = a.channels.iter().map(String::as_str).collect();
-    let table = load_columns(&a.file, &a.welch.time_column, &names)?;
+    let table = load_record(&a.file, &a.welch.time_column, a.welch.fs, &names)?;
     let cfg = config(&a.welch, 1.0 / table.dt)?;
     let mut spectra = vec![];
     for (col, name) in table.columns.iter().zip(&names) {
@@ -247,7 +251,7 @@ pub fn transmissibility(a: TransmissibilityArgs) -> Result<String, Failure> {
     if !(0.0..=1.0).contains(&a.min_coherence) {
         return Err(bad(format!("--min-coherence {}: expected a coherence in [0, 1]", a.min_coherence)));
     }
-    let table = load_columns(&a.file, &a.welch.time_column, &[a.input.as_str(), a.output.as_str()])?;
+    let table = load_record(&a.file, &a.welch.time_column, a.welch.fs, &[a.input.as_str(), a.output.as_str()])?;
     let cfg = config(&a.welch, 1.0 / table.dt)?;
     let r = frequency_response(&table.columns[0], &table.columns[1], &cfg).map_err(|e| spectral_failure(&a.file, e))?;
     finite_psd(&a.file, &a.input, &r.pxx)?;

@@ -8,6 +8,7 @@
 use crate::jobs::Findings;
 use crate::jobs::{bad, failed, read_source, Failure};
 use crate::output::write_atomic;
+use crate::progress::Stage;
 use crate::report::{emit, html_page, Figure, Line};
 use crate::rig::{CushionUnit, HeldRig, SprungIndenter};
 use crate::studies::foam_fit::{self, Block, Target};
@@ -408,28 +409,43 @@ pub fn run(file: &Path, out: &Path, cache: &Path, png: bool) -> Result<Findings,
         cases.len()
     );
     std::fs::create_dir_all(cache).map_err(|e| failed(format!("{}: {e}", cache.display())))?;
+    let stage = Stage::new("FE cases", cases.len() as u64, "cases");
+    let done = std::sync::atomic::AtomicU64::new(0);
     let results: Vec<CaseResult> = cases
         .par_iter()
         .map(|&c| {
             let file = cache.join(format!("{}N-{}ms2.json", c.preload, c.magnitude));
             let key = case_key(setup, c);
-            if let Some(r) = read_case(&file, &key, c) {
-                eprintln!("case {:>4} N {:>5} m/s^2: reused {}", c.preload, c.magnitude, file.display());
-                return Ok(r);
-            }
-            let r =
-                run_case(setup, c).map_err(|e| failed(format!("case {} N, {} m/s^2: {e}", c.preload, c.magnitude)))?;
-            write_case(&file, &key, &r).map_err(|e| failed(format!("{}: {e}", file.display())))?;
-            eprintln!(
-                "case {:>4} N {:>5} m/s^2: static deflection {:.1} mm, {:.1} s",
-                c.preload,
-                c.magnitude,
-                1e3 * r.deflection,
-                r.seconds
-            );
+            let r = match read_case(&file, &key, c) {
+                Some(r) => {
+                    stage.println(&format!(
+                        "case {:>4} N {:>5} m/s^2: reused {}",
+                        c.preload,
+                        c.magnitude,
+                        file.display()
+                    ));
+                    r
+                }
+                None => {
+                    let r = run_case(setup, c)
+                        .map_err(|e| failed(format!("case {} N, {} m/s^2: {e}", c.preload, c.magnitude)))?;
+                    write_case(&file, &key, &r).map_err(|e| failed(format!("{}: {e}", file.display())))?;
+                    stage.println(&format!(
+                        "case {:>4} N {:>5} m/s^2: static deflection {:.1} mm, {:.1} s",
+                        c.preload,
+                        c.magnitude,
+                        1e3 * r.deflection,
+                        r.seconds
+                    ));
+                    r
+                }
+            };
+            let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+            stage.set(n, &format!("{} N, {} m/s^2 done", c.preload, c.magnitude));
             Ok(r)
         })
         .collect::<Result<_, Failure>>()?;
+    stage.finish("");
     let fit = match (&study.fit, study.block) {
         (Some(cfg), Some(block)) => Some(calibrate(setup, cfg, block, &results)?),
         _ => None,

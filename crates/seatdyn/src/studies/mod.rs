@@ -17,20 +17,27 @@ use crate::result_set::ResultSet;
 use seatdyn_model::doc::Reader;
 use std::path::{Path, PathBuf};
 
-/// Finds a study file: a path as given, or `studies/NAME.toml` in the current folder
-/// or in the source tree this binary was built from.
+/// Finds a study file: a path as given, else `studies/NAME.toml` in the current
+/// folder, else the bundled copy ([`crate::bundle`]); says on stderr which it took.
 pub fn locate(name: &str) -> Result<PathBuf, Failure> {
     let direct = PathBuf::from(name);
-    if direct.is_file() {
-        return Ok(direct);
-    }
-    let candidates = [
-        PathBuf::from("studies").join(format!("{name}.toml")),
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../studies").join(format!("{name}.toml")),
-    ];
-    candidates.into_iter().find(|p| p.is_file()).ok_or_else(|| {
-        bad(format!("no study `{name}`: give a study file or one of: suspension-seat, cushion-dynamic-stiffness, bus-seat, pilot-cushion-chaos, boucwen-benchmark"))
-    })
+    let local = PathBuf::from("studies").join(format!("{name}.toml"));
+    let found = if direct.is_file() {
+        direct
+    } else if local.is_file() {
+        local
+    } else if crate::bundle::studies().contains(&name) {
+        let p = crate::bundle::root()?.join("studies").join(format!("{name}.toml"));
+        eprintln!("study file: {} (the copy built into seatdyn)", p.display());
+        return Ok(p);
+    } else {
+        return Err(bad(format!(
+            "no study `{name}`: give a study file, or one of the bundled studies: {}",
+            crate::bundle::studies().join(", ")
+        )));
+    };
+    eprintln!("study file: {}", found.display());
+    Ok(found)
 }
 
 /// The table `[key]` of a study file, or the error naming the file and the table.
