@@ -30,3 +30,25 @@ def json_figures(path):
     prov = data.pop("provenance")
     assert prov["seatdyn"] and prov["command"] and Path(path).name in prov["files"]
     return data
+
+
+def small_pilot_study(tmp_path):
+    """Study 4's file cut down to seconds (as the CLI's smoke test cuts it)."""
+    text = (REPO / "studies" / "pilot-cushion-chaos.toml").read_text()
+    for a, b in [
+        ("steps = 80 ", "steps = 2 "),
+        ("transient = 300 ", "transient = 20 "),
+        ("samples = 100", "samples = 8"),
+        ("diagnostics = [0.2, 0.52, 0.59]", "diagnostics = [0.59]"),
+        ("betas = [0.0, 0.2, 0.4, 0.6, 0.8]", "betas = [0.0, 0.8]"),
+        ("amplitudes = [100.0, 500.0, 1000.0, 2000.0, 3000.0]", "amplitudes = [100.0]"),
+        ("frequencies = [5.0, 7.5, 10.0, 12.5, 15.0]", "frequencies = [10.0]"),
+        ("transient = 200", "transient = 20"),
+        ("samples = 32", "samples = 8"),
+        ("../models/", f"{MODELS}/"),
+    ]:
+        assert a in text, a
+        text = text.replace(a, b)
+    p = tmp_path / "pilot-cushion-chaos.toml"
+    p.write_text(text)
+    return p

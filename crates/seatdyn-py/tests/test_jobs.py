@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import seatdyn
-from helpers import MODELS, REPO, json_figures, seatdyn_binary
+from helpers import MODELS, REPO, json_figures, seatdyn_binary, small_pilot_study
 
 RANDOM_FLOOR = """
 signal = "random"
@@ -143,28 +143,6 @@ def test_cushion_kelvin_voigt_loop(tmp_path):
         seatdyn.cushion(tmp_path / "kv.csv", "furlong", "N", out=tmp_path / "o2")
 
 
-def small_pilot_study(tmp_path):
-    """Study 4's file cut down to seconds (as the CLI's smoke test cuts it)."""
-    text = (REPO / "studies" / "pilot-cushion-chaos.toml").read_text()
-    for a, b in [
-        ("steps = 80 ", "steps = 2 "),
-        ("transient = 300 ", "transient = 20 "),
-        ("samples = 100", "samples = 8"),
-        ("diagnostics = [0.2, 0.52, 0.59]", "diagnostics = [0.59]"),
-        ("betas = [0.0, 0.2, 0.4, 0.6, 0.8]", "betas = [0.0, 0.8]"),
-        ("amplitudes = [100.0, 500.0, 1000.0, 2000.0, 3000.0]", "amplitudes = [100.0]"),
-        ("frequencies = [5.0, 7.5, 10.0, 12.5, 15.0]", "frequencies = [10.0]"),
-        ("transient = 200", "transient = 20"),
-        ("samples = 32", "samples = 8"),
-        ("../models/", f"{MODELS}/"),
-    ]:
-        assert a in text, a
-        text = text.replace(a, b)
-    p = tmp_path / "pilot-cushion-chaos.toml"
-    p.write_text(text)
-    return p
-
-
 def test_study_returns_its_summary(tmp_path):
     study = small_pilot_study(tmp_path)
     figures = seatdyn.study(str(study), out=tmp_path / "py")
@@ -258,3 +236,19 @@ def test_cushion_cases_through_a_sweep_equal_the_study(tmp_path):
         seatdyn.cushion_case(str(study), -1.0, 0.5)
     with pytest.raises(ValueError):
         seatdyn.sweep(None, design, "simulate")
+
+
+def test_set_params_equals_simulate_params(tmp_path):
+    """Reference: `seatdyn simulate --params` on the same file (the CLI's run)."""
+    (tmp_path / "best.toml").write_text('"suspension_spring.k" = 30000.0\n"x2.mass" = 72.5\n')
+    m = seatdyn.Model.load(MODELS / "suspension-seat.toml")
+    assert m.set_params(tmp_path / "best.toml") == {"suspension_spring.k": 30000.0, "x2.mass": 72.5}
+    run = m.simulate(duration=2.0)
+    cli("simulate", MODELS / "suspension-seat.toml", "--params", tmp_path / "best.toml", "--duration", 2,
+        "--out", tmp_path / "cli")
+    table = np.loadtxt(tmp_path / "cli" / "timeseries.csv", delimiter=",", skiprows=1)
+    assert np.array_equal(table[:, 1 + run.channels.index("x2.a")], run["x2.a"])
+    (tmp_path / "bad.toml").write_text('"x9.mass" = 1.0\n')
+    with pytest.raises(seatdyn.ModelError) as e:
+        m.set_params(tmp_path / "bad.toml")
+    assert e.value.line == 1 and e.value.field == "x9.mass"

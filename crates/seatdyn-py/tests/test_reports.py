@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pytest
 
-from helpers import MODELS, REPO, seatdyn_binary
+from helpers import MODELS, REPO, seatdyn_binary, small_pilot_study
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 pytestmark = pytest.mark.skipif(CHROMIUM is None, reason="Chromium is not installed")
@@ -142,7 +142,9 @@ def reports(tmp_path_factory):
     ex = REPO / "examples" / "identify"
     run("identify", ex / "identify.toml", "--out", "identify", cwd=d)
     run("validate", ex / "identify.toml", "--params", d / "identify" / "best.toml", "--out", "validate", cwd=d)
+    run("study", small_pilot_study(d), "--out", "study", cwd=d)
     return {
+        "study pilot-cushion-chaos": d / "study" / "report.html",
         "simulate": d / "simulate" / "report.html",
         "frf": d / "frf" / "frf.html",
         "frf-sine": d / "frf-sine" / "frf.html",
@@ -169,7 +171,7 @@ def test_every_report_renders_without_errors_and_with_its_figures(reports, tmp_p
             assert figs, f"{name}: no figure"
             for i, f in enumerate(figs):
                 assert f["w"] >= 200 and f["h"] >= 150 and f["curves"] > 0, f"{name}: figure {i + 1} is empty: {f}"
-            browser.screenshot(shots / f"{name}.png")
-            assert (shots / f"{name}.png").stat().st_size > 10_000, name
+            browser.screenshot(shots / f"{name.replace(' ', '-')}.png")
+            assert (shots / f"{name.replace(' ', '-')}.png").stat().st_size > 10_000, name
     finally:
         browser.close()

@@ -142,7 +142,9 @@ fn render<DB: DrawingBackend>(root: &DrawingArea<DB, plotters::coord::Shift>, fi
             .collect()
     };
     let pts: Vec<Vec<(f64, f64)>> = fig.lines.iter().map(drawn).collect();
-    let (x0, x1) = bounds(pts.iter().flatten().map(|p| &p.0), fig.x_log);
+    // The x range spans every abscissa, also where a value is masked (NaN): figures of
+    // one record (modulus with low-coherence bins left out, and coherence) share it.
+    let (x0, x1) = bounds(fig.lines.iter().flat_map(|l| l.x.iter()), fig.x_log);
     let _ = root.fill(&WHITE);
     // A log axis over less than about a decade shows no labels: draw it linear.
     let (mut y0, mut y1) = bounds(pts.iter().flatten().map(|p| &p.1), fig.y_log);
@@ -174,11 +176,16 @@ fn draw<DB, X, Y>(
     X::CoordDescType: ValueFormatter<f64>,
     Y::CoordDescType: ValueFormatter<f64>,
 {
+    // Several lines: the legend sits in a column right of the plot, never over a curve.
+    let legend = fig.lines.len() > 1;
+    let (width, _) = root.dim_in_pixel();
+    let legend_width = if legend { (width as f64 * 0.2) as u32 } else { 0 };
     let Ok(mut chart) = ChartBuilder::on(root)
         .caption(fig.title, ("sans-serif", 18))
         .margin(10)
-        .x_label_area_size(35)
-        .y_label_area_size(75)
+        .margin_right(10 + legend_width)
+        .x_label_area_size(40)
+        .y_label_area_size(80)
         .build_cartesian_2d(xr, yr)
     else {
         return;
@@ -189,42 +196,78 @@ fn draw<DB, X, Y>(
         .y_desc(fig.y_label)
         .x_labels(10)
         .y_labels(8)
+        .label_style(("sans-serif", 13))
+        .axis_desc_style(("sans-serif", 14))
         .x_label_formatter(&|v| tick(*v, x_span))
         .y_label_formatter(&|v| tick(*v, y_span))
-        .light_line_style(RGBColor(235, 235, 235))
+        .max_light_lines(4)
+        .light_line_style(RGBColor(238, 238, 238))
         .draw();
+    let mut legend_entries = vec![];
     for (i, l) in fig.lines.iter().enumerate() {
-        let (c, dashed) =
-            if fig.paired { (COLORS[(i / 2) % COLORS.len()], i % 2 == 1) } else { (COLORS[i % COLORS.len()], false) };
-        let finite: Vec<(f64, f64)> =
-            l.x.iter()
-                .zip(l.y.iter())
-                .filter(|(a, b)| a.is_finite() && b.is_finite() && (!fig.x_log || **a > 0.0) && (!y_log || **b > 0.0))
-                .map(|(a, b)| (*a, *b))
-                .collect();
-        // Long curves drawn as their envelope at plot resolution: a readable, small SVG
-        // that keeps every peak.
-        let pts = if fig.points { finite } else { envelope(finite, MAX_DRAWN) }.into_iter();
-        let drawn = if fig.points {
-            chart.draw_series(pts.map(|p| Circle::new(p, 1, c.filled())))
-        } else if dashed {
-            chart.draw_series(DashedLineSeries::new(pts, 6, 4, c.stroke_width(2)))
-        } else {
-            chart.draw_series(LineSeries::new(pts, c.stroke_width(1)))
-        };
-        if let Ok(a) = drawn {
-            // A dashed line's legend mark is two dashes.
-            let gap = if dashed { 5 } else { 0 };
-            a.label(l.label).legend(move |(x, y)| {
-                EmptyElement::at((x, y))
-                    + PathElement::new(vec![(0, 0), (9 - gap, 0)], c)
-                    + PathElement::new(vec![(9, 0), (18, 0)], c)
-            });
+        // Paired lines (measured, model): a colour each, the model dashed.
+        let (c, dashed) = (COLORS[i % COLORS.len()], fig.paired && i % 2 == 1);
+        // The drawable points in runs: a masked (NaN) value breaks a line instead of
+        // being bridged.
+        let mut runs: Vec<Vec<(f64, f64)>> = vec![vec![]];
+        for (a, b) in l.x.iter().zip(l.y.iter()) {
+            if a.is_finite() && b.is_finite() && (!fig.x_log || *a > 0.0) && (!y_log || *b > 0.0) {
+                runs.last_mut().expect("a run").push((*a, *b));
+            } else if !runs.last().expect("a run").is_empty() {
+                runs.push(vec![]);
+            }
+        }
+        let total: usize = runs.iter().map(Vec::len).sum();
+        let mut drawn = Ok(());
+        for run in runs.into_iter().filter(|r| !r.is_empty()) {
+            // Long curves drawn as their envelope at plot resolution: a readable, small
+            // SVG that keeps every peak.
+            let budget = (MAX_DRAWN * run.len()).div_ceil(total.max(1)).max(2);
+            let pts = if fig.points { run } else { envelope(run, budget) }.into_iter();
+            let r = if fig.points {
+                chart.draw_series(pts.map(|p| Circle::new(p, 1, c.filled()))).map(|_| ())
+            } else if dashed {
+                chart.draw_series(DashedLineSeries::new(pts, 6, 4, c.stroke_width(2))).map(|_| ())
+            } else {
+                chart.draw_series(LineSeries::new(pts, c.stroke_width(1))).map(|_| ())
+            };
+            drawn = drawn.and(r);
+        }
+        if drawn.is_ok() {
+            legend_entries.push((l.label, c, dashed));
         }
     }
-    if fig.lines.len() > 1 {
-        let _ = chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).draw();
+    if legend {
+        let x = (width - legend_width) as i32 + 6;
+        for (k, (label, c, dashed)) in legend_entries.into_iter().enumerate() {
+            let y = 40 + 20 * k as i32;
+            // A dashed line's mark is two dashes.
+            let gap = if dashed { 6 } else { 0 };
+            let _ = root.draw(&PathElement::new(vec![(x, y), (x + 10 - gap, y)], c.stroke_width(2)));
+            let _ = root.draw(&PathElement::new(vec![(x + 12, y), (x + 22, y)], c.stroke_width(2)));
+            let short: String = label.chars().take(28).collect();
+            let _ = root.draw(&Text::new(short, (x + 28, y - 7), ("sans-serif", 13)));
+        }
     }
+}
+
+/// A phase in degrees made continuous (jumps of more than 180 degrees between
+/// neighbours removed by whole turns), for plotting; NaN entries are kept and skipped.
+pub fn unwrap_degrees(phase: &[f64]) -> Vec<f64> {
+    let mut out = Vec::with_capacity(phase.len());
+    let (mut offset, mut last) = (0.0, f64::NAN);
+    for &p in phase {
+        if p.is_finite() && last.is_finite() {
+            let d = p + offset - last;
+            offset -= 360.0 * (d / 360.0).round();
+        }
+        let v = p + offset;
+        if v.is_finite() {
+            last = v;
+        }
+        out.push(v);
+    }
+    out
 }
 
 /// A compact tick label: up to 4 significant digits, exponent form for very small or
@@ -273,7 +316,21 @@ pub fn html_page(title: &str, summary: &str, figures: &[String]) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::envelope;
+    use super::{envelope, unwrap_degrees};
+
+    /// Reference: the phase of a pure delay, -360 f tau degrees, is a straight line;
+    /// wrapped into (-180, 180] and unwrapped it is that line again.
+    #[test]
+    fn unwrapping_restores_a_delay_line() {
+        let line: Vec<f64> = (0..200).map(|k| -360.0 * k as f64 * 0.05 * 0.1).collect();
+        let wrapped: Vec<f64> = line.iter().map(|p| (p + 180.0).rem_euclid(360.0) - 180.0).collect();
+        let mut masked = wrapped.clone();
+        masked[50] = f64::NAN;
+        let u = unwrap_degrees(&masked);
+        for (k, (a, b)) in u.iter().zip(&line).enumerate() {
+            assert!(k == 50 && a.is_nan() || (a - b).abs() < 1e-9, "{k}: {a} {b}");
+        }
+    }
 
     /// The envelope keeps every run's extremes (so the global ones), in time order,
     /// within the point budget; a short curve is untouched.

@@ -339,5 +339,5 @@ pub fn cushion(a: CushionArgs) -> Result<Findings, Failure> {
     }
     set.summary("cushion.json", json.clone());
     set.publish()?;
-    Ok(Findings { text, figures: json })
+    Ok(Findings { text, figures: json, plots: figs })
 }

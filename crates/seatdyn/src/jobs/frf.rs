@@ -3,7 +3,7 @@
 
 use super::{bad, load, Failure};
 use crate::linear::{self, equilibrium_state, node};
-use crate::report::{emit, html_page, Figure, Line};
+use crate::report::{emit, html_page, unwrap_degrees, Figure, Line};
 use crate::result_set::ResultSet;
 use seatdyn_model::linear::{Linear, Mode};
 use seatdyn_model::Model;
@@ -276,13 +276,14 @@ pub fn frf(a: FrfArgs) -> Result<String, Failure> {
         points: false,
         paired: false,
     };
+    let unwrapped = unwrap_degrees(&phase);
     let phase_fig = Figure {
-        title: "phase",
+        title: "phase (unwrapped)",
         x_label: "frequency (Hz)",
         y_label: "phase (degrees)",
         x_log: true,
         y_log: false,
-        lines: vec![Line { label: &label, x: &freqs, y: &phase }],
+        lines: vec![Line { label: &label, x: &freqs, y: &unwrapped }],
         points: false,
         paired: false,
     };

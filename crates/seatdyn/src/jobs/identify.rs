@@ -514,7 +514,7 @@ pub fn identify(a: IdentifyArgs) -> Result<Findings, Failure> {
         let t: Vec<f64> = (r.range.0..r.range.0 + y.len()).map(|k| r.t0 + k as f64 * r.dt).collect();
         let title = format!("{}: fitted and measured {}", r.name, r.output);
         let png = a.png.then(|| set.dir().join(format!("fit-{}.png", i + 1)));
-        figs.push(overlay(&title, &r.output, &t, &r.measured, "fitted", &y, png.as_deref())?);
+        figs.extend(overlay(&title, &r.output, &t, &r.measured, "fitted", &y, png.as_deref())?);
     }
     let json = serde_json::json!({ "parameters": paths, "values": result.x, "objective": result.cost, "reason": result.reason, "generations": result.generations, "evaluations": result.evaluations, "global_objective": global_cost, "polish": polished.as_ref().map(|p| serde_json::json!({ "method": p.0, "iterations": p.1, "evaluations": p.2, "converged": p.3, "objective": p.4 })), "per_record": breakdown, "identifiability": ident.as_ref().map(|i| identifiability_json(&paths, i)) });
     for (name, bytes) in [
@@ -526,7 +526,7 @@ pub fn identify(a: IdentifyArgs) -> Result<Findings, Failure> {
     }
     set.summary("result.json", json.clone());
     set.publish()?;
-    Ok(Findings { text, figures: json })
+    Ok(Findings { text, figures: json, plots: figs })
 }
 
 /// The `[identify]` settings of Levenberg–Marquardt. The default finite-difference

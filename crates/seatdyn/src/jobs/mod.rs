@@ -26,6 +26,8 @@ pub use crate::failure::{bad, failed, Failure};
 pub struct Findings {
     pub text: String,
     pub figures: serde_json::Value,
+    /// The plots of its report (SVG), for a study's page to show the key ones.
+    pub plots: Vec<String>,
 }
 use seatdyn_model::doc::Source;
 use seatdyn_model::Model;

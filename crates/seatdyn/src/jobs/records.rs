@@ -260,8 +260,9 @@ pub(crate) fn apply_fixed(root: &Reader, fname: &str, model: &mut Model) -> Resu
     Ok(())
 }
 
-/// A record's measured output against a model run (`label`) over time, as SVG (and a
-/// PNG at `png`).
+/// The measured and the model trace over each other (a colour each, the model
+/// dashed), then their difference: two figures; with `png`, also `NAME.png` and
+/// `NAME-residual.png`.
 pub(crate) fn overlay(
     title: &str,
     output: &str,
@@ -270,8 +271,10 @@ pub(crate) fn overlay(
     label: &str,
     y: &[f64],
     png: Option<&Path>,
-) -> Result<String, Failure> {
-    emit(
+) -> Result<Vec<String>, Failure> {
+    let n = measured.len().min(y.len()).min(t.len());
+    let residual: Vec<f64> = (0..n).map(|k| y[k] - measured[k]).collect();
+    let both = emit(
         &Figure {
             title,
             x_label: "t (s)",
@@ -280,8 +283,25 @@ pub(crate) fn overlay(
             y_log: false,
             lines: vec![Line { label: "measured", x: t, y: measured }, Line { label, x: t, y }],
             points: false,
-            paired: false,
+            paired: true,
         },
         png,
-    )
+    )?;
+    let residual_title = format!("{label} - measured");
+    let residual_png = png
+        .map(|p| p.with_file_name(format!("{}-residual.png", p.file_stem().and_then(|s| s.to_str()).unwrap_or("fit"))));
+    let diff = emit(
+        &Figure {
+            title: &residual_title,
+            x_label: "t (s)",
+            y_label: output,
+            x_log: false,
+            y_log: false,
+            lines: vec![Line { label: "residual", x: &t[..n], y: &residual }],
+            points: false,
+            paired: false,
+        },
+        residual_png.as_deref(),
+    )?;
+    Ok(vec![both, diff])
 }

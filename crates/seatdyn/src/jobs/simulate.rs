@@ -1,6 +1,7 @@
 //! `seatdyn simulate`: a dynamic run and its result files.
 
-use super::{apply_params, apply_set, bad, Failure};
+use super::spectrum::averaging_segment;
+use super::{apply_params, apply_set, bad, failed, Failure};
 use crate::output::timeseries_csv;
 use crate::progress::Stage;
 use crate::report::{emit, html_page, Figure, Line};
@@ -8,6 +9,7 @@ use crate::result_set::ResultSet;
 use crate::run::simulate;
 use seatdyn_model::simulate::RunOptions;
 use seatdyn_model::Model;
+use seatdyn_signal::spectral::{welch, WelchConfig};
 use seatdyn_solve::Method;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -119,6 +121,7 @@ pub fn run(args: SimulateArgs) -> Result<String, Failure> {
             figs.push(emit(&fig, png_path.as_deref())?);
         }
     }
+    figs.extend(acceleration_detail(output, &model.name, png.then(|| set.dir()))?);
     let st = &output.stats;
     let solver = &summary["solver"];
     let wall = solver["wall_time_s"].as_f64().unwrap_or(f64::NAN);
@@ -148,4 +151,60 @@ pub fn run(args: SimulateArgs) -> Result<String, Failure> {
         out.display()
     );
     Ok(String::new())
+}
+
+/// The acceleration channels over a short window in the middle of the run (a long
+/// random record overlaid is unreadable) and their PSDs (Welch, Hann, segments of
+/// [`averaging_segment`], at most 4 s: 0.25 Hz).
+fn acceleration_detail(
+    output: &seatdyn_model::simulate::Output,
+    name: &str,
+    png: Option<&std::path::Path>,
+) -> Result<Vec<String>, Failure> {
+    let names: Vec<&String> = output.names.iter().filter(|n| n.ends_with(".a")).take(6).collect();
+    let n = output.n_samples();
+    let duration = n as f64 / output.fs;
+    if names.is_empty() || duration < 4.0 {
+        return Ok(vec![]);
+    }
+    let data: Vec<Vec<f64>> = names.iter().map(|c| output.channel(c).unwrap_or_default()).collect();
+    let t: Vec<f64> = (0..n).map(|k| k as f64 / output.fs).collect();
+    let window = 2.0f64.min(duration / 4.0);
+    let (k0, k1) = (((duration - window) / 2.0 * output.fs) as usize, ((duration + window) / 2.0 * output.fs) as usize);
+    let title = format!("{name} — acceleration, {window:.1} s in the middle of the run");
+    let lines = names.iter().zip(&data).map(|(c, y)| Line { label: c, x: &t[k0..k1], y: &y[k0..k1] }).collect();
+    let zoom = Figure {
+        title: &title,
+        x_label: "t (s)",
+        y_label: "acceleration (m/s^2)",
+        x_log: false,
+        y_log: false,
+        lines,
+        points: false,
+        paired: false,
+    };
+    let nperseg = averaging_segment(n, output.fs, 4.0);
+    let mut cfg = WelchConfig::new(output.fs);
+    cfg.nperseg = Some(nperseg);
+    let mut psd = vec![];
+    for y in &data {
+        psd.push(welch(y, &cfg).map_err(|e| failed(format!("PSD of the acceleration: {e}")))?);
+    }
+    let title =
+        format!("{name} — acceleration PSD (Welch, Hann, {nperseg} samples: {:.3} Hz)", output.fs / nperseg as f64);
+    let lines = names.iter().zip(&psd).map(|(c, p)| Line { label: c, x: &p.f[1..], y: &p.p[1..] }).collect();
+    let spectrum = Figure {
+        title: &title,
+        x_label: "frequency (Hz)",
+        y_label: "PSD ((m/s^2)^2/Hz)",
+        x_log: true,
+        y_log: true,
+        lines,
+        points: false,
+        paired: false,
+    };
+    Ok(vec![
+        emit(&zoom, png.map(|d| d.join("acceleration-window.png")).as_deref())?,
+        emit(&spectrum, png.map(|d| d.join("acceleration-psd.png")).as_deref())?,
+    ])
 }

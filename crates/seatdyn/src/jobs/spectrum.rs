@@ -2,7 +2,7 @@
 //! (a `timeseries.csv` of seatdyn or any measured record with a uniform time column).
 
 use super::{bad, failed, Failure};
-use crate::report::{emit, html_page, Figure, Line};
+use crate::report::{emit, html_page, unwrap_degrees, Figure, Line};
 use crate::result_set::ResultSet;
 use nalgebra::Complex;
 use seatdyn_model::records::load_record;
@@ -244,6 +244,17 @@ pub fn spectrum(a: SpectrumArgs) -> Result<String, Failure> {
     Ok(text)
 }
 
+/// The Welch segment length when none is given: the longest power of two (at least 8
+/// samples) that still averages 8 half-overlapping segments of the `n` samples, and
+/// lasts at most `longest` s at `fs` Hz (a resolution of 1 / `longest` Hz).
+pub fn averaging_segment(n: usize, fs: f64, longest: f64) -> usize {
+    let mut seg = 8usize;
+    while (seg * 2) * 9 / 2 <= n && (seg * 2) as f64 <= longest * fs {
+        seg *= 2;
+    }
+    seg
+}
+
 /// Runs `seatdyn transmissibility`: writes `transmissibility.csv` (f, modulus, phase in
 /// degrees, real, imaginary, coherence), plots of modulus, phase and coherence, and an
 /// HTML page.
@@ -252,7 +263,12 @@ pub fn transmissibility(a: TransmissibilityArgs) -> Result<String, Failure> {
         return Err(bad(format!("--min-coherence {}: expected a coherence in [0, 1]", a.min_coherence)));
     }
     let table = load_record(&a.file, &a.welch.time_column, a.welch.fs, &[a.input.as_str(), a.output.as_str()])?;
-    let cfg = config(&a.welch, 1.0 / table.dt)?;
+    // Without --nperseg the segment suits the record: 8 averages, at most 8 s (0.125 Hz,
+    // fine enough for a seat's 1-5 Hz resonances), instead of scipy's fixed 256.
+    let mut welch = a.welch.clone();
+    let chosen = welch.nperseg.is_none().then(|| averaging_segment(table.columns[0].len(), 1.0 / table.dt, 8.0));
+    welch.nperseg = welch.nperseg.or(chosen);
+    let cfg = config(&welch, 1.0 / table.dt)?;
     let r = frequency_response(&table.columns[0], &table.columns[1], &cfg).map_err(|e| spectral_failure(&a.file, e))?;
     finite_psd(&a.file, &a.input, &r.pxx)?;
     finite_psd(&a.file, &a.output, &r.pyy)?;
@@ -307,11 +323,15 @@ pub fn transmissibility(a: TransmissibilityArgs) -> Result<String, Failure> {
             &modulus_kept,
             true,
         )?,
-        mk("transmissibility_phase", "phase", "phase (degrees)", &phase_kept, false)?,
+        mk("transmissibility_phase", "phase (unwrapped)", "phase (degrees)", &unwrap_degrees(&phase_kept), false)?,
         mk("coherence", "coherence", "coherence", &coh, false)?,
     ];
+    let segment = match chosen {
+        Some(n) => format!("nperseg {n} (chosen: 8 averages, at most 8 s; --nperseg to set)"),
+        None => format!("nperseg {}", welch.nperseg.unwrap_or_default()),
+    };
     let mut text = format!(
-        "{}: {label}, estimator {est}, fs {} Hz, {} segments, resolution {:.4} Hz\n",
+        "{}: {label}, estimator {est}, fs {} Hz, {segment}, {} segments, resolution {:.4} Hz\n",
         a.file.display(),
         super::rate(cfg.fs),
         r.segments,

@@ -170,7 +170,7 @@ pub fn validate(a: ValidateArgs) -> Result<Findings, Failure> {
         files.push((format!("psd-{}.csv", i + 1), fcsv.into_bytes()));
         let png = |tag: &str| a.png.then(|| set.dir().join(format!("{tag}-{}.png", i + 1)));
         let title = format!("{}: {} simulated and measured", r.name, r.output);
-        figs.push(overlay(&title, &r.output, &d.t, &meas[..n], "simulated", &y[..n], png("time").as_deref())?);
+        figs.extend(overlay(&title, &r.output, &d.t, &meas[..n], "simulated", &y[..n], png("time").as_deref())?);
         let title = format!("{}: PSD of {}", r.name, r.output);
         figs.push(emit(
             &Figure {
@@ -210,5 +210,5 @@ pub fn validate(a: ValidateArgs) -> Result<Findings, Failure> {
     }
     set.summary("validation.json", json.clone());
     set.publish()?;
-    Ok(Findings { text, figures: json })
+    Ok(Findings { text, figures: json, plots: figs })
 }

@@ -220,6 +220,6 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
     let summary = serde_json::json!({ "parameters": paths, "fitted": values, "test_rmse": { "multisine": ms_fit, "sinesweep": sw_fit }, "true_model_test_rmse": { "multisine": ms_true, "sinesweep": sw_true }, "redundant": redundant, "identification_seconds": fit_seconds });
     write_file(&out.join("summary.json"), serde_json::to_string_pretty(&summary).expect("json").as_bytes())?;
     write_file(&out.join("report.txt"), text.as_bytes())?;
-    write_file(&out.join("report.html"), html_page(&title, &text, &[]).as_bytes())?;
-    Ok(Findings { text: found.text + &text, figures: summary })
+    write_file(&out.join("report.html"), html_page(&title, &text, &found.plots).as_bytes())?;
+    Ok(Findings { text: found.text + &text, figures: summary, plots: found.plots })
 }

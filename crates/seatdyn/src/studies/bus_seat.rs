@@ -169,6 +169,9 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
     let summary = serde_json::json!({ "parameters": rows, "largest_relative_error": worst, "tolerance": tolerance, "within_tolerance": worst <= tolerance, "identification_seconds": fit_seconds, "validation": validation["records"] });
     write_file(&out.join("summary.json"), serde_json::to_string_pretty(&summary).expect("json").as_bytes())?;
     write_file(&out.join("report.txt"), text.as_bytes())?;
-    write_file(&out.join("report.html"), html_page(&title, &text, &[]).as_bytes())?;
-    Ok(Findings { text: found.text.clone() + &checked.text + &text, figures: summary })
+    // The key figures on the study's own page: convergence, the fit and its residual,
+    // the validation overlay and the PSD deviation.
+    let plots: Vec<String> = found.plots.iter().chain(&checked.plots).cloned().collect();
+    write_file(&out.join("report.html"), html_page(&title, &text, &plots).as_bytes())?;
+    Ok(Findings { text: found.text.clone() + &checked.text + &text, figures: summary, plots })
 }

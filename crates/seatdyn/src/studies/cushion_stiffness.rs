@@ -451,7 +451,7 @@ pub fn run(file: &Path, out: &Path, cache: &Path, png: bool) -> Result<Findings,
         _ => None,
     };
     let figures = write_outputs(setup, &results, fit.as_ref(), title, out, png, started.elapsed().as_secs_f64())?;
-    Ok(Findings { text: String::new(), figures })
+    Ok(Findings { text: String::new(), figures, plots: vec![] })
 }
 
 /// Everything a case's result depends on, as text: a cached result is reused only when

@@ -346,5 +346,5 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
     let p = out.join("report.html");
     write_atomic(&p, html_page("seatdyn study: pilot on a nonlinear cushion", &s, &figs).as_bytes())
         .map_err(|e| failed(format!("cannot write {}: {e}", p.display())))?;
-    Ok(Findings { text: s, figures: summary })
+    Ok(Findings { text: s, figures: summary, plots: figs })
 }

@@ -392,7 +392,7 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
         write(&format!("figure{}.svg", i + 1), f.as_bytes())?;
     }
     write("report.html", html_page("seatdyn study: suspension seat", &s, &figs).as_bytes())?;
-    Ok(Findings { text: log + &s, figures: summary })
+    Ok(Findings { text: log + &s, figures: summary, plots: figs })
 }
 
 /// The exact transmissibility (frequency grid, modulus) of a model linearized at rest,
