@@ -48,16 +48,24 @@ class Browser:
             stdout=subprocess.DEVNULL,
             stderr=subprocess.DEVNULL,
         )
-        for _ in range(200):
-            try:
-                with urllib.request.urlopen(f"http://127.0.0.1:{port}/json/list", timeout=1) as r:
-                    pages = [p for p in json.load(r) if p["type"] == "page"]
-                if pages:
-                    break
-            except OSError:
-                pass
-            time.sleep(0.05)
-        self.ws = websocket.create_connection(pages[0]["webSocketDebuggerUrl"], timeout=60, suppress_origin=True)
+        try:
+            pages = []
+            for _ in range(400):
+                try:
+                    with urllib.request.urlopen(f"http://127.0.0.1:{port}/json/list", timeout=1) as r:
+                        pages = [p for p in json.load(r) if p["type"] == "page"]
+                    if pages:
+                        break
+                except OSError:
+                    pass
+                time.sleep(0.05)
+            assert pages, "Chromium did not open its DevTools port"
+            self.ws = websocket.create_connection(pages[0]["webSocketDebuggerUrl"], timeout=60, suppress_origin=True)
+        except BaseException:
+            self.proc.kill()
+            self.proc.wait()
+            shutil.rmtree(self.profile, ignore_errors=True)
+            raise
         self.next_id = 0
         self.events = []
         for domain in ("Page", "Runtime", "Log"):
