@@ -1465,3 +1465,39 @@ fn records_without_time_read_at_fs() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.code() == Some(2) && err.contains("--fs") && err.contains("> 0 Hz"), "{err}");
 }
+
+/// Records in Universal File Format 58, ASCII and binary, written by pyuff: spectrum
+/// and transmissibility give the same results as on the plain CSV of the same numbers
+/// (reference: that CSV).
+#[test]
+fn uff_records_give_the_results_of_the_plain_csv() {
+    let dir = tmpdir("uff");
+    let fx = repo().join("crates/seatdyn-model/tests/fixtures/uff");
+    let run = |file: &str, out: &str| {
+        let f = fx.join(file);
+        for args in [
+            vec!["spectrum", f.to_str().unwrap(), "--channel", "floor.a", "--channel", "seat.a", "--out"],
+            vec!["transmissibility", f.to_str().unwrap(), "--input", "floor.a", "--output", "seat.a", "--out"],
+        ] {
+            let o = exe().args(&args).arg(dir.join(out).join(args[0])).output().unwrap();
+            assert!(o.status.success(), "{file}: {}", String::from_utf8_lossy(&o.stderr));
+        }
+        let read = |p: &str| std::fs::read_to_string(dir.join(out).join(p)).unwrap();
+        (read("spectrum/spectrum.csv"), read("transmissibility/transmissibility.csv"))
+    };
+    let csv = run("time.csv", "csv");
+    assert_eq!(run("time_ascii.uff", "ascii"), csv);
+    assert_eq!(run("time_binary.uff", "binary"), csv);
+    let o = exe()
+        .args(["spectrum"])
+        .arg(fx.join("time_ascii.uff"))
+        .args(["--channel", "x9.a", "--out"])
+        .arg(dir.join("e"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        o.status.code() == Some(2) && err.contains("no function `x9.a`") && err.contains("floor.a, seat.a"),
+        "{err}"
+    );
+}

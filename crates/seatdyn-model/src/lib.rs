@@ -20,6 +20,7 @@ pub mod road;
 pub mod simulate;
 pub mod sine;
 pub mod system;
+pub mod uff;
 pub mod units;
 
 pub use error::ModelError;

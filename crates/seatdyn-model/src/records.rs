@@ -97,9 +97,27 @@ pub fn load_raw(path: &Path, columns: &[&str]) -> Result<Vec<Vec<f64>>, ModelErr
     load_rows(path, columns).map(|(cols, _)| cols)
 }
 
-/// [`load_raw`], with the file line of every sample.
+/// [`load_raw`], with the file line of every sample (the sample number for a UFF
+/// file, whose time histories are read as the columns `t` and one per function).
 fn load_rows(path: &Path, columns: &[&str]) -> Result<(Vec<Vec<f64>>, Vec<usize>), ModelError> {
     let file = path.display().to_string();
+    if crate::uff::is_uff(path) {
+        let (names, cols) = crate::uff::time_columns(path)?;
+        let mut out = vec![];
+        for c in columns {
+            let i = names.iter().position(|n| n == c).ok_or_else(|| {
+                ModelError::new(
+                    &file,
+                    None,
+                    Some(c),
+                    format!("no function `{c}` in the UFF file (functions: {})", names[1..].join(", ")),
+                )
+            })?;
+            out.push(cols[i].clone());
+        }
+        // No file lines to name: the time check names sample numbers.
+        return Ok((out, vec![]));
+    }
     let text = std::fs::read_to_string(path)
         .map_err(|e| ModelError::new(&file, None, None, format!("cannot read the record: {e}")))?;
     let mut content = text.lines().filter(|l| !l.trim().is_empty() && !l.starts_with('#'));
@@ -193,7 +211,7 @@ pub fn load_columns(path: &Path, time_column: &str, columns: &[&str]) -> Result<
     let (mut raw, lines) = load_rows(path, &all)?;
     let t = raw.remove(0);
     let cols = raw;
-    let dt = uniform_step(&file, time_column, &t, Some(&lines))?;
+    let dt = uniform_step(&file, time_column, &t, Some(&lines[..]).filter(|l| !l.is_empty()))?;
     Ok(Table { t0: t[0], dt, columns: cols })
 }
 
