@@ -81,9 +81,38 @@ def write_records(folder):
         "short_row.csv": "t,a,b\n0,1\n",
         "binary.csv": "\x00\x01\x02\xff" * 64,
     }
+    records.update(uff_records(t, x, y))
     for name, text in records.items():
         (folder / name).write_text(text, encoding="latin-1")
     return sorted(records)
+
+
+def uff58(name, values, dt, points=None, ordinate=4):
+    """One UFF dataset 58 (a time history, real double, even spacing) as text."""
+    n = len(values) if points is None else points
+    head = [f"{-1:6d}", f"{58:6d}", name, "NONE", "NONE", "NONE", "NONE",
+            f"{1:5d}{0:10d}{0:5d}{0:10d} {'NONE':>10s}{1:10d}{3:4d} {'NONE':>10s}{0:10d}{0:4d}",
+            f"{ordinate:10d}{n:10d}{1:10d}{0.0:13.5e}{dt:13.5e}{0.0:13.5e}"]
+    head += [f"{17:10d}{0:5d}{0:5d}{0:5d} {'NONE':20s} {'NONE':20s}"] + [f"{0:10d}{0:5d}{0:5d}{0:5d} {'NONE':20s} {'NONE':20s}"] * 3
+    rows = ["".join(f"{v:20.11e}" for v in values[k:k + 4]) for k in range(0, len(values), 4)]
+    return "\n".join(head + rows + [f"{-1:6d}"]) + "\n"
+
+
+def uff_records(t, x, y):
+    """A good UFF record (functions a and b) and damaged ones."""
+    dt = t[1] - t[0]
+    good = uff58("a", x, dt) + uff58("b", y, dt)
+    return {
+        "good.uff": good,
+        "truncated.uff": good[: len(good) // 3],
+        "huge_count.uff": uff58("a", x, dt, points=10**12) + uff58("b", y, dt),
+        "bad_ordinate.uff": uff58("a", x, dt, ordinate=9) + uff58("b", y, dt),
+        "nan_value.uff": uff58("a", x[:10] + [float("nan")] + x[11:], dt) + uff58("b", y, dt),
+        "other_sampling.uff": uff58("a", x, dt) + uff58("b", y[:500], dt / 2),
+        "no_closing.uff": good.rstrip().rsplit("\n", 1)[0],
+        "not_58.uff": "    -1\n    15\n    1 0 0 0\n    -1\n",
+        "garbage.uff": "    -1\n    58\n" + "\x00\xff" * 400,
+    }
 
 
 def model_mutations(model_text, n, seed):
@@ -168,6 +197,13 @@ def cases(binary, work):
             ("dynamics option", f"bifurcation --from {v}", ["bifurcation", duffing, "--param", "forcing.amplitude", "--from", v, "--to", "0.3", "--steps", "2", "--samples", "4", "--channel", "mass", *dyn]),
             ("dynamics option", f"frf --f-min {v}", ["frf", seat, "--input", "base", "--output", "x2", "--f-min", v]),
         ]
+    # Result folders: a file in the way, a name with commas and quotes, the root
+    # (it contains the working directory), an empty name.
+    (work / "a-file").write_text("not a folder")
+    for label, folder in [("a file", work / "a-file"), ("commas and quotes", work / "o,1 \"q\" 'x'"),
+                          ("the root", Path("/")), ("empty", "")]:
+        out.append(("output folder", f"simulate --out {label}", ["simulate", seat, "--duration", "0.5", "--out", str(folder)]))
+        out.append(("output folder", f"spectrum --out {label}", ["spectrum", good, "--channel", "a", "--out", str(folder)]))
     text = (MODELS / "suspension-seat.toml").read_text()
     for k, m in enumerate(model_mutations(text, 120, 11)):
         f = work / f"mutated-{k}.toml"
@@ -208,7 +244,7 @@ def located(stderr, argv):
 def run_case(binary, work, case):
     kind, name, argv = case
     out = Path(tempfile.mkdtemp(dir=work))
-    full = [binary, *argv, "--out", str(out)] if argv[0] != "check" else [binary, *argv]
+    full = [binary, *argv, "--out", str(out)] if argv[0] != "check" and "--out" not in argv else [binary, *argv]
     try:
         r = subprocess.run(full, capture_output=True, text=True, timeout=TIME_LIMIT, preexec_fn=limit_memory, errors="replace")
     except subprocess.TimeoutExpired:

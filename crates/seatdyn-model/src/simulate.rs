@@ -8,6 +8,7 @@ use crate::model::{Excitation, ExcitationSource, Model, MAX_RTOL, MIN_RTOL};
 use crate::records::{load_column, Record};
 use crate::system::System;
 use seatdyn_signal::excitation::TrackOptions;
+use seatdyn_signal::limits::check_memory;
 use seatdyn_signal::{Quantity, Signal, Track};
 use seatdyn_solve::{integrate_switching, Method, OdeSystem, Options, Stats};
 use std::collections::BTreeMap;
@@ -162,19 +163,12 @@ pub fn prepare(model: &Model, opts: &RunOptions) -> Result<Prepared, ModelError>
     }
     let mut system = System::new(model, motion, forces);
     let samples = (duration * fs).round().max(1.0);
-    let bytes = samples * system.channel_names().len() as f64 * 8.0;
-    if bytes > 8e9 {
-        return Err(ModelError::new(
-            "--duration",
-            None,
-            None,
-            format!(
-            "{samples:.3e} output samples of {} channels would need {:.3e} GB in memory; shorten the run or lower --fs",
-            system.channel_names().len(),
-            bytes / 1e9
-        ),
-        ));
-    }
+    // Each output value is held as a number (8 bytes) and, for the result files, as
+    // CSV text (about 24 bytes): the memory budget of the limits applies to both.
+    let channels = system.channel_names().len();
+    let bytes = samples * channels as f64 * 32.0;
+    let what = format!("{samples:.3e} output samples of {channels} channels (shorten the run or lower --fs)");
+    check_memory(bytes, &what).map_err(|m| ModelError::new("--duration", None, None, m))?;
     let n_samples = samples as usize;
     if n_samples < 2 {
         return Err(ModelError::new(
