@@ -2,6 +2,7 @@
 //! dynamics of a model forced periodically, each writing CSV, JSON and plots.
 
 use super::{bad, failed, load, Failure};
+use crate::progress::Stage;
 use crate::report::{emit, html_page, Figure, Line};
 use crate::result_set::ResultSet;
 use seatdyn_dynamics::classify::{classify, dominant_frequencies, Regime};
@@ -640,7 +641,17 @@ pub fn orbits(
         setup(&m, f.period).map_err(|f| DynamicsError::Invalid(f.message))
     };
     let started = std::time::Instant::now();
-    let orbit = orbit_diagram(values, build, start_kind, f.transient, samples, &int).map_err(dyn_failure)?;
+    // Progress counts the values begun (each is built once when its run starts).
+    let legs = if start_kind == Start::ForwardBackward { 2 } else { 1 };
+    let stage = Stage::new("bifurcation", (legs * values.len()) as u64, "parameter values");
+    let begun = std::sync::atomic::AtomicU64::new(0);
+    let counted = |p: f64| {
+        let k = begun.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        stage.set(k, &format!("{param} = {p}"));
+        build(p)
+    };
+    let orbit = orbit_diagram(values, counted, start_kind, f.transient, samples, &int).map_err(dyn_failure)?;
+    stage.finish("");
     // Largest exponents from each point's final section state, in parallel.
     let exponents: Vec<Option<f64>> = if lyapunov {
         use rayon::prelude::*;
