@@ -94,34 +94,98 @@ impl Dialect {
 /// from the header) and may be quoted; with `;` or tabs, decimal commas are read too.
 /// Lines starting with `#` and blank lines are skipped.
 pub fn load_raw(path: &Path, columns: &[&str]) -> Result<Vec<Vec<f64>>, ModelError> {
-    load_rows(path, columns).map(|(cols, _)| cols)
+    RecordFile::read(path)?.raw(columns)
 }
 
-/// [`load_raw`], with the file line of every sample (the sample number for a UFF
-/// file, whose time histories are read as the columns `t` and one per function).
-fn load_rows(path: &Path, columns: &[&str]) -> Result<(Vec<Vec<f64>>, Vec<usize>), ModelError> {
-    let file = path.display().to_string();
-    if crate::uff::is_uff(path) {
-        let (names, cols) = crate::uff::time_columns(path)?;
-        let mut out = vec![];
-        for c in columns {
-            let i = names.iter().position(|n| n == c).ok_or_else(|| {
-                ModelError::new(
-                    &file,
-                    None,
-                    Some(c),
-                    format!("no function `{c}` in the UFF file (functions: {})", names[1..].join(", ")),
-                )
-            })?;
-            out.push(cols[i].clone());
-        }
-        // No file lines to name: the time check names sample numbers.
-        return Ok((out, vec![]));
+/// Requested columns with the file line of every sample (none for a UFF file).
+type Rows = (Vec<Vec<f64>>, Option<Vec<usize>>);
+
+/// A record file read into memory once, so that what is parsed is exactly what is
+/// digested for provenance (a file changed between two reads cannot slip through).
+#[derive(Debug, Clone)]
+pub struct RecordFile {
+    pub path: std::path::PathBuf,
+    pub bytes: Vec<u8>,
+}
+
+impl RecordFile {
+    pub fn read(path: &Path) -> Result<RecordFile, ModelError> {
+        let bytes = std::fs::read(path).map_err(|e| {
+            ModelError::new(&path.display().to_string(), None, None, format!("cannot read the record: {e}"))
+        })?;
+        Ok(RecordFile { path: path.to_path_buf(), bytes })
     }
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| ModelError::new(&file, None, None, format!("cannot read the record: {e}")))?;
+
+    /// [`load_raw`] of this file.
+    pub fn raw(&self, columns: &[&str]) -> Result<Vec<Vec<f64>>, ModelError> {
+        self.rows(columns).map(|(cols, _)| cols)
+    }
+
+    /// [`load_columns`] of this file.
+    pub fn columns(&self, time_column: &str, columns: &[&str]) -> Result<Table, ModelError> {
+        let mut all = vec![time_column];
+        all.extend_from_slice(columns);
+        let (mut raw, lines) = self.rows(&all)?;
+        let t = raw.remove(0);
+        let dt = uniform_step(&self.path.display().to_string(), time_column, &t, lines.as_deref())?;
+        Ok(Table { t0: t[0], dt, columns: raw })
+    }
+
+    /// [`load_columns_at`] of this file.
+    pub fn columns_at(&self, fs: f64, columns: &[&str]) -> Result<Table, ModelError> {
+        if !(fs.is_finite() && fs > 0.0) {
+            return Err(ModelError::new("--fs", None, None, format!("{fs}: expected a sampling rate > 0 Hz")));
+        }
+        let cols = self.raw(columns)?;
+        enough_samples(&self.path.display().to_string(), cols.first().map_or(0, Vec::len))?;
+        Ok(Table { t0: 0.0, dt: 1.0 / fs, columns: cols })
+    }
+
+    /// The requested columns with the file line of every sample; no lines for a UFF
+    /// file, whose time histories are read as the columns `t` and one per function.
+    fn rows(&self, columns: &[&str]) -> Result<Rows, ModelError> {
+        let file = self.path.display().to_string();
+        if crate::uff::is_uff(&self.path) {
+            let (names, cols) = crate::uff::time_columns(&file, &self.bytes)?;
+            let mut out = vec![];
+            for c in columns {
+                let i = names.iter().position(|n| header_matches(n, c)).ok_or_else(|| {
+                    ModelError::new(
+                        &file,
+                        None,
+                        Some(c),
+                        format!("no function `{c}` in the UFF file (functions: {})", names[1..].join(", ")),
+                    )
+                })?;
+                out.push(cols[i].clone());
+            }
+            return Ok((out, None));
+        }
+        let text = std::str::from_utf8(&self.bytes)
+            .map_err(|e| ModelError::new(&file, None, None, format!("cannot read the record: not UTF-8 text ({e})")))?;
+        delimited_rows(&file, text, columns).map(|(c, l)| (c, Some(l)))
+    }
+}
+
+/// Whether the header cell `cell` names `column`: the same text, or the text followed
+/// by a unit in brackets (`seat.a [m/s^2]` names `seat.a`), as seatdyn writes its
+/// headers.
+pub fn header_matches(cell: &str, column: &str) -> bool {
+    cell == column || strip_unit(cell) == column
+}
+
+/// A header cell without its trailing ` [unit]`.
+pub fn strip_unit(cell: &str) -> &str {
+    match cell.strip_suffix(']').and_then(|c| c.rfind(" [").map(|i| &c[..i])) {
+        Some(name) if !name.is_empty() => name,
+        _ => cell,
+    }
+}
+
+/// The requested columns of delimited text, with the file line of every sample.
+fn delimited_rows(file: &str, text: &str, columns: &[&str]) -> Result<(Vec<Vec<f64>>, Vec<usize>), ModelError> {
     let mut content = text.lines().filter(|l| !l.trim().is_empty() && !l.starts_with('#'));
-    let header = content.next().ok_or_else(|| ModelError::new(&file, None, None, "the record is empty"))?;
+    let header = content.next().ok_or_else(|| ModelError::new(file, None, None, "the record is empty"))?;
     let dialect = Dialect::detect(header, content.take(3));
     let mut reader = csv::ReaderBuilder::new()
         .delimiter(dialect.delimiter)
@@ -137,24 +201,24 @@ fn load_rows(path: &Path, columns: &[&str]) -> Result<(Vec<Vec<f64>>, Vec<usize>
                 None => return Ok(None),
                 Some(Ok(r)) if r.iter().all(|c| c.is_empty()) => continue,
                 Some(Ok(r)) => return Ok(Some((r.position().map_or(0, |p| p.line() as usize), r))),
-                Some(Err(e)) => return Err(ModelError::new(&file, None, None, format!("{what}: {e}"))),
+                Some(Err(e)) => return Err(ModelError::new(file, None, None, format!("{what}: {e}"))),
             }
         }
     };
-    let (hl, names) = next("header")?.ok_or_else(|| ModelError::new(&file, None, None, "the record is empty"))?;
+    let (hl, names) = next("header")?.ok_or_else(|| ModelError::new(file, None, None, "the record is empty"))?;
     let names: Vec<String> = names.iter().map(str::to_string).collect();
     let find = |c: &str| -> Result<usize, ModelError> {
-        let at: Vec<usize> = names.iter().enumerate().filter(|(_, n)| *n == c).map(|(i, _)| i).collect();
+        let at: Vec<usize> = names.iter().enumerate().filter(|(_, n)| header_matches(n, c)).map(|(i, _)| i).collect();
         match at.as_slice() {
             [i] => Ok(*i),
             [] => Err(ModelError::new(
-                &file,
+                file,
                 Some(hl),
                 Some(c),
                 format!("no column `{c}` in the header (columns: {})", names.join(", ")),
             )),
             many => Err(ModelError::new(
-                &file,
+                file,
                 Some(hl),
                 Some(c),
                 format!(
@@ -172,7 +236,7 @@ fn load_rows(path: &Path, columns: &[&str]) -> Result<(Vec<Vec<f64>>, Vec<usize>
     while let Some((ln, cells)) = next("row")? {
         if cells.len() != names.len() {
             return Err(ModelError::new(
-                &file,
+                file,
                 Some(ln),
                 None,
                 format!("expected {} columns, found {}", names.len(), cells.len()),
@@ -189,7 +253,7 @@ fn load_rows(path: &Path, columns: &[&str]) -> Result<(Vec<Vec<f64>>, Vec<usize>
                 Some(x) if x.is_finite() => cols[k].push(x),
                 _ => {
                     return Err(ModelError::new(
-                        &file,
+                        file,
                         Some(ln),
                         Some(columns[k]),
                         format!("expected a finite number, found `{s}`"),
@@ -205,27 +269,17 @@ fn load_rows(path: &Path, columns: &[&str]) -> Result<(Vec<Vec<f64>>, Vec<usize>
 /// have as many cells as the header, every requested cell a finite number, and the
 /// time column must increase uniformly (relative tolerance 1e-6 on the step).
 pub fn load_columns(path: &Path, time_column: &str, columns: &[&str]) -> Result<Table, ModelError> {
-    let file = path.display().to_string();
-    let mut all = vec![time_column];
-    all.extend_from_slice(columns);
-    let (mut raw, lines) = load_rows(path, &all)?;
-    let t = raw.remove(0);
-    let cols = raw;
-    let dt = uniform_step(&file, time_column, &t, Some(&lines[..]).filter(|l| !l.is_empty()))?;
-    Ok(Table { t0: t[0], dt, columns: cols })
+    RecordFile::read(path)?.columns(time_column, columns)
 }
 
 /// Reads `columns` of a record sampled at `fs` Hz from its first row (a record with
 /// no time column, or whose time column is to be ignored), with the cell checks of
 /// [`load_columns`].
 pub fn load_columns_at(path: &Path, fs: f64, columns: &[&str]) -> Result<Table, ModelError> {
-    let file = path.display().to_string();
     if !(fs.is_finite() && fs > 0.0) {
         return Err(ModelError::new("--fs", None, None, format!("{fs}: expected a sampling rate > 0 Hz")));
     }
-    let cols = load_raw(path, columns)?;
-    enough_samples(&file, cols.first().map_or(0, Vec::len))?;
-    Ok(Table { t0: 0.0, dt: 1.0 / fs, columns: cols })
+    RecordFile::read(path)?.columns_at(fs, columns)
 }
 
 /// Reads `columns` of a record: against its `time_column`, or at `fs` Hz when given.

@@ -274,16 +274,15 @@ fn dataset(file: &str, c: &mut Cursor, head_line: usize, head: &str) -> Result<F
 /// the first one's abscissa), then one column per function named by its record 1, or
 /// `NODE:DIRECTION` of its response when record 1 is empty. They must share their
 /// sampling.
-pub fn time_columns(path: &Path) -> Result<(Vec<String>, Vec<Vec<f64>>), ModelError> {
-    let file = path.display().to_string();
-    let time: Vec<Function> = read(path)?.into_iter().filter(|f| f.kind == 1 && f.im.is_none()).collect();
-    let first = time.first().ok_or_else(|| err(&file, None, "no time history (dataset 58, function type 1)"))?;
+pub fn time_columns(file: &str, bytes: &[u8]) -> Result<(Vec<String>, Vec<Vec<f64>>), ModelError> {
+    let time: Vec<Function> = parse(file, bytes)?.into_iter().filter(|f| f.kind == 1 && f.im.is_none()).collect();
+    let first = time.first().ok_or_else(|| err(file, None, "no time history (dataset 58, function type 1)"))?;
     let mut names = vec!["t".to_string()];
     let mut cols = vec![first.x.clone()];
     for f in &time {
         if f.x.len() != first.x.len() || f.x.iter().zip(&first.x).any(|(a, b)| (a - b).abs() > 1e-9 * (1.0 + b.abs())) {
             return Err(err(
-                &file,
+                file,
                 None,
                 format!("`{}` is not sampled like `{}`: one record, one time base", f.name, first.name),
             ));

@@ -6,7 +6,6 @@
 //! that carries the bundle's digest, so an installed binary needs no checkout.
 
 use crate::failure::{failed, Failure};
-use crate::provenance::Input;
 use std::path::{Path, PathBuf};
 
 include!(concat!(env!("OUT_DIR"), "/bundle.rs"));
@@ -31,27 +30,30 @@ pub fn root() -> Result<PathBuf, Failure> {
     write_to(&base)
 }
 
-/// Writes the bundle under `base` (`bundle-VERSION-DIGEST`, the files that differ or
-/// are missing only, each atomically) and returns its folder.
+/// The marker written into a bundle folder once every file is in place.
+const COMPLETE: &str = ".complete";
+
+/// Writes the bundle under `base` (`bundle-VERSION-DIGEST`) and returns its folder.
+/// A folder marked complete is used as it is; otherwise the files that differ or are
+/// missing are written, each atomically, and then the marker.
 fn write_to(base: &Path) -> Result<PathBuf, Failure> {
-    let mut digest = String::new();
-    for (p, bytes) in FILES {
-        digest.push_str(p);
-        digest.push_str(&Input::data(p, bytes).sha256);
+    let root = base.join(format!("bundle-{}-{DIGEST}", env!("CARGO_PKG_VERSION")));
+    if root.join(COMPLETE).is_file() {
+        return Ok(root);
     }
-    let tag = &Input::data("bundle", digest.as_bytes()).sha256[..12];
-    let root = base.join(format!("bundle-{}-{tag}", env!("CARGO_PKG_VERSION")));
+    let write = |file: &Path, bytes: &[u8]| -> std::io::Result<()> {
+        std::fs::create_dir_all(file.parent().unwrap_or(&root))?;
+        crate::output::write_atomic(file, bytes)
+    };
     for (p, bytes) in FILES {
         let file = root.join(p);
         if std::fs::read(&file).is_ok_and(|b| b == *bytes) {
             continue;
         }
-        let write = || -> std::io::Result<()> {
-            std::fs::create_dir_all(file.parent().unwrap_or(&root))?;
-            crate::output::write_atomic(&file, bytes)
-        };
-        write().map_err(|e| failed(format!("cannot write the bundled {p} to {}: {e}", file.display())))?;
+        write(&file, bytes).map_err(|e| failed(format!("cannot write the bundled {p} to {}: {e}", file.display())))?;
     }
+    write(&root.join(COMPLETE), b"")
+        .map_err(|e| failed(format!("cannot write the bundle's marker in {}: {e}", root.display())))?;
     Ok(root)
 }
 
@@ -80,6 +82,12 @@ mod tests {
         for (p, bytes) in FILES {
             assert_eq!(std::fs::read(root.join(p)).unwrap(), *bytes, "{p}");
         }
+        assert!(root.join(COMPLETE).is_file());
+        // A bundle folder left incomplete (a file missing, no marker) is completed.
+        std::fs::remove_file(root.join(COMPLETE)).unwrap();
+        std::fs::remove_file(root.join(FILES[0].0)).unwrap();
+        assert_eq!(write_to(&dir).unwrap(), root);
+        assert_eq!(std::fs::read(root.join(FILES[0].0)).unwrap(), FILES[0].1);
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -113,7 +113,9 @@ impl Provenance {
         }
     }
 
-    pub fn add(&mut self, input: Input) {
+    /// Adds `input`; one inside a set being written is named by its published path.
+    pub fn add(&mut self, mut input: Input) {
+        input.name = crate::result_set::shown(Path::new(&input.name));
         if !self.inputs.iter().any(|i| i.name == input.name) {
             self.inputs.push(input);
         }

@@ -16,11 +16,37 @@ use crate::provenance::{Input, Provenance};
 use std::ffi::OsStr;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
 
 /// The manifest a published set keeps of its own entries and provenance.
 pub const MANIFEST: &str = ".seatdyn-set.json";
 
 static COUNTER: AtomicUsize = AtomicUsize::new(0);
+
+/// The sets being written in this process: (staging folder, destination).
+static ACTIVE: Mutex<Vec<(PathBuf, PathBuf)>> = Mutex::new(Vec::new());
+
+/// How a result names the file `path`: a file inside a set being written (a study's
+/// generated identification file, a nested job's output) by the path it will have
+/// once that set is published; any other path as given.
+pub fn shown(path: &Path) -> String {
+    let mut p = match std::path::absolute(path) {
+        Ok(p) => p,
+        Err(_) => return path.display().to_string(),
+    };
+    let active = ACTIVE.lock().unwrap_or_else(|e| e.into_inner());
+    let mut mapped = false;
+    // Innermost first: a nested set's staging folder lies inside its parent's.
+    while let Some((from, to)) = active.iter().rev().find(|(from, _)| p.starts_with(from)) {
+        p = to.join(p.strip_prefix(from).unwrap_or(Path::new("")));
+        mapped = true;
+    }
+    if mapped {
+        p.display().to_string()
+    } else {
+        path.display().to_string()
+    }
+}
 
 /// A result set being written; dropped without [`publish`](ResultSet::publish), its
 /// staging folder is removed and the destination is left as it was.
@@ -67,6 +93,7 @@ impl ResultSet {
         let n = COUNTER.fetch_add(1, Ordering::Relaxed);
         let staging = parent.join(format!(".{name}.partial-{}-{n}", std::process::id()));
         std::fs::create_dir(&staging).map_err(io(&staging))?;
+        ACTIVE.lock().unwrap_or_else(|e| e.into_inner()).push((staging.clone(), dest.clone()));
         Ok(ResultSet { dest, staging, summary: None, provenance: Provenance::new(), published: false })
     }
 
@@ -101,11 +128,6 @@ impl ResultSet {
     /// old folder held that was not its result, and swaps the folders.
     pub fn publish(mut self) -> Result<PathBuf, Failure> {
         let mut files: Vec<String> = entries(&self.staging).into_iter().collect();
-        // Nested jobs (a study's identification) and reports name files by where they
-        // were written: the staging folder becomes the destination.
-        if let (Some(from), Some(to)) = (self.staging.to_str(), self.dest.to_str()) {
-            rename_paths(&self.staging, from, to).map_err(io(&self.dest))?;
-        }
         let (name, figures) = self.summary.take().unwrap_or_else(|| {
             // A job that wrote its own summary.json: the provenance is added to it.
             let own = std::fs::read_to_string(self.staging.join("summary.json")).ok();
@@ -153,32 +175,11 @@ impl ResultSet {
 
 impl Drop for ResultSet {
     fn drop(&mut self) {
+        ACTIVE.lock().unwrap_or_else(|e| e.into_inner()).retain(|(s, _)| *s != self.staging);
         if !self.published {
             let _ = std::fs::remove_dir_all(&self.staging);
         }
     }
-}
-
-/// Replaces `from` by `to` in the text files under `d` (results that name a file by its
-/// path: provenance, reports, generated identification files).
-fn rename_paths(d: &Path, from: &str, to: &str) -> std::io::Result<()> {
-    const TEXT: [&str; 7] = ["json", "html", "txt", "csv", "toml", "svg", "md"];
-    for e in entries(d) {
-        let p = d.join(&e);
-        if p.is_dir() {
-            rename_paths(&p, from, to)?;
-            continue;
-        }
-        let text_file = p.extension().and_then(OsStr::to_str).is_some_and(|x| TEXT.contains(&x)) || e == MANIFEST;
-        if !text_file {
-            continue;
-        }
-        let Ok(text) = std::fs::read_to_string(&p) else { continue };
-        if text.contains(from) {
-            std::fs::write(&p, text.replace(from, to))?;
-        }
-    }
-    Ok(())
 }
 
 /// The SHA-256 of every file under `d`, by its path relative to the set (`identify/
@@ -355,6 +356,33 @@ mod tests {
 
     fn read(p: &Path) -> String {
         std::fs::read_to_string(p).unwrap()
+    }
+
+    /// A file written inside a set being written, and inside a set nested in it, is
+    /// named by the path it has once both are published; the provenance of the nested
+    /// set names its input so, and no staging path is left in any file.
+    #[test]
+    fn files_in_sets_being_written_are_named_by_their_published_path() {
+        let root = scratch("shown");
+        let outer_dest = root.join("study");
+        let outer = ResultSet::begin(&outer_dest).unwrap();
+        let input = outer.dir().join("identify.toml");
+        std::fs::write(&input, "x").unwrap();
+        assert_eq!(shown(&input), outer_dest.join("identify.toml").display().to_string());
+        let mut inner = ResultSet::begin(&outer.dir().join("identify")).unwrap();
+        let deep = inner.dir().join("a.csv");
+        assert_eq!(shown(&deep), outer_dest.join("identify/a.csv").display().to_string());
+        inner.provenance.add(Input::file(&input).unwrap());
+        inner.summary("result.json", serde_json::json!({}));
+        inner.publish().unwrap();
+        outer.publish().unwrap();
+        let text = read(&outer_dest.join("identify/result.json"));
+        assert!(text.contains(&outer_dest.join("identify.toml").display().to_string()), "{text}");
+        assert!(!text.contains(".partial-"), "{text}");
+        // Relative paths and paths outside any set are kept as given.
+        assert_eq!(shown(Path::new("rec.csv")), "rec.csv");
+        assert_eq!(shown(&input), input.display().to_string());
+        std::fs::remove_dir_all(&root).unwrap();
     }
 
     /// A second set replaces the first as a whole: files only the first wrote are

@@ -91,7 +91,7 @@ pub fn apply_params(m: &mut Model, file: &Path) -> Result<Vec<(String, f64)>, Fa
 /// Reads and parses a TOML input file (`what` names it in errors: "study file"); also
 /// gives the folder its relative paths are taken from.
 pub fn read_source(file: &Path, what: &str) -> Result<(Source, PathBuf), Failure> {
-    let fname = file.display().to_string();
+    let fname = crate::result_set::shown(file);
     let text = std::fs::read_to_string(file).map_err(|e| bad(format!("{fname}: cannot read the {what}: {e}")))?;
     let dir = file.parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."));
     Ok((Source::parse(&fname, &text)?, dir))

@@ -8,7 +8,7 @@ use crate::provenance::Input;
 use crate::report::{emit, Figure, Line};
 use seatdyn_model::doc::Reader;
 use seatdyn_model::model::ExcitationSource;
-use seatdyn_model::records::{load_columns, table_columns};
+use seatdyn_model::records::{table_columns, RecordFile};
 use seatdyn_model::simulate::{excitation_track, prepare, RunOptions};
 use seatdyn_model::units::Dim;
 use seatdyn_model::Model;
@@ -122,9 +122,8 @@ pub(crate) fn read_records(
                 (table_columns(&label, t, &tcol, &wanted)?, Input::table(&label, t))
             }
             None => {
-                let p = from.dir.join(&name);
-                let tab = load_columns(&p, &tcol, &wanted)?;
-                (tab, Input::file(&p).map_err(|e| bad(format!("{}: {e}", p.display())))?)
+                let f = RecordFile::read(&from.dir.join(&name))?;
+                (f.columns(&tcol, &wanted)?, Input::data(&f.path.display().to_string(), &f.bytes))
             }
         };
         let n = tab.columns[0].len();
