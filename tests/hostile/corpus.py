@@ -84,7 +84,38 @@ def write_records(folder):
     records.update(uff_records(t, x, y))
     for name, text in records.items():
         (folder / name).write_text(text, encoding="latin-1")
-    return sorted(records)
+    return sorted(records) + mat_records(folder, t, x, y)
+
+
+def mat_records(folder, t, x, y):
+    """A good MAT-file record (vectors t, a and b), level 5 (scipy) and version 7.3
+    (hdf5storage), and damaged copies of each: cut, bytes overwritten, a NaN."""
+    import numpy as np
+    import scipy.io
+    import hdf5storage
+
+    good = {"t": np.array(t), "a": np.array(x), "b": np.array(y)}
+    nan = dict(good, a=np.where(np.arange(len(x)) == 7, np.nan, x))
+    written = {}
+    for tag, save in [
+        ("v5", lambda p, d: scipy.io.savemat(p, d, do_compression=True)),
+        ("v73", lambda p, d: hdf5storage.savemat(p, d, format="7.3", matlab_compatible=True)),
+    ]:
+        for name, data in [("good", good), ("nan", nan)]:
+            p = folder / f"{name}_{tag}.mat"
+            save(str(p), data)
+            written[p.name] = p.read_bytes()
+        b = written[f"good_{tag}.mat"]
+        rng = random.Random(len(b))
+        for name, damaged in [
+            ("cut", b[: len(b) // 2]),
+            ("header", b[:600]),
+            ("flipped", bytes(v ^ 0xFF if 600 <= k < 1400 else v for k, v in enumerate(b))),
+            ("scrambled", bytes(rng.randrange(256) if k > 512 and rng.random() < 0.01 else v for k, v in enumerate(b))),
+        ]:
+            (folder / f"{name}_{tag}.mat").write_bytes(damaged)
+            written[f"{name}_{tag}.mat"] = damaged
+    return sorted(written)
 
 
 def uff58(name, values, dt, points=None, ordinate=4):

@@ -15,6 +15,11 @@ fn repo() -> PathBuf {
 }
 
 /// A JSON file a command wrote.
+/// The unit `summary.json` gives for `channel`.
+fn summary_unit(dir: &Path, channel: &str) -> String {
+    read_json(dir.join("summary.json"))["channels"][channel]["unit"].as_str().unwrap_or_default().to_string()
+}
+
 fn read_json(path: impl AsRef<Path>) -> serde_json::Value {
     let path = path.as_ref();
     let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
@@ -66,8 +71,12 @@ fn simulate_writes_results_and_check_lists_paths() {
     let csv = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    assert_eq!(header[0], "t");
-    assert!(header.contains(&"x2.a") && header.contains(&"cushion.f") && header.contains(&"bouc_wen.r"));
+    // Every column carries its SI unit (the readers match the name without it).
+    assert_eq!(header[0], "t [s]");
+    for c in ["x2.a [m/s^2]", "x2.x [m]", "cushion.f [N]", "bouc_wen.r [N]"] {
+        assert!(header.contains(&c), "{c} not in {header:?}");
+    }
+    assert_eq!(summary_unit(&dir, "x2.a"), "m/s^2");
     assert_eq!(lines.count(), 5 * 256, "samples at t = n/256 for 5 s");
     let summary = read_json(dir.join("summary.json"));
     let rms = summary["channels"]["base.a"]["rms"].as_f64().unwrap();
@@ -346,7 +355,7 @@ fn spectral_commands_reject_bad_records() {
         .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let csv = std::fs::read_to_string(dir.join("o/transmissibility.csv")).unwrap();
-    assert!(csv.starts_with("f,modulus,phase_deg,re,im,coherence\n"));
+    assert!(csv.starts_with("f [Hz],modulus,phase [deg],re,im,coherence [-]\n"), "{}", &csv[..60]);
     assert_eq!(csv.lines().count(), 1 + 65);
     // The summary is the result, on stdout; the rate of times written as k / 100 is 100 Hz.
     let summary = String::from_utf8_lossy(&out.stdout);
@@ -504,7 +513,7 @@ fn study_suspension_seat_writes_its_report() {
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("preload 600 N") && text.contains("all settled: true"), "{text}");
     let csv = std::fs::read_to_string(dir.join("out/seat_transmissibility.csv")).unwrap();
-    assert!(csv.starts_with("f,modulus_1,phase_deg_1,coherence_1,modulus_1.5"));
+    assert!(csv.starts_with("f [Hz],modulus_1 [-],phase_1 [deg],coherence_1 [-],modulus_1.5 [-]"), "{}", &csv[..80]);
     let summary = read_json(dir.join("out/calibration/summary.json"));
     for p in summary["nonlinear"]["parameters"].as_array().unwrap() {
         assert!(p["relative_error"].as_f64().unwrap().abs() < 1e-3, "{p}");
@@ -1221,7 +1230,7 @@ fn study_cushion_stiffness_smoke_and_bad_input() {
     let report = std::fs::read_to_string(dir.join("o/report.html")).unwrap();
     assert!(report.contains("Figure 2") && report.contains("Coupling error"), "report");
     let csv = std::fs::read_to_string(dir.join("o/dynamic-stiffness.csv")).unwrap();
-    assert!(csv.starts_with("f_hz,K_400N_0.25ms2_n_per_m"), "{}", &csv[..80]);
+    assert!(csv.starts_with("f [Hz],K_400N_0.25ms2 [N/m],phase_400N_0.25ms2 [deg]"), "{}", &csv[..80]);
     // Resuming: a second run into the same folder reuses every finished case and writes
     // the same numbers; a changed setting re-runs the cases.
     let again = exe().arg("study").arg(&file).arg("--out").arg(dir.join("o")).output().unwrap();
@@ -1464,6 +1473,93 @@ fn records_without_time_read_at_fs() {
     let o = exe().args(["spectrum", "logger.csv", "--fs", "0", "--channel", "a"]).current_dir(&dir).output().unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.code() == Some(2) && err.contains("--fs") && err.contains("> 0 Hz"), "{err}");
+}
+
+/// Units flow from one command to the next: `simulate` writes `body.a [m/s^2]`, and
+/// `spectrum` and `transmissibility` read the channel by its bare name and write the
+/// units of what they computed (reference: the PSD of a signal in m/s^2 is in
+/// (m/s^2)^2/Hz; acceleration over acceleration is dimensionless).
+#[test]
+fn units_written_by_one_command_are_read_by_the_next() {
+    let dir = tmpdir("units");
+    let o = exe()
+        .arg("simulate")
+        .arg(repo().join("models/quarter-car.toml"))
+        .args(["--duration", "8", "--out"])
+        .arg(dir.join("sim"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let ts = dir.join("sim/timeseries.csv");
+    let run = |args: &[&str], out: &str| {
+        let o = exe().args(args).arg(&ts).arg("--out").arg(dir.join(out)).output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let csv = std::fs::read_to_string(dir.join(out).join(format!("{}.csv", args[0]))).unwrap();
+        csv.lines().next().unwrap().to_string()
+    };
+    assert_eq!(
+        run(&["spectrum", "--channel", "body.a", "--channel", "body.x"], "spec"),
+        "f [Hz],body.a [(m/s^2)^2/Hz],body.x [m^2/Hz]"
+    );
+    assert_eq!(
+        run(&["transmissibility", "--input", "wheel.a", "--output", "body.a"], "tr"),
+        "f [Hz],modulus [-],phase [deg],re [-],im [-],coherence [-]"
+    );
+    let j = read_json(dir.join("spec/summary.json"));
+    assert_eq!(j["channels"]["body.a"]["unit"], "m/s^2");
+}
+
+/// MAT-file records, level 5 (the Bouc-Wen benchmark's own files) and version 7.3
+/// (HDF5, written by hdf5storage), at `--fs`: spectrum and transmissibility give the
+/// same results as on the plain CSV of the same numbers (reference: that CSV). Without
+/// `--fs` or a time vector the refusal says so.
+#[test]
+fn mat_records_give_the_results_of_the_plain_csv() {
+    let dir = tmpdir("matrec");
+    let v73 = repo().join("crates/seatdyn-model/tests/fixtures/mat73/boucwen_v73.mat");
+    let data = repo().join("data/boucwen");
+    let read = |p: &std::path::Path, v: &str| seatdyn::model::mat::load_vector(p, Some(v)).unwrap();
+    let (u, y) = (
+        read(&data.join("uval_multisine.mat"), "uval_multisine"),
+        read(&data.join("yval_multisine.mat"), "yval_multisine"),
+    );
+    let mut csv = String::from("t,uval_multisine,yval_multisine\n");
+    for k in 0..u.len() {
+        csv.push_str(&format!("{:?},{:?},{:?}\n", k as f64 / 750.0, u[k], y[k]));
+    }
+    std::fs::write(dir.join("bw.csv"), csv).unwrap();
+    // The level-5 benchmark files hold one variable each: a record of two files is not
+    // possible, so the v5 check is on the input channel's spectrum.
+    let run = |f: &std::path::Path, out: &str, fs: bool| {
+        let mut res = vec![];
+        let mut cmds = vec![vec!["spectrum", "--channel", "uval_multisine"]];
+        if f.ends_with("bw.csv") || f.ends_with("boucwen_v73.mat") {
+            cmds.push(vec!["transmissibility", "--input", "uval_multisine", "--output", "yval_multisine"]);
+        }
+        for args in cmds {
+            let mut c = exe();
+            c.arg(args[0]).arg(f).args(&args[1..]).arg("--out").arg(dir.join(out).join(args[0]));
+            if fs {
+                c.args(["--fs", "750"]);
+            }
+            let o = c.output().unwrap();
+            assert!(o.status.success(), "{}: {}", f.display(), String::from_utf8_lossy(&o.stderr));
+            res.push(std::fs::read_to_string(dir.join(out).join(args[0]).join(format!("{}.csv", args[0]))).unwrap());
+        }
+        res
+    };
+    let plain = run(&dir.join("bw.csv"), "csv", true);
+    assert_eq!(run(&v73, "v73", true), plain);
+    assert_eq!(run(&data.join("uval_multisine.mat"), "v5", true)[0], plain[0]);
+    let o = exe()
+        .arg("spectrum")
+        .arg(&v73)
+        .args(["--channel", "uval_multisine", "--out"])
+        .arg(dir.join("e"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.code() == Some(2) && err.contains("boucwen_v73.mat") && err.contains("--fs"), "{err}");
 }
 
 /// Records in Universal File Format 58, ASCII and binary, written by pyuff: spectrum

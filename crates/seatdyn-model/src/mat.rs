@@ -1,26 +1,68 @@
-//! MATLAB `.mat` records (level 5 MAT-files, compressed or not, as MATLAB writes with
-//! `save` by default since R14): one numeric vector per variable. Read with the
-//! `matfile` crate (parsing and zlib decompression); what this module adds is choosing
-//! the variable, the shape and value checks, and errors that name the file and the
-//! variable. MAT-files hold no time axis: the caller gives the sampling rate.
-//! Version 7.3 files (HDF5) are recognised and refused with that reason.
+//! MATLAB `.mat` records: one numeric vector per variable, from level 5 MAT-files
+//! (compressed or not, as MATLAB writes with `save` by default since R14) and from
+//! version 7.3 MAT-files (HDF5, `save(..., '-v7.3')`, MATLAB's format for variables
+//! over 2 GB). Level 5 is read with the `matfile` crate, HDF5 with `hdf5-reader` (pure
+//! Rust, with read budgets for untrusted files); what this module adds is choosing the
+//! variable, MATLAB's conventions of each format (v7.3 keeps a variable column-major
+//! with its dimensions reversed and its type in the `MATLAB_class` attribute), the
+//! shape and value checks, and errors that name the file and the variable. MAT-files
+//! hold no time axis: the caller gives the sampling rate.
 
 use crate::error::ModelError;
 use crate::records::Record;
+use hdf5_reader::{Datatype, Hdf5File, OpenOptions};
 use matfile::{MatFile, NumericData};
 use std::path::Path;
 
 /// The header text of an HDF5-based (v7.3) MAT-file.
 const V73: &[u8] = b"MATLAB 7.3 MAT-file";
 
-/// The numeric variables of a MAT-file with their sizes, for messages.
-fn listing(mat: &MatFile) -> String {
-    let v: Vec<String> = mat.arrays().iter().map(|a| format!("{} ({})", a.name(), listing_size(a.size()))).collect();
+/// A numeric variable of a MAT-file: its name, its MATLAB size and where its values are.
+struct Variable<T> {
+    name: String,
+    size: Vec<usize>,
+    data: T,
+}
+
+/// The numeric variables with their sizes, for messages.
+fn listing<T>(vars: &[Variable<T>]) -> String {
+    let v: Vec<String> = vars.iter().map(|a| format!("{} ({})", a.name, listing_size(&a.size))).collect();
     if v.is_empty() {
         "none".into()
     } else {
         v.join(", ")
     }
+}
+
+/// The variable `variable` of `vars` (the only one when `None`), checked to be a vector.
+fn choose<'a, T>(
+    vars: &'a [Variable<T>],
+    variable: Option<&str>,
+    err: &dyn Fn(Option<&str>, String) -> ModelError,
+) -> Result<&'a Variable<T>, ModelError> {
+    let chosen = match variable {
+        Some(v) => vars
+            .iter()
+            .find(|a| a.name == v)
+            .ok_or_else(|| err(Some(v), format!("no numeric variable `{v}` (variables: {})", listing(vars))))?,
+        None => match vars {
+            [one] => one,
+            [] => {
+                return Err(err(
+                    None,
+                    "holds no numeric variable (truncated, or only cells, structures or text)".into(),
+                ))
+            }
+            _ => return Err(err(None, format!("name the variable to read (variables: {})", listing(vars)))),
+        },
+    };
+    if chosen.size.iter().filter(|&&s| s > 1).count() > 1 {
+        return Err(err(
+            Some(&chosen.name),
+            format!("expected a vector, found a {} array", listing_size(&chosen.size)),
+        ));
+    }
+    Ok(chosen)
 }
 
 /// Real values of a numeric array as f64 (integer and single arrays converted), or
@@ -53,42 +95,113 @@ fn real_values(d: &NumericData) -> Option<Vec<f64>> {
 /// when `None`): a real 1 x n or n x 1 array of finite numbers.
 pub fn load_vector(path: &Path, variable: Option<&str>) -> Result<Vec<f64>, ModelError> {
     let file = path.display().to_string();
-    let err = |field: Option<&str>, m: String| ModelError::new(&file, None, field, m);
-    let bytes = std::fs::read(path).map_err(|e| err(None, format!("cannot read the MAT-file: {e}")))?;
-    if bytes.starts_with(V73) {
-        return Err(err(None, "a MATLAB 7.3 (HDF5) MAT-file: save it with `save(..., '-v7')` or export CSV".into()));
-    }
-    // The parser is third-party code fed with untrusted bytes: a panic inside it is a
-    // refusal of the file, not a crash.
-    let parsed = std::panic::catch_unwind(|| MatFile::parse(bytes.as_slice()))
-        .map_err(|_| err(None, "not a readable MAT-file (its structure is damaged)".into()))?;
-    let mat = parsed.map_err(|e| err(None, format!("not a readable MAT-file: {e:?}")))?;
-    let array = match variable {
-        Some(v) => mat
-            .find_by_name(v)
-            .ok_or_else(|| err(Some(v), format!("no numeric variable `{v}` (variables: {})", listing(&mat))))?,
-        None => match mat.arrays().as_slice() {
-            [one] => one,
-            [] => {
-                return Err(err(
-                    None,
-                    "holds no numeric variable (truncated, or only cells, structures or text)".into(),
-                ))
-            }
-            _ => return Err(err(None, format!("name the variable to read (variables: {})", listing(&mat)))),
-        },
-    };
-    let name = array.name();
-    let size = array.size();
-    if size.iter().filter(|&&s| s > 1).count() > 1 {
-        return Err(err(Some(name), format!("expected a vector, found a {} array", listing_size(size))));
-    }
-    let values =
-        real_values(array.data()).ok_or_else(|| err(Some(name), "complex values: expected a real vector".into()))?;
+    let bytes = std::fs::read(path)
+        .map_err(|e| ModelError::new(&file, None, None, format!("cannot read the MAT-file: {e}")))?;
+    vector(&file, &bytes, variable)
+}
+
+/// [`load_vector`] of a MAT-file already read (`bytes`, named `file` in errors).
+pub fn vector(file: &str, bytes: &[u8], variable: Option<&str>) -> Result<Vec<f64>, ModelError> {
+    let err = |field: Option<&str>, m: String| ModelError::new(file, None, field, m);
+    let (name, values) =
+        if bytes.starts_with(V73) { v73_vector(bytes, variable, &err)? } else { v5_vector(bytes, variable, &err)? };
     if let Some(k) = values.iter().position(|v| !v.is_finite()) {
-        return Err(err(Some(name), format!("element {} is {}, not a finite number", k + 1, values[k])));
+        return Err(err(Some(&name), format!("element {} is {}, not a finite number", k + 1, values[k])));
     }
     Ok(values)
+}
+
+/// Whether `path` names a MAT-file (`.mat`).
+pub fn is_mat(path: &Path) -> bool {
+    path.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("mat"))
+}
+
+/// The chosen vector of a level-5 MAT-file, with its name.
+fn v5_vector(
+    bytes: &[u8],
+    variable: Option<&str>,
+    err: &dyn Fn(Option<&str>, String) -> ModelError,
+) -> Result<(String, Vec<f64>), ModelError> {
+    // The parser is third-party code fed with untrusted bytes: a panic inside it is a
+    // refusal of the file, not a crash.
+    let parsed = std::panic::catch_unwind(|| MatFile::parse(bytes))
+        .map_err(|_| err(None, "not a readable MAT-file (its structure is damaged)".into()))?;
+    let mat = parsed.map_err(|e| err(None, format!("not a readable MAT-file: {e:?}")))?;
+    let vars: Vec<Variable<&NumericData>> = mat
+        .arrays()
+        .iter()
+        .map(|a| Variable { name: a.name().to_string(), size: a.size().clone(), data: a.data() })
+        .collect();
+    let chosen = choose(&vars, variable, err)?;
+    let values = real_values(chosen.data)
+        .ok_or_else(|| err(Some(&chosen.name), "complex values: expected a real vector".into()))?;
+    Ok((chosen.name.clone(), values))
+}
+
+/// The MATLAB classes of numeric arrays (`logical` and `char` are not records).
+const NUMERIC_CLASSES: [&str; 10] =
+    ["double", "single", "int8", "uint8", "int16", "uint16", "int32", "uint32", "int64", "uint64"];
+
+/// The chosen vector of a version 7.3 (HDF5) MAT-file, with its name. Variables are
+/// the root group's datasets whose `MATLAB_class` is numeric and that are not marked
+/// `MATLAB_empty`; cells, structures and MATLAB's `#refs#` group are not records.
+fn v73_vector(
+    bytes: &[u8],
+    variable: Option<&str>,
+    err: &dyn Fn(Option<&str>, String) -> ModelError,
+) -> Result<(String, Vec<f64>), ModelError> {
+    let damaged = |e: String| err(None, format!("not a readable MATLAB 7.3 (HDF5) MAT-file: {e}"));
+    // What a read may allocate is the memory budget: the file's own sizes are not trusted.
+    let budget = seatdyn_signal::limits::memory_budget().min(usize::MAX as f64) as usize;
+    let options = OpenOptions::default().with_max_read_bytes(budget);
+    let opened = std::panic::catch_unwind(std::panic::AssertUnwindSafe(move || {
+        let h5 = Hdf5File::from_bytes_with_options(bytes, options).map_err(|e| e.to_string())?;
+        let (_, datasets) = h5.root_group().and_then(|g| g.members()).map_err(|e| e.to_string())?;
+        let mut vars = vec![];
+        for d in datasets {
+            let class = d.attribute("MATLAB_class").and_then(|a| a.read_string()).unwrap_or_default();
+            if !NUMERIC_CLASSES.contains(&class.as_str()) || d.attribute("MATLAB_empty").is_ok() {
+                continue;
+            }
+            // MATLAB's dimensions are HDF5's reversed (column-major storage).
+            let size = d.shape().iter().rev().map(|&s| s as usize).collect();
+            vars.push(Variable { name: d.name().trim_start_matches('/').to_string(), size, data: d });
+        }
+        Ok::<_, String>(vars)
+    }))
+    .map_err(|_| damaged("its structure is damaged".into()))?;
+    let vars = opened.map_err(damaged)?;
+    let chosen = choose(&vars, variable, err)?;
+    let name = chosen.name.clone();
+    let d = &chosen.data;
+    let read = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| -> Result<Option<Vec<f64>>, String> {
+        let e = |e: hdf5_reader::error::Error| e.to_string();
+        Ok(match d.dtype() {
+            Datatype::FloatingPoint { size: 8, .. } => Some(d.read_array::<f64>().map_err(e)?.into_iter().collect()),
+            Datatype::FloatingPoint { size: 4, .. } => {
+                Some(d.read_array::<f32>().map_err(e)?.iter().map(|&x| x as f64).collect())
+            }
+            Datatype::FixedPoint { size, signed, .. } => Some(match (size, signed) {
+                (1, true) => d.read_array::<i8>().map_err(e)?.iter().map(|&x| x as f64).collect(),
+                (1, false) => d.read_array::<u8>().map_err(e)?.iter().map(|&x| x as f64).collect(),
+                (2, true) => d.read_array::<i16>().map_err(e)?.iter().map(|&x| x as f64).collect(),
+                (2, false) => d.read_array::<u16>().map_err(e)?.iter().map(|&x| x as f64).collect(),
+                (4, true) => d.read_array::<i32>().map_err(e)?.iter().map(|&x| x as f64).collect(),
+                (4, false) => d.read_array::<u32>().map_err(e)?.iter().map(|&x| x as f64).collect(),
+                (8, true) => d.read_array::<i64>().map_err(e)?.iter().map(|&x| x as f64).collect(),
+                (8, false) => d.read_array::<u64>().map_err(e)?.iter().map(|&x| x as f64).collect(),
+                _ => return Err(format!("{size}-byte integers")),
+            }),
+            // MATLAB keeps a complex array as a compound of `real` and `imag`.
+            Datatype::Compound { .. } => None,
+            other => return Err(format!("values of HDF5 type {other:?}")),
+        })
+    }))
+    .map_err(|_| err(Some(&name), "its data is damaged".into()))?;
+    let values = read
+        .map_err(|m| err(Some(&name), format!("cannot read the values: {m}")))?
+        .ok_or_else(|| err(Some(&name), "complex values: expected a real vector".into()))?;
+    Ok((name, values))
 }
 
 fn listing_size(size: &[usize]) -> String {

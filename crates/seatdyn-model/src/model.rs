@@ -472,6 +472,31 @@ impl Model {
         Ok(())
     }
 
+    /// The SI unit of the output channel `channel` (`seat.a` -> `m/s^2`, `cushion.f`
+    /// -> `N`, `bw.r` -> `N`), as the time series writes it; `None` for a name that is
+    /// no channel of this model.
+    pub fn channel_unit(&self, channel: &str) -> Option<&'static str> {
+        let (owner, q) = channel.rsplit_once('.')?;
+        if self.node(owner).is_some() {
+            return match q {
+                "x" => Some("m"),
+                "v" => Some("m/s"),
+                "a" => Some("m/s^2"),
+                "f" => Some("N"),
+                _ => None,
+            };
+        }
+        if let Some(e) = owner.strip_suffix(".node").and_then(|o| self.elements.iter().find(|e| e.name == o)) {
+            return (q == "x" && matches!(e.law, Law::SeriesDamper { .. })).then_some("m");
+        }
+        let e = self.elements.iter().find(|e| e.name == owner)?;
+        match q {
+            "f" => Some("N"),
+            "u" => Some("m"),
+            _ => e.law.state_names().into_iter().find(|(s, _)| s == q).map(|(_, u)| u),
+        }
+    }
+
     /// Index of the node called `name`.
     pub fn node(&self, name: &str) -> Option<usize> {
         self.nodes.iter().position(|n| n.name == name)

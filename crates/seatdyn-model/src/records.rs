@@ -32,6 +32,9 @@ pub struct Table {
     pub dt: f64,
     /// One vector per requested column, in the order asked.
     pub columns: Vec<Vec<f64>>,
+    /// The unit of each column where the record gives one (`seat.a [m/s^2]` in the
+    /// header, or a units row).
+    pub units: Vec<Option<String>>,
 }
 
 /// How a delimited record is written: its field delimiter and whether numbers use a
@@ -97,8 +100,13 @@ pub fn load_raw(path: &Path, columns: &[&str]) -> Result<Vec<Vec<f64>>, ModelErr
     RecordFile::read(path)?.raw(columns)
 }
 
-/// Requested columns with the file line of every sample (none for a UFF file).
-type Rows = (Vec<Vec<f64>>, Option<Vec<usize>>);
+/// Requested columns, the file line of every sample (none for a UFF or MAT-file) and
+/// the unit of each column where the file gives one.
+struct Rows {
+    columns: Vec<Vec<f64>>,
+    lines: Option<Vec<usize>>,
+    units: Vec<Option<String>>,
+}
 
 /// A record file read into memory once, so that what is parsed is exactly what is
 /// digested for provenance (a file changed between two reads cannot slip through).
@@ -118,17 +126,29 @@ impl RecordFile {
 
     /// [`load_raw`] of this file.
     pub fn raw(&self, columns: &[&str]) -> Result<Vec<Vec<f64>>, ModelError> {
-        self.rows(columns).map(|(cols, _)| cols)
+        self.rows(columns).map(|r| r.columns)
     }
 
     /// [`load_columns`] of this file.
     pub fn columns(&self, time_column: &str, columns: &[&str]) -> Result<Table, ModelError> {
+        if crate::mat::is_mat(&self.path) {
+            let file = self.path.display().to_string();
+            match crate::mat::vector(&file, &self.bytes, Some(time_column)) {
+                Err(e) if e.message.starts_with("no numeric variable") => {
+                    let hint = "a MAT-file without a time vector needs its sampling rate (--fs)";
+                    return Err(ModelError { message: format!("{}; {hint}", e.message), ..e });
+                }
+                Err(e) => return Err(e),
+                Ok(_) => {}
+            }
+        }
         let mut all = vec![time_column];
         all.extend_from_slice(columns);
-        let (mut raw, lines) = self.rows(&all)?;
+        let Rows { columns: mut raw, lines, mut units } = self.rows(&all)?;
         let t = raw.remove(0);
+        units.remove(0);
         let dt = uniform_step(&self.path.display().to_string(), time_column, &t, lines.as_deref())?;
-        Ok(Table { t0: t[0], dt, columns: raw })
+        Ok(Table { t0: t[0], dt, columns: raw, units })
     }
 
     /// [`load_columns_at`] of this file.
@@ -136,9 +156,9 @@ impl RecordFile {
         if !(fs.is_finite() && fs > 0.0) {
             return Err(ModelError::new("--fs", None, None, format!("{fs}: expected a sampling rate > 0 Hz")));
         }
-        let cols = self.raw(columns)?;
+        let Rows { columns: cols, units, .. } = self.rows(columns)?;
         enough_samples(&self.path.display().to_string(), cols.first().map_or(0, Vec::len))?;
-        Ok(Table { t0: 0.0, dt: 1.0 / fs, columns: cols })
+        Ok(Table { t0: 0.0, dt: 1.0 / fs, columns: cols, units })
     }
 
     /// The requested columns with the file line of every sample; no lines for a UFF
@@ -159,11 +179,29 @@ impl RecordFile {
                 })?;
                 out.push(cols[i].clone());
             }
-            return Ok((out, None));
+            return Ok(Rows { columns: out, lines: None, units: vec![None; columns.len()] });
+        }
+        if crate::mat::is_mat(&self.path) {
+            // A MAT-file's columns are its vector variables, all of one length.
+            let mut out: Vec<Vec<f64>> = vec![];
+            for c in columns {
+                let v = crate::mat::vector(&file, &self.bytes, Some(c))?;
+                if let Some(first) = out.first().filter(|f| f.len() != v.len()) {
+                    let m = format!(
+                        "has {} samples, `{}` has {}: one record, one length",
+                        v.len(),
+                        columns[0],
+                        first.len()
+                    );
+                    return Err(ModelError::new(&file, None, Some(c), m));
+                }
+                out.push(v);
+            }
+            return Ok(Rows { columns: out, lines: None, units: vec![None; columns.len()] });
         }
         let text = std::str::from_utf8(&self.bytes)
             .map_err(|e| ModelError::new(&file, None, None, format!("cannot read the record: not UTF-8 text ({e})")))?;
-        delimited_rows(&file, text, columns).map(|(c, l)| (c, Some(l)))
+        delimited_rows(&file, text, columns)
     }
 }
 
@@ -172,6 +210,12 @@ impl RecordFile {
 /// headers.
 pub fn header_matches(cell: &str, column: &str) -> bool {
     cell == column || strip_unit(cell) == column
+}
+
+/// The unit of a header cell written as `name [unit]`.
+pub fn unit_of(cell: &str) -> Option<&str> {
+    let name = strip_unit(cell);
+    (name.len() < cell.len()).then(|| cell[name.len() + 2..cell.len() - 1].trim())
 }
 
 /// A header cell without its trailing ` [unit]`.
@@ -183,7 +227,7 @@ pub fn strip_unit(cell: &str) -> &str {
 }
 
 /// The requested columns of delimited text, with the file line of every sample.
-fn delimited_rows(file: &str, text: &str, columns: &[&str]) -> Result<(Vec<Vec<f64>>, Vec<usize>), ModelError> {
+fn delimited_rows(file: &str, text: &str, columns: &[&str]) -> Result<Rows, ModelError> {
     let mut content = text.lines().filter(|l| !l.trim().is_empty() && !l.starts_with('#'));
     let header = content.next().ok_or_else(|| ModelError::new(file, None, None, "the record is empty"))?;
     let dialect = Dialect::detect(header, content.take(3));
@@ -230,6 +274,8 @@ fn delimited_rows(file: &str, text: &str, columns: &[&str]) -> Result<(Vec<Vec<f
         }
     };
     let idx: Vec<usize> = columns.iter().map(|c| find(c)).collect::<Result<_, _>>()?;
+    // Units from the header (`seat.a [m/s^2]`), else from a units row below.
+    let mut units: Vec<Option<String>> = idx.iter().map(|&i| unit_of(&names[i]).map(str::to_string)).collect();
     let mut cols: Vec<Vec<f64>> = vec![vec![]; columns.len()];
     let mut lines = vec![];
     let mut first = true;
@@ -244,6 +290,11 @@ fn delimited_rows(file: &str, text: &str, columns: &[&str]) -> Result<(Vec<Vec<f
         }
         // A units row: right after the header, no cell a number.
         if std::mem::take(&mut first) && cells.iter().all(|c| dialect.number(c).is_none()) {
+            for (u, &i) in units.iter_mut().zip(&idx) {
+                if u.is_none() && !cells[i].is_empty() {
+                    *u = Some(cells[i].to_string());
+                }
+            }
             continue;
         }
         lines.push(ln);
@@ -262,7 +313,7 @@ fn delimited_rows(file: &str, text: &str, columns: &[&str]) -> Result<(Vec<Vec<f
             }
         }
     }
-    Ok((cols, lines))
+    Ok(Rows { columns: cols, lines: Some(lines), units })
 }
 
 /// Reads `columns` against `time_column` from the CSV file at `path`. Every row must
@@ -326,7 +377,7 @@ pub fn table_columns(
         }
     }
     let dt = uniform_step(source, time_column, t, None)?;
-    Ok(Table { t0: t[0], dt, columns: cols })
+    Ok(Table { t0: t[0], dt, units: vec![None; cols.len()], columns: cols })
 }
 
 /// A record needs at least 4 samples (a step, and room for interpolation).

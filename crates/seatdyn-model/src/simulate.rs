@@ -62,6 +62,8 @@ pub struct Prepared {
 /// Sampled output of a run.
 pub struct Output {
     pub names: Vec<String>,
+    /// The SI unit of each channel (`m/s^2`, `N`), in the order of `names`.
+    pub units: Vec<&'static str>,
     /// Row-major samples: `data[k * names.len() + c]` at `t = k / fs`.
     pub data: Vec<f64>,
     pub fs: f64,
@@ -318,6 +320,6 @@ impl Prepared {
             self.system.channels(k as f64 / fs, &y, &mut scratch, &mut fe, &mut data);
             k += 1;
         }
-        Ok(Output { names, data, fs, stats, method: self.method })
+        Ok(Output { names, units: self.system.channel_units(), data, fs, stats, method: self.method })
     }
 }

@@ -413,6 +413,26 @@ impl System {
         out
     }
 
+    /// The SI unit of every channel of [`System::channel_names`], in the same order.
+    pub fn channel_units(&self) -> Vec<&'static str> {
+        let mut out = vec![];
+        for s in &self.slots {
+            match s {
+                Slot::Fixed => {}
+                Slot::Mass { .. } => out.extend(["m", "m/s", "m/s^2"]),
+                Slot::Base(_) => out.extend(["m", "m/s", "m/s^2", "N"]),
+            }
+        }
+        for e in &self.elems {
+            out.extend(["N", "m"]);
+            out.extend(e.law.state_names().into_iter().map(|(_, u)| u));
+            if matches!(e.law, Law::SeriesDamper { .. }) {
+                out.push("m");
+            }
+        }
+        out
+    }
+
     /// Channel values at `(t, y)` appended to `out` (see [`System::channel_names`]).
     pub fn channels(&self, t: f64, y: &[f64], scratch: &mut Vec<f64>, fe: &mut Vec<f64>, out: &mut Vec<f64>) {
         scratch.resize(self.dim, 0.0);

@@ -322,13 +322,15 @@ impl PyModel {
 }
 
 /// A finished run: `run.t` (s), `run[channel]` (numpy arrays, SI), `run.channels`,
-/// `run.summary` (the dict of summary.json).
+/// `run.units` (channel -> SI unit, `m/s^2`), `run.summary` (the dict of summary.json).
 #[pyclass(name = "Run", module = "seatdyn")]
 pub(crate) struct PyRun {
     #[pyo3(get)]
     t: Py<PyArray1<f64>>,
     #[pyo3(get)]
     channels: Vec<String>,
+    #[pyo3(get)]
+    units: std::collections::BTreeMap<String, String>,
     columns: Vec<Py<PyArray1<f64>>>,
     #[pyo3(get)]
     summary: Py<PyAny>,
@@ -340,7 +342,8 @@ impl PyRun {
         let out = &run.output;
         let columns =
             out.names.iter().map(|n| PyArray1::from_vec(py, out.channel(n).unwrap_or_default()).unbind()).collect();
-        Ok(PyRun { t, channels: out.names.clone(), columns, summary: json_to_py(py, &run.summary)?.unbind() })
+        let units = out.names.iter().zip(&out.units).map(|(n, u)| (n.clone(), u.to_string())).collect();
+        Ok(PyRun { t, channels: out.names.clone(), units, columns, summary: json_to_py(py, &run.summary)?.unbind() })
     }
 }
 

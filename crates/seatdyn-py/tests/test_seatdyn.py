@@ -32,7 +32,9 @@ def test_simulate_equals_cli_timeseries_bit_for_bit(tmp_path):
         header = f.readline().strip().split(",")
     table = np.loadtxt(out / "timeseries.csv", delimiter=",", skiprows=1)
     run = seatdyn.Model.load(MODELS / "suspension-seat.toml").simulate()
-    assert header[0] == "t" and header[1:] == run.channels
+    # The header carries each channel's unit, as run.units gives it.
+    assert header[0] == "t [s]" and header[1:] == [f"{c} [{run.units[c]}]" for c in run.channels]
+    assert run.units["x2.a"] == "m/s^2" and run.units["cushion.f"] == "N"
     assert np.array_equal(table[:, 0], run.t)
     for i, name in enumerate(run.channels):
         assert np.array_equal(table[:, i + 1], run[name]), name

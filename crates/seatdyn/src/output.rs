@@ -20,15 +20,69 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     })
 }
 
-/// The time series as CSV: `t`, then every channel. The header is written by the
-/// `csv` crate, so a channel name with a comma or a quote is quoted as RFC 4180 says
-/// (and read back by `records::load_raw`); the numbers are shortest round-trip floats.
+/// The unit written for a dimensionless column (a transmissibility, a coherence).
+pub const DIMENSIONLESS: &str = "-";
+
+/// A CSV header row, newline included: each column as `name [unit]` (the name alone
+/// when the unit is empty), written by the `csv` crate so that a name with a comma or
+/// a quote is quoted as RFC 4180 says. Every record reader of seatdyn matches a column
+/// by its name with or without the unit (`records::header_matches`).
+pub fn csv_header<N: AsRef<str>, U: AsRef<str>>(columns: impl IntoIterator<Item = (N, U)>) -> String {
+    let cells: Vec<String> = columns
+        .into_iter()
+        .map(|(n, u)| {
+            let (n, u) = (n.as_ref(), u.as_ref());
+            if u.is_empty() {
+                n.to_string()
+            } else {
+                format!("{n} [{u}]")
+            }
+        })
+        .collect();
+    let mut w = csv::WriterBuilder::new().terminator(csv::Terminator::Any(b'\n')).from_writer(vec![]);
+    w.write_record(&cells).expect("an in-memory write");
+    String::from_utf8_lossy(&w.into_inner().expect("an in-memory write")).into_owned()
+}
+
+/// One CSV field, quoted as RFC 4180 says when it holds a comma, a quote or a line end.
+pub fn csv_field(text: &str) -> String {
+    if text.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", text.replace('"', "\"\""))
+    } else {
+        text.to_string()
+    }
+}
+
+/// The unit of a power spectral density of a signal in `unit` (`(m/s^2)^2/Hz`), or of
+/// a power spectrum when `density` is false.
+pub fn psd_unit(unit: &str, density: bool) -> String {
+    let squared = if unit.contains('/') || unit.contains(' ') { format!("({unit})^2") } else { format!("{unit}^2") };
+    if density {
+        format!("{squared}/Hz")
+    } else {
+        squared
+    }
+}
+
+/// The unit of a ratio of a signal in `num` to one in `den`: dimensionless when they
+/// agree.
+pub fn ratio_unit(num: &str, den: &str) -> String {
+    if num == den {
+        DIMENSIONLESS.to_string()
+    } else if den.contains('/') || den.contains(' ') {
+        format!("{num}/({den})")
+    } else {
+        format!("{num}/{den}")
+    }
+}
+
+/// The time series as CSV: `t [s]`, then every channel with its unit (`seat.a
+/// [m/s^2]`, see [`csv_header`]); the numbers are shortest round-trip floats.
 pub fn timeseries_csv(out: &Output) -> String {
     let w = out.names.len();
     let mut s = String::with_capacity(out.data.len() * 24);
-    let mut header = csv::WriterBuilder::new().terminator(csv::Terminator::Any(b'\n')).from_writer(vec![]);
-    header.write_record(std::iter::once("t").chain(out.names.iter().map(String::as_str))).expect("an in-memory write");
-    s.push_str(&String::from_utf8_lossy(&header.into_inner().expect("an in-memory write")));
+    let units = out.units.iter().copied().chain(std::iter::repeat(""));
+    s.push_str(&csv_header(std::iter::once(("t", "s")).chain(out.names.iter().map(String::as_str).zip(units))));
     // ryu: shortest round-trip formatting, several times faster than `{}` for floats.
     let mut buf = ryu::Buffer::new();
     for k in 0..out.n_samples() {
@@ -64,16 +118,20 @@ mod tests {
     fn names_with_commas_and_quotes_round_trip() {
         let out = Output {
             names: vec!["seat, left.a".into(), "say \"hi\".x".into()],
-            data: vec![1.5, -2.0, 0.25, 3.0],
+            units: vec!["m/s^2", "m"],
+            data: vec![1.5, -2.0, 0.25, 3.0, 1.0, 1.0, 2.0, 2.0],
             fs: 4.0,
             stats: Default::default(),
             method: seatdyn_solve::Method::Dopri5,
         };
         let text = timeseries_csv(&out);
-        assert!(text.starts_with("t,\"seat, left.a\",\"say \"\"hi\"\".x\"\n"), "{text}");
+        assert!(text.starts_with("t [s],\"seat, left.a [m/s^2]\",\"say \"\"hi\"\".x [m]\"\n"), "{text}");
         let p = std::env::temp_dir().join(format!("seatdyn-ts-{}.csv", std::process::id()));
         std::fs::write(&p, &text).unwrap();
         let cols = load_raw(&p, &["t", "seat, left.a", "say \"hi\".x"]).unwrap();
-        assert_eq!(cols, vec![vec![0.0, 0.25], vec![1.5, 0.25], vec![-2.0, 3.0]]);
+        assert_eq!(cols, vec![vec![0.0, 0.25, 0.5, 0.75], vec![1.5, 0.25, 1.0, 2.0], vec![-2.0, 3.0, 1.0, 2.0]]);
+        let t = seatdyn_model::records::load_columns_at(&p, 4.0, &["seat, left.a", "say \"hi\".x"]);
+        let t = t.unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(t.units, vec![Some("m/s^2".to_string()), Some("m".to_string())]);
     }
 }

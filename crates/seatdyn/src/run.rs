@@ -66,12 +66,14 @@ pub fn simulate(model: &Model, opts: &RunOptions, progress: &mut dyn FnMut(f64, 
 
     let mut channels = serde_json::Map::new();
     let mut lines = vec![];
-    for name in &output.names {
+    for (name, unit) in output.names.iter().zip(&output.units) {
         let x = output.channel(name).unwrap_or_default();
         let (rms, peak, crest) = channel_stats(&x);
         finite_channel(name, &x, rms, output.fs)?;
-        channels.insert(name.clone(), serde_json::json!({ "rms": rms, "peak": peak, "crest_factor": crest }));
-        lines.push(format!("{name:<28} rms {rms:12.5e}  peak {peak:12.5e}  crest {crest:6.2}"));
+        // r.m.s. and peak in the channel's unit; the crest factor is a ratio.
+        channels
+            .insert(name.clone(), serde_json::json!({ "unit": unit, "rms": rms, "peak": peak, "crest_factor": crest }));
+        lines.push(format!("{name:<28} rms {rms:12.5e}  peak {peak:12.5e} {unit:<6} crest {crest:6.2}"));
     }
     let mut comfort = serde_json::Map::new();
     let wk = Weighting::Wk;

@@ -70,6 +70,7 @@ pub fn axis_factor(k: f64) -> Result<f64, Failure> {
 /// JSON of one channel's figures.
 pub fn figures_json(w: Weighting, g: &Figures) -> serde_json::Value {
     serde_json::json!({
+        "units": { "aw": "m/s^2", "peak": "m/s^2", "vdv": "m/s^1.75", "msdv": "m/s^1.5", "mtvv": "m/s^2" },
         "weighting": w.name(),
         "aw": g.aw,
         "peak": g.peak,

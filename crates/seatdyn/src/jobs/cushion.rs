@@ -3,6 +3,7 @@
 //! ISO 3386-1 figures).
 
 use super::{bad, failed, Failure, Findings};
+use crate::output::csv_header;
 use crate::report::{emit, html_page, Figure, Line};
 use crate::result_set::ResultSet;
 use seatdyn_model::cushion::{
@@ -241,13 +242,13 @@ pub fn cushion(a: CushionArgs) -> Result<Findings, Failure> {
         let tangent = (cl.f[j] - cl.f[j - 1]) / (cl.x[j] - cl.x[j - 1]);
         let _ = writeln!(text, "  tangent stiffness of the central line at the mean deflection: {tangent:.0} N/m");
         // The loop translated to the origin, and to the actual deflection (study 1, Fig. 5).
-        let mut origin = String::from("deflection_m,force_n\n");
+        let mut origin = csv_header([("deflection", "m"), ("force", "N")]);
         for (xi, fi) in x.iter().zip(&f) {
             let _ = writeln!(origin, "{:e},{:e}", xi - d.mean_deflection, fi - d.mean_force);
         }
         extra_files.push(("loop_origin.csv".into(), origin.into_bytes()));
         if let Some(sd) = a.static_deflection.or(static_d) {
-            let mut actual = String::from("deflection_m,force_n\n");
+            let mut actual = csv_header([("deflection", "m"), ("force", "N")]);
             for (xi, fi) in x.iter().zip(&f) {
                 let _ = writeln!(actual, "{:e},{fi:e}", xi - d.mean_deflection + sd);
             }
@@ -317,11 +318,9 @@ pub fn cushion(a: CushionArgs) -> Result<Findings, Failure> {
             png("residuals.png").as_deref(),
         )?);
     }
-    let mut csv = String::from("deflection_m,central_n,loading_n,unloading_n");
-    for (l, _) in &fit_curves {
-        let _ = write!(csv, ",{}", l.replace(',', ";"));
-    }
-    csv.push('\n');
+    let mut columns = vec![("deflection", "m"), ("central", "N"), ("loading", "N"), ("unloading", "N")];
+    columns.extend(fit_curves.iter().map(|(l, _)| (l.as_str(), "N")));
+    let mut csv = csv_header(columns);
     for i in 0..cl.x.len() {
         let _ = write!(csv, "{:e},{:e},{:e},{:e}", cl.x[i], cl.f[i], cl.loading[i], cl.unloading[i]);
         for (_, y) in &fit_curves {

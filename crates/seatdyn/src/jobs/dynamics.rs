@@ -2,6 +2,7 @@
 //! dynamics of a model forced periodically, each writing CSV, JSON and plots.
 
 use super::{bad, failed, load, Failure};
+use crate::output::csv_header;
 use crate::progress::Stage;
 use crate::report::{emit, html_page, Figure, Line};
 use crate::result_set::ResultSet;
@@ -307,11 +308,8 @@ pub fn lyapunov(a: LyapunovArgs) -> Result<String, Failure> {
     let set = begin(c)?;
     let Exponents { period, result: r, json } = exponents(&model, &c.forcing, a.exponents, a.periods)?;
     let count = r.exponents.len();
-    let mut csv = String::from("t_averaged");
-    for i in 0..count {
-        let _ = write!(csv, ",lambda{}", i + 1);
-    }
-    csv.push('\n');
+    let lambdas: Vec<String> = (1..=count).map(|i| format!("lambda{i}")).collect();
+    let mut csv = csv_header(std::iter::once(("t_averaged", "s")).chain(lambdas.iter().map(|l| (l.as_str(), "1/s"))));
     for (t, l) in &r.history {
         let _ = write!(csv, "{t:e}");
         for v in l {
@@ -549,7 +547,8 @@ pub fn poincare(a: PoincareArgs) -> Result<String, Failure> {
     let set = begin(c)?;
     let r = section(&model, &c.forcing, &a.channel, a.points, a.phase, a.lyapunov)?;
     let (d, period) = (&r.diagnosis, r.period);
-    let mut csv = format!("period,{}\n", r.states.join(","));
+    let units = r.states.iter().map(|n| model.channel_unit(n).unwrap_or_default());
+    let mut csv = csv_header(std::iter::once(("period", "")).chain(r.states.iter().map(String::as_str).zip(units)));
     for (j, p) in d.sections.iter().enumerate() {
         let _ = writeln!(csv, "{j},{}", p.iter().map(|v| format!("{v:e}")).collect::<Vec<_>>().join(","));
     }
@@ -702,7 +701,10 @@ pub fn bifurcation(a: BifurcationArgs) -> Result<String, Failure> {
     let params: Vec<f64> = (0..=a.steps).map(|i| a.from + (a.to - a.from) * i as f64 / a.steps as f64).collect();
     let r = orbits(&model, &c.forcing, &a.param, &params, &a.channel, &a.start, a.samples, a.lyapunov)?;
     let ix = r.index;
-    let mut csv = String::from("parameter,forward,value\n");
+    // The parameter in the SI unit of its field; the value in the channel's unit.
+    let value_unit =
+        model.channel_unit(&a.channel).or_else(|| model.channel_unit(&format!("{}.x", a.channel))).unwrap_or_default();
+    let mut csv = csv_header([("parameter", "SI"), ("forward", ""), ("value", value_unit)]);
     let (mut px, mut py) = (vec![], vec![]);
     for o in &r.orbit {
         for s in &o.section {

@@ -3,6 +3,7 @@
 
 use super::{bad, load, Failure};
 use crate::linear::{self, equilibrium_state, node};
+use crate::output::{csv_field, csv_header, ratio_unit, DIMENSIONLESS};
 use crate::report::{emit, html_page, unwrap_degrees, Figure, Line};
 use crate::result_set::ResultSet;
 use seatdyn_model::linear::{Linear, Mode};
@@ -146,8 +147,12 @@ fn simulated(a: &FrfArgs, model: &Model, freqs: &[f64]) -> Result<String, Failur
         o => return Err(bad(format!("--method `{o}`: expected exact, sine or random"))),
     }
     let third = if a.method == "sine" { "thd" } else { "coherence" };
-    let mut csv = format!("curve,f,modulus,phase_deg,{third}\n");
+    let unit = |c: &str| model.channel_unit(c).unwrap_or_default();
+    let h_unit = ratio_unit(unit(&output_ch), unit(&input_ch));
+    let mut csv =
+        csv_header([("curve", ""), ("f", "Hz"), ("modulus", &*h_unit), ("phase", "deg"), (third, DIMENSIONLESS)]);
     for (label, f, h, extra) in &curves {
+        let label = csv_field(label);
         for i in 0..f.len() {
             let _ = writeln!(csv, "{label},{:e},{:e},{:e},{:e}", f[i], h[i].norm(), h[i].arg().to_degrees(), extra[i]);
         }
@@ -255,11 +260,11 @@ pub fn frf(a: FrfArgs) -> Result<String, Failure> {
     )?;
     let modulus: Vec<f64> = h.iter().map(|c| c.norm()).collect();
     let phase: Vec<f64> = h.iter().map(|c| c.arg().to_degrees()).collect();
-    let mut csv = String::from("f,modulus,phase_deg,re,im\n");
+    let unit = linear::kind_unit(kind);
+    let mut csv = csv_header([("f", "Hz"), ("modulus", unit), ("phase", "deg"), ("re", unit), ("im", unit)]);
     for i in 0..freqs.len() {
         let _ = writeln!(csv, "{:e},{:e},{:e},{:e},{:e}", freqs[i], modulus[i], phase[i], h[i].re, h[i].im);
     }
-    let unit = linear::kind_unit(kind);
     let label = format!("{} ({}) / {}", a.output.as_deref().unwrap_or("driving force"), a.kind, a.input);
     let title = format!("{} — {label}", model.name);
     let y_label = format!("modulus ({unit})");

@@ -2,6 +2,7 @@
 //! (a `timeseries.csv` of seatdyn or any measured record with a uniform time column).
 
 use super::{bad, failed, Failure};
+use crate::output::{csv_header, psd_unit, ratio_unit, DIMENSIONLESS};
 use crate::report::{emit, html_page, unwrap_degrees, Figure, Line};
 use crate::result_set::ResultSet;
 use nalgebra::Complex;
@@ -181,11 +182,13 @@ pub fn spectrum(a: SpectrumArgs) -> Result<String, Failure> {
         spectra.push(s);
     }
     let f = &spectra[0].f;
-    let mut csv = String::from("f");
-    for n in &names {
-        let _ = write!(csv, ",{n}");
-    }
-    csv.push('\n');
+    // Each PSD in the square of its channel's unit (from the record's header or units
+    // row; `unit` where the record gives none).
+    let density = cfg.scaling == Scaling::Density;
+    let psd_units: Vec<String> =
+        table.units.iter().map(|u| psd_unit(u.as_deref().unwrap_or("unit"), density)).collect();
+    let mut csv =
+        csv_header(std::iter::once(("f", "Hz")).chain(names.iter().copied().zip(psd_units.iter().map(String::as_str))));
     for (i, fi) in f.iter().enumerate() {
         let _ = write!(csv, "{fi:e}");
         for s in &spectra {
@@ -222,12 +225,14 @@ pub fn spectrum(a: SpectrumArgs) -> Result<String, Failure> {
         f[1] - f[0]
     );
     let mut channels = serde_json::Map::new();
-    for (n, s) in names.iter().zip(&spectra) {
-        if cfg.scaling == Scaling::Density {
+    for ((n, s), (unit, psd)) in names.iter().zip(&spectra).zip(table.units.iter().zip(&psd_units)) {
+        let mut ch = serde_json::json!({ "unit": unit, "psd_unit": psd });
+        if density {
             let rms = (s.p.iter().sum::<f64>() * (f[1] - f[0])).sqrt();
-            let _ = writeln!(text, "{n}: r.m.s. from the PSD {rms:.6e}");
-            channels.insert(n.to_string(), serde_json::json!({ "rms_from_psd": rms }));
+            let _ = writeln!(text, "{n}: r.m.s. from the PSD {rms:.6e} {}", unit.as_deref().unwrap_or_default());
+            ch["rms_from_psd"] = rms.into();
         }
+        channels.insert(n.to_string(), ch);
     }
     set.write("spectrum.csv", csv.as_bytes())?;
     set.write("spectrum.svg", svg.as_bytes())?;
@@ -284,7 +289,19 @@ pub fn transmissibility(a: TransmissibilityArgs) -> Result<String, Failure> {
     let coh = r.coherence();
     let modulus: Vec<f64> = h.iter().map(|c| c.norm()).collect();
     let phase: Vec<f64> = h.iter().map(|c| c.arg().to_degrees()).collect();
-    let mut csv = String::from("f,modulus,phase_deg,re,im,coherence\n");
+    // In the ratio of the channels' units where the record gives both.
+    let h_unit = match (&table.units[1], &table.units[0]) {
+        (Some(o), Some(i)) => ratio_unit(o, i),
+        _ => String::new(),
+    };
+    let mut csv = csv_header([
+        ("f", "Hz"),
+        ("modulus", &*h_unit),
+        ("phase", "deg"),
+        ("re", &h_unit),
+        ("im", &h_unit),
+        ("coherence", DIMENSIONLESS),
+    ]);
     for i in 0..r.f.len() {
         let _ = writeln!(csv, "{:e},{:e},{:e},{:e},{:e},{:e}", r.f[i], modulus[i], phase[i], h[i].re, h[i].im, coh[i]);
     }
@@ -339,7 +356,7 @@ pub fn transmissibility(a: TransmissibilityArgs) -> Result<String, Failure> {
     );
     let mut figures = serde_json::json!({
         "estimator": est, "fs": cfg.fs, "segments": r.segments, "resolution_hz": r.f[1] - r.f[0],
-        "min_coherence": a.min_coherence,
+        "min_coherence": a.min_coherence, "modulus_unit": if h_unit.is_empty() { None } else { Some(&h_unit) },
     });
     match peak {
         Some(i) => {

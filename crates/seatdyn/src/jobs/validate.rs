@@ -13,6 +13,7 @@
 
 use super::records::{apply_fixed, band, overlay, read_records, simulate, Sources, Tables};
 use super::{apply_params, bad, failed, read_source, Failure, Findings};
+use crate::output::{csv_header, psd_unit};
 use crate::report::{emit, html_page, Figure, Line};
 use crate::result_set::ResultSet;
 use seatdyn_model::units::Dim;
@@ -158,11 +159,13 @@ pub fn validate(a: ValidateArgs) -> Result<Findings, Failure> {
             "rms_simulated": d.rms.0, "rms_measured": d.rms.1, "rms_relative_difference": rel_rms,
             "peak_simulated": d.peak.0, "peak_measured": d.peak.1, "peak_relative_difference": rel_peak,
         }));
-        let mut tcsv = String::from("t,measured,simulated,deviation\n");
+        let unit = model.channel_unit(&r.output).unwrap_or_default();
+        let mut tcsv = csv_header([("t", "s"), ("measured", unit), ("simulated", unit), ("deviation", unit)]);
         for k in 0..n {
             let _ = writeln!(tcsv, "{:e},{:e},{:e},{:e}", d.t[k], meas[k], y[k], d.time[k]);
         }
-        let mut fcsv = String::from("f,psd_measured,psd_simulated,deviation\n");
+        let psd = psd_unit(unit, true);
+        let mut fcsv = csv_header([("f", "Hz"), ("psd_measured", &*psd), ("psd_simulated", &psd), ("deviation", &psd)]);
         for k in 0..d.f.len() {
             let _ = writeln!(fcsv, "{:e},{:e},{:e},{:e}", d.f[k], d.p_meas[k], d.p_sim[k], d.psd[k]);
         }

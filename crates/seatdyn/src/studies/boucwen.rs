@@ -10,6 +10,7 @@ use super::{fitted, need, output_folder, study_model, write_file, StudyModel};
 use crate::jobs::identify::{identify, IdentifyArgs};
 use crate::jobs::Findings;
 use crate::jobs::{bad, failed, read_source, Failure};
+use crate::output::csv_header;
 use crate::report::html_page;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -24,9 +25,9 @@ fn rmse(a: &[f64], b: &[f64]) -> f64 {
     (a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>() / a.len().max(1) as f64).sqrt()
 }
 
-/// `(t, u)` as CSV text.
+/// `(t, u)` as CSV text: the force input (N) against time (s).
 fn input_csv(u: &[f64], fs: f64) -> String {
-    let mut s = String::from("t,u\n");
+    let mut s = csv_header([("t", "s"), ("u", "N")]);
     for (k, v) in u.iter().enumerate() {
         let _ = writeln!(s, "{:e},{v:e}", k as f64 / fs);
     }

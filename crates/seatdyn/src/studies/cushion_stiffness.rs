@@ -7,7 +7,7 @@
 
 use crate::jobs::Findings;
 use crate::jobs::{bad, failed, read_source, Failure};
-use crate::output::write_atomic;
+use crate::output::{csv_header, write_atomic, DIMENSIONLESS};
 use crate::progress::Stage;
 use crate::report::{emit, html_page, Figure, Line};
 use crate::rig::{CushionUnit, HeldRig, SprungIndenter};
@@ -659,12 +659,16 @@ fn write_outputs(
         move |e: std::io::Error| failed(format!("{name}: {e}"))
     };
     // CSV: one row per frequency, modulus/phase/coherence per case.
-    let mut csv = String::from("f_hz");
+    let mut cols = vec![("f".to_string(), "Hz")];
     for r in results {
         let tag = format!("{}N_{}ms2", r.case.preload, r.case.magnitude);
-        write!(csv, ",K_{tag}_n_per_m,phase_{tag}_deg,coherence_{tag}").unwrap();
+        cols.extend([
+            (format!("K_{tag}"), "N/m"),
+            (format!("phase_{tag}"), "deg"),
+            (format!("coherence_{tag}"), DIMENSIONLESS),
+        ]);
     }
-    csv.push('\n');
+    let mut csv = csv_header(cols);
     for i in 0..results[0].f.len() {
         write!(csv, "{}", results[0].f[i]).unwrap();
         for r in results {

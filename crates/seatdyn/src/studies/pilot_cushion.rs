@@ -9,6 +9,7 @@
 use crate::jobs::dynamics::{channel_states, diagnose, diagnosis_figures, dyn_failure, setup};
 use crate::jobs::Findings;
 use crate::jobs::{bad, failed, read_source, Failure};
+use crate::output::csv_header;
 use crate::output::write_atomic;
 use crate::report::{emit, html_page, Figure, Line};
 use nalgebra::Complex;
@@ -319,11 +320,12 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
     let np = map_a.iter().chain(&map_f).filter(|c| c.as_str() != "P1").count();
     let _ = writeln!(s, "  {} of {} map cells leave period 1.", np, map_a.len() + map_f.len());
     let _ = writeln!(s, "\nwall time {:.1} s", started.elapsed().as_secs_f64());
-    let mut csv = String::from("parameter,value\n");
+    // The parameter in the SI unit of its field; the value is the head's displacement.
+    let mut csv = csv_header([(param.as_str(), "SI"), (&format!("{head}.x"), "m")]);
     for (x, y) in px.iter().zip(&py) {
         let _ = writeln!(csv, "{x:e},{y:e}");
     }
-    let mut ecsv = String::from("parameter,largest_exponent,regime\n");
+    let mut ecsv = csv_header([(param.as_str(), "SI"), ("largest_exponent", "1/s"), ("regime", "")]);
     for (p, (e, r)) in params.iter().zip(exps.iter().zip(&regimes)) {
         let _ = writeln!(ecsv, "{p:e},{e:e},{r}");
     }

@@ -19,6 +19,7 @@ use crate::jobs::identify::{identify, IdentifyArgs};
 use crate::jobs::records::simulate;
 use crate::jobs::{bad, read_source, Failure};
 use crate::objective::{Metric, TransmissibilityMisfit};
+use crate::output::{csv_header, DIMENSIONLESS};
 use crate::report::{emit, Figure, Line};
 use seatdyn_model::doc::Reader;
 use seatdyn_model::simulate::{prepare, RunOptions};
@@ -399,7 +400,13 @@ pub fn run(
         100.0 * (10f64.powf(worst.0) - 1.0),
         100.0 * (10f64.powf(worst.1) - 1.0)
     );
-    let mut csv = String::from("magnitude,f,measured_modulus,nonlinear_modulus,linear_modulus\n");
+    let mut csv = csv_header([
+        ("magnitude", "m/s^2"),
+        ("f", "Hz"),
+        ("measured_modulus", DIMENSIONLESS),
+        ("nonlinear_modulus", DIMENSIONLESS),
+        ("linear_modulus", DIMENSIONLESS),
+    ]);
     for ((me, pr), li) in measured.iter().zip(&predicted).zip(&lin_runs) {
         for k in 0..me.f.len() {
             let _ = writeln!(

@@ -8,7 +8,7 @@ use super::cushion_calibration::Rig;
 use super::suspension_calibration::{run as calibrate, Settings as CalibrationSettings, Subject};
 use crate::jobs::Findings;
 use crate::jobs::{bad, failed, read_source, Failure};
-use crate::output::write_atomic;
+use crate::output::{csv_header, write_atomic, DIMENSIONLESS};
 use crate::report::{emit, html_page, Figure, Line};
 use seatdyn_model::doc::Reader;
 use seatdyn_model::elements::Law;
@@ -47,11 +47,18 @@ fn section(r: &Reader, dir: &Path) -> Result<Section, Failure> {
 
 /// Modulus and phase columns of a set of random-input estimates as CSV.
 fn frf_csv(runs: &[RandomFrf]) -> String {
-    let mut s = String::from("f");
+    // Acceleration over acceleration: dimensionless; each estimate named by the floor
+    // r.m.s. acceleration it was made at.
+    let mut cols = vec![("f".to_string(), "Hz")];
     for r in runs {
-        let _ = write!(s, ",modulus_{m},phase_deg_{m},coherence_{m}", m = r.magnitude);
+        let m = r.magnitude;
+        cols.extend([
+            (format!("modulus_{m}"), DIMENSIONLESS),
+            (format!("phase_{m}"), "deg"),
+            (format!("coherence_{m}"), DIMENSIONLESS),
+        ]);
     }
-    s.push('\n');
+    let mut s = csv_header(cols);
     for i in 0..runs[0].f.len() {
         let _ = write!(s, "{:e}", runs[0].f[i]);
         for r in runs {
@@ -376,14 +383,20 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
     };
     write("seat_transmissibility.csv", frf_csv(&seat_runs).as_bytes())?;
     write("suspension_transmissibility.csv", frf_csv(&susp_runs).as_bytes())?;
-    let mut lc = String::from("magnitude,deflection_mm,force_n\n");
+    let mut lc = csv_header([("magnitude", "m/s^2"), ("deflection", "mm"), ("force", "N")]);
     for l in &loops {
         for (x, f) in l.x_mm.iter().zip(&l.f_n) {
             let _ = writeln!(lc, "{},{x:e},{f:e}", l.magnitude);
         }
     }
     write("cushion_loops.csv", lc.as_bytes())?;
-    let mut sc = String::from("f,stepped_sine_modulus,stepped_sine_phase_deg,thd,settled\n");
+    let mut sc = csv_header([
+        ("f", "Hz"),
+        ("stepped_sine_modulus", DIMENSIONLESS),
+        ("stepped_sine_phase", "deg"),
+        ("thd", DIMENSIONLESS),
+        ("settled", ""),
+    ]);
     for p in &sine {
         let _ = writeln!(sc, "{:e},{:e},{:e},{:e},{}", p.f, p.gain.norm(), p.gain.arg().to_degrees(), p.thd, p.settled);
     }

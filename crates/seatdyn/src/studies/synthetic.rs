@@ -7,6 +7,7 @@
 use super::write_file;
 use crate::jobs::records::{read_records, simulate, Record, Sources, Tables};
 use crate::jobs::{failed, read_source, Failure};
+use crate::output::csv_header;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
@@ -60,7 +61,8 @@ pub fn noisy_records(
 ) -> Result<(), Failure> {
     let mut gen = format!("[identify]\nmodel = {:?}\n", ch.model_path.display().to_string());
     for case in cases {
-        let mut csv = format!("t,{}\n", ch.input);
+        let unit = |c: &str| model.channel_unit(c).unwrap_or_default();
+        let mut csv = csv_header([("t", "s"), (ch.input, unit(ch.input))]);
         for (i, v) in case.input.iter().enumerate() {
             let _ = writeln!(csv, "{:e},{v:e}", i as f64 / ch.fs);
         }
@@ -84,7 +86,8 @@ pub fn noisy_records(
             }
             Noise::Absolute(rms) => rms,
         };
-        let mut csv = format!("t,{},{}\n", ch.input, ch.output);
+        let unit = |c: &str| model.channel_unit(c).unwrap_or_default();
+        let mut csv = csv_header([("t", "s"), (ch.input, unit(ch.input)), (ch.output, unit(ch.output))]);
         for (i, (u, v)) in case.input.iter().zip(&y).enumerate() {
             let e: f64 = StandardNormal.sample(&mut rng);
             let _ = writeln!(csv, "{:e},{u:e},{:e}", i as f64 / ch.fs, v + scale * e);
