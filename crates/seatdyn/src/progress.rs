@@ -134,6 +134,57 @@ impl Drop for Stage {
     }
 }
 
+/// A system whose integration reports its progress to a [`Stage`] counting forcing
+/// periods: `base` periods done before this integration began, plus the simulated time
+/// over `period`. Everything else is the wrapped system's (the integrators see the same
+/// equations, events and switches).
+pub struct Clocked<'a, S> {
+    pub sys: &'a mut S,
+    stage: &'a Stage,
+    base: u64,
+    period: f64,
+    /// The last whole period reported (rhs is evaluated many times per step).
+    reported: std::cell::Cell<u64>,
+}
+
+impl<'a, S> Clocked<'a, S> {
+    pub fn new(sys: &'a mut S, stage: &'a Stage, base: u64, period: f64) -> Self {
+        Clocked { sys, stage, base, period, reported: std::cell::Cell::new(base) }
+    }
+}
+
+impl<S: seatdyn_solve::OdeSystem> seatdyn_solve::OdeSystem for Clocked<'_, S> {
+    fn dim(&self) -> usize {
+        self.sys.dim()
+    }
+    fn rhs(&self, t: f64, y: &[f64], dydt: &mut [f64]) {
+        let done = self.base + (t / self.period).max(0.0) as u64;
+        if done > self.reported.get() {
+            self.reported.set(done);
+            self.stage.set(done, &format!("t = {t:.1} s"));
+        }
+        self.sys.rhs(t, y, dydt)
+    }
+    fn jacobian(&self, t: f64, y: &[f64], jac: &mut [f64]) {
+        self.sys.jacobian(t, y, jac)
+    }
+    fn n_events(&self) -> usize {
+        self.sys.n_events()
+    }
+    fn events(&self, t: f64, y: &[f64], g: &mut [f64]) {
+        self.sys.events(t, y, g)
+    }
+    fn event_direction(&self, i: usize) -> seatdyn_solve::Direction {
+        self.sys.event_direction(i)
+    }
+}
+
+impl<S: seatdyn_solve::Switching> seatdyn_solve::Switching for Clocked<'_, S> {
+    fn on_event(&mut self, index: usize, t: f64, y: &mut [f64]) {
+        self.sys.on_event(index, t, y)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -154,5 +205,55 @@ mod tests {
         assert!(line.starts_with("identify: 5/10 generations, 0 s"), "{line}");
         assert!(line.ends_with("(best 1e-3)"), "{line}");
         assert!(!s.line(10, "").contains("left"));
+    }
+
+    /// A damped oscillator, x'' + 0.2 x' + x = cos t, with an event at x = 0.
+    struct Oscillator;
+    impl seatdyn_solve::OdeSystem for Oscillator {
+        fn dim(&self) -> usize {
+            2
+        }
+        fn rhs(&self, t: f64, y: &[f64], d: &mut [f64]) {
+            d[0] = y[1];
+            d[1] = t.cos() - 0.2 * y[1] - y[0];
+        }
+        fn jacobian(&self, _t: f64, _y: &[f64], j: &mut [f64]) {
+            j.copy_from_slice(&[0.0, 1.0, -1.0, -0.2]);
+        }
+        fn n_events(&self) -> usize {
+            1
+        }
+        fn events(&self, _t: f64, y: &[f64], g: &mut [f64]) {
+            g[0] = y[0];
+        }
+    }
+    impl seatdyn_solve::Switching for Oscillator {}
+
+    /// Reference: the same integration without the wrapper. Reporting progress changes
+    /// nothing the integrator computes: the end state and the step counts are bit for
+    /// bit the same.
+    #[test]
+    fn a_clocked_system_integrates_as_the_system() {
+        use seatdyn_solve::{integrate_switching, Method, Options, Stats, Switching};
+        fn run<S: Switching>(sys: &mut S) -> (Vec<f64>, u64, u64) {
+            let (mut t, mut y, mut h, mut stats) = (0.0, vec![1.0, 0.0], 0.0, Stats::default());
+            let end = 20.0 * std::f64::consts::TAU;
+            integrate_switching(
+                sys,
+                Method::Dopri5,
+                &mut t,
+                &mut y,
+                end,
+                &Options::default(),
+                &mut h,
+                &mut stats,
+                |_, _| {},
+            )
+            .unwrap();
+            (y, stats.steps_accepted, stats.rhs_evals)
+        }
+        let stage = Stage::new("test", 20, "periods");
+        let period = std::f64::consts::TAU;
+        assert_eq!(run(&mut Clocked::new(&mut Oscillator, &stage, 0, period)), run(&mut Oscillator));
     }
 }

@@ -274,7 +274,8 @@ pub fn unwrap_degrees(phase: &[f64]) -> Vec<f64> {
 /// large magnitudes, with enough digits to tell ticks `span` apart (0: a log axis).
 fn tick(v: f64, span: f64) -> String {
     let a = v.abs();
-    if v == 0.0 {
+    // A tick at zero computed as a sum of steps (6.9e-18 on a -0.4..0.4 axis) is zero.
+    if v == 0.0 || (span > 0.0 && a < span * 1e-9) {
         "0".into()
     } else if !(1e-3..1e5).contains(&a) {
         // Digits of the mantissa needed to resolve a tenth of the span.
@@ -316,7 +317,7 @@ pub fn html_page(title: &str, summary: &str, figures: &[String]) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::{envelope, unwrap_degrees};
+    use super::{envelope, tick, unwrap_degrees};
 
     /// Reference: the phase of a pure delay, -360 f tau degrees, is a straight line;
     /// wrapped into (-180, 180] and unwrapped it is that line again.
@@ -334,6 +335,23 @@ mod tests {
 
     /// The envelope keeps every run's extremes (so the global ones), in time order,
     /// within the point budget; a short curve is untouched.
+    /// Reference: the labels a reader expects: zero reads 0 however it was computed,
+    /// a log axis's decades read 0.01, 1, 10 and 1e+05 style past the fixed range, and
+    /// linear ticks keep the digits that tell them apart.
+    #[test]
+    fn tick_labels_read_as_written_by_hand() {
+        assert_eq!(tick(6.9e-18, 0.8), "0");
+        assert_eq!(tick(-1.2e-17, 400.0), "0");
+        assert_eq!(tick(0.01, 0.0), "0.01");
+        assert_eq!(tick(10.0, 0.0), "10");
+        assert_eq!(tick(1.0, 0.0), "1");
+        assert_eq!(tick(0.25, 1.0), "0.25");
+        assert_eq!(tick(-150.0, 250.0), "-150");
+        assert_eq!(tick(2.5e-5, 1e-4), "2.5e-5");
+        // A tiny but real tick on a tiny axis is not zero.
+        assert_eq!(tick(2e-9, 1e-8), "2.0e-9");
+    }
+
     #[test]
     fn envelope_keeps_the_extremes_in_order() {
         let pts: Vec<(f64, f64)> = (0..100_000).map(|k| (k as f64, ((k * 7919) % 1000) as f64 - 500.0)).collect();

@@ -3,7 +3,7 @@
 
 use super::{bad, failed, load, Failure};
 use crate::output::csv_header;
-use crate::progress::Stage;
+use crate::progress::{Clocked, Stage};
 use crate::report::{emit, html_page, Figure, Line};
 use crate::result_set::ResultSet;
 use seatdyn_dynamics::classify::{classify, dominant_frequencies, Regime};
@@ -287,7 +287,9 @@ pub fn exponents(model: &Model, f: &Forcing, count: Option<usize>, periods: usiz
         rtol: int.rtol,
         atol: int.atol,
     };
-    let r = spectrum(&mut sys, 0.0, &y0, &s).map_err(dyn_failure)?;
+    let stage = Stage::new("lyapunov", (f.transient + periods) as u64, "forcing periods");
+    let r = spectrum(&mut Clocked::new(&mut sys, &stage, 0, period), 0.0, &y0, &s).map_err(dyn_failure)?;
+    stage.finish("");
     let json = serde_json::json!({
         "model": model.name,
         "period_s": period,
@@ -382,7 +384,14 @@ pub fn diagnose(
     lyapunov: bool,
     int: &Integration,
 ) -> Result<Diagnosis, Failure> {
-    let sections = stroboscopic(sys, 0.0, y0, period, transient, points, phase, int).map_err(dyn_failure)?.points;
+    // Progress in forcing periods: the transient and the section, the time history over
+    // the sampled periods, and the exponent's average over them.
+    let total = transient + points + (points - 1) + if lyapunov { points } else { 0 };
+    let stage = Stage::new("poincare", total as u64, "forcing periods");
+    let sections =
+        stroboscopic(&mut Clocked::new(sys, &stage, 0, period), 0.0, y0, period, transient, points, phase, int)
+            .map_err(dyn_failure)?
+            .points;
     // Time history over the sampled periods, 64 samples a period, from the first section.
     let spp = 64usize;
     let fs = spp as f64 / period;
@@ -393,7 +402,7 @@ pub fn diagnose(
     let mut k = 0usize;
     let mut buf = vec![0.0; y.len()];
     integrate_switching(
-        sys,
+        &mut Clocked::new(sys, &stage, (transient + points) as u64, period),
         int.method,
         &mut t,
         &mut y,
@@ -425,10 +434,16 @@ pub fn diagnose(
             atol: int.atol,
             ..LyapunovSettings::default()
         };
-        Some(spectrum(sys, 0.0, &sections[0], &s).map_err(dyn_failure)?.exponents[0])
+        let base = (transient + 2 * points - 1) as u64;
+        Some(
+            spectrum(&mut Clocked::new(sys, &stage, base, period), 0.0, &sections[0], &s)
+                .map_err(dyn_failure)?
+                .exponents[0],
+        )
     } else {
         None
     };
+    stage.finish("");
     let regime = classify(&sec_x, 16, section_tolerance(amplitude, int.rtol), exponent, 1e-3 / period);
     let peaks = dominant_frequencies(&x, fs, 5);
     Ok(Diagnosis { sections, x, v, fs, sec_x, sec_v, regime, exponent, peaks })

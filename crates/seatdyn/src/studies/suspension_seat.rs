@@ -9,6 +9,7 @@ use super::suspension_calibration::{run as calibrate, Settings as CalibrationSet
 use crate::jobs::Findings;
 use crate::jobs::{bad, failed, read_source, Failure};
 use crate::output::{csv_header, write_atomic, DIMENSIONLESS};
+use crate::progress::Stage;
 use crate::report::{emit, html_page, Figure, Line};
 use seatdyn_model::doc::Reader;
 use seatdyn_model::elements::Law;
@@ -200,27 +201,42 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
 
     // The four parts run in parallel (and the magnitudes inside each).
     let d600 = preload_deflection(&rig, preload)?;
+    let stage = Stage::new("suspension-seat", 4, "parts");
+    let done = std::sync::atomic::AtomicU64::new(0);
+    let finished = |what: &str| stage.set(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1, what);
     let ((seat_runs, susp_runs), (loops, (sine, lin_exact))) = rayon::join(
         || {
             rayon::join(
-                || random_frf(&seat.model, &seat.magnitude, &magnitudes, &seat.input, &seat.output, &cfg),
-                || random_frf(&susp.model, &susp.magnitude, &magnitudes, &susp.input, &susp.output, &cfg),
+                || {
+                    let r = random_frf(&seat.model, &seat.magnitude, &magnitudes, &seat.input, &seat.output, &cfg);
+                    finished("seat transmissibility");
+                    r
+                },
+                || {
+                    let r = random_frf(&susp.model, &susp.magnitude, &magnitudes, &susp.input, &susp.output, &cfg);
+                    finished("suspension transmissibility");
+                    r
+                },
             )
         },
         || {
             rayon::join(
                 || -> Result<Vec<Loop>, Failure> {
-                    magnitudes.iter().map(|&m| cushion_loop(&rig, &hold, &drive, d600, loop_freq, m)).collect()
+                    let r = magnitudes.iter().map(|&m| cushion_loop(&rig, &hold, &drive, d600, loop_freq, m)).collect();
+                    finished("cushion loops");
+                    r
                 },
                 || {
                     let sine =
                         stepped_sine(&linear, &lin_exc, 1.0, &lin_in, &lin_out, &sine_f, &SineSettings::default());
                     let exact = exact_transmissibility(&linear, &lin_in, &lin_out);
+                    finished("linear stepped sine");
                     (sine, exact)
                 },
             )
         },
     );
+    stage.finish("");
     let (seat_runs, susp_runs, loops, sine, lin_exact) = (seat_runs?, susp_runs?, loops?, sine?, lin_exact?);
     let seat_exact = exact_transmissibility(&seat.model, &seat.input, &seat.output)?;
 
