@@ -401,6 +401,38 @@ fn frf_command_writes_the_exact_response() {
     }
     let out = exe().arg("modes").arg(&m).output().unwrap();
     assert!(out.status.success() && String::from_utf8_lossy(&out.stdout).contains("damping ratio"));
+    // The random-input estimate of the same model: its peak, sought where the estimate
+    // is coherent (outside the excitation's band H1 is noise), lies at the exact FRF's
+    // peak to within the 0.25 Hz resolution and has its height to within 5 %.
+    let out = exe()
+        .arg("frf")
+        .arg(&m)
+        .args(["--input", "base", "--output", "mass", "--method", "random", "--out"])
+        .arg(dir.join("r"))
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let exact = read_json(dir.join("t/summary.json"));
+    let random = read_json(dir.join("r/summary.json"));
+    let (fe, he) = (exact["peak_frequency_hz"].as_f64().unwrap(), exact["peak_modulus"].as_f64().unwrap());
+    let (fr, hr) = (
+        random["curves"][0]["peak_frequency_hz"].as_f64().unwrap(),
+        random["curves"][0]["peak_modulus"].as_f64().unwrap(),
+    );
+    assert!((fr - fe).abs() <= 0.25 && (hr / he - 1.0).abs() < 0.05, "random {fr} Hz {hr}, exact {fe} Hz {he}");
+    // The nonlinear seat driven over 0.5-25 Hz: above the band the floor carries no
+    // power and H1 reaches hundreds; the peak reported is the seat's, inside the band.
+    let out = exe()
+        .arg("frf")
+        .arg(repo().join("models/suspension-seat.toml"))
+        .args(["--input", "base", "--output", "x2", "--method", "random", "--out"])
+        .arg(dir.join("n"))
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let peak = &read_json(dir.join("n/summary.json"))["curves"][0];
+    let (f, h) = (peak["peak_frequency_hz"].as_f64().unwrap(), peak["peak_modulus"].as_f64().unwrap());
+    assert!(f < 25.0 && h < 5.0, "peak {h} at {f} Hz");
 }
 
 /// `seatdyn comfort` on a sinusoidal record: a_w = |Wk(f)| A / sqrt 2 with the exact

@@ -176,10 +176,22 @@ fn simulated(a: &FrfArgs, model: &Model, freqs: &[f64]) -> Result<String, Failur
     let svg = emit(&fig, png.as_deref())?;
     let mut text = format!("{title}\n");
     let mut peaks = vec![];
-    for (label, f, h, _) in &curves {
-        if let Some(i) = (0..f.len()).max_by(|&i, &j| h[i].norm().total_cmp(&h[j].norm())) {
-            let _ = writeln!(text, "{label}: peak modulus {:.4} at {:.3} Hz", h[i].norm(), f[i]);
-            peaks.push(serde_json::json!({ "curve": label, "peak_modulus": h[i].norm(), "peak_frequency_hz": f[i] }));
+    // A random-input estimate is trusted where the output follows the input: its peak
+    // is sought among the bins of coherence >= 0.5 (as `transmissibility` does), not
+    // where the excitation has no power and H1 is noise over nothing.
+    let random = a.method == "random";
+    for (label, f, h, extra) in &curves {
+        let trusted = |i: &usize| !random || extra[*i] >= RANDOM_MIN_COHERENCE;
+        match (0..f.len()).filter(trusted).max_by(|&i, &j| h[i].norm().total_cmp(&h[j].norm())) {
+            Some(i) => {
+                let _ = writeln!(text, "{label}: peak modulus {:.4} at {:.3} Hz", h[i].norm(), f[i]);
+                peaks.push(
+                    serde_json::json!({ "curve": label, "peak_modulus": h[i].norm(), "peak_frequency_hz": f[i] }),
+                );
+            }
+            None => {
+                let _ = writeln!(text, "{label}: no bin reaches coherence {RANDOM_MIN_COHERENCE}");
+            }
         }
     }
     for (name, bytes) in [
@@ -193,6 +205,9 @@ fn simulated(a: &FrfArgs, model: &Model, freqs: &[f64]) -> Result<String, Failur
     set.publish()?;
     Ok(text)
 }
+
+/// The coherence a random-input estimate's bin needs to count for its peak.
+const RANDOM_MIN_COHERENCE: f64 = 0.5;
 
 /// Formats the modes as a table.
 pub fn modes_table(model: &Model, modes: &[Mode]) -> String {
