@@ -75,6 +75,10 @@ pub enum ExcitationSource {
         interpolation: Interpolation,
         scale: f64,
     },
+    /// A value set from outside at each communication step (an FMU input, a
+    /// [`crate::simulate`] stepper's input); 0 when nothing sets it, or a record given
+    /// with `--input NAME=FILE` (column NAME against `t`).
+    Input,
 }
 
 #[derive(Debug, Clone)]
@@ -527,6 +531,7 @@ impl Model {
                     }
                 }
                 ExcitationSource::Record { scale, .. } => out.push((format!("{}.scale", x.name), scale)),
+                ExcitationSource::Input => {}
             }
         }
         out
@@ -1131,11 +1136,15 @@ fn parse_excitation(
             finish(t, &["file", "column", "time_column", "interpolation", "scale"])?;
             ExcitationSource::Record { file, column, time_column, interpolation, scale }
         }
+        "input" => {
+            finish(t, &[])?;
+            ExcitationSource::Input
+        }
         other => {
             return Err(t.err(
                 "signal",
                 format!(
-                    "unknown signal `{other}` (constant, triangle, harmonic, sweep, multisine, random, iso7096, iso8608, record)"
+                    "unknown signal `{other}` (constant, triangle, harmonic, sweep, multisine, random, iso7096, iso8608, record, input)"
                 ),
             ))
         }

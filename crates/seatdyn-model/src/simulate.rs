@@ -8,11 +8,12 @@ use crate::model::{Excitation, ExcitationSource, Model, MAX_RTOL, MIN_RTOL};
 use crate::records::{load_column, Record};
 use crate::system::System;
 use seatdyn_signal::excitation::TrackOptions;
+use seatdyn_signal::interp::Interpolation;
 use seatdyn_signal::limits::check_memory;
 use seatdyn_signal::{Quantity, Signal, Track};
 use seatdyn_solve::{integrate_switching, Method, OdeSystem, Options, Stats};
 use std::collections::BTreeMap;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// The step budget of a run without `[solver] max_steps`: this many attempted steps
 /// plus [`STEPS_PER_SAMPLE`] per output sample. The bundled models take 1 to 3 steps a
@@ -227,6 +228,43 @@ pub fn excitation_track(model: &Model, name: &str, opts: &RunOptions) -> Result<
     Ok(build_track(model, ex, opts)?.0)
 }
 
+/// The record driving excitation `ex` (from `opts`, or the model's `file`): column
+/// `column` against `time_column`, times `scale`, as a signal with its duration, s.
+#[allow(clippy::too_many_arguments)]
+fn recorded(
+    model: &Model,
+    ex: &Excitation,
+    opts: &RunOptions,
+    f: Option<&Path>,
+    column: &str,
+    time_column: &str,
+    interpolation: Interpolation,
+    scale: f64,
+) -> Result<(Signal, Option<f64>), ModelError> {
+    let file = &model.file;
+    let loaded;
+    let rec = match opts.records.get(&ex.name) {
+        Some(r) => r,
+        None => {
+            let path = match (opts.inputs.get(&ex.name), f) {
+                (Some(p), _) => p.clone(),
+                (None, Some(f)) => model.dir.join(f),
+                (None, None) => {
+                    return Err(ModelError::new(file, None, Some(&format!("excitations.{}", ex.name)), format!(
+                        "this excitation reads a record: give its file with `--input {}=FILE` (a CSV with columns `{time_column},{column}`)",
+                        ex.name
+                    )))
+                }
+            };
+            loaded = load_column(&path, time_column, column)?;
+            &loaded
+        }
+    };
+    let dur = rec.dt * rec.values.len() as f64;
+    let values = rec.values.iter().map(|v| v * scale).collect();
+    Ok((Signal::Record { t0: rec.t0, dt: rec.dt, values, interpolation }, Some(dur)))
+}
+
 /// An excitation's track and its natural duration (a generated signal's or a
 /// record's), s.
 fn build_track(model: &Model, ex: &Excitation, opts: &RunOptions) -> Result<(Track, Option<f64>), ModelError> {
@@ -243,28 +281,13 @@ fn build_track(model: &Model, ex: &Excitation, opts: &RunOptions) -> Result<(Tra
             (s.clone(), d)
         }
         ExcitationSource::Record { file: f, column, time_column, interpolation, scale } => {
-            let loaded;
-            let rec = match opts.records.get(&ex.name) {
-                Some(r) => r,
-                None => {
-                    let path = match (opts.inputs.get(&ex.name), f) {
-                        (Some(p), _) => p.clone(),
-                        (None, Some(f)) => model.dir.join(f),
-                        (None, None) => {
-                            return Err(ModelError::new(file, None, Some(&format!("excitations.{}", ex.name)), format!(
-                                "this excitation reads a record: give its file with `--input {}=FILE` (a CSV with columns `{time_column},{column}`)",
-                                ex.name
-                            )))
-                        }
-                    };
-                    loaded = load_column(&path, time_column, column)?;
-                    &loaded
-                }
-            };
-            let dur = rec.dt * rec.values.len() as f64;
-            let values = rec.values.iter().map(|v| v * scale).collect();
-            (Signal::Record { t0: rec.t0, dt: rec.dt, values, interpolation: *interpolation }, Some(dur))
+            recorded(model, ex, opts, f.as_deref(), column, time_column, *interpolation, *scale)?
         }
+        // An input is 0 until a stepper sets it, unless a record is given for it.
+        ExcitationSource::Input if !opts.inputs.contains_key(&ex.name) && !opts.records.contains_key(&ex.name) => {
+            (Signal::Constant { value: 0.0 }, None)
+        }
+        ExcitationSource::Input => recorded(model, ex, opts, None, &ex.name, "t", Interpolation::Cubic, 1.0)?,
     };
     let to = TrackOptions { fs: ex.fs, band: ex.band };
     let track: Track = signal

@@ -735,6 +735,18 @@ impl System {
         }
     }
 
+    /// Replaces the prescribed motion of base node `node` (a stepper's input for one
+    /// communication step); false if the node is not a base with a motion.
+    pub fn set_node_motion(&mut self, node: usize, track: Track) -> bool {
+        match self.slots.get(node) {
+            Some(Slot::Base(Some(k))) => {
+                self.motion[*k] = track;
+                true
+            }
+            _ => false,
+        }
+    }
+
     /// True if node `node` has prescribed motion (a base).
     pub fn is_base(&self, node: usize) -> bool {
         matches!(self.slots[node], Slot::Base(_))

@@ -30,6 +30,7 @@ pub mod report;
 pub mod result_set;
 pub mod rig;
 pub mod run;
+pub mod stepper;
 pub mod studies;
 pub mod sweep;
 

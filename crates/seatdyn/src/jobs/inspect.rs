@@ -117,6 +117,7 @@ pub fn check(model_path: PathBuf) -> Result<String, Failure> {
         let signal = match &x.source {
             ExcitationSource::Generated(g) => g.kind(),
             ExcitationSource::Record { .. } => "record",
+            ExcitationSource::Input => "input",
         };
         let q = format!("{:?}", x.quantity).to_lowercase();
         let _ = writeln!(s, "  {:<20} {signal} {q} on {}  {}", x.name, model.nodes[x.node].name, fields(&x.name));

@@ -163,7 +163,7 @@ pub(crate) fn read_records(
             .find(|x| x.name == excitation)
             .and_then(|x| match &x.source {
                 ExcitationSource::Record { interpolation, .. } => Some(*interpolation),
-                ExcitationSource::Generated(_) => None,
+                ExcitationSource::Generated(_) | ExcitationSource::Input => None,
             })
             .unwrap_or(Interpolation::Cubic);
         let signal = Signal::Record { t0: 0.0, dt: tab.dt, values: tab.columns[0].clone(), interpolation };

@@ -1,0 +1,219 @@
+//! A model advanced one communication step at a time, its inputs set from outside:
+//! the engine of an FMU (`fmi2DoStep`) and of a co-simulation master. Every excitation
+//! declared `signal = "input"` is a port. Over a step from `t` the input is
+//! `value + slope (t' - t)` (`slope` 0 unless the importer gives the derivative, as
+//! `fmi2SetRealInputDerivatives` does); a base-motion input is integrated within the
+//! step to the displacement and velocity the base needs, continuing from where the
+//! previous step left it (an acceleration input starts the base at rest at 0).
+//!
+//! The run starts from the static equilibrium with every input at its value when
+//! [`Stepper::new`] returns (0); the internal step is the model's adaptive one,
+//! independent of the communication step. [`Stepper::snapshot`] and
+//! [`Stepper::restore`] roll a step back exactly (a master's step rejection).
+
+use crate::failure::{bad, failed, Failure};
+use seatdyn_model::model::ExcitationSource;
+use seatdyn_model::simulate::{prepare, RunOptions};
+use seatdyn_model::{Model, System};
+use seatdyn_signal::{Quantity, Track};
+use seatdyn_solve::{integrate_switching, Method, Options, Stats};
+
+/// One input of the model: an excitation declared `signal = "input"`.
+#[derive(Debug, Clone)]
+pub struct Port {
+    /// The excitation's name.
+    pub name: String,
+    /// What it sets: a base displacement (m), velocity (m/s) or acceleration (m/s^2),
+    /// or a force on a mass node (N, positive up).
+    pub quantity: Quantity,
+    node: usize,
+    value: f64,
+    slope: f64,
+    /// A base's displacement (m) and velocity (m/s) at the start of the step.
+    x: f64,
+    v: f64,
+}
+
+impl Port {
+    /// The SI unit of the port's value.
+    pub fn unit(&self) -> &'static str {
+        match self.quantity {
+            Quantity::Displacement => "m",
+            Quantity::Velocity => "m/s",
+            Quantity::Acceleration => "m/s^2",
+            Quantity::Force => "N",
+        }
+    }
+
+    /// The value set, in [`Port::unit`].
+    pub fn value(&self) -> f64 {
+        self.value
+    }
+
+    /// The track over a step from `t0`: the displacement of a base (a cubic in the
+    /// time since `t0`) or the force.
+    fn track(&self, t0: f64) -> Track {
+        let (u, s, x, v) = (self.value, self.slope, self.x, self.v);
+        let c = match self.quantity {
+            Quantity::Acceleration => [x, v, 0.5 * u, s / 6.0],
+            Quantity::Velocity => [x, u, 0.5 * s, 0.0],
+            Quantity::Displacement | Quantity::Force => [u, s, 0.0, 0.0],
+        };
+        Track::Piece { t0, c }
+    }
+}
+
+/// Everything a step changes, to roll it back.
+#[derive(Debug, Clone)]
+pub struct Snapshot {
+    t: f64,
+    y: Vec<f64>,
+    h: f64,
+    system: System,
+    ports: Vec<Port>,
+}
+
+/// A model being stepped.
+pub struct Stepper {
+    system: System,
+    y: Vec<f64>,
+    t: f64,
+    /// The integrator's next internal step, s (0: its own first guess).
+    h: f64,
+    method: Method,
+    options: Options,
+    pub stats: Stats,
+    ports: Vec<Port>,
+    names: Vec<String>,
+    units: Vec<&'static str>,
+    scratch: (Vec<f64>, Vec<f64>),
+}
+
+impl Stepper {
+    /// Assembles `model` at its static equilibrium at t = 0 with every input 0.
+    pub fn new(model: &Model) -> Result<Stepper, Failure> {
+        let prep = prepare(model, &RunOptions { duration: Some(1.0), ..RunOptions::default() })?;
+        let ports = model
+            .excitations
+            .iter()
+            .filter(|x| matches!(x.source, ExcitationSource::Input))
+            .map(|x| Port {
+                name: x.name.clone(),
+                quantity: x.quantity,
+                node: x.node,
+                value: 0.0,
+                slope: 0.0,
+                x: 0.0,
+                v: 0.0,
+            })
+            .collect();
+        let system = prep.system;
+        Ok(Stepper {
+            names: system.channel_names(),
+            units: system.channel_units(),
+            y: prep.start,
+            t: 0.0,
+            h: 0.0,
+            method: prep.method,
+            options: prep.options,
+            stats: Stats::default(),
+            ports,
+            system,
+            scratch: (vec![], vec![]),
+        })
+    }
+
+    /// The inputs, in the model file's order.
+    pub fn ports(&self) -> &[Port] {
+        &self.ports
+    }
+
+    /// The output channels (as `timeseries.csv` names them) and their units.
+    pub fn channels(&self) -> (&[String], &[&'static str]) {
+        (&self.names, &self.units)
+    }
+
+    /// The current time, s.
+    pub fn time(&self) -> f64 {
+        self.t
+    }
+
+    /// Sets input `port` (an index into [`Stepper::ports`]) for the next step: its
+    /// value and, when given, its time derivative (else the value is held).
+    pub fn set_input(&mut self, port: usize, value: f64, slope: Option<f64>) -> Result<(), Failure> {
+        let n = self.ports.len();
+        let p = self.ports.get_mut(port).ok_or_else(|| bad(format!("input {port}: the model has {n} inputs")))?;
+        let slope = slope.unwrap_or(0.0);
+        if !value.is_finite() || !slope.is_finite() {
+            return Err(bad(format!("input `{}`: {value} (slope {slope}) is not a finite value", p.name)));
+        }
+        (p.value, p.slope) = (value, slope);
+        Ok(())
+    }
+
+    /// Advances by `h` s with the inputs as set.
+    pub fn step(&mut self, h: f64) -> Result<(), Failure> {
+        // A step too small to move t (below its floating-point resolution) is refused too.
+        let advances = h.is_finite() && h > 0.0 && self.t + h > self.t;
+        if !advances {
+            return Err(bad(format!("a communication step of {h} s at t = {} s: expected a step > 0 s", self.t)));
+        }
+        for p in &self.ports {
+            let track = p.track(self.t);
+            let set = match p.quantity {
+                Quantity::Force => self.system.set_node_force(p.node, track),
+                _ => self.system.set_node_motion(p.node, track),
+            };
+            debug_assert!(set, "a port's node has its excitation");
+        }
+        let t_end = self.t + h;
+        let mut t = self.t;
+        integrate_switching(
+            &mut self.system,
+            self.method,
+            &mut t,
+            &mut self.y,
+            t_end,
+            &self.options,
+            &mut self.h,
+            &mut self.stats,
+            |_, _| {},
+        )
+        .map_err(|e| failed(format!("the step from t = {} s to {t_end} s failed: {e}", self.t)))?;
+        // The bases continue from where the step left them.
+        for p in &mut self.ports {
+            let k = p.track(self.t).eval(t_end);
+            (p.x, p.v) = (k.x, k.v);
+        }
+        self.t = t_end;
+        if let Some(i) = self.y.iter().position(|v| !v.is_finite()) {
+            return Err(failed(format!("the state diverged by t = {t_end} s (state {i} is {})", self.y[i])));
+        }
+        Ok(())
+    }
+
+    /// The output channels at the current time, in [`Stepper::channels`] order.
+    pub fn outputs(&mut self) -> Vec<f64> {
+        let mut out = Vec::with_capacity(self.names.len());
+        let (s1, s2) = &mut self.scratch;
+        self.system.channels(self.t, &self.y, s1, s2, &mut out);
+        out
+    }
+
+    /// What a step changes, to [`Stepper::restore`] later.
+    pub fn snapshot(&self) -> Snapshot {
+        Snapshot { t: self.t, y: self.y.clone(), h: self.h, system: self.system.clone(), ports: self.ports.clone() }
+    }
+
+    /// Returns to a [`Stepper::snapshot`] of this stepper.
+    pub fn restore(&mut self, s: &Snapshot) -> Result<(), Failure> {
+        if s.y.len() != self.y.len() || s.ports.len() != self.ports.len() {
+            return Err(bad("a snapshot of another model"));
+        }
+        (self.t, self.h) = (s.t, s.h);
+        self.y.clone_from(&s.y);
+        self.system = s.system.clone();
+        self.ports.clone_from(&s.ports);
+        Ok(())
+    }
+}
