@@ -10,6 +10,7 @@ mod dynamics;
 mod jobs;
 mod model;
 mod spectral;
+mod stepper;
 mod sweep;
 
 use model::{PyModel, PyRun, PyStateSpace};
@@ -21,6 +22,8 @@ fn _seatdyn(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyModel>()?;
     m.add_class::<PyRun>()?;
     m.add_class::<PyStateSpace>()?;
+    m.add_class::<stepper::PyStepper>()?;
+    m.add_class::<stepper::PySnapshot>()?;
     m.add_function(wrap_pyfunction!(spectral::welch, m)?)?;
     m.add_function(wrap_pyfunction!(spectral::csd, m)?)?;
     m.add_function(wrap_pyfunction!(spectral::coherence, m)?)?;

@@ -14,7 +14,9 @@ an equivalent, and the GIL released during every computation.
 from ._seatdyn import (
     Model,
     Run,
+    Snapshot,
     StateSpace,
+    Stepper,
     bifurcation,
     coherence,
     comfort,
@@ -37,6 +39,8 @@ __all__ = [
     "Model",
     "Run",
     "StateSpace",
+    "Stepper",
+    "Snapshot",
     "welch",
     "csd",
     "coherence",
