@@ -235,6 +235,15 @@ def cases(binary, work):
                           ("the root", Path("/")), ("empty", "")]:
         out.append(("output folder", f"simulate --out {label}", ["simulate", seat, "--duration", "0.5", "--out", str(folder)]))
         out.append(("output folder", f"spectrum --out {label}", ["spectrum", good, "--channel", "a", "--out", str(folder)]))
+    # FMU export: hostile options and names (the FMU goes to a folder of the run).
+    fmu = ["fmu", seat, "--out", str(work / "seat.fmu")]
+    for v in OPTION_VALUES:
+        out.append(("fmu option", f"fmu --step {v}", [*fmu, "--input", "floor", "--step", v]))
+        out.append(("fmu option", f"fmu --set x2.mass={v}", [*fmu, "--input", "floor", "--set", f"x2.mass={v}"]))
+    for name in ["nosuch", "", "floor,\"q\"", "x2"]:
+        out.append(("fmu option", f"fmu --input {name!r}", [*fmu, "--input", name]))
+    out.append(("fmu option", "fmu --library missing", [*fmu, "--input", "floor", "--library", "/nonexistent.so"]))
+    out.append(("fmu option", "fmu --out a file's folder", ["fmu", seat, "--input", "floor", "--out", str(work / "a-file" / "x.fmu")]))
     text = (MODELS / "suspension-seat.toml").read_text()
     for k, m in enumerate(model_mutations(text, 120, 11)):
         f = work / f"mutated-{k}.toml"

@@ -2,7 +2,7 @@
 //! (`seatdyn::jobs`, `seatdyn::studies`), printing and exit codes. No numerics here.
 
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
-use seatdyn::jobs::{comfort, cushion, dynamics, frf, identify, inspect, simulate, spectrum, validate, Failure};
+use seatdyn::jobs::{comfort, cushion, dynamics, fmu, frf, identify, inspect, simulate, spectrum, validate, Failure};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -48,6 +48,8 @@ enum Command {
     Identify(identify::IdentifyArgs),
     /// Run fitted parameters on held-out records: relative deviations of time course and PSD.
     Validate(validate::ValidateArgs),
+    /// Export a model as an FMI 2.0 Co-Simulation FMU (x86_64 Linux) for Simulink, Adams, FMPy.
+    Fmu(fmu::FmuArgs),
     /// Run a study file (one of the seed studies) and write its report.
     Study {
         /// Study name (`suspension-seat`) or study file.
@@ -96,6 +98,7 @@ fn main() -> ExitCode {
         Command::Identify(a) => identify::identify(a).map(|f| f.text),
         Command::Validate(a) => validate::validate(a).map(|f| f.text),
         Command::Modes { model, set } => frf::modes(model, &set),
+        Command::Fmu(a) => fmu::export(a),
         Command::Study { name, out, png } => seatdyn::studies::run(&name, &out, png).map(|f| f.text),
     };
     match r {

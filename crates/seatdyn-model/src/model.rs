@@ -559,7 +559,16 @@ impl Model {
                 format!("expected a finite number, found {value}"),
             ));
         }
-        let si = value * factor;
+        self.set_si(&path, value * factor)
+    }
+
+    /// Sets parameter `path` (or an alias) to `si`, in SI units whatever unit the file
+    /// used (an FMU's parameters are SI). Returns the value set.
+    pub fn set_si(&mut self, path: &str, si: f64) -> Result<f64, ModelError> {
+        let path = self.aliases.get(path).cloned().unwrap_or_else(|| path.to_string());
+        if !si.is_finite() {
+            return Err(ModelError::new("--set", None, Some(&path), format!("expected a finite number, found {si}")));
+        }
         if let Some(m) = self.meta.get(&path) {
             m.bound.check(si, &m.dim.si_name()).map_err(|e| ModelError::new("--set", None, Some(&path), e))?;
         }
@@ -624,6 +633,18 @@ impl Model {
                 ModelError::new(&file, None, Some(&format!("excitations.{name}")), "no such excitation")
             })?;
         x.source = ExcitationSource::Generated(signal);
+        Ok(())
+    }
+
+    /// Makes excitation `name` an input set from outside (`signal = "input"`), as an
+    /// exported FMU's input: its node and quantity kept, its signal dropped.
+    pub fn make_input(&mut self, name: &str) -> Result<(), ModelError> {
+        let file = self.file.clone();
+        let x =
+            self.excitations.iter_mut().find(|x| x.name == name).ok_or_else(|| {
+                ModelError::new(&file, None, Some(&format!("excitations.{name}")), "no such excitation")
+            })?;
+        x.source = ExcitationSource::Input;
         Ok(())
     }
 

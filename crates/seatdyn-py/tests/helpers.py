@@ -21,6 +21,17 @@ def seatdyn_binary():
     return REPO / "target" / "debug" / "seatdyn"
 
 
+def fmu_library():
+    """The FMU binary beside the `seatdyn` binary (where `seatdyn fmu` looks for it),
+    built with cargo when it is not there."""
+    binary = seatdyn_binary()
+    lib = binary.parent / "libseatdyn_fmu.so"
+    if not lib.is_file():
+        profile = ["--release"] if binary.parent.name == "release" else []
+        subprocess.run(["cargo", "build", "-p", "seatdyn-fmu", *profile], cwd=REPO, check=True)
+    return lib
+
+
 def json_figures(path):
     """The figures of a JSON file a command wrote, without the `provenance` record the
     result set adds (checked here: what produced the file and the set's files)."""

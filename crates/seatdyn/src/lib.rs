@@ -20,6 +20,7 @@
 
 pub mod bundle;
 pub mod failure;
+pub mod fmu;
 pub mod jobs;
 pub mod linear;
 pub mod objective;

@@ -18,6 +18,16 @@ use seatdyn_model::{Model, System};
 use seatdyn_signal::{Quantity, Track};
 use seatdyn_solve::{integrate_switching, Method, Options, Stats};
 
+/// The SI unit of an excitation's quantity.
+pub fn quantity_unit(q: Quantity) -> &'static str {
+    match q {
+        Quantity::Displacement => "m",
+        Quantity::Velocity => "m/s",
+        Quantity::Acceleration => "m/s^2",
+        Quantity::Force => "N",
+    }
+}
+
 /// One input of the model: an excitation declared `signal = "input"`.
 #[derive(Debug, Clone)]
 pub struct Port {
@@ -37,12 +47,7 @@ pub struct Port {
 impl Port {
     /// The SI unit of the port's value.
     pub fn unit(&self) -> &'static str {
-        match self.quantity {
-            Quantity::Displacement => "m",
-            Quantity::Velocity => "m/s",
-            Quantity::Acceleration => "m/s^2",
-            Quantity::Force => "N",
-        }
+        quantity_unit(self.quantity)
     }
 
     /// The value set, in [`Port::unit`].

@@ -8,6 +8,7 @@
 pub mod comfort;
 pub mod cushion;
 pub mod dynamics;
+pub mod fmu;
 pub mod frf;
 mod identifiability_report;
 pub mod identify;

@@ -226,7 +226,11 @@ pub fn spectrum(a: SpectrumArgs) -> Result<String, Failure> {
     );
     let mut channels = serde_json::Map::new();
     for ((n, s), (unit, psd)) in names.iter().zip(&spectra).zip(table.units.iter().zip(&psd_units)) {
-        let mut ch = serde_json::json!({ "unit": unit, "psd_unit": psd });
+        // A unit the record does not give is left out (no nulls in the JSON).
+        let mut ch = serde_json::json!({ "psd_unit": psd });
+        if let Some(u) = unit {
+            ch["unit"] = u.as_str().into();
+        }
         if density {
             let rms = (s.p.iter().sum::<f64>() * (f[1] - f[0])).sqrt();
             let _ = writeln!(text, "{n}: r.m.s. from the PSD {rms:.6e} {}", unit.as_deref().unwrap_or_default());
@@ -356,8 +360,11 @@ pub fn transmissibility(a: TransmissibilityArgs) -> Result<String, Failure> {
     );
     let mut figures = serde_json::json!({
         "estimator": est, "fs": cfg.fs, "segments": r.segments, "resolution_hz": r.f[1] - r.f[0],
-        "min_coherence": a.min_coherence, "modulus_unit": if h_unit.is_empty() { None } else { Some(&h_unit) },
+        "min_coherence": a.min_coherence,
     });
+    if !h_unit.is_empty() {
+        figures["modulus_unit"] = h_unit.as_str().into();
+    }
     match peak {
         Some(i) => {
             let _ = writeln!(
