@@ -1147,7 +1147,7 @@ fn parse_excitation(
             let interpolation = match t.string("interpolation")? {
                 None => Interpolation::Cubic,
                 Some(s) => Interpolation::from_name(&s).ok_or_else(|| {
-                    t.err("interpolation", format!("unknown interpolation `{s}` (linear, cubic, bandlimited)"))
+                    t.err("interpolation", format!("unknown interpolation `{s}` (linear, cubic, bandlimited, hold)"))
                 })?,
             };
             if quantity != Quantity::Force && interpolation == Interpolation::Linear {

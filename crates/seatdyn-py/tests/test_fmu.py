@@ -75,6 +75,43 @@ def test_fmpy_master_reproduces_the_whole_run(tmp_path):
     assert errors[1] < 0.02, errors
 
 
+@pytest.mark.parametrize("fs", [256, 1024])
+def test_fmpy_master_matches_simulate_with_the_same_record(tmp_path, fs):
+    """Reference: `seatdyn simulate` of the study 1 seat driven by a record of floor
+    acceleration read with `interpolation = "hold"` (each sample held until the next,
+    integrated exactly), which is what FMPy's master does with the FMU's input at a
+    communication step of one sample. Every output channel agrees within 1e-6 of its
+    r.m.s. (both at rtol 1e-10: what is left is the integrators' error)."""
+    text = (MODELS / "suspension-seat.toml").read_text()
+    start = text.index("[excitations.floor]")
+    end = text.index("\n[", start + 5)
+    block = '[excitations.floor]\nnode = "base"\nquantity = "acceleration"\nsignal = "record"\ninterpolation = "hold"\n'
+    (tmp_path / "held.toml").write_text(text[:start] + block + text[end:])
+    h = 1.0 / fs
+    t = np.arange(0, 2 + h / 2, h)
+    u = np.sin(2 * np.pi * 2.5 * t) + 0.3 * np.random.default_rng(1).standard_normal(len(t))
+    np.savetxt(tmp_path / "rec.csv", np.c_[t, u], delimiter=",", header="t,floor", comments="")
+    tight = ["--rtol", "1e-10", "--atol", "1e-13"]
+    cmd = [str(seatdyn_binary()), "-q", "simulate", str(tmp_path / "held.toml"), "--input", f"floor={tmp_path / 'rec.csv'}"]
+    subprocess.run(cmd + ["--fs", str(fs), "--duration", "2", *tight, "--out", str(tmp_path / "whole")], check=True)
+    header = [c.split(" [")[0] for c in (tmp_path / "whole/timeseries.csv").read_text().split("\n", 1)[0].split(",")]
+    table = np.loadtxt(tmp_path / "whole/timeseries.csv", delimiter=",", skiprows=1)
+    fmu = export(tmp_path, "suspension-seat.toml", "--input", "floor", "--set", "solver.rtol=1e-10", "--set", "solver.atol=1e-13")
+    signal = np.zeros(len(t), dtype=[("time", float), ("floor", float)])
+    signal["time"], signal["floor"] = t, u
+    # The floor's acceleration is the held input itself: it jumps at each sample, where
+    # the FMU reports the value of the step just taken (left limit) and the run the
+    # next sample's (right limit). Every other channel is continuous there.
+    outputs = [c for c in header[1:] if c != "base.a"]
+    r = simulate_fmu(str(fmu), stop_time=2.0, step_size=h, input=signal, output=outputs, output_interval=h)
+    k = np.round(r["time"] * fs).astype(int)
+    keep = k < len(table)
+    for c in outputs:
+        ref = table[:, header.index(c)]
+        rms = np.sqrt(np.mean(ref**2))
+        assert np.max(np.abs(r[c][keep] - ref[k[keep]])) <= 1e-6 * rms, c
+
+
 def test_start_values_match_set(tmp_path):
     """A parameter changed through FMPy's start_values gives the same run as an FMU
     exported with `--set` of that value."""

@@ -7,7 +7,7 @@
 //! a quintic Hermite interpolant of frequency-domain-consistent samples otherwise).
 
 use crate::fdint::{apply_power, Band};
-use crate::interp::{upsample, Hermite5, Interpolation, SampledChannel};
+use crate::interp::{upsample, HeldMotion, Hermite5, Interpolation, SampledChannel};
 use crate::standard::{shaped_multisine, shaped_random, Iso7096};
 use rand_distr::{Distribution, StandardNormal};
 use std::f64::consts::PI;
@@ -119,6 +119,8 @@ pub enum Track {
     },
     /// Interpolated samples (shared: a clone of the track does not copy them).
     Motion(Arc<Hermite5>),
+    /// A held acceleration or velocity record, integrated exactly.
+    Held(Arc<HeldMotion>),
     Channel(Arc<SampledChannel>),
 }
 
@@ -169,6 +171,10 @@ impl Track {
                 }
             }
             Track::Motion(h) => {
+                let (x, v, a) = h.eval(t);
+                Kinematics { x, v, a }
+            }
+            Track::Held(h) => {
                 let (x, v, a) = h.eval(t);
                 Kinematics { x, v, a }
             }
@@ -454,6 +460,16 @@ fn sampled_track(
     }
     if quantity == Quantity::Force {
         return Ok(Track::Channel(Arc::new(SampledChannel::new(t0, dt, vals, how))));
+    }
+    if how == Interpolation::Hold {
+        finite("signal", vals)?;
+        return match quantity.order() {
+            0 => Err(SignalError::Invalid(
+                "a held displacement jumps at every sample (infinite velocity); hold an acceleration or a velocity"
+                    .into(),
+            )),
+            order => Ok(Track::Held(Arc::new(HeldMotion::new(t0, dt, vals, order as u32)))),
+        };
     }
     if how == Interpolation::Linear {
         return Err(SignalError::Invalid(

@@ -91,6 +91,10 @@ pub enum Interpolation {
     /// Band-limited (ideal low-pass) reconstruction: FFT upsampling by 8, then a cubic
     /// spline on the fine grid.
     BandLimited,
+    /// Zero-order hold: each sample's value until the next, as a co-simulation master
+    /// holds an FMU's input over a step. For base motion the held acceleration (or
+    /// velocity) is integrated exactly from rest at 0 ([`HeldMotion`]).
+    Hold,
 }
 
 impl Interpolation {
@@ -99,6 +103,7 @@ impl Interpolation {
             "linear" => Some(Interpolation::Linear),
             "cubic" => Some(Interpolation::Cubic),
             "bandlimited" | "band-limited" | "band_limited" => Some(Interpolation::BandLimited),
+            "hold" => Some(Interpolation::Hold),
             _ => None,
         }
     }
@@ -114,23 +119,26 @@ pub struct SampledChannel {
     m: Vec<f64>,
     /// Whether the samples repeat with their span as the period.
     periodic: bool,
+    /// Zero-order hold: the value of the last sample at or before `t`.
+    hold: bool,
 }
 
 impl SampledChannel {
     /// Samples `y` at `t0 + k dt` (at least 2).
     pub fn new(t0: f64, dt: f64, y: &[f64], how: Interpolation) -> SampledChannel {
         match how {
-            Interpolation::Linear => SampledChannel { t0, dt, y: y.to_vec(), m: vec![], periodic: false },
+            Interpolation::Linear => SampledChannel { t0, dt, y: y.to_vec(), m: vec![], periodic: false, hold: false },
+            Interpolation::Hold => SampledChannel { t0, dt, y: y.to_vec(), m: vec![], periodic: false, hold: true },
             Interpolation::Cubic => {
                 let m = natural_spline(y, dt);
-                SampledChannel { t0, dt, y: y.to_vec(), m, periodic: false }
+                SampledChannel { t0, dt, y: y.to_vec(), m, periodic: false, hold: false }
             }
             Interpolation::BandLimited => {
                 let up = 8;
                 let fine = upsample(y, up);
                 let dtf = dt / up as f64;
                 let m = natural_spline(&fine, dtf);
-                SampledChannel { t0, dt: dtf, y: fine, m, periodic: false }
+                SampledChannel { t0, dt: dtf, y: fine, m, periodic: false, hold: false }
             }
         }
     }
@@ -156,6 +164,9 @@ impl SampledChannel {
         }
         // pos > 0 here, so truncation is the floor.
         let k = (pos as usize).min(n - 2);
+        if self.hold {
+            return self.y[k];
+        }
         let s = pos - k as f64;
         let r = 1.0 - s;
         let lin = self.y[k] * r + self.y[k + 1] * s;
@@ -217,6 +228,54 @@ pub fn upsample(y: &[f64], factor: usize) -> Vec<f64> {
     out
 }
 
+/// Base motion from a held acceleration (or velocity) record: over `[t_k, t_k+1)` the
+/// acceleration is `a_k` (0 for a held velocity), the velocity and displacement its
+/// exact integrals from rest at 0 at the first sample. Before the record the base is
+/// at rest; after it, it keeps the last sample's acceleration.
+#[derive(Debug, Clone)]
+pub struct HeldMotion {
+    t0: f64,
+    dt: f64,
+    /// Displacement, velocity and acceleration at the start of each interval.
+    x: Vec<f64>,
+    v: Vec<f64>,
+    a: Vec<f64>,
+}
+
+impl HeldMotion {
+    /// From samples of the acceleration (`order` 2) or the velocity (`order` 1).
+    pub fn new(t0: f64, dt: f64, samples: &[f64], order: u32) -> HeldMotion {
+        let n = samples.len();
+        let (mut x, mut v, mut a) = (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
+        let (mut xk, mut vk) = (0.0, if order == 1 { samples[0] } else { 0.0 });
+        for (k, &s) in samples.iter().enumerate() {
+            let ak = if order == 2 { s } else { 0.0 };
+            if order == 1 {
+                vk = s;
+            }
+            x.push(xk);
+            v.push(vk);
+            a.push(ak);
+            if k + 1 < n {
+                xk += vk * dt + 0.5 * ak * dt * dt;
+                vk += ak * dt;
+            }
+        }
+        HeldMotion { t0, dt, x, v, a }
+    }
+
+    /// Displacement, velocity and acceleration at `t`.
+    pub fn eval(&self, t: f64) -> (f64, f64, f64) {
+        let pos = (t - self.t0) / self.dt;
+        if pos < 0.0 {
+            return (0.0, 0.0, 0.0);
+        }
+        let k = (pos.floor() as usize).min(self.x.len() - 1);
+        let s = t - (self.t0 + k as f64 * self.dt);
+        (self.x[k] + s * (self.v[k] + 0.5 * self.a[k] * s), self.v[k] + self.a[k] * s, self.a[k])
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -262,6 +321,26 @@ mod tests {
             let t = 10.0 + k as f64 * 0.2;
             let exact = (2.0 * std::f64::consts::PI * t / 16.0).sin();
             assert!((c.eval(t) - exact).abs() < 1e-6, "{t}");
+        }
+    }
+
+    /// Reference: uniform acceleration from rest, x = a t^2 / 2, v = a t; a held
+    /// velocity, x = v t; and piecewise, the motion is continuous across samples.
+    #[test]
+    fn held_motion_integrates_exactly() {
+        let h = HeldMotion::new(0.0, 0.1, &[2.0; 11], 2);
+        for t in [0.0, 0.05, 0.37, 0.99] {
+            let (x, v, a) = h.eval(t);
+            assert!((x - t * t).abs() < 1e-14 && (v - 2.0 * t).abs() < 1e-14 && a == 2.0, "{t}");
+        }
+        let h = HeldMotion::new(0.0, 0.1, &[3.0; 5], 1);
+        assert!((h.eval(0.33).0 - 0.99).abs() < 1e-14 && h.eval(0.33).1 == 3.0);
+        let h = HeldMotion::new(1.0, 0.5, &[1.0, -2.0, 4.0], 2);
+        assert_eq!(h.eval(0.5), (0.0, 0.0, 0.0));
+        for k in 1..3 {
+            let t = 1.0 + 0.5 * k as f64;
+            let (before, after) = (h.eval(t - 1e-12), h.eval(t));
+            assert!((before.0 - after.0).abs() < 1e-11 && (before.1 - after.1).abs() < 1e-11, "{k}");
         }
     }
 }
