@@ -873,7 +873,8 @@ fn study_bus_seat_smoke_and_bad_input() {
 }
 
 /// `seatdyn study pilot-cushion-chaos` on a reduced study file (few values, short
-/// runs): every part of the report is written. The full study is the ignored test below.
+/// runs): every part of the report is written, from a renamed copy of the study file.
+/// The full study is the ignored test below.
 #[test]
 fn study_pilot_cushion_smoke() {
     let dir = tmpdir("study4");
@@ -889,7 +890,14 @@ fn study_pilot_cushion_smoke() {
         .replace("transient = 200", "transient = 20")
         .replace("samples = 32", "samples = 8")
         .replace("../models/", &format!("{}/models/", repo().display()));
-    let file = dir.join("pilot-cushion-chaos.toml");
+    // A copied, renamed study file: its kind is in the file. Without `kind` and with a
+    // name that is no study's, the refusal says what to write.
+    let nameless = dir.join("my-copy-without-kind.toml");
+    std::fs::write(&nameless, small.replace("kind = \"pilot-cushion-chaos\"", "")).unwrap();
+    let out = exe().arg("study").arg(&nameless).arg("--out").arg(dir.join("n")).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.code() == Some(2) && err.contains("give `kind`"), "{err}");
+    let file = dir.join("my-copy.toml");
     std::fs::write(&file, small).unwrap();
     let out = exe().arg("study").arg(&file).arg("--out").arg(dir.join("o")).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
@@ -1293,7 +1301,7 @@ fn study_cushion_stiffness_smoke_and_bad_input() {
     let cases: Vec<(String, &str)> = vec![
         (
             small.replace("alpha = [4.0, -2.0]", "alpha = [0.0, -2.0]"),
-            "toml:22: field `foam.alpha`: hyperfoam term 1: alpha = 0",
+            "toml:23: field `foam.alpha`: hyperfoam term 1: alpha = 0",
         ),
         (
             small.replace("mu = [7000.0, 1500.0]", "mu = [-7000.0, 1500.0]"),
@@ -1306,7 +1314,7 @@ fn study_cushion_stiffness_smoke_and_bad_input() {
         (gmsh("no-top.msh"), "no node set 'top'"),
     ];
     for (k, (text, expect)) in cases.iter().enumerate() {
-        // A study is known by its file name.
+        // The study file as given (its kind is in it).
         let f = dir.join(format!("bad{k}")).join("cushion-dynamic-stiffness.toml");
         std::fs::create_dir_all(f.parent().unwrap()).unwrap();
         std::fs::write(&f, text).unwrap();

@@ -89,6 +89,17 @@ pub fn fitted(found: &Findings) -> (Vec<String>, Vec<f64>, &serde_json::Value) {
     (paths.collect(), values.collect(), v)
 }
 
+/// A study file's kind: its `[study] kind`, else its file name without `.toml` (the
+/// bundled studies are named by their kind), so that a copied and renamed study runs.
+fn kind(file: &Path) -> Result<String, Failure> {
+    let (src, _) = crate::jobs::read_source(file, "study file")?;
+    let root = src.root();
+    if let Some(k) = root.table("study")?.map(|t| t.string("kind")).transpose()?.flatten() {
+        return Ok(k);
+    }
+    Ok(file.file_stem().and_then(|s| s.to_str()).unwrap_or("").to_string())
+}
+
 /// Runs the study named by its file: the report text and the figures of its
 /// `summary.json`.
 ///
@@ -98,7 +109,8 @@ pub fn fitted(found: &Findings) -> (Vec<String>, Vec<f64>, &serde_json::Value) {
 /// finished cases) is kept in `out` itself.
 pub fn run(name: &str, out: &Path, png: bool) -> Result<Findings, Failure> {
     let file = locate(name)?;
-    let stem = file.file_stem().and_then(|s| s.to_str()).unwrap_or("");
+    let kind = kind(&file)?;
+    let stem = kind.as_str();
     let mut set = ResultSet::begin(out)?;
     set.provenance.input_file(&file);
     let staging = set.dir().to_path_buf();
@@ -109,7 +121,7 @@ pub fn run(name: &str, out: &Path, png: bool) -> Result<Findings, Failure> {
         "bus-seat" => bus_seat::run(&file, &staging, png),
         "boucwen-benchmark" => boucwen::run(&file, &staging, png),
         _ => Err(bad(format!(
-            "{}: unknown study kind `{stem}` (known: suspension-seat, cushion-dynamic-stiffness, bus-seat, pilot-cushion-chaos, boucwen-benchmark)",
+            "{}: unknown study kind `{stem}`: give `kind` in the file's [study] table (known: suspension-seat, cushion-dynamic-stiffness, bus-seat, pilot-cushion-chaos, boucwen-benchmark)",
             file.display()
         ))),
     }?;
