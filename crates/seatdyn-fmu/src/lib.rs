@@ -492,21 +492,17 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: *mut c_void, state: *mut c_void) -> 
         let Some(saved) = (state as *const SavedState).as_ref() else {
             return i.error("fmi2SetFMUstate with a null state");
         };
-        match (&mut i.stepper, &saved.snapshot) {
-            (Some(s), Some(snap)) => {
-                if let Err(f) = s.restore(snap) {
-                    return i.error(&f.message);
-                }
-            }
-            (_, None) => i.stepper = None,
-            (None, Some(_)) => {
-                if let Err(m) = i.build() {
-                    return i.error(&m);
-                }
-                if let (Some(s), Some(snap)) = (&mut i.stepper, &saved.snapshot) {
-                    if let Err(f) = s.restore(snap) {
-                        return i.error(&f.message);
+        match &saved.snapshot {
+            None => i.stepper = None,
+            Some(snap) => {
+                // A state saved after initialization, set on an instance not yet there.
+                if i.stepper.is_none() {
+                    if let Err(m) = i.build() {
+                        return i.error(&m);
                     }
+                }
+                if let Some(Err(f)) = i.stepper.as_mut().map(|s| s.restore(snap)) {
+                    return i.error(&f.message);
                 }
             }
         }

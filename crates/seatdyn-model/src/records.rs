@@ -131,20 +131,18 @@ impl RecordFile {
 
     /// [`load_columns`] of this file.
     pub fn columns(&self, time_column: &str, columns: &[&str]) -> Result<Table, ModelError> {
-        if crate::mat::is_mat(&self.path) {
-            let file = self.path.display().to_string();
-            match crate::mat::vector(&file, &self.bytes, Some(time_column)) {
-                Err(e) if e.message.starts_with("no numeric variable") => {
-                    let hint = "a MAT-file without a time vector needs its sampling rate (--fs)";
-                    return Err(ModelError { message: format!("{}; {hint}", e.message), ..e });
-                }
-                Err(e) => return Err(e),
-                Ok(_) => {}
-            }
-        }
         let mut all = vec![time_column];
         all.extend_from_slice(columns);
-        let Rows { columns: mut raw, lines, mut units } = self.rows(&all)?;
+        let Rows { columns: mut raw, lines, mut units } = self.rows(&all).map_err(|e| {
+            // A MAT-file holds no time axis unless it has a time vector: say what to give.
+            let no_time = e.field.as_deref() == Some(time_column) && e.message.starts_with("no numeric variable");
+            if crate::mat::is_mat(&self.path) && no_time {
+                let hint = "a MAT-file without a time vector needs its sampling rate (--fs)";
+                ModelError { message: format!("{}; {hint}", e.message), ..e }
+            } else {
+                e
+            }
+        })?;
         let t = raw.remove(0);
         units.remove(0);
         let dt = uniform_step(&self.path.display().to_string(), time_column, &t, lines.as_deref())?;

@@ -49,8 +49,8 @@ pub fn export(a: FmuArgs) -> Result<String, Failure> {
     if !(a.step.is_finite() && a.step > 0.0) {
         return Err(bad(format!("--step {}: expected a communication step > 0 s", a.step)));
     }
-    let (_, model_text, _) = Model::read(&a.model)?;
-    let mut model = Model::load(&a.model)?;
+    let (file, model_text, dir) = Model::read(&a.model)?;
+    let mut model = Model::parse(&file, &model_text, &dir)?;
     for name in &a.inputs {
         model.make_input(name).map_err(|e| bad(format!("--input {name}: {}", e.message)))?;
     }
