@@ -57,8 +57,8 @@ pub struct Instance {
     vars: Vec<Variable>,
     /// The current value of every parameter variable, by value reference.
     parameters: Vec<Option<f64>>,
-    /// Value and derivative of every input for the next step.
-    inputs: Vec<(f64, f64)>,
+    /// Value and first and second derivatives of every input for the next step.
+    inputs: Vec<(f64, [f64; 2])>,
     stepper: Option<Stepper>,
     /// The importer's start time: the model's t = 0.
     start: f64,
@@ -68,7 +68,7 @@ pub struct Instance {
 /// A saved state (`fmi2GetFMUstate`).
 struct SavedState {
     snapshot: Option<Snapshot>,
-    inputs: Vec<(f64, f64)>,
+    inputs: Vec<(f64, [f64; 2])>,
     parameters: Vec<Option<f64>>,
     phase: Phase,
 }
@@ -131,7 +131,7 @@ impl Instance {
             return Err(format!("`{}` = {value}: expected a finite value", v.name));
         }
         match v.role.clone() {
-            Role::Input(k) => self.inputs[k] = (value, 0.0),
+            Role::Input(k) => self.inputs[k] = (value, [0.0; 2]),
             Role::Parameter(path) => {
                 if !matches!(self.phase, Phase::Instantiated | Phase::Initialization) {
                     return Err(format!("parameter `{}` is fixed after initialization", v.name));
@@ -160,13 +160,13 @@ impl Instance {
         if (t - now).abs() > 1e-9 * now.abs().max(1.0) {
             return Err(format!("fmi2DoStep from t = {t} s, but the FMU is at t = {now} s"));
         }
-        for (k, &(value, slope)) in self.inputs.iter().enumerate() {
-            s.set_input(k, value, Some(slope)).map_err(|f| f.message)?;
+        for (k, (value, rates)) in self.inputs.iter().enumerate() {
+            s.set_input(k, *value, rates).map_err(|f| f.message)?;
         }
         s.step(h).map_err(|f| f.message)?;
         // A derivative holds for the step it was given for.
         for i in &mut self.inputs {
-            i.1 = 0.0;
+            i.1 = [0.0; 2];
         }
         Ok(())
     }
@@ -294,7 +294,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
         let vars = seatdyn::fmu::variables(&base).map_err(|f| f.message)?;
         let parameters =
             vars.iter().map(|v| if matches!(v.role, Role::Parameter(_)) { v.start } else { None }).collect();
-        let inputs = vec![(0.0, 0.0); vars.iter().filter(|v| matches!(v.role, Role::Input(_))).count()];
+        let inputs = vec![(0.0, [0.0; 2]); vars.iter().filter(|v| matches!(v.role, Role::Input(_))).count()];
         Ok(Instance {
             name: name_c.clone(),
             logger,
@@ -385,7 +385,7 @@ pub unsafe extern "C" fn fmi2Reset(c: *mut c_void) -> Status {
         i.stepper = None;
         i.parameters =
             i.vars.iter().map(|v| if matches!(v.role, Role::Parameter(_)) { v.start } else { None }).collect();
-        i.inputs.iter_mut().for_each(|x| *x = (0.0, 0.0));
+        i.inputs.iter_mut().for_each(|x| *x = (0.0, [0.0; 2]));
         i.start = 0.0;
         i.phase = Phase::Instantiated;
         OK
@@ -586,11 +586,11 @@ pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
                 Err(m) => return i.error(&m),
             };
             match (role, o) {
-                (Role::Input(p), 1) if v.is_finite() => i.inputs[p].1 = v,
-                (Role::Input(_), 1) => {
+                (Role::Input(p), 1 | 2) if v.is_finite() => i.inputs[p].1[o as usize - 1] = v,
+                (Role::Input(_), 1 | 2) => {
                     return i.error(&format!("derivative {v} of input {r}: expected a finite value"))
                 }
-                (Role::Input(_), _) => return i.error(&format!("derivative of order {o}: only order 1 is used")),
+                (Role::Input(_), _) => return i.error(&format!("derivative of order {o}: orders 1 and 2 are used")),
                 _ => return i.error(&format!("value reference {r} is not an input")),
             }
         }

@@ -95,7 +95,7 @@ fn steps_as_the_library_stepper_and_rolls_back() {
                 assert_eq!(fmi2GetFMUstate(c, &mut state), OK);
             }
             assert_eq!(fmi2DoStep(c, t, h, 0), OK);
-            reference.set_input(0, u, Some(du)).unwrap();
+            reference.set_input(0, u, &[du]).unwrap();
             reference.step(h).unwrap();
             let mut y = 0.0;
             assert_eq!(fmi2GetReal(c, &output, 1, &mut y), OK);
@@ -151,6 +151,10 @@ fn bad_calls_return_errors_with_their_reason() {
         assert_eq!(fmi2DoStep(c, 0.5, 0.01, 0), ERROR);
         assert!(logged("the FMU is at t = 0"));
         assert_eq!(fmi2GetInteger(c, &0, 1, &mut 0), ERROR);
+        // Input derivatives of orders 1 and 2 are taken, a third is refused.
+        assert_eq!(fmi2SetRealInputDerivatives(c, &input, 1, &2, &0.5), OK);
+        assert_eq!(fmi2SetRealInputDerivatives(c, &input, 1, &3, &0.5), ERROR);
+        assert!(logged("orders 1 and 2"));
         assert_eq!(fmi2Reset(c), OK);
         assert_eq!(fmi2EnterInitializationMode(c), OK);
         assert_eq!(fmi2ExitInitializationMode(c), OK);

@@ -735,6 +735,18 @@ impl System {
         }
     }
 
+    /// Replaces the track of the `k`-th force excitation (in the model file's order
+    /// among the force excitations); false if there is none.
+    pub fn set_force(&mut self, k: usize, track: Track) -> bool {
+        match self.forces.get_mut(k) {
+            Some(f) => {
+                f.1 = track;
+                true
+            }
+            None => false,
+        }
+    }
+
     /// Replaces the prescribed motion of base node `node` (a stepper's input for one
     /// communication step); false if the node is not a base with a motion.
     pub fn set_node_motion(&mut self, node: usize, track: Track) -> bool {

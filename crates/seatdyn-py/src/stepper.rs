@@ -73,7 +73,7 @@ impl PyStepper {
     #[pyo3(signature = (name, value, derivative = None))]
     fn set_input(&mut self, py: Python<'_>, name: &str, value: f64, derivative: Option<f64>) -> PyResult<()> {
         let k = self.port(name)?;
-        self.inner.set_input(k, value, derivative).map_err(|e| to_py_err(py, e))
+        self.inner.set_input(k, value, derivative.as_slice()).map_err(|e| to_py_err(py, e))
     }
 
     /// Advances by `h` s with the inputs as set (the GIL released meanwhile).

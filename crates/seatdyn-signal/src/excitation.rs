@@ -110,12 +110,12 @@ pub enum Track {
         comps: Vec<(f64, f64, f64)>,
         offset: f64,
     },
-    /// A cubic in the time since `t0`: `c0 + c1 τ + c2 τ² + c3 τ³`, τ = t − t0 (one
-    /// communication step of an input set from outside, integrated to the quantity's
-    /// displacement; local time keeps it exact far from t = 0).
+    /// A quartic in the time since `t0`: `c0 + c1 τ + c2 τ² + c3 τ³ + c4 τ⁴`,
+    /// τ = t − t0 (one communication step of an input set from outside, integrated to
+    /// the quantity's displacement; local time keeps it exact far from t = 0).
     Piece {
         t0: f64,
-        c: [f64; 4],
+        c: [f64; 5],
     },
     /// Interpolated samples (shared: a clone of the track does not copy them).
     Motion(Arc<Hermite5>),
@@ -162,12 +162,12 @@ impl Track {
                 }
                 k
             }
-            Track::Piece { t0, c: [c0, c1, c2, c3] } => {
+            Track::Piece { t0, c: [c0, c1, c2, c3, c4] } => {
                 let s = t - t0;
                 Kinematics {
-                    x: c0 + s * (c1 + s * (c2 + s * c3)),
-                    v: c1 + s * (2.0 * c2 + 3.0 * c3 * s),
-                    a: 2.0 * c2 + 6.0 * c3 * s,
+                    x: c0 + s * (c1 + s * (c2 + s * (c3 + s * c4))),
+                    v: c1 + s * (2.0 * c2 + s * (3.0 * c3 + s * 4.0 * c4)),
+                    a: 2.0 * c2 + s * (6.0 * c3 + s * 12.0 * c4),
                 }
             }
             Track::Motion(h) => {

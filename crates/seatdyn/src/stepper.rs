@@ -1,8 +1,9 @@
 //! A model advanced one communication step at a time, its inputs set from outside:
 //! the engine of an FMU (`fmi2DoStep`) and of a co-simulation master. Every excitation
 //! declared `signal = "input"` is a port. Over a step from `t` the input is
-//! `value + slope (t' - t)` (`slope` 0 unless the importer gives the derivative, as
-//! `fmi2SetRealInputDerivatives` does); a base-motion input is integrated within the
+//! `value + slope τ + curvature τ²/2`, τ = t' - t (the rates 0 unless the importer
+//! gives the first and second derivatives, as `fmi2SetRealInputDerivatives` does); a
+//! base-motion input is integrated within the
 //! step to the displacement and velocity the base needs, continuing from where the
 //! previous step left it (an acceleration input starts the base at rest at 0).
 //!
@@ -36,9 +37,13 @@ pub struct Port {
     /// What it sets: a base displacement (m), velocity (m/s) or acceleration (m/s^2),
     /// or a force on a mass node (N, positive up).
     pub quantity: Quantity,
-    node: usize,
+    /// The base node of a motion input, or the index of a force input among the
+    /// model's force excitations (another force on the same node stays).
+    target: usize,
     value: f64,
+    /// The first and second time derivatives of the value over the step.
     slope: f64,
+    curvature: f64,
     /// A base's displacement (m) and velocity (m/s) at the start of the step.
     x: f64,
     v: f64,
@@ -55,14 +60,14 @@ impl Port {
         self.value
     }
 
-    /// The track over a step from `t0`: the displacement of a base (a cubic in the
+    /// The track over a step from `t0`: the displacement of a base (a quartic in the
     /// time since `t0`) or the force.
     fn track(&self, t0: f64) -> Track {
-        let (u, s, x, v) = (self.value, self.slope, self.x, self.v);
+        let (u, s, q, x, v) = (self.value, self.slope, self.curvature, self.x, self.v);
         let c = match self.quantity {
-            Quantity::Acceleration => [x, v, 0.5 * u, s / 6.0],
-            Quantity::Velocity => [x, u, 0.5 * s, 0.0],
-            Quantity::Displacement | Quantity::Force => [u, s, 0.0, 0.0],
+            Quantity::Acceleration => [x, v, 0.5 * u, s / 6.0, q / 24.0],
+            Quantity::Velocity => [x, u, 0.5 * s, q / 6.0, 0.0],
+            Quantity::Displacement | Quantity::Force => [u, s, 0.5 * q, 0.0, 0.0],
         };
         Track::Piece { t0, c }
     }
@@ -98,16 +103,19 @@ impl Stepper {
     /// Assembles `model` at its static equilibrium at t = 0 with every input 0.
     pub fn new(model: &Model) -> Result<Stepper, Failure> {
         let prep = prepare(model, &RunOptions { duration: Some(1.0), ..RunOptions::default() })?;
+        let mut forces = 0..;
         let ports = model
             .excitations
             .iter()
-            .filter(|x| matches!(x.source, ExcitationSource::Input))
-            .map(|x| Port {
+            .map(|x| (x, if x.quantity == Quantity::Force { forces.next() } else { None }))
+            .filter(|(x, _)| matches!(x.source, ExcitationSource::Input))
+            .map(|(x, force)| Port {
                 name: x.name.clone(),
                 quantity: x.quantity,
-                node: x.node,
+                target: force.unwrap_or(x.node),
                 value: 0.0,
                 slope: 0.0,
+                curvature: 0.0,
                 x: 0.0,
                 v: 0.0,
             })
@@ -144,15 +152,20 @@ impl Stepper {
     }
 
     /// Sets input `port` (an index into [`Stepper::ports`]) for the next step: its
-    /// value and, when given, its time derivative (else the value is held).
-    pub fn set_input(&mut self, port: usize, value: f64, slope: Option<f64>) -> Result<(), Failure> {
+    /// value and its first and second time derivatives, as many as given (at most 2;
+    /// the others 0: with none the value is held over the step).
+    pub fn set_input(&mut self, port: usize, value: f64, rates: &[f64]) -> Result<(), Failure> {
         let n = self.ports.len();
         let p = self.ports.get_mut(port).ok_or_else(|| bad(format!("input {port}: the model has {n} inputs")))?;
-        let slope = slope.unwrap_or(0.0);
-        if !value.is_finite() || !slope.is_finite() {
-            return Err(bad(format!("input `{}`: {value} (slope {slope}) is not a finite value", p.name)));
+        if rates.len() > 2 {
+            return Err(bad(format!("input `{}`: {} derivatives; at most 2 are used", p.name, rates.len())));
         }
-        (p.value, p.slope) = (value, slope);
+        if !value.is_finite() || rates.iter().any(|r| !r.is_finite()) {
+            return Err(bad(format!("input `{}`: {value} (derivatives {rates:?}) is not a finite value", p.name)));
+        }
+        p.value = value;
+        p.slope = rates.first().copied().unwrap_or(0.0);
+        p.curvature = rates.get(1).copied().unwrap_or(0.0);
         Ok(())
     }
 
@@ -166,8 +179,8 @@ impl Stepper {
         for p in &self.ports {
             let track = p.track(self.t);
             let set = match p.quantity {
-                Quantity::Force => self.system.set_node_force(p.node, track),
-                _ => self.system.set_node_motion(p.node, track),
+                Quantity::Force => self.system.set_force(p.target, track),
+                _ => self.system.set_node_motion(p.target, track),
             };
             debug_assert!(set, "a port's node has its excitation");
         }

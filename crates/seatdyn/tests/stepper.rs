@@ -41,7 +41,7 @@ fn a_held_force_input_gives_the_closed_form_step_response() {
     // length): the response is measured from there.
     let x0 = s.outputs()[x];
     assert!((x0 + mass * 9.81 / k).abs() < 1e-12, "{x0}");
-    s.set_input(1, f, None).unwrap();
+    s.set_input(1, f, &[]).unwrap();
     let mut worst = 0.0f64;
     for n in 1..=512 {
         s.step(1.0 / 256.0).unwrap();
@@ -51,6 +51,31 @@ fn a_held_force_input_gives_the_closed_form_step_response() {
         assert!((s.time() - t).abs() < 1e-12);
     }
     assert!(worst < 1e-8 * f / k, "worst error {worst:e} m");
+}
+
+/// A force input on a node that has another force excitation leaves that one in
+/// place. Reference: superposition. A constant 40 N push shifts the static equilibrium
+/// to -(m g - 40) / k; an input of 60 N then gives the step response to 60 N (were the
+/// constant force replaced, it would be the response to 20 N).
+#[test]
+fn a_force_input_beside_another_force_on_its_node_adds_to_it() {
+    let shove = "[excitations.shove]\nnode = \"body\"\nquantity = \"force\"\nsignal = \"constant\"\nvalue = 40.0";
+    let m = model("signal = \"input\"", &format!("{shove}\n{PUSH}"));
+    let mut s = Stepper::new(&m).unwrap();
+    assert_eq!(s.ports().iter().map(|p| p.name.as_str()).collect::<Vec<_>>(), ["floor_motion", "push"]);
+    let x = s.channels().0.iter().position(|c| c == "body.x").unwrap();
+    let (k, c, mass, f) = (20000.0f64, 600.0f64, 60.0f64, 60.0f64);
+    let x0 = s.outputs()[x];
+    assert!((x0 + (mass * 9.81 - 40.0) / k).abs() < 1e-12, "{x0}");
+    s.set_input(1, f, &[]).unwrap();
+    let (w, z) = ((k / mass).sqrt(), c / (2.0 * (k * mass).sqrt()));
+    let wd = w * (1.0 - z * z).sqrt();
+    for n in 1..=256 {
+        s.step(1.0 / 256.0).unwrap();
+        let t = n as f64 / 256.0;
+        let exact = f / k * (1.0 - (-z * w * t).exp() * ((wd * t).cos() + z / (1.0 - z * z).sqrt() * (wd * t).sin()));
+        assert!((s.outputs()[x] - x0 - exact).abs() < 1e-8 * f / k, "t = {t}");
+    }
 }
 
 /// Reference: the model run whole (`simulate`) with the floor acceleration generated
@@ -63,7 +88,9 @@ fn a_base_acceleration_input_converges_to_the_whole_run() {
     let whole = model("signal = \"harmonic\"\namplitude = 1.0\nfrequency = 2.0\nphase = 1.5707963267948966", "");
     let mut prep = prepare(&whole, &RunOptions { duration: Some(2.0), ..RunOptions::default() }).unwrap();
     let reference = prep.run(&mut |_| {}).unwrap().channel("body.a").unwrap();
-    let error = |per_sample: usize, slope: bool| {
+    // `rates` derivatives of the input passed per step: 0 (held), 1 (slope) or 2
+    // (slope and curvature).
+    let error = |per_sample: usize, rates: usize| {
         let mut s = Stepper::new(&model("signal = \"input\"", "")).unwrap();
         let a = s.channels().0.iter().position(|c| c == "body.a").unwrap();
         let h = 1.0 / (256.0 * per_sample as f64);
@@ -71,18 +98,22 @@ fn a_base_acceleration_input_converges_to_the_whole_run() {
         for r in &reference[1..] {
             for _ in 0..per_sample {
                 let t = s.time();
-                s.set_input(0, (w * t).cos(), slope.then(|| -w * (w * t).sin())).unwrap();
+                let d = [-w * (w * t).sin(), -w * w * (w * t).cos()];
+                s.set_input(0, (w * t).cos(), &d[..rates]).unwrap();
                 s.step(h).unwrap();
             }
             worst = worst.max((s.outputs()[a] - r).abs());
         }
         worst
     };
-    let (e1, e2, e4) = (error(1, true), error(2, true), error(4, true));
+    let (e1, e2, e4) = (error(1, 1), error(2, 1), error(4, 1));
     let order = |a: f64, b: f64| (a / b).log2();
     assert!(order(e1, e2) > 1.8 && order(e2, e4) > 1.8, "with slopes: {e1:e} {e2:e} {e4:e}");
     assert!(e4 < 1e-4, "{e4:e} m/s^2 against an amplitude of about 1");
-    let (h1, h2) = (error(1, false), error(2, false));
+    // With the curvature too, the input's Taylor polynomial is one order better.
+    let (c1, c2) = (error(1, 2), error(2, 2));
+    assert!(order(c1, c2) > 2.7 && c2 < e2 / 10.0, "with curvatures: {c1:e} {c2:e}");
+    let (h1, h2) = (error(1, 0), error(2, 0));
     assert!((0.8..1.3).contains(&order(h1, h2)), "held: {h1:e} {h2:e}");
 }
 
@@ -91,7 +122,7 @@ fn a_base_acceleration_input_converges_to_the_whole_run() {
 #[test]
 fn a_step_rolls_back_exactly_and_bad_calls_are_refused() {
     let mut s = Stepper::new(&model("signal = \"input\"", PUSH)).unwrap();
-    s.set_input(1, 50.0, Some(10.0)).unwrap();
+    s.set_input(1, 50.0, &[10.0]).unwrap();
     s.step(0.01).unwrap();
     let snap = s.snapshot();
     s.step(0.01).unwrap();
@@ -100,8 +131,8 @@ fn a_step_rolls_back_exactly_and_bad_calls_are_refused() {
     assert_eq!(s.time(), 0.01);
     s.step(0.01).unwrap();
     assert_eq!(s.outputs(), first);
-    assert!(s.set_input(1, f64::NAN, None).unwrap_err().message.contains("push"));
-    assert!(s.set_input(7, 1.0, None).unwrap_err().message.contains("2 inputs"));
+    assert!(s.set_input(1, f64::NAN, &[]).unwrap_err().message.contains("push"));
+    assert!(s.set_input(7, 1.0, &[]).unwrap_err().message.contains("2 inputs"));
     for h in [0.0, -1.0, f64::NAN, f64::INFINITY] {
         assert!(s.step(h).is_err(), "{h}");
     }

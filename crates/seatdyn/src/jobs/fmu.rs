@@ -91,7 +91,7 @@ pub fn export(a: FmuArgs) -> Result<String, Failure> {
     let count = |f: fn(&Role) -> bool| vars.iter().filter(|v| f(&v.role)).count();
     let inputs: Vec<&str> = vars.iter().filter(|v| matches!(v.role, Role::Input(_))).map(|v| v.name.as_str()).collect();
     Ok(format!(
-        "{}: FMI 2.0 Co-Simulation FMU {id}\n  inputs: {}\n  {} outputs, {} parameters\nwrote {}",
+        "{}: FMI 2.0 Co-Simulation FMU {id}\n  inputs: {}\n  {} outputs, {} parameters\nwrote {}\n",
         model.name,
         if inputs.is_empty() { "none".to_string() } else { inputs.join(", ") },
         count(|r| matches!(r, Role::Output(_))),
