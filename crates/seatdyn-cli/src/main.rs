@@ -2,7 +2,9 @@
 //! (`seatdyn::jobs`, `seatdyn::studies`), printing and exit codes. No numerics here.
 
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
-use seatdyn::jobs::{comfort, cushion, dynamics, fmu, frf, identify, inspect, simulate, spectrum, validate, Failure};
+use seatdyn::jobs::{
+    comfort, cosim, cushion, dynamics, fmu, frf, identify, inspect, simulate, spectrum, validate, Failure,
+};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -50,6 +52,8 @@ enum Command {
     Validate(validate::ValidateArgs),
     /// Export a model as an FMI 2.0 Co-Simulation FMU (x86_64 Linux) for Simulink, Adams, FMPy.
     Fmu(fmu::FmuArgs),
+    /// Co-simulate seatdyn models and FMI 2.0 FMUs joined by a co-simulation file.
+    Cosim(cosim::CosimArgs),
     /// Run a study file (one of the seed studies) and write its report.
     Study {
         /// Study name (`suspension-seat`) or study file.
@@ -99,6 +103,7 @@ fn main() -> ExitCode {
         Command::Validate(a) => validate::validate(a).map(|f| f.text),
         Command::Modes { model, set } => frf::modes(model, &set),
         Command::Fmu(a) => fmu::export(a),
+        Command::Cosim(a) => cosim::cosim(a),
         Command::Study { name, out, png } => seatdyn::studies::run(&name, &out, png).map(|f| f.text),
     };
     match r {

@@ -1637,3 +1637,41 @@ fn uff_records_give_the_results_of_the_plain_csv() {
         "{err}"
     );
 }
+
+/// `seatdyn cosim` on the bundled dual-mass example: its files, with units in the
+/// headers and per-connection coupling errors in the summary; a bad file exits 2 with
+/// its file:line:field.
+#[test]
+fn cosim_runs_the_example_and_refuses_a_bad_file() {
+    let dir = tmpdir("cosim");
+    let example = repo().join("examples/cosim/dual-mass/dual-mass.toml");
+    let out = exe().args(["cosim"]).arg(&example).arg("--out").arg(dir.join("out")).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("dual-mass: 2 units, 4000 steps") && stdout.ends_with('\n'), "{stdout}");
+    let ts = std::fs::read_to_string(dir.join("out/timeseries.csv")).unwrap();
+    assert!(ts.starts_with("t [s],half1.m1.x [m],half1.m1.v [m/s],half2.m2.x [m],half2.m1.f [N]\n"), "{ts:.200}");
+    assert_eq!(ts.lines().count(), 4002);
+    let coupling = std::fs::read_to_string(dir.join("out/coupling.csv")).unwrap();
+    assert!(coupling.starts_with("t [s],half1.m1.v -> half2.m1_motion [m/s],half2.m1.f -> half1.coupling [N]\n"));
+    let s = read_json(dir.join("out/summary.json"));
+    let c = &s["connections"][1];
+    assert_eq!(c["to"], "half1.coupling");
+    assert!(c["coupling_error_max"].as_f64().unwrap() > 0.0 && c["extrapolated_steps"] == 4000);
+    assert_eq!(s["master"]["scheme"], "gauss-seidel");
+    let report = std::fs::read_to_string(dir.join("out/report.html")).unwrap();
+    assert!(report.contains("coupling error") && report.contains("<svg"));
+
+    let bad = dir.join("bad.toml");
+    let text = std::fs::read_to_string(&example).unwrap().replace("file = \"half1.toml\"", "file = \"half1.fmu\"");
+    std::fs::write(
+        &bad,
+        text.replace("kind = \"model\"\nfile = \"half1.fmu\"", "kind = \"fmu\"\nfile = \"half1.fmu\""),
+    )
+    .unwrap();
+    let out = exe().args(["cosim"]).arg(&bad).arg("--out").arg(dir.join("bad")).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("bad.toml:15: field `units.half1.file`") && err.contains("half1.fmu"), "{err}");
+    assert!(!dir.join("bad").exists());
+}

@@ -12,9 +12,13 @@
 //! adapted from the coupling error.
 //!
 //! The master is generic over [`Subsystem`]; it knows nothing of what the subsystems
-//! model, so an FMI 2.0 co-simulation unit can be added as one more implementation.
+//! model (seatdyn models, the FE cushion, imported FMI 2.0 units). [`run`] couples two
+//! units output-to-input; [`network::run_network`] any number through named links.
 
+pub mod network;
 pub mod ode;
+
+pub use network::{input_rates, run_network, Link, NetworkRecord};
 
 use std::collections::VecDeque;
 
@@ -87,6 +91,10 @@ pub enum CosimError {
     Mismatch { side: usize, outputs: usize, inputs: usize },
     #[error("subsystem {side} failed at t = {t} s: {message}")]
     Subsystem { side: usize, t: f64, message: String },
+    #[error("link {link}: {message}")]
+    Link { link: usize, message: String },
+    #[error("Gauss-Seidel order {0:?}: expected every unit once")]
+    Order(Vec<usize>),
 }
 
 /// One logged communication step.
@@ -116,6 +124,16 @@ struct History {
 }
 
 impl History {
+    /// The number of values per sample.
+    fn width(&self) -> usize {
+        self.samples.back().map_or(0, |s| s.1.len())
+    }
+
+    /// The newest sample's values.
+    fn newest(&self) -> &[f64] {
+        self.samples.back().map_or(&[], |s| &s.1)
+    }
+
     fn push(&mut self, t: f64, y: Vec<f64>) {
         self.samples.push_back((t, y));
         while self.samples.len() > 3 {
@@ -145,91 +163,40 @@ impl History {
 
 /// Runs the coupled pair from their common current time to `t_end`, calling
 /// `on_step` after every communication step. Subsystem 1's outputs are subsystem 2's
-/// inputs and vice versa.
+/// inputs and vice versa (a [`run_network`] of two units in that order; the logged
+/// coupling error is that of subsystem 2's outputs).
 pub fn run<A: Subsystem, B: Subsystem>(
     a: &mut A,
     b: &mut B,
     settings: &Settings,
     t_end: f64,
-    mut on_step: impl FnMut(&CouplingRecord, &A, &B),
+    mut on_step: impl FnMut(&CouplingRecord),
 ) -> Result<Vec<CouplingRecord>, CosimError> {
-    if settings.extrapolation > 2 {
-        return Err(CosimError::Degree(settings.extrapolation));
-    }
-    if !(settings.step.is_finite() && settings.step > 0.0) {
-        return Err(CosimError::Step(settings.step));
-    }
     if a.n_outputs() != b.n_inputs() {
         return Err(CosimError::Mismatch { side: 1, outputs: a.n_outputs(), inputs: b.n_inputs() });
     }
     if b.n_outputs() != a.n_inputs() {
         return Err(CosimError::Mismatch { side: 2, outputs: b.n_outputs(), inputs: a.n_inputs() });
     }
-    let degree = settings.extrapolation;
-    let (mut ha, mut hb) = (History::default(), History::default());
-    let mut ya = vec![0.0; a.n_outputs()];
-    let mut yb = vec![0.0; b.n_outputs()];
-    // The first communication: subsystem 2's outputs need subsystem 1's at t0, and the
-    // other way round; take both as the subsystems report them initially.
-    a.outputs(&mut ya);
-    b.outputs(&mut yb);
-    if settings.start_at_rest {
-        for k in (1..=2).rev() {
-            ha.push(a.time() - k as f64 * settings.step, ya.clone());
-            hb.push(b.time() - k as f64 * settings.step, yb.clone());
-        }
-    }
-    ha.push(a.time(), ya.clone());
-    hb.push(b.time(), yb.clone());
+    let links: Vec<Link> = (0..a.n_outputs())
+        .map(|i| Link { from: (0, i), to: (1, i), gain: 1.0 })
+        .chain((0..b.n_outputs()).map(|i| Link { from: (1, i), to: (0, i), gain: 1.0 }))
+        .collect();
     let mut log: Vec<CouplingRecord> = Vec::new();
-    let mut h = settings.step;
-    let fail = |side: usize, t: f64| move |message: String| CosimError::Subsystem { side, t, message };
-    while a.time() < t_end - 1e-12 * t_end.abs().max(1.0) {
-        let t = a.time();
-        h = h.min(t_end - t);
-        let predicted_b = {
-            let mut p = vec![0.0; yb.len()];
-            hb.eval(degree, t + h, &mut p);
-            p
-        };
-        let extrap_b = |s: f64, u: &mut [f64]| hb.eval(degree, s, u);
-        match settings.scheme {
-            Scheme::Jacobi => {
-                let extrap_a = |s: f64, u: &mut [f64]| ha.eval(degree, s, u);
-                a.advance(h, &extrap_b).map_err(fail(1, t))?;
-                b.advance(h, &extrap_a).map_err(fail(2, t))?;
-                a.outputs(&mut ya);
-            }
-            Scheme::GaussSeidel => {
-                a.advance(h, &extrap_b).map_err(fail(1, t))?;
-                a.outputs(&mut ya);
-                let mut ha_new = ha.clone();
-                ha_new.push(a.time(), ya.clone());
-                let interp_a = |s: f64, u: &mut [f64]| ha_new.eval(degree.max(1), s, u);
-                b.advance(h, &interp_a).map_err(fail(2, t))?;
-            }
-        }
-        b.outputs(&mut yb);
-        ha.push(a.time(), ya.clone());
-        hb.push(b.time(), yb.clone());
-        let error = predicted_b.iter().zip(&yb).map(|(p, c)| (p - c).abs()).fold(0.0, f64::max);
-        let accumulated = log.last().map_or(0.0, |r| r.accumulated) + error;
+    let mut units: [&mut dyn Subsystem; 2] = [a, b];
+    run_network(&mut units, &links, &[0, 1], settings, t_end, |r| {
+        let error = r.outputs[1].iter().zip(&r.predicted[1]).map(|(c, p)| (p - c).abs()).fold(0.0, f64::max);
         let record = CouplingRecord {
-            accumulated,
-            t: a.time(),
-            step: h,
-            outputs_1: ya.clone(),
-            outputs_2: yb.clone(),
-            predicted_2: predicted_b,
+            accumulated: log.last().map_or(0.0, |l| l.accumulated) + error,
+            t: r.t,
+            step: r.step,
+            outputs_1: r.outputs[0].clone(),
+            outputs_2: r.outputs[1].clone(),
+            predicted_2: r.predicted[1].clone(),
             error,
         };
-        on_step(&record, a, b);
+        on_step(&record);
         log.push(record);
-        if let Some(target) = settings.error_target {
-            // The coupling error of degree-p extrapolation scales as H^(p+1).
-            let ratio = if error > 0.0 { (target / error).powf(1.0 / (degree as f64 + 1.0)) } else { 2.0 };
-            h = (h * ratio.clamp(0.5, 2.0)).clamp(settings.min_step, settings.max_step);
-        }
-    }
+    })?;
     Ok(log)
 }

@@ -93,7 +93,7 @@ fn cosim(scheme: Scheme, degree: usize, step: f64) -> (f64, f64) {
     let x2_0 = 0.5;
     let mut a = OdeSubsystem::new(Mass1, 0.0, vec![0.0, 0.0], vec![K2 * x2_0], Method::Dop853, tight());
     let mut b = OdeSubsystem::new(Mass2, 0.0, vec![x2_0, 0.0], vec![0.0, 0.0], Method::Dop853, tight());
-    let log = run(&mut a, &mut b, &Settings::fixed(scheme, degree, step), T_END, |_, _, _| {}).unwrap();
+    let log = run(&mut a, &mut b, &Settings::fixed(scheme, degree, step), T_END, |_| {}).unwrap();
     let coupling = log.iter().filter(|r| r.t >= 1.0).map(|r| r.error).fold(0.0, f64::max);
     let mono = monolithic_end();
     (coupling, (a.state()[0] - mono[0]).abs())
@@ -136,7 +136,7 @@ fn adaptive_communication_step_holds_the_coupling_error_near_its_target() {
         max_step: 0.1,
         ..Settings::fixed(Scheme::GaussSeidel, 1, 0.01)
     };
-    let log = run(&mut a, &mut b, &settings, T_END, |_, _, _| {}).unwrap();
+    let log = run(&mut a, &mut b, &settings, T_END, |_| {}).unwrap();
     let late: Vec<_> = log.iter().filter(|r| r.t >= 1.0).collect();
     let worst = late.iter().map(|r| r.error).fold(0.0, f64::max);
     let mean = late.iter().map(|r| r.error).sum::<f64>() / late.len() as f64;

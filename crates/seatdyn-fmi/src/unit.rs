@@ -11,7 +11,7 @@
 
 use crate::description::{Causality, Type, Variability, Variable};
 use crate::instance::{FmiError, Fmu, FmuState, Instance, Step, Value};
-use seatdyn_cosim::Subsystem;
+use seatdyn_cosim::{input_rates, Subsystem};
 
 /// How to instantiate and connect one FMU.
 #[derive(Debug, Clone, Default)]
@@ -146,16 +146,11 @@ impl FmuUnit {
     fn step(&mut self, h: f64, inputs: &dyn Fn(f64, &mut [f64])) -> Result<(), FmiError> {
         let n = self.inputs.len();
         let t = self.t;
-        let (mut u0, mut um, mut u1) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-        inputs(t, &mut u0);
+        let (u0, d1, d2) = input_rates(inputs, t, h, n);
         self.instance.set_real(&self.inputs, &u0)?;
         if n > 0 && self.derivatives > 0 {
-            inputs(t + 0.5 * h, &mut um);
-            inputs(t + h, &mut u1);
-            let d1: Vec<f64> = (0..n).map(|i| (-3.0 * u0[i] + 4.0 * um[i] - u1[i]) / h).collect();
             self.instance.set_real_input_derivatives(&self.inputs, 1, &d1)?;
             if self.derivatives > 1 {
-                let d2: Vec<f64> = (0..n).map(|i| 4.0 * (u0[i] - 2.0 * um[i] + u1[i]) / (h * h)).collect();
                 self.instance.set_real_input_derivatives(&self.inputs, 2, &d2)?;
             }
         }
@@ -168,6 +163,7 @@ impl FmuUnit {
         }
         self.t = t + h;
         if n > 0 {
+            let mut u1 = vec![0.0; n];
             inputs(self.t, &mut u1);
             self.instance.set_real(&self.inputs, &u1)?;
         }

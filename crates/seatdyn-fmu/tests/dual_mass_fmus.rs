@@ -28,21 +28,27 @@ fn library() -> PathBuf {
         .expect("libseatdyn_fmu.so beside the test binary")
 }
 
+/// `half` exported by `seatdyn fmu` into the temporary folder, under a name with `tag`.
+fn exported(half: &str, tag: &str) -> PathBuf {
+    let out = std::env::temp_dir().join(format!("seatdyn-dual-mass-{half}-{tag}-{}.fmu", std::process::id()));
+    export(FmuArgs {
+        model: examples().join(format!("{half}.toml")),
+        inputs: vec![],
+        set: vec![],
+        step: 1e-3,
+        library: Some(library()),
+        out: out.clone(),
+    })
+    .unwrap();
+    out
+}
+
 /// The two halves exported and loaded once.
 fn fmus() -> &'static (Fmu, Fmu) {
     static FMUS: OnceLock<(Fmu, Fmu)> = OnceLock::new();
     FMUS.get_or_init(|| {
         let load = |half: &str| {
-            let out = std::env::temp_dir().join(format!("seatdyn-dual-mass-{half}-{}.fmu", std::process::id()));
-            export(FmuArgs {
-                model: examples().join(format!("{half}.toml")),
-                inputs: vec![],
-                set: vec![],
-                step: 1e-3,
-                library: Some(library()),
-                out: out.clone(),
-            })
-            .unwrap();
+            let out = exported(half, "pair");
             let fmu = Fmu::load(&out).unwrap();
             std::fs::remove_file(&out).unwrap();
             fmu
@@ -74,7 +80,7 @@ fn cosim(scheme: Scheme, degree: usize, step: f64) -> (f64, f64) {
     };
     let mut a = FmuUnit::new(fmu1, &spec("half1", "coupling", "m1.v")).unwrap();
     let mut b = FmuUnit::new(fmu2, &spec("half2", "m1_motion", "m1.f")).unwrap();
-    let log = run(&mut a, &mut b, &Settings::fixed(scheme, degree, step), T_END, |_, _, _| {}).unwrap();
+    let log = run(&mut a, &mut b, &Settings::fixed(scheme, degree, step), T_END, |_| {}).unwrap();
     let coupling = log.iter().filter(|r| r.t >= 1.0).map(|r| r.error).fold(0.0, f64::max);
     let end = log.last().unwrap();
     assert!((end.t - T_END).abs() < 1e-9);
@@ -103,4 +109,31 @@ fn two_exported_fmus_couple_with_the_orders_of_their_extrapolation() {
             );
         }
     }
+}
+
+/// `seatdyn cosim` with half1 as its exported FMU and half2 as its model file gives
+/// the numbers of the file that runs both as models: the FMU path adds no error.
+#[test]
+fn a_cosim_file_mixing_an_exported_fmu_and_a_model_matches_the_models_alone() {
+    use seatdyn::cosim::{load, run};
+    let fmu = exported("half1", "cosim");
+    let text = std::fs::read_to_string(examples().join("dual-mass.toml")).unwrap();
+    let mixed = text.replacen(
+        "kind = \"model\"\nfile = \"half1.toml\"",
+        &format!("kind = \"fmu\"\nfile = \"{}\"\ninput_derivatives = 2", fmu.display()),
+        1,
+    );
+    assert_ne!(mixed, text);
+    let path = examples().join(format!(".test-mixed-{}.toml", std::process::id()));
+    std::fs::write(&path, mixed).unwrap();
+    let mut plan = load(&path).unwrap();
+    std::fs::remove_file(&path).unwrap();
+    std::fs::remove_file(&fmu).unwrap();
+    assert_eq!(plan.info[0].kind, "fmu");
+    let with_fmu = run(&mut plan, &mut |_, _| {}).unwrap();
+    let mut models = load(&examples().join("dual-mass.toml")).unwrap();
+    let alone = run(&mut models, &mut |_, _| {}).unwrap();
+    assert_eq!(with_fmu.names, alone.names);
+    let worst = with_fmu.data.iter().zip(&alone.data).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    assert!(worst < 1e-12, "largest difference {worst:e}");
 }

@@ -282,6 +282,18 @@ impl<'a> Reader<'a> {
         Ok(Some(out))
     }
 
+    /// An array of strings.
+    pub fn strings(&self, key: &str) -> Result<Option<Vec<String>>, ModelError> {
+        let Some(item) = self.get(key) else { return Ok(None) };
+        let Some(arr) = item.as_array() else {
+            return Err(self.err(key, format!("expected an array of strings, found {}", type_name(item))));
+        };
+        arr.iter()
+            .map(|v| v.as_str().map(str::to_string).ok_or_else(|| self.err(key, "expected an array of strings")))
+            .collect::<Result<Vec<_>, _>>()
+            .map(Some)
+    }
+
     /// Fails on any key not read; `known` lists what would have been accepted (a known
     /// key left unread is one the other settings of the table make meaningless).
     pub fn finish(&self, known: &[&str]) -> Result<(), ModelError> {

@@ -19,6 +19,7 @@
 //! re-exported here as [`model`], [`solve`] and [`signal`].
 
 pub mod bundle;
+pub mod cosim;
 pub mod failure;
 pub mod fmu;
 pub mod jobs;

@@ -79,7 +79,7 @@ fn cosim(degree: usize, step: f64, substeps: usize) -> (Series, Series) {
         &mut fe,
         &Settings { start_at_rest: true, ..Settings::fixed(Scheme::GaussSeidel, degree, step) },
         T_END,
-        |_, _, _| {},
+        |_| {},
     )
     .unwrap();
     (

@@ -112,8 +112,7 @@ fn fe_cushion_cosimulated_with_the_lumped_seat_matches_the_monolithic_model() {
     )
     .unwrap();
     let mut fe = CushionUnit::new(c, 4, 0.0);
-    let log =
-        run(&mut seat, &mut fe, &Settings::fixed(Scheme::GaussSeidel, 2, 1.0 / 1024.0), 1.0, |_, _, _| {}).unwrap();
+    let log = run(&mut seat, &mut fe, &Settings::fixed(Scheme::GaussSeidel, 2, 1.0 / 1024.0), 1.0, |_| {}).unwrap();
     // Occupant displacement from the start, at the monolithic output times (every 4th step).
     let amplitude = x_mono.iter().fold(0.0f64, |m, v| m.max((v - x_mono[0]).abs()));
     let mut worst: f64 = 0.0;

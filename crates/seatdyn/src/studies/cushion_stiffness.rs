@@ -124,7 +124,7 @@ pub fn run_case(s: &Setup, case: Case) -> Result<CaseResult, String> {
     match s.sprung {
         None => {
             let mut rig = HeldRig::new(track, w0, 0.0);
-            cosimulate(&mut rig, &mut fe, &settings, s.duration, |r, _, _| record(r)).map_err(|e| e.to_string())?;
+            cosimulate(&mut rig, &mut fe, &settings, s.duration, |r| record(r)).map_err(|e| e.to_string())?;
         }
         Some((mass, stiffness)) => {
             let origin = track.eval(0.0).x;
@@ -132,7 +132,7 @@ pub fn run_case(s: &Setup, case: Case) -> Result<CaseResult, String> {
             let opts = seatdyn_solve::Options { rtol: 1e-8, atol: 1e-12, ..Default::default() };
             let mut rig =
                 OdeSubsystem::new(model, 0.0, vec![w0, 0.0], vec![case.preload], seatdyn_solve::Method::Dopri5, opts);
-            cosimulate(&mut rig, &mut fe, &settings, s.duration, |r, _, _| record(r)).map_err(|e| e.to_string())?;
+            cosimulate(&mut rig, &mut fe, &settings, s.duration, |r| record(r)).map_err(|e| e.to_string())?;
         }
     }
     let cfg = WelchConfig { nperseg: Some(s.nperseg), ..WelchConfig::new(s.fs) };

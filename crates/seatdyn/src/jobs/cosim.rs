@@ -1,0 +1,221 @@
+//! `seatdyn cosim FILE`: a co-simulation file run ([`crate::cosim`]) and its result
+//! folder: `timeseries.csv` (the output channels at every communication point),
+//! `coupling.csv` (every connection's coupling error per step), `summary.json` and
+//! `report.html`.
+
+use super::Failure;
+use crate::cosim::{load, run as run_plan, CosimRun, Plan};
+use crate::output::{channel_stats, csv_header};
+use crate::progress::Stage;
+use crate::report::{emit, escape, html_page, Figure, Line};
+use crate::result_set::ResultSet;
+use serde_json::json;
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+/// Arguments of `seatdyn cosim`.
+#[cfg_attr(feature = "cli", derive(clap::Args))]
+#[derive(Debug)]
+pub struct CosimArgs {
+    /// Co-simulation file (TOML).
+    pub file: PathBuf,
+    /// Output folder.
+    #[cfg_attr(feature = "cli", arg(long, default_value = "out/cosim"))]
+    pub out: PathBuf,
+    /// Also write the report's plots as PNG.
+    #[cfg_attr(feature = "cli", arg(long))]
+    pub png: bool,
+}
+
+/// A column-major CSV: `t [s]` and the given columns.
+fn table_csv(t: &[f64], columns: &[(String, String, Vec<f64>)]) -> String {
+    let mut s = csv_header(std::iter::once(("t", "s")).chain(columns.iter().map(|(n, u, _)| (n.as_str(), u.as_str()))));
+    let mut buf = ryu::Buffer::new();
+    for (k, tk) in t.iter().enumerate() {
+        s.push_str(buf.format(*tk));
+        for (_, _, y) in columns {
+            s.push(',');
+            s.push_str(buf.format(y[k]));
+        }
+        s.push('\n');
+    }
+    s
+}
+
+fn summary(plan: &Plan, r: &CosimRun) -> serde_json::Value {
+    let scheme = match plan.settings.scheme {
+        seatdyn_cosim::Scheme::GaussSeidel => "gauss-seidel",
+        seatdyn_cosim::Scheme::Jacobi => "jacobi",
+    };
+    let channels: serde_json::Map<String, serde_json::Value> = r
+        .names
+        .iter()
+        .zip(&r.units)
+        .map(|(n, u)| {
+            let (rms, peak, crest) = channel_stats(&r.channel(n).unwrap_or_default());
+            let mut c = json!({ "rms": rms, "peak": peak, "crest_factor": crest });
+            if !u.is_empty() {
+                c["unit"] = json!(u);
+            }
+            (n.clone(), c)
+        })
+        .collect();
+    let connections: Vec<serde_json::Value> = plan
+        .connections
+        .iter()
+        .zip(&r.stats)
+        .map(|(c, s)| {
+            let mut v = json!({
+                "from": c.from,
+                "to": c.to,
+                "gain": c.gain,
+                "conversion": c.conversion,
+                "extrapolated_steps": s.steps,
+                "coupling_error_max": s.max,
+                "coupling_error_rms": s.rms,
+                "coupling_error_max_at_s": s.t_max,
+            });
+            if !c.unit.is_empty() {
+                v["unit"] = json!(c.unit);
+            }
+            v
+        })
+        .collect();
+    let units: Vec<serde_json::Value> = plan
+        .info
+        .iter()
+        .map(|u| {
+            json!({
+                "name": u.name,
+                "kind": u.kind,
+                "file": u.file.display().to_string(),
+                "inputs": u.inputs,
+                "outputs": u.outputs,
+            })
+        })
+        .collect();
+    json!({
+        "name": plan.name,
+        "duration_s": plan.duration,
+        "master": {
+            "scheme": scheme,
+            "extrapolation": plan.settings.extrapolation,
+            "step_s": plan.settings.step,
+            "adaptive": plan.settings.error_target.is_some(),
+            "steps": r.steps,
+            "min_step_s": r.min_step,
+            "max_step_s": r.max_step,
+            "order": plan.order.iter().map(|&i| plan.info[i].name.clone()).collect::<Vec<_>>(),
+        },
+        "units": units,
+        "connections": connections,
+        "channels": channels,
+        "wall_time_s": r.wall_s,
+    })
+}
+
+fn report(plan: &Plan, r: &CosimRun, set: &ResultSet, png: bool) -> Result<String, Failure> {
+    let mut text = format!("{}\n{}\n", plan.name, plan.description);
+    let _ = writeln!(
+        text,
+        "{} units, {} connections; {:?} master, extrapolation degree {}, {} steps of {:.3e} to {:.3e} s; {:.3} s wall",
+        plan.units.len(),
+        plan.connections.len(),
+        plan.settings.scheme,
+        plan.settings.extrapolation,
+        r.steps,
+        r.min_step,
+        r.max_step,
+        r.wall_s
+    );
+    for u in &plan.info {
+        let _ = writeln!(text, "  unit {} ({}, {})", u.name, u.kind, u.file.display());
+    }
+    let _ = writeln!(text, "\ncoupling error (extrapolated input minus the value its source then computed):");
+    for (c, s) in plan.connections.iter().zip(&r.stats) {
+        let unit = if c.unit.is_empty() { "" } else { c.unit.as_str() };
+        if s.steps == 0 {
+            let _ = writeln!(text, "  {} -> {}: interpolated (Gauss-Seidel), no extrapolation error", c.from, c.to);
+        } else {
+            let _ = writeln!(
+                text,
+                "  {} -> {}: max {:.3e} {unit} at t = {:.3} s, r.m.s. {:.3e} {unit}; gain {} ({})",
+                c.from, c.to, s.max, s.t_max, s.rms, c.gain, c.conversion
+            );
+        }
+    }
+    let mut figs = Vec::new();
+    let data: Vec<Vec<f64>> = r.names.iter().map(|n| r.channel(n).unwrap_or_default()).collect();
+    let title = format!("{}: output channels", plan.name);
+    let fig = Figure {
+        title: &title,
+        x_label: "t (s)",
+        y_label: "value (channel units)",
+        x_log: false,
+        y_log: false,
+        lines: r.names.iter().zip(&data).take(8).map(|(n, y)| Line { label: n, x: &r.t, y }).collect(),
+        points: false,
+        paired: false,
+    };
+    figs.push(emit(&fig, png.then(|| set.dir().join("channels.png")).as_deref())?);
+    // Coupling errors on a log axis (zeros, where interpolated or exact, left out).
+    let labels: Vec<String> = plan.connections.iter().map(|c| format!("{} -> {}", c.from, c.to)).collect();
+    let series: Vec<(Vec<f64>, Vec<f64>)> =
+        r.errors.iter().map(|e| r.t.iter().zip(e).filter(|(_, v)| **v > 0.0).map(|(t, v)| (*t, *v)).unzip()).collect();
+    let lines: Vec<Line> = labels
+        .iter()
+        .zip(&series)
+        .filter(|(_, (x, _))| !x.is_empty())
+        .map(|(l, (x, y))| Line { label: l, x, y })
+        .collect();
+    if !lines.is_empty() {
+        let title = format!("{}: coupling error per connection", plan.name);
+        let fig = Figure {
+            title: &title,
+            x_label: "t (s)",
+            y_label: "coupling error (input units)",
+            x_log: false,
+            y_log: true,
+            lines,
+            points: false,
+            paired: false,
+        };
+        figs.push(emit(&fig, png.then(|| set.dir().join("coupling.png")).as_deref())?);
+    }
+    Ok(html_page(&format!("seatdyn cosim: {}", escape(&plan.name)), &text, &figs))
+}
+
+/// Runs `seatdyn cosim`; returns the text it prints.
+pub fn cosim(a: CosimArgs) -> Result<String, Failure> {
+    let mut plan = load(&a.file)?;
+    let mut set = ResultSet::begin(&a.out)?;
+    for f in &plan.inputs {
+        set.provenance.input_file(f);
+    }
+    let stage = Stage::new("cosim", 100, "%");
+    let result = run_plan(&mut plan, &mut |t, end| stage.set((t / end * 100.0) as u64, &format!("t = {t:.3} s")));
+    stage.finish("");
+    let r = result?;
+    let columns: Vec<(String, String, Vec<f64>)> =
+        r.names.iter().zip(&r.units).map(|(n, u)| (n.clone(), u.clone(), r.channel(n).unwrap_or_default())).collect();
+    set.write("timeseries.csv", table_csv(&r.t, &columns).as_bytes())?;
+    let errors: Vec<(String, String, Vec<f64>)> = plan
+        .connections
+        .iter()
+        .zip(&r.errors)
+        .map(|(c, e)| (format!("{} -> {}", c.from, c.to), c.unit.clone(), e.clone()))
+        .collect();
+    set.write("coupling.csv", table_csv(&r.t, &errors).as_bytes())?;
+    set.write("report.html", report(&plan, &r, &set, a.png)?.as_bytes())?;
+    set.summary("summary.json", summary(&plan, &r));
+    let out = set.publish()?;
+    let worst = r.stats.iter().map(|s| s.max).fold(0.0, f64::max);
+    Ok(format!(
+        "{}: {} units, {} steps, largest coupling error {worst:.3e}, {:.3} s; wrote {}\n",
+        plan.name,
+        plan.units.len(),
+        r.steps,
+        r.wall_s,
+        out.display()
+    ))
+}
