@@ -18,7 +18,10 @@ The corpus: every parameter of several bundled models set to extreme values (1e3
 option of simulate, spectrum, transmissibility, comfort, cushion, frf, lyapunov,
 poincare and bifurcation; damaged CSV records (empty, NaN, duplicate or quoted column
 names, uneven time, huge values, all zeros); and damaged model files (lines dropped,
-values replaced). Exits 1 when any defect occurs; prints the counts per class.
+values replaced); hostile FMU exports; and co-simulation files (`seatdyn cosim`):
+extreme master settings, names with commas and quotes, damaged copies, and FMUs that
+are not FMUs, damaged, or lack the variables asked for. Exits 1 when any defect occurs;
+prints the counts per class.
 """
 
 import argparse
@@ -244,11 +247,57 @@ def cases(binary, work):
         out.append(("fmu option", f"fmu --input {name!r}", [*fmu, "--input", name]))
     out.append(("fmu option", "fmu --library missing", [*fmu, "--input", "floor", "--library", "/nonexistent.so"]))
     out.append(("fmu option", "fmu --out a file's folder", ["fmu", seat, "--input", "floor", "--out", str(work / "a-file" / "x.fmu")]))
+    out += cosim_cases(work)
     text = (MODELS / "suspension-seat.toml").read_text()
     for k, m in enumerate(model_mutations(text, 120, 11)):
         f = work / f"mutated-{k}.toml"
         f.write_text(m)
         out.append(("model file", f"mutation {k}", ["simulate", str(f), *short]))
+    return out
+
+
+def cosim_cases(work):
+    """Co-simulation files: the dual-mass example with extreme master settings, hostile
+    names, damaged copies, and FMU units that are not FMUs or lack what is asked."""
+    src = REPO / "examples" / "cosim" / "dual-mass"
+    folder = work / "cosim"
+    folder.mkdir()
+    for f in ("half1.toml", "half2.toml"):
+        shutil.copy(src / f, folder / f)
+    text = (src / "dual-mass.toml").read_text().replace("duration = 8.0", "duration = 0.5")
+    out = []
+
+    def case(name, body):
+        f = folder / f"case-{len(out)}.toml"
+        f.write_text(body)
+        out.append(("cosim file", name, ["cosim", str(f)]))
+
+    for key, old in [("duration", "duration = 0.5"), ("step", "step = 0.002"), ("extrapolation", "extrapolation = 2")]:
+        for v in EXTREMES + ["nan", "inf", '"x"']:
+            case(f"{key} = {v}", text.replace(old, f"{key} = {v}"))
+    for v in EXTREMES + ["nan"]:
+        case(f"error_target = {v}", text.replace("extrapolation = 2", f"extrapolation = 2\nerror_target = {v}\nmin_step = 1e-300"))
+    for name in ['o,1 "q"', "", "a.b", "half1"]:
+        case(f"unit name {name!r}", text.replace("[units.half2]", f"[units.{json.dumps(name)}]"))
+        case(f"variable {name!r}", text.replace('to = "half2.m1_motion"', f"to = {json.dumps('half2.' + name)}"))
+    case("order with a unit twice", text.replace('extrapolation = 2', 'extrapolation = 2\norder = ["half1", "half1"]'))
+    case("no connections", text.split("[[connections]]")[0])
+    case("a self loop", text.replace('to = "half2.m1_motion"', 'to = "half1.coupling"').replace('to = "half1.coupling"\n\n[output]', 'to = "half2.m1_motion"\n\n[output]'))
+    for k, m in enumerate(model_mutations(text, 40, 23)):
+        case(f"mutation {k}", m)
+    # FMU units: not a zip, a truncated reference FMU, an entry escaping its folder,
+    # a real FMU without the variables asked for.
+    ref = REPO / "crates" / "seatdyn-fmi" / "tests" / "fixtures" / "reference-fmus" / "Dahlquist.fmu"
+    (folder / "text.fmu").write_text("not a zip")
+    (folder / "cut.fmu").write_bytes(ref.read_bytes()[:5000])
+    import zipfile
+    with zipfile.ZipFile(folder / "slip.fmu", "w") as z:
+        z.writestr("../../escape.txt", "x")
+        z.writestr("modelDescription.xml", "<fmiModelDescription/>")
+    shutil.copy(ref, folder / "dahlquist.fmu")
+    for fmu in ["text.fmu", "cut.fmu", "slip.fmu", "dahlquist.fmu", "missing.fmu"]:
+        case(f"fmu unit {fmu}", text.replace('kind = "model"\nfile = "half2.toml"', f'kind = "fmu"\nfile = "{fmu}"'))
+    case("fmu start value NaN", text.replace('kind = "model"\nfile = "half2.toml"', 'kind = "fmu"\nfile = "dahlquist.fmu"\nstart = ["k=nan"]'))
     return out
 
 

@@ -103,7 +103,7 @@ fn main() -> ExitCode {
         Command::Validate(a) => validate::validate(a).map(|f| f.text),
         Command::Modes { model, set } => frf::modes(model, &set),
         Command::Fmu(a) => fmu::export(a),
-        Command::Cosim(a) => cosim::cosim(a),
+        Command::Cosim(a) => cosim::cosim(a).map(|f| f.text),
         Command::Study { name, out, png } => seatdyn::studies::run(&name, &out, png).map(|f| f.text),
     };
     match r {

@@ -114,11 +114,40 @@ pub struct Api {
     _library: Library,
 }
 
+/// The Python runtime an FMU made by pythonfmu runs in (its execution tool): its binary
+/// leaves the Python C API to the host process. Loaded once, with its symbols global,
+/// from `SEATDYN_LIBPYTHON` or the first `libpython3.x` the system has.
+fn python_runtime() -> Result<(), String> {
+    use libloading::os::unix::{Library as UnixLibrary, RTLD_GLOBAL, RTLD_NOW};
+    use std::sync::OnceLock;
+    static RUNTIME: OnceLock<Result<UnixLibrary, String>> = OnceLock::new();
+    RUNTIME
+        .get_or_init(|| {
+            let mut names: Vec<String> = std::env::var("SEATDYN_LIBPYTHON").into_iter().collect();
+            names.push("libpython3.so".into());
+            names.extend((8..=14).rev().map(|minor| format!("libpython3.{minor}.so.1.0")));
+            for name in &names {
+                // SAFETY: the Python shared library's initialisers are benign.
+                if let Ok(lib) = unsafe { UnixLibrary::open(Some(name), RTLD_NOW | RTLD_GLOBAL) } {
+                    return Ok(lib);
+                }
+            }
+            Err(format!("no Python runtime found (tried {}; set SEATDYN_LIBPYTHON)", names.join(", ")))
+        })
+        .as_ref()
+        .map(drop)
+        .map_err(Clone::clone)
+}
+
 impl Api {
     /// Loads the binary at `path` and looks up the Co-Simulation functions;
     /// `with_state` also the FMU-state functions, `with_derivatives` the input
-    /// derivatives.
-    pub fn load(path: &Path, with_state: bool, with_derivatives: bool) -> Result<Api, String> {
+    /// derivatives; `python`: the FMU runs in Python (pythonfmu), whose runtime is
+    /// loaded first.
+    pub fn load(path: &Path, with_state: bool, with_derivatives: bool, python: bool) -> Result<Api, String> {
+        if python {
+            python_runtime().map_err(|e| format!("cannot load {}: it runs in Python, and {e}", path.display()))?;
+        }
         // SAFETY: loading a library runs its initialisers; an FMU's binary is trusted
         // code by the FMI contract (the importer runs it anyway).
         let library = unsafe { Library::new(path) }.map_err(|e| format!("cannot load {}: {e}", path.display()))?;

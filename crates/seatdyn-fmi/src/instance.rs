@@ -97,9 +97,8 @@ impl Fmu {
             .co_simulation
             .as_ref()
             .ok_or_else(|| fail("the FMU offers no Co-Simulation interface (<CoSimulation> is missing)".into()))?;
-        if cs.needs_execution_tool {
-            return Err(fail("the FMU needs its execution tool (needsExecutionTool = true)".into()));
-        }
+        // needsExecutionTool (pythonfmu's FMUs need a Python): the binary is loaded
+        // anyway; when the tool is missing, fmi2Instantiate fails with its reason.
         let platform = match (std::env::consts::OS, std::env::consts::ARCH) {
             ("linux", "x86_64") => "linux64",
             (os, arch) => return Err(fail(format!("no FMI 2.0 platform folder for {os}/{arch}"))),
@@ -108,7 +107,8 @@ impl Fmu {
         if !binary.is_file() {
             return Err(fail(format!("binaries/{platform}/{}.so is missing", cs.model_identifier)));
         }
-        let api = Api::load(&binary, cs.can_get_and_set_state, cs.can_interpolate_inputs).map_err(fail)?;
+        let python = description.generation_tool.as_deref().is_some_and(|g| g.starts_with("PythonFMU"));
+        let api = Api::load(&binary, cs.can_get_and_set_state, cs.can_interpolate_inputs, python).map_err(fail)?;
         Ok(Fmu(Arc::new(Loaded { file: file.to_path_buf(), description, api, unpacked })))
     }
 

@@ -2,6 +2,7 @@
 //! result folder, returning the figures of its main JSON file as Python objects.
 
 use crate::convert::*;
+use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use seatdyn::jobs::cushion::CushionArgs;
@@ -135,6 +136,34 @@ pub(crate) fn cushion<'py>(
 pub(crate) fn study<'py>(py: Python<'py>, name: String, out: PathBuf, png: bool) -> PyResult<Bound<'py, PyAny>> {
     let r = compute(py, move || seatdyn::studies::run(&name, &out, png))?;
     json_to_py(py, &r.figures)
+}
+
+/// cosim(file, out="out/cosim", png=False) -> dict: runs the co-simulation file `file`
+/// (seatdyn models and FMI 2.0 FMUs joined by connections, as `seatdyn cosim`),
+/// writing timeseries.csv, coupling.csv, summary.json and report.html to `out`;
+/// returns summary.json's figures plus `t` (the communication points, s, an array),
+/// `timeseries` (channel -> array) and `coupling_error` (connection `from -> to` ->
+/// array, 0 where the input was interpolated).
+#[pyfunction]
+#[pyo3(signature = (file, out = PathBuf::from("out/cosim"), png = false))]
+pub(crate) fn cosim<'py>(py: Python<'py>, file: PathBuf, out: PathBuf, png: bool) -> PyResult<Bound<'py, PyAny>> {
+    let f = compute(py, move || seatdyn::jobs::cosim::cosim(seatdyn::jobs::cosim::CosimArgs { file, out, png }))?;
+    let d = json_to_py(py, &f.figures)?;
+    let r = &f.run;
+    d.set_item("t", PyArray1::from_vec(py, r.t.clone()))?;
+    let ts = PyDict::new(py);
+    for name in &r.names {
+        ts.set_item(name, PyArray1::from_vec(py, r.channel(name).unwrap_or_default()))?;
+    }
+    d.set_item("timeseries", ts)?;
+    let ce = PyDict::new(py);
+    let connections = f.figures["connections"].as_array().cloned().unwrap_or_default();
+    for (c, e) in connections.iter().zip(&r.errors) {
+        let label = format!("{} -> {}", c["from"].as_str().unwrap_or(""), c["to"].as_str().unwrap_or(""));
+        ce.set_item(label, PyArray1::from_vec(py, e.clone()))?;
+    }
+    d.set_item("coupling_error", ce)?;
+    Ok(d)
 }
 
 /// cushion_case(study, preload, magnitude) -> dict: one case of study 2 (a study file,

@@ -185,8 +185,17 @@ fn report(plan: &Plan, r: &CosimRun, set: &ResultSet, png: bool) -> Result<Strin
     Ok(html_page(&format!("seatdyn cosim: {}", escape(&plan.name)), &text, &figs))
 }
 
-/// Runs `seatdyn cosim`; returns the text it prints.
-pub fn cosim(a: CosimArgs) -> Result<String, Failure> {
+/// What `seatdyn cosim` gives back: the text it prints, summary.json's figures and
+/// the run itself (channels and coupling errors per step).
+#[derive(Debug, Clone)]
+pub struct CosimFindings {
+    pub text: String,
+    pub figures: serde_json::Value,
+    pub run: CosimRun,
+}
+
+/// Runs `seatdyn cosim`.
+pub fn cosim(a: CosimArgs) -> Result<CosimFindings, Failure> {
     let mut plan = load(&a.file)?;
     let mut set = ResultSet::begin(&a.out)?;
     for f in &plan.inputs {
@@ -207,15 +216,17 @@ pub fn cosim(a: CosimArgs) -> Result<String, Failure> {
         .collect();
     set.write("coupling.csv", table_csv(&r.t, &errors).as_bytes())?;
     set.write("report.html", report(&plan, &r, &set, a.png)?.as_bytes())?;
-    set.summary("summary.json", summary(&plan, &r));
+    let figures = summary(&plan, &r);
+    set.summary("summary.json", figures.clone());
     let out = set.publish()?;
     let worst = r.stats.iter().map(|s| s.max).fold(0.0, f64::max);
-    Ok(format!(
+    let text = format!(
         "{}: {} units, {} steps, largest coupling error {worst:.3e}, {:.3} s; wrote {}\n",
         plan.name,
         plan.units.len(),
         r.steps,
         r.wall_s,
         out.display()
-    ))
+    );
+    Ok(CosimFindings { text, figures, run: r })
 }
