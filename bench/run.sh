@@ -137,6 +137,12 @@ echo
 echo "== the Python module (a venv with the package installed the README's way, plus scipy)"
 venv="$out/venv"
 python3 -m venv "$venv"
-"$venv/bin/python" -m pip install --quiet --disable-pip-version-check ./crates/seatdyn-py scipy "dask[distributed]"
+"$venv/bin/python" -m pip install --quiet --disable-pip-version-check ./crates/seatdyn-py scipy "dask[distributed]" fmpy
 "$venv/bin/python" bench/python_api.py "$bin"
 "$venv/bin/python" bench/sweep_dask.py
+
+echo
+echo "== FMI: the exported study 1 seat at 1/256 s steps for 60 s, through seatdyn's importer and FMPy, against the library"
+$bin fmu models/suspension-seat.toml --input floor --out "$out/seat.fmu" >/dev/null
+target/release/fmu_bench models/suspension-seat.toml "$out/seat.fmu"
+"$venv/bin/python" bench/fmu_fmpy.py "$bin" models/suspension-seat.toml "$out/seat.fmu" "$out"

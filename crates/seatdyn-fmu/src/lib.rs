@@ -51,7 +51,8 @@ pub struct Instance {
     name: CString,
     logger: Option<Logger>,
     environment: *mut c_void,
-    logging: bool,
+    /// Which of [`LOG_CATEGORIES`] are logged.
+    categories: [bool; 3],
     /// The model of the resources (inputs made, export parameters set).
     base: Model,
     vars: Vec<Variable>,
@@ -65,9 +66,14 @@ pub struct Instance {
     phase: Phase,
 }
 
+/// The log categories of `modelDescription.xml`, in order: errors and warnings are
+/// logged unless switched off, function calls only when debug logging is on.
+pub const LOG_CATEGORIES: [&str; 3] = ["logStatusError", "logStatusWarning", "logCalls"];
+
 /// A saved state (`fmi2GetFMUstate`).
 struct SavedState {
-    snapshot: Option<Snapshot>,
+    /// The stepper's snapshot and the same state as numbers (for serialization).
+    snapshot: Option<(Snapshot, Vec<f64>)>,
     inputs: Vec<(f64, [f64; 2])>,
     parameters: Vec<Option<f64>>,
     phase: Phase,
@@ -76,13 +82,21 @@ struct SavedState {
 impl Instance {
     fn log(&self, status: Status, category: &str, message: &str) {
         let Some(logger) = self.logger else { return };
-        if !self.logging && status == OK {
+        let on = LOG_CATEGORIES.iter().position(|c| *c == category).is_some_and(|k| self.categories[k]);
+        if !on {
             return;
         }
         let (cat, msg) = (CString::new(category).unwrap_or_default(), CString::new(message.replace('\0', " ")));
         let msg = msg.unwrap_or_default();
         // The message goes as an argument of "%s": a `%` in it is not read as a format.
         unsafe { logger(self.environment, self.name.as_ptr(), status, cat.as_ptr(), c"%s".as_ptr(), msg.as_ptr()) };
+    }
+
+    /// A `logCalls` message (built only when that category is on).
+    fn call(&self, message: impl FnOnce() -> String) {
+        if self.categories[2] {
+            self.log(OK, "logCalls", &message());
+        }
     }
 
     fn error(&self, message: &str) -> Status {
@@ -92,8 +106,13 @@ impl Instance {
 
     /// The model with the importer's parameter values.
     fn model(&self) -> Result<Model, String> {
+        self.model_with(&self.parameters)
+    }
+
+    /// The model with the parameter values `parameters` (by value reference).
+    fn model_with(&self, parameters: &[Option<f64>]) -> Result<Model, String> {
         let mut m = self.base.clone();
-        for (v, value) in self.vars.iter().zip(&self.parameters) {
+        for (v, value) in self.vars.iter().zip(parameters) {
             if let (Role::Parameter(path), Some(x)) = (&v.role, value) {
                 m.set_si(path, *x).map_err(|e| format!("parameter `{path}` = {x}: {}", e.message))?;
             }
@@ -113,13 +132,15 @@ impl Instance {
             .ok_or_else(|| format!("unknown value reference {vr} (the FMU has {})", self.vars.len()))
     }
 
-    fn get_real(&mut self, vr: c_uint) -> Result<f64, String> {
+    /// The value of `vr`; `outputs` holds the output channels once computed for this
+    /// call (one evaluation however many outputs a `fmi2GetReal` asks for).
+    fn get_real(&mut self, vr: c_uint, outputs: &mut Option<Vec<f64>>) -> Result<f64, String> {
         let role = self.variable(vr)?.role.clone();
         match role {
             Role::Input(k) => Ok(self.inputs[k].0),
             Role::Parameter(_) => Ok(self.parameters[vr as usize].unwrap_or(0.0)),
             Role::Output(k) => match &mut self.stepper {
-                Some(s) => Ok(s.outputs()[k]),
+                Some(s) => Ok(outputs.get_or_insert_with(|| s.outputs())[k]),
                 None => Err(format!("output `{}` has no value before initialization", self.vars[vr as usize].name)),
             },
         }
@@ -152,6 +173,7 @@ impl Instance {
     }
 
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), String> {
+        self.call(|| format!("fmi2DoStep(t = {t} s, h = {h} s)"));
         if self.phase != Phase::Stepping {
             return Err(format!("fmi2DoStep in the {:?} state", self.phase));
         }
@@ -245,11 +267,28 @@ pub extern "C" fn fmi2GetVersion() -> *const c_char {
 pub unsafe extern "C" fn fmi2SetDebugLogging(
     c: *mut c_void,
     on: c_int,
-    _n: usize,
-    _cats: *const *const c_char,
+    n: usize,
+    cats: *const *const c_char,
 ) -> Status {
     with(c, |i| {
-        i.logging = on != 0;
+        if n == 0 {
+            // Debug logging on or off for every category; errors and warnings stay.
+            i.categories = [true, true, on != 0];
+            return OK;
+        }
+        if cats.is_null() {
+            return i.error("fmi2SetDebugLogging with a null category array");
+        }
+        for k in 0..n {
+            let p = *cats.add(k);
+            let name = if p.is_null() { String::new() } else { CStr::from_ptr(p).to_string_lossy().into_owned() };
+            match LOG_CATEGORIES.iter().position(|c| *c == name) {
+                Some(j) => i.categories[j] = on != 0,
+                None => {
+                    return i.error(&format!("unknown log category `{name}` (known: {})", LOG_CATEGORIES.join(", ")))
+                }
+            }
+        }
         OK
     })
 }
@@ -299,7 +338,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
             name: name_c.clone(),
             logger,
             environment,
-            logging: logging != 0,
+            categories: [true, true, logging != 0],
             base,
             vars,
             parameters,
@@ -350,6 +389,7 @@ pub unsafe extern "C" fn fmi2EnterInitializationMode(c: *mut c_void) -> Status {
         if i.phase != Phase::Instantiated {
             return i.error(&format!("fmi2EnterInitializationMode in the {:?} state", i.phase));
         }
+        i.call(|| "fmi2EnterInitializationMode: the model built at its static equilibrium".into());
         match i.build() {
             Ok(()) => {
                 i.phase = Phase::Initialization;
@@ -374,6 +414,7 @@ pub unsafe extern "C" fn fmi2ExitInitializationMode(c: *mut c_void) -> Status {
 #[no_mangle]
 pub unsafe extern "C" fn fmi2Terminate(c: *mut c_void) -> Status {
     with(c, |i| {
+        i.call(|| "fmi2Terminate".into());
         i.phase = Phase::Terminated;
         OK
     })
@@ -382,6 +423,7 @@ pub unsafe extern "C" fn fmi2Terminate(c: *mut c_void) -> Status {
 #[no_mangle]
 pub unsafe extern "C" fn fmi2Reset(c: *mut c_void) -> Status {
     with(c, |i| {
+        i.call(|| "fmi2Reset".into());
         i.stepper = None;
         i.parameters =
             i.vars.iter().map(|v| if matches!(v.role, Role::Parameter(_)) { v.start } else { None }).collect();
@@ -398,8 +440,9 @@ pub unsafe extern "C" fn fmi2GetReal(c: *mut c_void, vr: *const c_uint, n: usize
         if n > 0 && (vr.is_null() || value.is_null()) {
             return i.error("fmi2GetReal with a null array");
         }
+        let mut outputs = None;
         for k in 0..n {
-            match i.get_real(*vr.add(k)) {
+            match i.get_real(*vr.add(k), &mut outputs) {
                 Ok(v) => *value.add(k) = v,
                 Err(m) => return i.error(&m),
             }
@@ -473,7 +516,7 @@ pub unsafe extern "C" fn fmi2GetFMUstate(c: *mut c_void, state: *mut *mut c_void
             return i.error("fmi2GetFMUstate with a null pointer");
         }
         let saved = SavedState {
-            snapshot: i.stepper.as_ref().map(Stepper::snapshot),
+            snapshot: i.stepper.as_ref().map(|s| (s.snapshot(), s.values())),
             inputs: i.inputs.clone(),
             parameters: i.parameters.clone(),
             phase: i.phase,
@@ -494,7 +537,7 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: *mut c_void, state: *mut c_void) -> 
         };
         match &saved.snapshot {
             None => i.stepper = None,
-            Some(snap) => {
+            Some((snap, _)) => {
                 // A state saved after initialization, set on an instance not yet there.
                 if i.stepper.is_none() {
                     if let Err(m) = i.build() {
@@ -524,34 +567,136 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(c: *mut c_void, state: *mut *mut c_voi
     })
 }
 
-/// Serialization is not offered (`canSerializeFMUstate = false`).
-unsafe fn not_offered(c: *mut c_void, what: &str) -> Status {
-    with(c, |i| i.error(&format!("{what} is not offered by this FMU (see modelDescription.xml)")))
+/// The tag that starts a serialized state, and its format's version.
+const STATE_TAG: &[u8; 8] = b"SDFMUST1";
+
+impl Phase {
+    fn code(self) -> f64 {
+        match self {
+            Phase::Instantiated => 0.0,
+            Phase::Initialization => 1.0,
+            Phase::Stepping => 2.0,
+            Phase::Terminated => 3.0,
+            Phase::Failed => 4.0,
+        }
+    }
+
+    fn from_code(c: f64) -> Option<Phase> {
+        [Phase::Instantiated, Phase::Initialization, Phase::Stepping, Phase::Terminated, Phase::Failed]
+            .into_iter()
+            .find(|p| p.code() == c)
+    }
+}
+
+/// A saved state as bytes: the tag, then little-endian f64: the phase, every
+/// parameter (set flag, value), every input (value, two derivatives), and the
+/// stepper's values when the model is built.
+fn serialize(s: &SavedState) -> Vec<u8> {
+    let mut v = vec![s.phase.code(), s.parameters.len() as f64];
+    for p in &s.parameters {
+        v.extend_from_slice(&[f64::from(u8::from(p.is_some())), p.unwrap_or(0.0)]);
+    }
+    v.push(s.inputs.len() as f64);
+    for (u, [d1, d2]) in &s.inputs {
+        v.extend_from_slice(&[*u, *d1, *d2]);
+    }
+    if let Some((_, values)) = &s.snapshot {
+        v.push(1.0);
+        v.extend_from_slice(values);
+    } else {
+        v.push(0.0);
+    }
+    let mut bytes = STATE_TAG.to_vec();
+    bytes.extend(v.iter().flat_map(|x| x.to_le_bytes()));
+    bytes
+}
+
+/// Reads [`serialize`]'s bytes back into a state of instance `i`'s model.
+fn deserialize(i: &Instance, bytes: &[u8]) -> Result<SavedState, String> {
+    let wrong = || "not a serialized state of this FMU, or damaged".to_string();
+    let body = bytes.strip_prefix(STATE_TAG.as_slice()).filter(|b| b.len() % 8 == 0).ok_or_else(wrong)?;
+    let v: Vec<f64> = body.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes"))).collect();
+    let mut at = 0;
+    let mut next = || {
+        at += 1;
+        v.get(at - 1).copied().ok_or_else(wrong)
+    };
+    let phase = Phase::from_code(next()?).ok_or_else(wrong)?;
+    if next()? != i.parameters.len() as f64 {
+        return Err(wrong());
+    }
+    let mut parameters = Vec::with_capacity(i.parameters.len());
+    for _ in 0..i.parameters.len() {
+        let (set, value) = (next()?, next()?);
+        parameters.push((set == 1.0).then_some(value));
+    }
+    if next()? != i.inputs.len() as f64 {
+        return Err(wrong());
+    }
+    let mut inputs = Vec::with_capacity(i.inputs.len());
+    for _ in 0..i.inputs.len() {
+        inputs.push((next()?, [next()?, next()?]));
+    }
+    let snapshot = if next()? == 1.0 {
+        let values = v[at..].to_vec();
+        let mut stepper = Stepper::new(&i.model_with(&parameters)?).map_err(|f| f.message)?;
+        stepper.restore_values(&values).map_err(|f| f.message)?;
+        Some((stepper.snapshot(), values))
+    } else {
+        None
+    };
+    Ok(SavedState { snapshot, inputs, parameters, phase })
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: *mut c_void, _s: *mut c_void, _size: *mut usize) -> Status {
-    not_offered(c, "FMU state serialization")
+pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: *mut c_void, s: *mut c_void, size: *mut usize) -> Status {
+    with(c, |i| match ((s as *const SavedState).as_ref(), size.is_null()) {
+        (Some(saved), false) => {
+            *size = serialize(saved).len();
+            OK
+        }
+        _ => i.error("fmi2SerializedFMUstateSize with a null state or size"),
+    })
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SerializeFMUstate(
-    c: *mut c_void,
-    _s: *mut c_void,
-    _b: *mut c_char,
-    _size: usize,
-) -> Status {
-    not_offered(c, "FMU state serialization")
+pub unsafe extern "C" fn fmi2SerializeFMUstate(c: *mut c_void, s: *mut c_void, b: *mut c_char, size: usize) -> Status {
+    with(c, |i| {
+        let Some(saved) = (s as *const SavedState).as_ref() else {
+            return i.error("fmi2SerializeFMUstate with a null state");
+        };
+        let bytes = serialize(saved);
+        if b.is_null() || size < bytes.len() {
+            return i.error(&format!("fmi2SerializeFMUstate: a buffer of {size} bytes for a state of {}", bytes.len()));
+        }
+        std::ptr::copy_nonoverlapping(bytes.as_ptr(), b as *mut u8, bytes.len());
+        OK
+    })
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     c: *mut c_void,
-    _b: *const c_char,
-    _size: usize,
-    _s: *mut *mut c_void,
+    b: *const c_char,
+    size: usize,
+    s: *mut *mut c_void,
 ) -> Status {
-    not_offered(c, "FMU state serialization")
+    with(c, |i| {
+        if b.is_null() || s.is_null() {
+            return i.error("fmi2DeSerializeFMUstate with a null buffer or state");
+        }
+        let bytes = std::slice::from_raw_parts(b as *const u8, size);
+        match deserialize(i, bytes) {
+            Ok(saved) => {
+                if !(*s).is_null() {
+                    drop(Box::from_raw(*s as *mut SavedState));
+                }
+                *s = Box::into_raw(Box::new(saved)) as *mut c_void;
+                OK
+            }
+            Err(m) => i.error(&format!("fmi2DeSerializeFMUstate: {m}")),
+        }
+    })
 }
 
 #[no_mangle]
@@ -564,7 +709,7 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     _dk: *const f64,
     _du: *mut f64,
 ) -> Status {
-    not_offered(c, "fmi2GetDirectionalDerivative")
+    with(c, |i| i.error("fmi2GetDirectionalDerivative is not offered (providesDirectionalDerivative = false)"))
 }
 
 #[no_mangle]

@@ -108,6 +108,28 @@ fn steps_as_the_library_stepper_and_rolls_back() {
         assert_eq!(fmi2DoStep(c, 100.0 * h, h, 0), OK);
         assert_eq!(fmi2GetReal(c, &output, 1, &mut before), OK);
         assert!(before.is_finite());
+        // The state serialized, read back by another instance (which has not even been
+        // initialized), and the same step taken there: the same output, bit for bit.
+        let mut size = 0usize;
+        assert_eq!(fmi2SerializedFMUstateSize(c, state, &mut size), OK);
+        let mut bytes = vec![0 as c_char; size];
+        assert_eq!(fmi2SerializeFMUstate(c, state, bytes.as_mut_ptr(), size), OK);
+        assert_eq!(fmi2SerializeFMUstate(c, state, bytes.as_mut_ptr(), size - 1), ERROR);
+        let other = instantiate(&dir, &guid);
+        let mut read: *mut c_void = std::ptr::null_mut();
+        assert_eq!(fmi2DeSerializeFMUstate(other, bytes.as_ptr(), size, &mut read), OK);
+        assert_eq!(fmi2SetFMUstate(other, read), OK);
+        assert_eq!(fmi2SetReal(other, &input, 1, &(6.0f64 * 100.0 * h).sin()), OK);
+        assert_eq!(fmi2DoStep(other, 100.0 * h, h, 0), OK);
+        let mut there = 0.0;
+        assert_eq!(fmi2GetReal(other, &output, 1, &mut there), OK);
+        assert_eq!(there, before);
+        // Damaged bytes are refused with a reason.
+        bytes[size / 2] ^= 0x55;
+        bytes.truncate(size - 3);
+        assert_eq!(fmi2DeSerializeFMUstate(other, bytes.as_ptr(), size - 3, &mut read), ERROR);
+        assert_eq!(fmi2FreeFMUstate(other, &mut read), OK);
+        fmi2FreeInstance(other);
         assert_eq!(fmi2FreeFMUstate(c, &mut state), OK);
         assert!(state.is_null());
         assert_eq!(fmi2Terminate(c), OK);
@@ -158,7 +180,27 @@ fn bad_calls_return_errors_with_their_reason() {
         assert_eq!(fmi2Reset(c), OK);
         assert_eq!(fmi2EnterInitializationMode(c), OK);
         assert_eq!(fmi2ExitInitializationMode(c), OK);
+        // Log categories: function calls only when asked for, errors unless switched off.
+        let calls = || LOG.lock().unwrap().iter().filter(|m| m.contains("fmi2DoStep(t = ")).count();
+        let before = calls();
         assert_eq!(fmi2DoStep(c, 0.0, 0.01, 0), OK);
+        assert_eq!(calls(), before, "logCalls is off by default");
+        let cats = [c"logCalls".as_ptr()];
+        assert_eq!(fmi2SetDebugLogging(c, 1, 1, cats.as_ptr()), OK);
+        assert_eq!(fmi2DoStep(c, 0.01, 0.01, 0), OK);
+        assert_eq!(calls(), before + 1);
+        assert_eq!(fmi2SetDebugLogging(c, 0, 1, cats.as_ptr()), OK);
+        assert_eq!(fmi2DoStep(c, 0.02, 0.01, 0), OK);
+        assert_eq!(calls(), before + 1);
+        let errors = [c"logStatusError".as_ptr()];
+        assert_eq!(fmi2SetDebugLogging(c, 0, 1, errors.as_ptr()), OK);
+        let n = LOG.lock().unwrap().len();
+        assert_eq!(fmi2DoStep(c, 5.0, 0.01, 0), ERROR);
+        assert_eq!(LOG.lock().unwrap().len(), n, "errors switched off are not logged");
+        let bogus = [c"logEverything".as_ptr()];
+        assert_eq!(fmi2SetDebugLogging(c, 1, 0, std::ptr::null()), OK);
+        assert_eq!(fmi2SetDebugLogging(c, 1, 1, bogus.as_ptr()), ERROR);
+        assert!(logged("unknown log category `logEverything`"));
         fmi2FreeInstance(c);
         assert_eq!(fmi2DoStep(std::ptr::null_mut(), 0.0, 0.01, 0), ERROR);
     }

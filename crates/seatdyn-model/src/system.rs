@@ -768,6 +768,15 @@ impl System {
     pub fn phases(&self) -> &[FrictionPhase] {
         &self.phases
     }
+
+    /// Sets the friction phases (a saved state read back); false if the count differs.
+    pub fn set_phases(&mut self, phases: &[FrictionPhase]) -> bool {
+        if phases.len() != self.phases.len() {
+            return false;
+        }
+        self.phases.copy_from_slice(phases);
+        true
+    }
 }
 
 impl OdeSystem for System {

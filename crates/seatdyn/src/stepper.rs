@@ -13,6 +13,7 @@
 //! [`Stepper::restore`] roll a step back exactly (a master's step rejection).
 
 use crate::failure::{bad, failed, Failure};
+use seatdyn_model::elements::FrictionPhase;
 use seatdyn_model::model::ExcitationSource;
 use seatdyn_model::simulate::{prepare, RunOptions};
 use seatdyn_model::{Model, System};
@@ -47,6 +48,9 @@ pub struct Port {
     /// A base's displacement (m) and velocity (m/s) at the start of the step.
     x: f64,
     v: f64,
+    /// The track of the last step (its start, s, and coefficients): what the outputs
+    /// between steps are computed with.
+    last: (f64, [f64; 5]),
 }
 
 impl Port {
@@ -70,6 +74,15 @@ impl Port {
             Quantity::Displacement | Quantity::Force => [u, s, 0.5 * q, 0.0, 0.0],
         };
         Track::Piece { t0, c }
+    }
+
+    /// Drives the port's node or force excitation in `system` with `track`.
+    fn apply(&self, system: &mut System, track: Track) {
+        let set = match self.quantity {
+            Quantity::Force => system.set_force(self.target, track),
+            _ => system.set_node_motion(self.target, track),
+        };
+        debug_assert!(set, "a port's node has its excitation");
     }
 }
 
@@ -118,6 +131,7 @@ impl Stepper {
                 curvature: 0.0,
                 x: 0.0,
                 v: 0.0,
+                last: (0.0, [0.0; 5]),
             })
             .collect();
         let system = prep.system;
@@ -176,13 +190,12 @@ impl Stepper {
         if !advances {
             return Err(bad(format!("a communication step of {h} s at t = {} s: expected a step > 0 s", self.t)));
         }
-        for p in &self.ports {
+        for p in &mut self.ports {
             let track = p.track(self.t);
-            let set = match p.quantity {
-                Quantity::Force => self.system.set_force(p.target, track),
-                _ => self.system.set_node_motion(p.target, track),
-            };
-            debug_assert!(set, "a port's node has its excitation");
+            if let Track::Piece { t0, c } = track {
+                p.last = (t0, c);
+            }
+            p.apply(&mut self.system, track);
         }
         let t_end = self.t + h;
         let mut t = self.t;
@@ -221,6 +234,72 @@ impl Stepper {
     /// What a step changes, to [`Stepper::restore`] later.
     pub fn snapshot(&self) -> Snapshot {
         Snapshot { t: self.t, y: self.y.clone(), h: self.h, system: self.system.clone(), ports: self.ports.clone() }
+    }
+
+    /// Everything a step changes, as numbers (an FMU's serialized state): time, the
+    /// integrator's next step, the state vector, every port's value, rates, base
+    /// motion and last track, and the friction phases. Read back by
+    /// [`Stepper::restore_values`] on a stepper of the same model.
+    pub fn values(&self) -> Vec<f64> {
+        let mut v = vec![self.t, self.h, self.y.len() as f64];
+        v.extend_from_slice(&self.y);
+        v.push(self.ports.len() as f64);
+        for p in &self.ports {
+            v.extend_from_slice(&[p.value, p.slope, p.curvature, p.x, p.v, p.last.0]);
+            v.extend_from_slice(&p.last.1);
+        }
+        let phases = self.system.phases();
+        v.push(phases.len() as f64);
+        v.extend(phases.iter().map(|ph| match ph {
+            FrictionPhase::Stick => 0.0,
+            FrictionPhase::Slip(s) => f64::from(*s),
+        }));
+        v
+    }
+
+    /// Returns to the [`Stepper::values`] of a stepper of the same model.
+    pub fn restore_values(&mut self, v: &[f64]) -> Result<(), Failure> {
+        let wrong = || bad("a saved state of another model, or damaged");
+        let mut it = v.iter().copied();
+        let mut next = || it.next().filter(|x| x.is_finite()).ok_or_else(wrong);
+        let (t, h, ny) = (next()?, next()?, next()?);
+        if ny != self.y.len() as f64 || t < 0.0 || h < 0.0 {
+            return Err(wrong());
+        }
+        let y: Vec<f64> = (0..self.y.len()).map(|_| next()).collect::<Result<_, _>>()?;
+        if next()? != self.ports.len() as f64 {
+            return Err(wrong());
+        }
+        let mut ports = self.ports.clone();
+        for p in &mut ports {
+            let mut f = [0.0; 11];
+            for x in &mut f {
+                *x = next()?;
+            }
+            (p.value, p.slope, p.curvature, p.x, p.v) = (f[0], f[1], f[2], f[3], f[4]);
+            p.last = (f[5], [f[6], f[7], f[8], f[9], f[10]]);
+        }
+        let n = next()?;
+        if n != self.system.phases().len() as f64 {
+            return Err(wrong());
+        }
+        let mut phases = Vec::new();
+        for _ in 0..self.system.phases().len() {
+            phases.push(match next()? {
+                0.0 => FrictionPhase::Stick,
+                s if s == 1.0 || s == -1.0 => FrictionPhase::Slip(s as i8),
+                _ => return Err(wrong()),
+            });
+        }
+        if it.next().is_some() {
+            return Err(wrong());
+        }
+        self.system.set_phases(&phases);
+        for p in &ports {
+            p.apply(&mut self.system, Track::Piece { t0: p.last.0, c: p.last.1 });
+        }
+        (self.t, self.h, self.y, self.ports) = (t, h, y, ports);
+        Ok(())
     }
 
     /// Returns to a [`Stepper::snapshot`] of this stepper.

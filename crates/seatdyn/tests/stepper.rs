@@ -137,3 +137,42 @@ fn a_step_rolls_back_exactly_and_bad_calls_are_refused() {
         assert!(s.step(h).is_err(), "{h}");
     }
 }
+
+/// A stepper's state written as numbers and read back into a new stepper of the same
+/// model (an FMU's serialized state) continues bit for bit as the original does; a
+/// state of another model, or damaged, is refused.
+#[test]
+fn a_state_saved_as_numbers_continues_bit_for_bit_in_a_new_stepper() {
+    let repo = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    for (file, input) in [("models/suspension-seat.toml", "floor"), ("models/bus-seat.toml", "floor_motion")] {
+        let mut m = Model::load(&repo.join(file)).unwrap();
+        m.make_input(input).unwrap();
+        let drive = |s: &mut Stepper, k: usize| {
+            let t = k as f64 / 256.0;
+            s.set_input(0, (9.0 * t).sin(), &[9.0 * (9.0 * t).cos(), -81.0 * (9.0 * t).sin()]).unwrap();
+            s.step(1.0 / 256.0).unwrap();
+        };
+        let mut a = Stepper::new(&m).unwrap();
+        for k in 0..100 {
+            drive(&mut a, k);
+        }
+        let saved = a.values();
+        let mut b = Stepper::new(&m).unwrap();
+        b.restore_values(&saved).unwrap();
+        assert_eq!(a.outputs(), b.outputs(), "{file}: outputs right after the restore");
+        for k in 100..200 {
+            drive(&mut a, k);
+            drive(&mut b, k);
+            assert_eq!(a.outputs(), b.outputs(), "{file}: step {k}");
+        }
+        let mut cut = saved.clone();
+        cut.pop();
+        assert!(b.restore_values(&cut).is_err());
+        let mut bad = saved.clone();
+        bad[0] = f64::NAN;
+        assert!(b.restore_values(&bad).is_err());
+    }
+    let seat = Stepper::new(&model("signal = \"input\"", "")).unwrap();
+    let mut other = Stepper::new(&model("signal = \"input\"", PUSH)).unwrap();
+    assert!(other.restore_values(&seat.values()).is_err());
+}
