@@ -15,6 +15,7 @@ pub mod error;
 pub mod linear;
 pub mod mat;
 pub mod model;
+pub mod ogden;
 pub mod records;
 pub mod road;
 pub mod simulate;

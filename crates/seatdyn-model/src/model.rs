@@ -27,6 +27,7 @@
 use crate::doc::{Reader, Source};
 use crate::elements::{FoamColumn, FrictionModel, Law, PowerLaw};
 use crate::error::ModelError;
+use crate::ogden::OgdenConvention;
 use crate::units::Dim;
 use seatdyn_signal::fdint::Band;
 use seatdyn_signal::interp::Interpolation;
@@ -887,14 +888,31 @@ fn parse_law(t: &Reader, ty: &str, ctx: &mut Ctx) -> Result<Law, ModelError> {
         "hyperfoam" => {
             let area = ctx.positive(t, "area", Dim::LENGTH.pow(2.0))?;
             let thickness = ctx.positive(t, "thickness", Dim::LENGTH)?;
+            let convention = match t.string("convention")? {
+                None => OgdenConvention::Abaqus,
+                Some(c) => OgdenConvention::parse(&c).map_err(|m| t.err("convention", m))?,
+            };
             let (mut mu, mut alpha, mut beta) = (vec![], vec![], vec![]);
             let mut i = 1;
             while t.has(&format!("mu{i}")) || t.has(&format!("alpha{i}")) {
-                mu.push(ctx.positive(t, &format!("mu{i}"), Dim::PRESSURE)?);
                 let a = ctx.req(t, &format!("alpha{i}"), Dim::NONE)?;
                 if a == 0.0 {
                     return Err(t.err(&format!("alpha{i}"), "expected a nonzero exponent"));
                 }
+                let m = match convention {
+                    OgdenConvention::Abaqus => ctx.positive(t, &format!("mu{i}"), Dim::PRESSURE)?,
+                    OgdenConvention::Marc => {
+                        let m = convention.abaqus_mu(ctx.req(t, &format!("mu{i}"), Dim::PRESSURE)?, a);
+                        if m <= 0.0 {
+                            return Err(t.err(
+                                &format!("mu{i}"),
+                                format!("in the MARC form mu{i} alpha{i} must be > 0 (gives mu = {m} Pa)"),
+                            ));
+                        }
+                        m
+                    }
+                };
+                mu.push(m);
                 alpha.push(a);
                 beta.push(ctx.bounded(t, &format!("beta{i}"), Dim::NONE, Bound::NonNegative)?.unwrap_or(0.0));
                 i += 1;
@@ -917,7 +935,7 @@ fn parse_law(t: &Reader, ty: &str, ctx: &mut Ctx) -> Result<Law, ModelError> {
                     format!("the Prony moduli g_i sum to {}; expected less than 1", g.iter().sum::<f64>()),
                 ));
             }
-            finish(t, &["area", "thickness", "mu1", "alpha1", "beta1", "...", "g1", "tau1", "..."])?;
+            finish(t, &["area", "thickness", "convention", "mu1", "alpha1", "beta1", "...", "g1", "tau1", "..."])?;
             Law::Foam(FoamColumn { area, thickness, mu, alpha, beta, g, tau })
         }
         other => {

@@ -157,7 +157,23 @@ where
         if last {
             step = remaining;
         }
-        if step <= f64::EPSILON * t.abs().max(1.0) * 4.0 {
+        let resolution = f64::EPSILON * t.abs().max(1.0) * 4.0;
+        if last && step <= resolution {
+            // The end lies within the floating-point resolution of t (a communication
+            // point reached by rounding, an event a hair before the end): no step of the
+            // method can be that short, and an explicit Euler step over it changes the
+            // state by far less than the tolerances. The interval is finished.
+            y.copy_from_slice(st.y());
+            let mut f = vec![0.0; n];
+            sys.rhs(*t, y, &mut f);
+            stats.rhs_evals += 1;
+            for (yi, fi) in y.iter_mut().zip(&f) {
+                *yi += step * fi;
+            }
+            *t = t_end;
+            return Ok(Stop::Reached);
+        }
+        if step <= resolution {
             return Err(SolveError::StepTooSmall { t: *t, h: step });
         }
         attempts += 1;

@@ -160,3 +160,20 @@ fn event_located_on_dense_output() {
         assert!((y[1] + (2.0 * 9.81f64).sqrt()).abs() < 1e-10);
     }
 }
+
+/// An interval shorter than the floating-point resolution of t (a communication point
+/// reached by rounding) is finished, not refused: t lands on the end and the state
+/// moves by its derivative times the interval.
+#[test]
+fn an_interval_below_the_resolution_of_t_is_finished() {
+    let o = Oscillator { w: 10.0, z: 0.05 };
+    for method in METHODS {
+        let mut t = 1.0f64;
+        let t_end = f64::from_bits(1.0f64.to_bits() + 2);
+        let mut y = [0.3, -2.0];
+        let (mut h, mut st) = (0.0, Stats::default());
+        integrate(&o, method, &mut t, &mut y, t_end, &Options::default(), &mut h, &mut st, |_| {}).unwrap();
+        assert_eq!(t, t_end, "{method:?}");
+        assert!((y[0] - 0.3).abs() < 1e-14 && (y[1] + 2.0).abs() < 1e-12, "{method:?}: {y:?}");
+    }
+}

@@ -122,3 +122,32 @@ fn cosimulation_converges_to_the_monolithic_solve() {
         );
     }
 }
+
+/// Communication steps of 1e-4 and 1e-5 s to an end that is no multiple of them in
+/// floating point (issue 18: every scheme failed at 1e-4 s with a zero last step): the
+/// run reaches the end, every communication point on t0 + k H.
+#[test]
+fn fine_communication_steps_reach_the_end() {
+    for (step, t_end) in [(1e-4, 0.0503), (1e-5, 0.00503)] {
+        for scheme in [Scheme::GaussSeidel, Scheme::Jacobi] {
+            let c = preloaded();
+            let w0 = c.plate_position();
+            let mut fe = CushionUnit::new(c, 1, 0.0);
+            let rig = SprungIndenter {
+                platform: platform(),
+                origin: 0.0,
+                mass: MASS,
+                stiffness: SPRING,
+                neutral: w0,
+                preload: PRELOAD,
+            };
+            let opts = Options { rtol: 1e-9, atol: 1e-12, ..Options::default() };
+            let mut a = OdeSubsystem::new(rig, 0.0, vec![w0, 0.0], vec![PRELOAD], Method::Dopri5, opts);
+            let log = run(&mut a, &mut fe, &Settings::fixed(scheme, 2, step), t_end, |_| {})
+                .unwrap_or_else(|e| panic!("{scheme:?} at {step} s: {e}"));
+            assert_eq!(log.len(), (t_end / step).round() as usize, "{scheme:?} at {step} s");
+            assert!((log.last().unwrap().t - t_end).abs() < 1e-12);
+            assert!(log.iter().all(|r| r.outputs_2[0].is_finite()));
+        }
+    }
+}

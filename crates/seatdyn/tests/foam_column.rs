@@ -82,3 +82,27 @@ fn foam_column_moves_as_the_glued_fe_block() {
     // Newmark's O(h^2) phase error at 8192 steps per second is below 1e-4 of the motion.
     assert!(worst < 2e-3 * amplitude, "largest difference {worst:e} m of {amplitude:e} m");
 }
+
+/// The source's eq. (1) is MARC's Ogden form (mu_MARC = 2 mu / alpha): the column
+/// written that way, with `convention = "marc"`, runs exactly as the Abaqus-form file;
+/// a MARC term with mu alpha <= 0 is refused at its line.
+#[test]
+fn a_marc_form_column_runs_as_its_abaqus_form() {
+    let abaqus = Model::parse("abaqus.toml", COLUMN, Path::new(".")).unwrap();
+    let marc_text = COLUMN
+        .replace(
+            "mu1 = { value = 7.0, unit = \"kPa\" }",
+            "convention = \"marc\"\nmu1 = { value = 3.5, unit = \"kPa\" }",
+        )
+        .replace("mu2 = 1500.0", "mu2 = -1500.0");
+    assert_ne!(marc_text, COLUMN);
+    let marc = Model::parse("marc.toml", &marc_text, Path::new(".")).unwrap();
+    let run = |m: &Model| {
+        let mut p = prepare(m, &RunOptions { duration: Some(0.5), ..RunOptions::default() }).unwrap();
+        p.run(&mut |_| {}).unwrap().channel("indenter.x").unwrap()
+    };
+    assert_eq!(run(&abaqus), run(&marc));
+    let bad = marc_text.replace("mu2 = -1500.0", "mu2 = 1500.0");
+    let e = Model::parse("bad.toml", &bad, Path::new(".")).unwrap_err().to_string();
+    assert!(e.contains("bad.toml:") && e.contains("mu2") && e.contains("MARC"), "{e}");
+}

@@ -21,12 +21,22 @@ use seatdyn_fe::{
     Analysis, Cushion, Hyperfoam, Indenter, MaterialError, Mesh, OgdenTerm, Prony, PronyError, PronyTerm, Support,
 };
 use seatdyn_model::doc::Reader;
+use seatdyn_model::ogden::OgdenConvention;
 use seatdyn_model::units::Dim;
 use seatdyn_signal::excitation::{Quantity, Signal, TrackOptions};
 use seatdyn_signal::fdint::Band;
 use seatdyn_signal::spectral::{frequency_response, WelchConfig};
 use std::fmt::Write as _;
 use std::path::Path;
+
+/// The Ogden form a foam table's `mu` is written in (`convention`, default Abaqus'):
+/// the values are converted to Abaqus' form, which the FE material takes.
+fn ogden_form(t: &Reader) -> Result<OgdenConvention, Failure> {
+    match t.string("convention")? {
+        None => Ok(OgdenConvention::Abaqus),
+        Some(c) => OgdenConvention::parse(&c).map_err(|m| Failure::from(t.err("convention", m))),
+    }
+}
 
 /// Everything a case needs besides its preload and magnitude.
 pub struct Setup {
@@ -209,7 +219,9 @@ fn read_study(root: &Reader, dir: &Path, fname: &str) -> Result<Study, Failure> 
         mesh.node_set(face).map_err(|e| Failure::from(c.err("shape", format!("{e} (the glued faces)"))))?;
     }
     let f = need("foam")?;
+    let convention = ogden_form(&f)?;
     let (mu, alpha) = (list(&f, "mu")?, list(&f, "alpha")?);
+    let mu: Vec<f64> = mu.iter().zip(&alpha).map(|(&m, &a)| convention.abaqus_mu(m, a)).collect();
     let beta = f.numbers("beta")?.unwrap_or_else(|| vec![0.0; mu.len()]);
     if alpha.len() != mu.len() || beta.len() != mu.len() {
         return Err(Failure::from(
@@ -282,6 +294,8 @@ fn read_study(root: &Reader, dir: &Path, fname: &str) -> Result<Study, Failure> 
         None => None,
         Some(t) => {
             let (mu, alpha) = (list(&t, "mu")?, list(&t, "alpha")?);
+            let convention = ogden_form(&t)?;
+            let mu: Vec<f64> = mu.iter().zip(&alpha).map(|(&m, &a)| convention.abaqus_mu(m, a)).collect();
             let (g, tau) = (list(&t, "prony_g")?, list(&t, "prony_tau")?);
             if mu.len() != setup.foam.terms().len()
                 || alpha.len() != mu.len()
