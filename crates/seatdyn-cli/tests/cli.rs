@@ -1301,7 +1301,11 @@ fn study_cushion_stiffness_smoke_and_bad_input() {
     let cases: Vec<(String, &str)> = vec![
         (
             small.replace("alpha = [4.0, -2.0]", "alpha = [0.0, -2.0]"),
-            "toml:23: field `foam.alpha`: hyperfoam term 1: alpha = 0",
+            "toml:24: field `foam.alpha`: hyperfoam term 1: alpha = 0",
+        ),
+        (
+            small.replace("convention = \"abaqus\"", "convention = \"ansys\""),
+            "toml:22: field `foam.convention`: convention `ansys`: expected \"abaqus\"",
         ),
         (
             small.replace("mu = [7000.0, 1500.0]", "mu = [-7000.0, 1500.0]"),

@@ -138,6 +138,29 @@ pub(crate) fn study<'py>(py: Python<'py>, name: String, out: PathBuf, png: bool)
     json_to_py(py, &r.figures)
 }
 
+/// fmu(model, out, inputs=(), set=(), step=1/256, library=None) -> str: exports the
+/// model file `model` as an FMI 2.0 Co-Simulation FMU `out` (as `seatdyn fmu`): the
+/// excitations named in `inputs` (and those declared `signal = "input"`) become its
+/// inputs, `set` ("PATH=VALUE" strings) changes parameter start values, `step` is the
+/// default experiment's communication step (s). `library` is the FMU binary
+/// (`libseatdyn_fmu.so`, built by `cargo build --release -p seatdyn-fmu`); by default
+/// `SEATDYN_FMU_LIBRARY`. Returns the summary `seatdyn fmu` prints.
+#[pyfunction]
+#[pyo3(signature = (model, out, inputs = Vec::new(), set = Vec::new(), step = 1.0 / 256.0, library = None))]
+pub(crate) fn fmu(
+    py: Python<'_>,
+    model: PathBuf,
+    out: PathBuf,
+    inputs: Vec<String>,
+    set: Vec<String>,
+    step: f64,
+    library: Option<PathBuf>,
+) -> PyResult<String> {
+    compute(py, move || {
+        seatdyn::jobs::fmu::export(seatdyn::jobs::fmu::FmuArgs { model, inputs, set, step, library, out })
+    })
+}
+
 /// cosim(file, out="out/cosim", png=False) -> dict: runs the co-simulation file `file`
 /// (seatdyn models and FMI 2.0 FMUs joined by connections, as `seatdyn cosim`),
 /// writing timeseries.csv, coupling.csv, summary.json and report.html to `out`;

@@ -38,6 +38,7 @@ fn _seatdyn(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(jobs::cushion, m)?)?;
     m.add_function(wrap_pyfunction!(jobs::study, m)?)?;
     m.add_function(wrap_pyfunction!(jobs::cosim, m)?)?;
+    m.add_function(wrap_pyfunction!(jobs::fmu, m)?)?;
     m.add_function(wrap_pyfunction!(jobs::cushion_case, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::grid, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::latin_hypercube, m)?)?;

@@ -126,3 +126,25 @@ def test_start_values_match_set(tmp_path):
     c = run(plain)
     assert np.array_equal(a["x2.a"], b["x2.a"])
     assert not np.array_equal(a["x2.a"], c["x2.a"])
+
+
+def test_the_python_export_is_the_command_line_export(tmp_path):
+    """`seatdyn.fmu` is the library job `seatdyn fmu` runs: the same archive entries,
+    byte for byte, and FMPy's validation finds no problem."""
+    import zipfile
+
+    import seatdyn
+
+    cli = export(tmp_path, "suspension-seat.toml", "--input", "floor", "--set", "x2.mass=70", name="cli.fmu")
+    py = tmp_path / "py.fmu"
+    text = seatdyn.fmu(
+        MODELS / "suspension-seat.toml", py, inputs=["floor"], set=["x2.mass=70"], library=fmu_library()
+    )
+    assert "inputs: floor" in text and text.endswith(f"wrote {py}\n")
+    with zipfile.ZipFile(cli) as a, zipfile.ZipFile(py) as b:
+        assert sorted(a.namelist()) == sorted(b.namelist())
+        for name in a.namelist():
+            assert a.read(name) == b.read(name), name
+    assert validate_fmu(str(py)) == []
+    with pytest.raises(seatdyn.InputError, match="nosuch"):
+        seatdyn.fmu(MODELS / "suspension-seat.toml", tmp_path / "x.fmu", inputs=["nosuch"], library=fmu_library())

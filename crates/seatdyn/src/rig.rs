@@ -63,6 +63,78 @@ impl Subsystem for CushionUnit {
     }
 }
 
+/// The FE cushion carrying the seated mass on its top plate (the full seat): the
+/// plate has the occupant's `mass` (kg) and the constant downward `weight` (N) it was
+/// preloaded with, and moves with the foam (the cushion's plate rig, stiffness 0).
+/// Input: the position of the node under the cushion (m, absolute; its value at the
+/// start is `origin`). Outputs: the force the cushion adds to that node beyond the
+/// static weight (N, positive up: `weight − F_platform`), and the occupant's
+/// displacement from the preloaded position (m). `substeps` FE steps per communication
+/// step, the input evaluated at each.
+pub struct SeatedCushionUnit {
+    pub cushion: Cushion,
+    pub substeps: usize,
+    weight: f64,
+    origin: f64,
+    neutral: f64,
+    offset: f64,
+    outputs: [f64; 2],
+    pub newton: StepReport,
+}
+
+impl SeatedCushionUnit {
+    /// `cushion` preloaded by `weight` (its plate at rest there); the unit starts at
+    /// co-simulation time `t0`.
+    pub fn new(mut cushion: Cushion, mass: f64, weight: f64, origin: f64, substeps: usize, t0: f64) -> Self {
+        let neutral = cushion.plate_position();
+        cushion.set_rig(seatdyn_fe::PlateRig { mass, stiffness: 0.0, neutral });
+        let offset = t0 - cushion.time();
+        let outputs = [weight - cushion.forces().1, 0.0];
+        SeatedCushionUnit {
+            cushion,
+            substeps: substeps.max(1),
+            weight,
+            origin,
+            neutral,
+            offset,
+            outputs,
+            newton: StepReport::default(),
+        }
+    }
+}
+
+impl Subsystem for SeatedCushionUnit {
+    fn n_inputs(&self) -> usize {
+        1
+    }
+    fn n_outputs(&self) -> usize {
+        2
+    }
+    fn time(&self) -> f64 {
+        self.cushion.time() + self.offset
+    }
+    fn outputs(&self, out: &mut [f64]) {
+        out.copy_from_slice(&self.outputs);
+    }
+    fn advance(&mut self, h: f64, inputs: &dyn Fn(f64, &mut [f64])) -> Result<(), String> {
+        let t0 = self.time();
+        let mut u = [0.0];
+        for k in 1..=self.substeps {
+            inputs(t0 + h * k as f64 / self.substeps as f64, &mut u);
+            let r = self
+                .cushion
+                .step(h / self.substeps as f64, u[0] - self.origin, Indenter::Force(self.weight))
+                .map_err(|e| e.to_string())?;
+            self.newton.iterations += r.iterations;
+            self.newton.substeps += r.substeps;
+            self.newton.assemblies += r.assemblies;
+            self.newton.factorizations += r.factorizations;
+        }
+        self.outputs = [self.weight - self.cushion.forces().1, self.cushion.plate_position() - self.neutral];
+        Ok(())
+    }
+}
+
 /// The rig with the indenter held at `position` (m): outputs the platform track
 /// (relative to its value at the start, so the platform starts where the preload left
 /// it) and the fixed indenter position whatever the force.

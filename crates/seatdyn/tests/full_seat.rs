@@ -125,3 +125,59 @@ fn fe_cushion_cosimulated_with_the_lumped_seat_matches_the_monolithic_model() {
     // the motion (measured 1.6e-6 of it).
     assert!(worst < 1e-5 * amplitude, "largest difference {worst:e} m of {amplitude:e} m");
 }
+
+/// The pan alone (the seat without its occupant), the cushion a force on it: the
+/// constant `cushion_load` carries the occupant's weight, the input `cushion` what the
+/// FE cushion adds.
+fn pan_alone() -> String {
+    let seat = SEAT.replace("[nodes.occupant]\nmass = 50.0\n", "");
+    assert_ne!(seat, SEAT);
+    format!(
+        "{seat}[excitations.cushion_load]\nnode = \"pan\"\nquantity = \"force\"\nsignal = \"constant\"\nvalue = -490.5\n\
+         [excitations.cushion]\nnode = \"pan\"\nquantity = \"force\"\nsignal = \"input\"\n"
+    )
+}
+
+/// The full seat as the full-seat study couples it: the occupant rides on the FE
+/// cushion's plate (seatdyn::rig::SeatedCushionUnit), the pan is a seatdyn model
+/// stepped with a force input (seatdyn::cosim::units::ModelUnit), the two joined by the
+/// network master. Reference: the monolithic model with the column element.
+#[test]
+fn the_seated_fe_cushion_on_a_stepped_pan_matches_the_monolithic_model() {
+    use seatdyn::cosim::units::ModelUnit as SteppedModel;
+    use seatdyn::rig::SeatedCushionUnit;
+    use seatdyn::stepper::Stepper;
+    use seatdyn_cosim::{run_network, Link, Subsystem};
+
+    let (mass, weight) = (50.0, 50.0 * 9.81);
+    let mono = Model::parse("seat.toml", &format!("{SEAT}{COLUMN}"), Path::new(".")).unwrap();
+    let out = prepare(&mono, &RunOptions::default()).unwrap().run(&mut |_| {}).unwrap();
+    let x_mono = out.channel("occupant.x").unwrap();
+
+    let pan = Model::parse("pan.toml", &pan_alone(), Path::new(".")).unwrap();
+    let mut stepper = Stepper::new(&pan).unwrap();
+    let px = stepper.channels().0.iter().position(|c| c == "pan.x").unwrap();
+    let origin = stepper.outputs()[px];
+    let mut seat = SteppedModel::new(stepper, vec![0], vec![px]);
+    let (foam, prony) = seatdyn_fe::testing::study_foam();
+    let mut c =
+        Cushion::new(&block(0.4, 0.4, 0.08, 0.1).unwrap(), foam, prony, Support::Glued, Analysis::QuasiStatic).unwrap();
+    for k in 1..=6 {
+        c.step(20.0, 0.0, Indenter::Force(weight * k.min(4) as f64 / 4.0)).unwrap();
+    }
+    let mut fe = SeatedCushionUnit::new(c, mass, weight, origin, 4, 0.0);
+    let links = [Link { from: (0, 0), to: (1, 0), gain: 1.0 }, Link { from: (1, 0), to: (0, 0), gain: 1.0 }];
+    let mut occupant = vec![];
+    let mut units: [&mut dyn Subsystem; 2] = [&mut seat, &mut fe];
+    run_network(&mut units, &links, &[0, 1], &Settings::fixed(Scheme::GaussSeidel, 2, 1.0 / 1024.0), 1.0, |r| {
+        occupant.push(r.outputs[1][1])
+    })
+    .unwrap();
+    let amplitude = x_mono.iter().fold(0.0f64, |m, v| m.max((v - x_mono[0]).abs()));
+    let mut worst: f64 = 0.0;
+    for (i, x) in x_mono.iter().enumerate().skip(1) {
+        worst = worst.max((occupant[4 * i - 1] - (x - x_mono[0])).abs());
+    }
+    // Measured 2.7e-6 of the motion: the Newmark plate against the ODE, and the coupling.
+    assert!(worst < 1e-5 * amplitude, "largest difference {worst:e} m of {amplitude:e} m");
+}

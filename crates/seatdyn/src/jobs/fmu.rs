@@ -35,9 +35,12 @@ pub struct FmuArgs {
     pub out: PathBuf,
 }
 
-/// The FMU binary beside the running executable (`target/release/libseatdyn_fmu.so`
-/// after `cargo build --release`).
+/// The FMU binary named by `SEATDYN_FMU_LIBRARY`, else the one beside the running
+/// executable (`target/release/libseatdyn_fmu.so` after `cargo build --release`).
 fn default_library() -> Option<PathBuf> {
+    if let Some(p) = std::env::var_os("SEATDYN_FMU_LIBRARY") {
+        return Some(PathBuf::from(p));
+    }
     let exe = std::env::current_exe().ok()?;
     let dir = exe.parent()?;
     let name = format!("lib{MODEL_IDENTIFIER}.so");
@@ -76,7 +79,7 @@ pub fn export(a: FmuArgs) -> Result<String, Failure> {
         Some(p) => p.clone(),
         None => default_library().ok_or_else(|| {
             bad(format!(
-                "no FMU binary lib{MODEL_IDENTIFIER}.so beside this executable: build it with `cargo build --release -p seatdyn-fmu`, or give --library"
+                "no FMU binary lib{MODEL_IDENTIFIER}.so beside this executable: build it with `cargo build --release -p seatdyn-fmu`, and give --library or set SEATDYN_FMU_LIBRARY"
             ))
         })?,
     };

@@ -29,6 +29,25 @@ use seatdyn_signal::spectral::{frequency_response, WelchConfig};
 use std::fmt::Write as _;
 use std::path::Path;
 
+/// The frequency ranges (Hz) where `coherence` is below `threshold`, as `a-b Hz`
+/// joined by commas ("" if none).
+fn below(f: &[f64], coherence: &[f64], threshold: f64) -> String {
+    // Runs of consecutive bins below the threshold, as (first, last) indices.
+    let mut runs: Vec<(usize, usize)> = Vec::new();
+    for (k, &c) in coherence.iter().enumerate() {
+        if c < threshold {
+            match runs.last_mut() {
+                Some(run) if run.1 + 1 == k => run.1 = k,
+                _ => runs.push((k, k)),
+            }
+        }
+    }
+    runs.iter()
+        .map(|&(a, b)| if a == b { format!("{:.2} Hz", f[a]) } else { format!("{:.2}-{:.2} Hz", f[a], f[b]) })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 /// The Ogden form a foam table's `mu` is written in (`convention`, default Abaqus'):
 /// the values are converted to Abaqus' form, which the FE material takes.
 fn ogden_form(t: &Reader) -> Result<OgdenConvention, Failure> {
@@ -402,6 +421,13 @@ pub fn study_case(file: &Path, preload: f64, magnitude: f64) -> Result<serde_jso
     let r = run_case(&study.setup, Case { preload, magnitude })
         .map_err(|e| failed(format!("case {preload} N, {magnitude} m/s^2: {e}")))?;
     Ok(case_json(&r))
+}
+
+/// The FE setup of the study file `file` (mesh, foam, Prony terms, preload steps, FE
+/// steps per communication step, tolerances): what another study puts its own rig on.
+pub fn load_setup(file: &Path) -> Result<Setup, Failure> {
+    let (src, dir) = read_source(file, "study file")?;
+    Ok(read_study(&src.root(), &dir, &src.file)?.setup)
 }
 
 /// Runs the study described by `file`, writing its report into `out`.
@@ -868,12 +894,17 @@ fn write_outputs(
             .unwrap();
         }
         let dev = v.modulus.iter().zip(&target.modulus).map(|(a, b)| (a / b - 1.0).abs()).fold(0.0f64, f64::max);
+        // The bias of the reduced model, as this run measured it: the FE stiffness with
+        // the fitted foam over the reduced model's with the same foam.
+        let mut bias: Vec<f64> =
+            v.modulus.iter().zip(&fr.model_modulus).map(|(fe, m)| 100.0 * (fe / m - 1.0)).collect();
+        bias.sort_by(f64::total_cmp);
+        let (median, largest) = (bias.get(bias.len() / 2).copied().unwrap_or(0.0), bias.last().copied().unwrap_or(0.0));
         write!(fit_html, "\nValidation: the FE dynamic stiffness with the fitted foam is within {:.1} % of the target at every frequency of the band. \
-             The reduced model is the small-amplitude linearization; at the test magnitudes the FE stiffness of a foam \
-             that stiffens in compression already exceeds it by several per cent (about 5 % at 0.25 m/s² on a 200 N block, \
-             tests/cushion_stiffness.rs at 0.02 m/s² agrees within 2 %), so the fitted parameters carry that bias and \
-             the validation run shows its size. The Prony terms are the best determined; the split between the \
-             hyperfoam terms is weakly determined by three preloads.", 100.0 * dev).unwrap();
+             The reduced model is the small-amplitude linearization; at the test magnitude ({} m/s²) the FE stiffness of the fitted foam \
+             exceeds the reduced model's by a median {median:+.1} % over the band (largest {largest:+.1} %) in this run: the bias the fitted \
+             parameters carry (tests/cushion_stiffness.rs at 0.02 m/s² agrees within 2 %). The Prony terms are the best determined; the split between the \
+             hyperfoam terms is weakly determined by three preloads.", 100.0 * dev, v.case.magnitude).unwrap();
     }
     let q = setup.mesh.quality();
     let mut summary = String::new();
@@ -909,13 +940,16 @@ fn write_outputs(
         setup.fs / setup.nperseg as f64,
     )
     .unwrap();
-    summary.push_str("\n\npreload  magnitude  static defl.  |K| at 2 / 5 / 10 / 20 Hz     max coupling  Newton its /    time, s\n   N       m/s²        mm        kN/m                           error, N      factorizations  (assembly / solves)\n");
+    if setup.sprung.is_none() {
+        summary.push_str(" With the held indenter the coupling is one-way (the platform drives the cushion; the indenter does not respond to its force): the logged coupling error measures the force extrapolation alone and says nothing about the accuracy of K. indenter = \"sprung\" couples both ways.");
+    }
+    summary.push_str("\n\npreload  magnitude  static defl.  |K| at 2 / 5 / 10 / 20 Hz     min       max coupling  Newton its /    time, s\n   N       m/s²        mm        kN/m                           coherence  error, N      factorizations  (assembly / solves)\n");
     for r in results {
         let at = |f: f64| r.f.iter().position(|&x| x >= f).map_or(f64::NAN, |i| r.modulus[i] / 1e3);
         let max_c = r.coupling.iter().skip(1).fold(0.0f64, |m, &e| m.max(e));
         writeln!(
             summary,
-            "{:>7} {:>9} {:>12.2}   {:>6.2} / {:>6.2} / {:>6.2} / {:>6.2}   {:>10.3e}   {:>6} / {:<5}   {:.1} ({:.1} / {:.1})",
+            "{:>7} {:>9} {:>12.2}   {:>6.2} / {:>6.2} / {:>6.2} / {:>6.2}   {:>7.3}   {:>10.3e}   {:>6} / {:<5}   {:.1} ({:.1} / {:.1})",
             r.case.preload,
             r.case.magnitude,
             1e3 * r.deflection,
@@ -923,6 +957,7 @@ fn write_outputs(
             at(5.0),
             at(10.0),
             at(20.0),
+            r.coherence.iter().copied().fold(f64::INFINITY, f64::min),
             max_c,
             r.newton_iterations,
             r.factorizations,
@@ -931,6 +966,18 @@ fn write_outputs(
             r.solve_s
         )
         .unwrap();
+    }
+    let low: Vec<String> = results
+        .iter()
+        .filter_map(|r| {
+            let bands = below(&r.f, &r.coherence, 0.9);
+            (!bands.is_empty()).then(|| format!("{} N, {} m/s²: {}", r.case.preload, r.case.magnitude, bands))
+        })
+        .collect();
+    if low.is_empty() {
+        summary.push_str("\nCoherence is at least 0.9 at every frequency of every case.");
+    } else {
+        write!(summary, "\nCoherence below 0.9 (K there is less certain): {}.", low.join("; ")).unwrap();
     }
     summary.push_str(&fit_html);
     write!(summary, "\n\nTotal {seconds:.1} s. The measured curves of the source are not available; the foam parameters are the study file's (see its comments for their origin). \
@@ -951,4 +998,16 @@ fn write_outputs(
     let p = out.join("summary.json");
     write_atomic(&p, serde_json::to_string_pretty(&json).unwrap_or_default().as_bytes()).map_err(io(&p))?;
     Ok(json)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::below;
+
+    #[test]
+    fn low_coherence_is_reported_as_frequency_ranges() {
+        let f = [1.0, 1.25, 1.5, 1.75, 2.0, 2.25];
+        assert_eq!(below(&f, &[0.95, 0.5, 0.8, 0.99, 0.3, 0.97], 0.9), "1.25-1.50 Hz, 2.00 Hz");
+        assert_eq!(below(&f, &[1.0; 6], 0.9), "");
+    }
 }

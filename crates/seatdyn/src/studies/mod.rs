@@ -6,6 +6,7 @@ pub mod bus_seat;
 pub mod cushion_calibration;
 pub mod cushion_stiffness;
 pub mod foam_fit;
+pub mod full_seat;
 pub mod pilot_cushion;
 pub mod suspension_calibration;
 pub mod suspension_seat;
@@ -120,8 +121,9 @@ pub fn run(name: &str, out: &Path, png: bool) -> Result<Findings, Failure> {
         "cushion-dynamic-stiffness" => cushion_stiffness::run(&file, &staging, &set.dest().join("cases"), png),
         "bus-seat" => bus_seat::run(&file, &staging, png),
         "boucwen-benchmark" => boucwen::run(&file, &staging, png),
+        "full-seat" => full_seat::run(&file, &staging, png),
         _ => Err(bad(format!(
-            "{}: unknown study kind `{stem}`: give `kind` in the file's [study] table (known: suspension-seat, cushion-dynamic-stiffness, bus-seat, pilot-cushion-chaos, boucwen-benchmark)",
+            "{}: unknown study kind `{stem}`: give `kind` in the file's [study] table (known: suspension-seat, cushion-dynamic-stiffness, bus-seat, pilot-cushion-chaos, boucwen-benchmark, full-seat)",
             file.display()
         ))),
     }?;
