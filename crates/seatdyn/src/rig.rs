@@ -67,7 +67,7 @@ impl Subsystem for CushionUnit {
 /// plate has the occupant's `mass` (kg) and the constant downward `weight` (N) it was
 /// preloaded with, and moves with the foam (the cushion's plate rig, stiffness 0).
 /// Input: the position of the node under the cushion (m, absolute; its value at the
-/// start is `origin`). Outputs: the force the cushion adds to that node beyond the
+/// start is `origin`, or, when `None`, the value the first step starts from). Outputs: the force the cushion adds to that node beyond the
 /// static weight (N, positive up: `weight − F_platform`), and the occupant's
 /// displacement from the preloaded position (m). `substeps` FE steps per communication
 /// step, the input evaluated at each.
@@ -75,7 +75,7 @@ pub struct SeatedCushionUnit {
     pub cushion: Cushion,
     pub substeps: usize,
     weight: f64,
-    origin: f64,
+    origin: Option<f64>,
     neutral: f64,
     offset: f64,
     outputs: [f64; 2],
@@ -85,7 +85,7 @@ pub struct SeatedCushionUnit {
 impl SeatedCushionUnit {
     /// `cushion` preloaded by `weight` (its plate at rest there); the unit starts at
     /// co-simulation time `t0`.
-    pub fn new(mut cushion: Cushion, mass: f64, weight: f64, origin: f64, substeps: usize, t0: f64) -> Self {
+    pub fn new(mut cushion: Cushion, mass: f64, weight: f64, origin: Option<f64>, substeps: usize, t0: f64) -> Self {
         let neutral = cushion.plate_position();
         cushion.set_rig(seatdyn_fe::PlateRig { mass, stiffness: 0.0, neutral });
         let offset = t0 - cushion.time();
@@ -119,11 +119,15 @@ impl Subsystem for SeatedCushionUnit {
     fn advance(&mut self, h: f64, inputs: &dyn Fn(f64, &mut [f64])) -> Result<(), String> {
         let t0 = self.time();
         let mut u = [0.0];
+        let origin = *self.origin.get_or_insert_with(|| {
+            inputs(t0, &mut u);
+            u[0]
+        });
         for k in 1..=self.substeps {
             inputs(t0 + h * k as f64 / self.substeps as f64, &mut u);
             let r = self
                 .cushion
-                .step(h / self.substeps as f64, u[0] - self.origin, Indenter::Force(self.weight))
+                .step(h / self.substeps as f64, u[0] - origin, Indenter::Force(self.weight))
                 .map_err(|e| e.to_string())?;
             self.newton.iterations += r.iterations;
             self.newton.substeps += r.substeps;

@@ -82,7 +82,7 @@ fn bad_files_are_refused_at_their_line() {
             "kind = \"model\"\nfile = \"half1.toml\"",
             "kind = \"solver\"\nfile = \"half1.toml\"",
             ":14:",
-            "expected model or fmu",
+            "expected model, fmu or fe-cushion",
         ),
         ("file = \"half2.toml\"", "file = \"missing.toml\"", ":19:", "missing.toml"),
         ("channels = [", "chanels = [", ":30:", "unknown field `chanels`"),

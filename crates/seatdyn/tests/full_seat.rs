@@ -165,7 +165,7 @@ fn the_seated_fe_cushion_on_a_stepped_pan_matches_the_monolithic_model() {
     for k in 1..=6 {
         c.step(20.0, 0.0, Indenter::Force(weight * k.min(4) as f64 / 4.0)).unwrap();
     }
-    let mut fe = SeatedCushionUnit::new(c, mass, weight, origin, 4, 0.0);
+    let mut fe = SeatedCushionUnit::new(c, mass, weight, Some(origin), 4, 0.0);
     let links = [Link { from: (0, 0), to: (1, 0), gain: 1.0 }, Link { from: (1, 0), to: (0, 0), gain: 1.0 }];
     let mut occupant = vec![];
     let mut units: [&mut dyn Subsystem; 2] = [&mut seat, &mut fe];
@@ -180,4 +180,48 @@ fn the_seated_fe_cushion_on_a_stepped_pan_matches_the_monolithic_model() {
     }
     // Measured 2.7e-6 of the motion: the Newmark plate against the ODE, and the coupling.
     assert!(worst < 1e-5 * amplitude, "largest difference {worst:e} m of {amplitude:e} m");
+}
+
+/// The same full seat written as a co-simulation file (`seatdyn cosim`): the pan a
+/// model unit, the cushion a `fe-cushion` unit with the occupant on its plate, read from
+/// a study-2 cushion file. Reference: the monolithic model with the column element.
+#[test]
+fn the_full_seat_as_a_cosim_file_matches_the_monolithic_model() {
+    let dir = std::env::temp_dir().join(format!("seatdyn-full-seat-file-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("pan.toml"), pan_alone()).unwrap();
+    let repo = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let cushion = std::fs::read_to_string(repo.join("studies/cushion-dynamic-stiffness.toml"))
+        .unwrap()
+        .replace("element_size = 0.025", "element_size = 0.1")
+        .replace("fe_substeps = 1", "fe_substeps = 4");
+    std::fs::write(dir.join("cushion.toml"), cushion).unwrap();
+    let file = dir.join("seat.toml");
+    std::fs::write(
+        &file,
+        "[cosim]\nduration = 1.0\nstep = 0.0009765625\nextrapolation = 2\n\
+         [units.pan]\nkind = \"model\"\nfile = \"pan.toml\"\n\
+         [units.cushion]\nkind = \"fe-cushion\"\nfile = \"cushion.toml\"\nseated_mass = 50.0\n\
+         [[connections]]\nfrom = \"pan.pan.x\"\nto = \"cushion.platform\"\n\
+         [[connections]]\nfrom = \"cushion.force\"\nto = \"pan.cushion\"\n\
+         [output]\nchannels = [\"cushion.plate\"]\n",
+    )
+    .unwrap();
+    let mut plan = seatdyn::cosim::load(&file).unwrap();
+    assert_eq!(plan.connections[1].conversion, "same unit");
+    let r = seatdyn::cosim::run(&mut plan, &mut |_, _| {}).unwrap();
+    let plate = r.channel("cushion.plate").unwrap();
+
+    let mono = Model::parse("seat.toml", &format!("{SEAT}{COLUMN}"), Path::new(".")).unwrap();
+    let x_mono =
+        prepare(&mono, &RunOptions::default()).unwrap().run(&mut |_| {}).unwrap().channel("occupant.x").unwrap();
+    let amplitude = x_mono.iter().fold(0.0f64, |m, v| m.max((v - x_mono[0]).abs()));
+    let worst = x_mono.iter().enumerate().map(|(i, x)| (plate[4 * i] - (x - x_mono[0])).abs()).fold(0.0, f64::max);
+    assert!(worst < 1e-5 * amplitude, "largest difference {worst:e} m of {amplitude:e} m");
+    // An fe-cushion without its seated mass is refused at its table.
+    let text = std::fs::read_to_string(&file).unwrap();
+    std::fs::write(&file, text.replace("seated_mass = 50.0\n", "")).unwrap();
+    let e = seatdyn::cosim::load(&file).err().unwrap().message;
+    assert!(e.contains("seated_mass"), "{e}");
+    std::fs::remove_dir_all(&dir).ok();
 }

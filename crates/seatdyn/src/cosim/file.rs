@@ -25,6 +25,12 @@
 //! file = "half2.toml"
 //! set = ["k2.k=10"]           # PATH=VALUE[unit], as `--set`
 //!
+//! # [units.cushion]
+//! # kind = "fe-cushion"       # study 2's FE cushion (mesh, foam, Prony terms, preload
+//! # file = "cushion.toml"     # steps of that study file) with a seated mass on its plate:
+//! # seated_mass = 70.0        # kg; input `platform` (m), outputs `force` (N, the dynamic
+//! #                           # force on the platform, up) and `plate` (m)
+//!
 //! [[connections]]
 //! from = "half1.m1.v"         # unit.variable: an output (a model's timeseries channel)
 //! to = "half2.m1_motion"      # unit.variable: an input (a model's `signal = "input"`)
@@ -257,7 +263,28 @@ pub fn load(path: &Path) -> Result<Plan, Failure> {
                 u.finish(&["kind", "file", "start", "input_derivatives"])?;
                 ("fmu", Candidate::Fmu(fmu), start, derivatives)
             }
-            other => return Err(u.err("kind", format!("unit kind `{other}`: expected model or fmu")).into()),
+            "fe-cushion" => {
+                let setup = crate::studies::cushion_stiffness::load_setup(&file)
+                    .map_err(|f| Failure::from(u.err("file", format!("{rel}: {}", f.message))))?;
+                let mass = u.req_number("seated_mass", seatdyn_model::units::Dim::MASS)?.si;
+                if mass <= 0.0 {
+                    return Err(u.err("seated_mass", "expected a mass > 0 kg").into());
+                }
+                let g = u.number("gravity", seatdyn_model::units::Dim::ACCELERATION)?.map_or(9.81, |n| n.si);
+                if g <= 0.0 {
+                    return Err(u.err("gravity", "expected an acceleration > 0 m/s^2").into());
+                }
+                u.finish(&["kind", "file", "seated_mass", "gravity"])?;
+                (
+                    "fe-cushion",
+                    Candidate::SeatedCushion { setup: Box::new(setup), mass, weight: mass * g },
+                    vec![],
+                    None,
+                )
+            }
+            other => {
+                return Err(u.err("kind", format!("unit kind `{other}`: expected model, fmu or fe-cushion")).into())
+            }
         };
         pending.push(Pending {
             name: key.clone(),

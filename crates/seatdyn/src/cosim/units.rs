@@ -1,10 +1,16 @@
 //! The units a co-simulation file joins: a seatdyn model (advanced by
 //! [`crate::stepper::Stepper`]; its inputs are the excitations declared
-//! `signal = "input"`, its outputs the `timeseries.csv` channels) or an imported FMI
-//! 2.0 FMU. Each names its variables with their units so that a connection's unit
-//! conversion can be checked.
+//! `signal = "input"`, its outputs the `timeseries.csv` channels), an imported FMI
+//! 2.0 FMU, or study 2's FE cushion carrying a seated mass on its plate
+//! ([`crate::rig::SeatedCushionUnit`]: input `platform`, m; outputs `force`, N, the
+//! dynamic force on the platform, positive up, and `plate`, m, the seated mass's
+//! displacement). Each names its variables with their units so that a connection's
+//! unit conversion can be checked.
 
+use crate::rig::SeatedCushionUnit;
 use crate::stepper::Stepper;
+use crate::studies::cushion_stiffness::Setup;
+use crate::studies::full_seat::preloaded;
 use seatdyn_cosim::{input_rates, Subsystem};
 use seatdyn_fmi::{Causality, Fmu, FmuUnit, Type, UnitSpec};
 
@@ -19,7 +25,16 @@ pub struct Variable {
 pub enum Candidate {
     Model(Box<Stepper>),
     Fmu(Fmu),
+    /// The FE cushion of a study-2 file's setup with `mass` (kg) of weight `weight` (N)
+    /// on its plate.
+    SeatedCushion {
+        setup: Box<Setup>,
+        mass: f64,
+        weight: f64,
+    },
 }
+
+const CUSHION_OUTPUTS: [(&str, &str); 2] = [("force", "N"), ("plate", "m")];
 
 impl Candidate {
     /// The inputs it offers.
@@ -29,6 +44,7 @@ impl Candidate {
                 s.ports().iter().map(|p| Variable { name: p.name.clone(), unit: p.unit().to_string() }).collect()
             }
             Candidate::Fmu(f) => real_variables(f, &[Causality::Input]),
+            Candidate::SeatedCushion { .. } => vec![Variable { name: "platform".into(), unit: "m".into() }],
         }
     }
 
@@ -40,7 +56,42 @@ impl Candidate {
                 names.iter().zip(units).map(|(n, u)| Variable { name: n.clone(), unit: u.to_string() }).collect()
             }
             Candidate::Fmu(f) => real_variables(f, &[Causality::Output, Causality::Local]),
+            Candidate::SeatedCushion { .. } => {
+                CUSHION_OUTPUTS.iter().map(|(n, u)| Variable { name: n.to_string(), unit: u.to_string() }).collect()
+            }
         }
+    }
+}
+
+/// The seated cushion with a chosen subset of its outputs.
+pub struct CushionPick {
+    inner: SeatedCushionUnit,
+    picks: Vec<usize>,
+}
+
+impl Subsystem for CushionPick {
+    fn n_inputs(&self) -> usize {
+        1
+    }
+
+    fn n_outputs(&self) -> usize {
+        self.picks.len()
+    }
+
+    fn time(&self) -> f64 {
+        self.inner.time()
+    }
+
+    fn outputs(&self, out: &mut [f64]) {
+        let mut all = [0.0; 2];
+        self.inner.outputs(&mut all);
+        for (o, &p) in out.iter_mut().zip(&self.picks) {
+            *o = all[p];
+        }
+    }
+
+    fn advance(&mut self, h: f64, inputs: &dyn Fn(f64, &mut [f64])) -> Result<(), String> {
+        self.inner.advance(h, inputs)
     }
 }
 
@@ -112,6 +163,7 @@ impl Subsystem for ModelUnit {
 pub enum Unit {
     Model(Box<ModelUnit>),
     Fmu(Box<FmuUnit>),
+    Cushion(Box<CushionPick>),
 }
 
 impl Unit {
@@ -144,6 +196,14 @@ impl Unit {
                 };
                 FmuUnit::new(&fmu, &spec).map(|u| Unit::Fmu(Box::new(u))).map_err(|e| e.to_string())
             }
+            Candidate::SeatedCushion { setup, mass, weight } => {
+                if inputs.is_empty() {
+                    return Err("its input `platform` is not connected".into());
+                }
+                let cushion = preloaded(&setup, weight)?;
+                let inner = SeatedCushionUnit::new(cushion, mass, weight, None, setup.fe_substeps, 0.0);
+                Ok(Unit::Cushion(Box::new(CushionPick { inner, picks: outputs.to_vec() })))
+            }
         }
     }
 
@@ -151,6 +211,7 @@ impl Unit {
         match self {
             Unit::Model(m) => m.as_mut(),
             Unit::Fmu(f) => f.as_mut(),
+            Unit::Cushion(c) => c.as_mut(),
         }
     }
 }

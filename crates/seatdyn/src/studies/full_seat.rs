@@ -156,7 +156,7 @@ fn transmissibility(p: &Plan, x: &[f64], y: &[f64]) -> Result<Transmissibility, 
 }
 
 /// The cushion preloaded by the seated weight, as study 2 preloads it.
-fn preloaded(setup: &Setup, weight: f64) -> Result<Cushion, String> {
+pub fn preloaded(setup: &Setup, weight: f64) -> Result<Cushion, String> {
     let mut c =
         Cushion::new(&setup.mesh, setup.foam.clone(), setup.prony.clone(), Support::Glued, Analysis::QuasiStatic)
             .map_err(|e| e.to_string())?;
@@ -185,7 +185,8 @@ fn run_case(p: &Plan, setup: &Setup, fmu: &Fmu, magnitude: f64) -> Result<Case, 
     let mut suspension = FmuUnit::new(fmu, &spec).map_err(|e| e.to_string())?;
     let mut start = [0.0; 2];
     suspension.outputs(&mut start);
-    let mut fe = SeatedCushionUnit::new(preloaded(setup, weight)?, p.mass, weight, start[0], setup.fe_substeps, 0.0);
+    let mut fe =
+        SeatedCushionUnit::new(preloaded(setup, weight)?, p.mass, weight, Some(start[0]), setup.fe_substeps, 0.0);
     let links = [Link { from: (0, 0), to: (1, 0), gain: 1.0 }, Link { from: (1, 0), to: (0, 0), gain: 1.0 }];
     let settings = Settings { start_at_rest: true, ..Settings::fixed(p.scheme, p.extrapolation, 1.0 / p.fs) };
     let (mut base, mut occupant, mut force, mut errors) = (vec![start[1]], vec![0.0], vec![0.0], vec![]);
