@@ -34,6 +34,15 @@ pub trait Subsystem {
     /// Advances from `time()` to `time() + h`; `inputs(t, u)` writes the inputs at any
     /// `t` in that interval.
     fn advance(&mut self, h: f64, inputs: &dyn Fn(f64, &mut [f64])) -> Result<(), String>;
+    /// Saves everything a step changes, so that the master can reject the step and take
+    /// it again shorter; `None` if the unit cannot (then no step is rejected).
+    fn save(&mut self) -> Option<Box<dyn std::any::Any>> {
+        None
+    }
+    /// Returns to a state [`Subsystem::save`] gave.
+    fn restore(&mut self, _saved: &dyn std::any::Any) -> Result<(), String> {
+        Err("this unit cannot roll a step back".into())
+    }
 }
 
 /// The order in which the two subsystems advance over a communication step.
@@ -59,6 +68,10 @@ pub struct Settings {
     pub error_target: Option<f64>,
     pub min_step: f64,
     pub max_step: f64,
+    /// With `error_target`: a step whose coupling error exceeds this many times the
+    /// target is rejected and taken again shorter, when every unit can roll back
+    /// ([`Subsystem::save`]); `None` never rejects.
+    pub reject_above: Option<f64>,
     /// Both subsystems start from rest (a static equilibrium): the extrapolation may
     /// treat their outputs as constant before the start instead of falling back to
     /// lower degrees over the first steps. Without it the start-up steps limit the
@@ -75,6 +88,7 @@ impl Settings {
             error_target: None,
             min_step: step,
             max_step: step,
+            reject_above: None,
             start_at_rest: false,
         }
     }

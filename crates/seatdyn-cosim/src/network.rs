@@ -10,6 +10,9 @@
 
 use crate::{CosimError, History, Scheme, Settings, Subsystem};
 
+/// Every unit's saved state and the master's histories at the start of a step.
+type Rollback = (Vec<Box<dyn std::any::Any>>, Vec<History>);
+
 /// One connection: output `from.1` of unit `from.0` drives input `to.1` of unit
 /// `to.0`, multiplied by `gain` (the unit conversion, 1 if none).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -85,7 +88,7 @@ fn drivers(units: &[&mut dyn Subsystem], links: &[Link]) -> Result<Vec<Vec<Optio
 
 /// Runs the network from the units' common current time to `t_end`; `order` is the
 /// Gauss–Seidel order (every unit once; ignored by Jacobi). `on_step` sees every
-/// communication step.
+/// accepted communication step. Returns the number of rejected steps.
 pub fn run_network(
     units: &mut [&mut dyn Subsystem],
     links: &[Link],
@@ -93,7 +96,7 @@ pub fn run_network(
     settings: &Settings,
     t_end: f64,
     mut on_step: impl FnMut(&NetworkRecord),
-) -> Result<(), CosimError> {
+) -> Result<u64, CosimError> {
     if settings.extrapolation > 2 {
         return Err(CosimError::Degree(settings.extrapolation));
     }
@@ -123,11 +126,19 @@ pub fn run_network(
     let mut h = settings.step;
     let mut t = t0;
     let mut steps: u64 = 0;
+    let mut rejected: u64 = 0;
     let fixed = settings.error_target.is_none();
     while t < t_end - 1e-12 * t_end.abs().max(1.0) {
         // A fixed step lands on t0 + k H, so that rounding does not accumulate.
         let t_next = if fixed { (t0 + (steps + 1) as f64 * h).min(t_end) } else { (t + h).min(t_end) };
         let step = t_next - t;
+        // Before a step that may be rejected: every unit's state and the histories.
+        let rejectable = settings.error_target.is_some() && settings.reject_above.is_some() && step > settings.min_step;
+        let saved: Option<Rollback> = if rejectable {
+            units.iter_mut().map(|u| u.save()).collect::<Option<Vec<_>>>().map(|s| (s, hist.clone()))
+        } else {
+            None
+        };
         let predicted: Vec<Vec<f64>> = hist
             .iter()
             .zip(units.iter())
@@ -191,6 +202,21 @@ pub fn run_network(
             })
             .collect();
         let record = NetworkRecord { t: t_next, step, outputs, predicted, errors };
+        if let (Some(target), Some(limit), Some((states, old))) = (settings.error_target, settings.reject_above, saved)
+        {
+            let error = record.max_error();
+            if error > limit * target {
+                // Rejected: every unit back to the start of the step, the step shorter.
+                for (j, (u, s)) in units.iter_mut().zip(&states).enumerate() {
+                    u.restore(s.as_ref()).map_err(|message| CosimError::Subsystem { side: j + 1, t, message })?;
+                }
+                hist = old;
+                let ratio = (target / error).powf(1.0 / (degree as f64 + 1.0));
+                h = (step * ratio.clamp(0.2, 0.9)).max(settings.min_step);
+                rejected += 1;
+                continue;
+            }
+        }
         on_step(&record);
         t = t_next;
         steps += 1;
@@ -198,8 +224,8 @@ pub fn run_network(
             // The coupling error of degree-p extrapolation scales as H^(p+1).
             let error = record.max_error();
             let ratio = if error > 0.0 { (target / error).powf(1.0 / (degree as f64 + 1.0)) } else { 2.0 };
-            h = (h * ratio.clamp(0.5, 2.0)).clamp(settings.min_step, settings.max_step);
+            h = (step * ratio.clamp(0.5, 2.0)).clamp(settings.min_step, settings.max_step);
         }
     }
-    Ok(())
+    Ok(rejected)
 }

@@ -95,4 +95,14 @@ impl<M: InputOde> Subsystem for OdeSubsystem<M> {
         inputs(t_end, &mut self.u);
         Ok(())
     }
+    fn save(&mut self) -> Option<Box<dyn std::any::Any>> {
+        Some(Box::new((self.t, self.y.clone(), self.u.clone(), self.h)))
+    }
+    fn restore(&mut self, saved: &dyn std::any::Any) -> Result<(), String> {
+        let (t, y, u, h) = saved.downcast_ref::<(f64, Vec<f64>, Vec<f64>, f64)>().ok_or("a state of another unit")?;
+        (self.t, self.h) = (*t, *h);
+        self.y.clone_from(y);
+        self.u.clone_from(u);
+        Ok(())
+    }
 }

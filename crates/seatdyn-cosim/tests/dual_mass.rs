@@ -121,30 +121,52 @@ fn coupling_error_falls_with_the_extrapolation_order() {
     }
 }
 
+/// An adaptive run with coupling-error target 1e-4 and, when given, step rejection
+/// above `reject` times the target; the log and x1 at the end.
+fn adaptive(reject: Option<f64>) -> (Vec<seatdyn_cosim::CouplingRecord>, f64) {
+    let x2_0 = 0.5;
+    let mut a = OdeSubsystem::new(Mass1, 0.0, vec![0.0, 0.0], vec![K2 * x2_0], Method::Dop853, tight());
+    let mut b = OdeSubsystem::new(Mass2, 0.0, vec![x2_0, 0.0], vec![0.0, 0.0], Method::Dop853, tight());
+    let settings = Settings {
+        error_target: Some(TARGET),
+        min_step: 1e-5,
+        max_step: 0.1,
+        reject_above: reject,
+        ..Settings::fixed(Scheme::GaussSeidel, 1, 0.01)
+    };
+    let log = run(&mut a, &mut b, &settings, T_END, |_| {}).unwrap();
+    assert!((log.last().unwrap().t - T_END).abs() < 1e-9);
+    (log, a.state()[0])
+}
+
+const TARGET: f64 = 1e-4;
+
 #[test]
 fn adaptive_communication_step_holds_the_coupling_error_near_its_target() {
     // The step is resized after every communication from the measured coupling error
     // (which scales as H^(p+1)); the error then stays near the target, and the step
     // follows the motion instead of staying fixed.
-    let target = 1e-4;
-    let x2_0 = 0.5;
-    let mut a = OdeSubsystem::new(Mass1, 0.0, vec![0.0, 0.0], vec![K2 * x2_0], Method::Dop853, tight());
-    let mut b = OdeSubsystem::new(Mass2, 0.0, vec![x2_0, 0.0], vec![0.0, 0.0], Method::Dop853, tight());
-    let settings = Settings {
-        error_target: Some(target),
-        min_step: 1e-5,
-        max_step: 0.1,
-        ..Settings::fixed(Scheme::GaussSeidel, 1, 0.01)
-    };
-    let log = run(&mut a, &mut b, &settings, T_END, |_| {}).unwrap();
+    let (log, _) = adaptive(None);
     let late: Vec<_> = log.iter().filter(|r| r.t >= 1.0).collect();
     let worst = late.iter().map(|r| r.error).fold(0.0, f64::max);
     let mean = late.iter().map(|r| r.error).sum::<f64>() / late.len() as f64;
-    // No step is rejected (the subsystems cannot step back), so single steps overshoot;
-    // the mean sits at the target.
-    let ok = worst < 10.0 * target && mean > 0.5 * target && mean < 2.0 * target;
-    assert!(ok, "coupling error mean {mean:e}, worst {worst:e}, target {target:e}");
+    // No step is rejected (no reject_above), so single steps overshoot; the mean sits
+    // at the target.
+    let ok = worst < 10.0 * TARGET && mean > 0.5 * TARGET && mean < 2.0 * TARGET;
+    assert!(ok, "coupling error mean {mean:e}, worst {worst:e}, target {TARGET:e}");
     let (hmin, hmax) = late.iter().fold((f64::MAX, 0.0f64), |(lo, hi), r| (lo.min(r.step), hi.max(r.step)));
     assert!(hmax > 1.5 * hmin, "steps {hmin} .. {hmax}");
-    assert!((log.last().unwrap().t - T_END).abs() < 1e-9);
+}
+
+#[test]
+fn rejected_steps_keep_every_coupling_error_below_the_limit() {
+    // With rollback, a step whose coupling error exceeds twice the target is taken
+    // again shorter: no accepted step then exceeds the limit (without it, single steps
+    // overshoot up to several times the target).
+    let (log, x1) = adaptive(Some(2.0));
+    let worst = log.iter().filter(|r| r.step > 1.0001e-5).map(|r| r.error).fold(0.0, f64::max);
+    assert!(worst <= 2.0 * TARGET, "worst accepted coupling error {worst:e}");
+    // The co-simulated solution still converges to the monolithic one.
+    let mono = monolithic_end();
+    assert!((x1 - mono[0]).abs() < 5e-3, "{x1} vs {}", mono[0]);
 }

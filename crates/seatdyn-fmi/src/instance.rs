@@ -386,6 +386,13 @@ impl Instance {
         Ok(FmuState { state })
     }
 
+    /// `fmi2GetFMUstate` into an existing state (the FMU overwrites it in place).
+    pub fn update_state(&mut self, state: &mut FmuState) -> Result<(), FmiError> {
+        let f = self.state_functions()?;
+        let s = unsafe { (f.get)(self.component, &mut state.state) };
+        self.check("fmi2GetFMUstate", s).map(drop)
+    }
+
     /// `fmi2SetFMUstate`: back to `state` (of this instance).
     pub fn set_state(&mut self, state: &FmuState) -> Result<(), FmiError> {
         let f = self.state_functions()?;

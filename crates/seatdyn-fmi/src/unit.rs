@@ -57,6 +57,8 @@ pub struct FmuUnit {
     t: f64,
     derivatives: usize,
     last_outputs: Vec<f64>,
+    /// The state a master's step rejection returns to (one slot, reused).
+    rollback: Option<FmuState>,
 }
 
 impl FmuUnit {
@@ -117,6 +119,7 @@ impl FmuUnit {
             outputs,
             t: spec.start_time,
             derivatives,
+            rollback: None,
         };
         unit.read_outputs()?;
         Ok(unit)
@@ -190,5 +193,36 @@ impl Subsystem for FmuUnit {
 
     fn advance(&mut self, h: f64, inputs: &dyn Fn(f64, &mut [f64])) -> Result<(), String> {
         self.step(h, inputs).map_err(|e| e.to_string())
+    }
+
+    /// The FMU's state in the unit's one rollback slot, when the FMU can save it.
+    fn save(&mut self) -> Option<Box<dyn std::any::Any>> {
+        let cs = self.instance.fmu().description().co_simulation.as_ref()?;
+        if !cs.can_get_and_set_state {
+            return None;
+        }
+        let saved = match self.rollback.take() {
+            Some(mut s) => self.instance.update_state(&mut s).map(|_| s),
+            None => self.instance.get_state(),
+        };
+        self.rollback = Some(saved.ok()?);
+        Some(Box::new((self.t, self.last_outputs.clone())))
+    }
+
+    fn restore(&mut self, saved: &dyn std::any::Any) -> Result<(), String> {
+        let (t, outputs) = saved.downcast_ref::<(f64, Vec<f64>)>().ok_or("a state of another unit")?;
+        let state = self.rollback.as_ref().ok_or("no saved state")?;
+        self.instance.set_state(state).map_err(|e| e.to_string())?;
+        self.t = *t;
+        self.last_outputs.clone_from(outputs);
+        Ok(())
+    }
+}
+
+impl Drop for FmuUnit {
+    fn drop(&mut self) {
+        if let Some(s) = self.rollback.take() {
+            let _ = self.instance.free_state(s);
+        }
     }
 }

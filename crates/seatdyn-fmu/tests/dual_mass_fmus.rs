@@ -68,8 +68,8 @@ fn monolithic_v1() -> f64 {
     v1[(T_END * 100.0).round() as usize]
 }
 
-/// (max coupling error for t >= 1 s, |v1 - v1_monolithic| at T_END).
-fn cosim(scheme: Scheme, degree: usize, step: f64) -> (f64, f64) {
+/// The two halves instantiated, each passed its input's first and second derivatives.
+fn halves() -> (FmuUnit, FmuUnit) {
     let (fmu1, fmu2) = fmus();
     let spec = |name: &str, input: &str, output: &str| UnitSpec {
         instance_name: name.into(),
@@ -78,8 +78,15 @@ fn cosim(scheme: Scheme, degree: usize, step: f64) -> (f64, f64) {
         input_derivatives: Some(2),
         ..UnitSpec::default()
     };
-    let mut a = FmuUnit::new(fmu1, &spec("half1", "coupling", "m1.v")).unwrap();
-    let mut b = FmuUnit::new(fmu2, &spec("half2", "m1_motion", "m1.f")).unwrap();
+    (
+        FmuUnit::new(fmu1, &spec("half1", "coupling", "m1.v")).unwrap(),
+        FmuUnit::new(fmu2, &spec("half2", "m1_motion", "m1.f")).unwrap(),
+    )
+}
+
+/// (max coupling error for t >= 1 s, |v1 - v1_monolithic| at T_END).
+fn cosim(scheme: Scheme, degree: usize, step: f64) -> (f64, f64) {
+    let (mut a, mut b) = halves();
     let log = run(&mut a, &mut b, &Settings::fixed(scheme, degree, step), T_END, |_| {}).unwrap();
     let coupling = log.iter().filter(|r| r.t >= 1.0).map(|r| r.error).fold(0.0, f64::max);
     let end = log.last().unwrap();
@@ -136,4 +143,37 @@ fn a_cosim_file_mixing_an_exported_fmu_and_a_model_matches_the_models_alone() {
     assert_eq!(with_fmu.names, alone.names);
     let worst = with_fmu.data.iter().zip(&alone.data).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
     assert!(worst < 1e-12, "largest difference {worst:e}");
+}
+
+/// Step rejection through FMUs: with an error target, a step whose coupling error is
+/// above twice the target is rolled back (fmi2GetFMUstate / fmi2SetFMUstate on both
+/// FMUs) and taken again shorter. Steps are rejected, none accepted above the limit,
+/// and the run still ends on the monolithic solution.
+#[test]
+fn fmus_roll_back_rejected_steps() {
+    use seatdyn_cosim::{run_network, Link, Subsystem};
+    let (mut a, mut b) = halves();
+    let target = 2e-6;
+    let settings = Settings {
+        error_target: Some(target),
+        min_step: 1e-5,
+        max_step: 0.05,
+        reject_above: Some(2.0),
+        ..Settings::fixed(Scheme::GaussSeidel, 1, 0.05)
+    };
+    let links = [Link { from: (0, 0), to: (1, 0), gain: 1.0 }, Link { from: (1, 0), to: (0, 0), gain: 1.0 }];
+    let mut worst: f64 = 0.0;
+    let mut end = (0.0, 0.0);
+    let mut units: [&mut dyn Subsystem; 2] = [&mut a, &mut b];
+    let rejected = run_network(&mut units, &links, &[0, 1], &settings, T_END, |r| {
+        if r.step > 1.0001e-5 {
+            worst = worst.max(r.max_error());
+        }
+        end = (r.t, r.outputs[0][0]);
+    })
+    .unwrap();
+    assert!(rejected > 0, "no step was rejected");
+    assert!(worst <= 2.0 * target, "worst accepted coupling error {worst:e}");
+    assert!((end.0 - T_END).abs() < 1e-12);
+    assert!((end.1 - monolithic_v1()).abs() < 1e-3, "{} vs {}", end.1, monolithic_v1());
 }

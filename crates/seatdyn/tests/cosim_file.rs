@@ -117,3 +117,23 @@ fn a_unit_conversion_is_applied_and_an_explicit_gain_wins() {
     let end = *r.channel("half1.m1.v").unwrap().last().unwrap();
     assert!((end - monolithic("m1.v", 8.0)).abs() > 1e-3);
 }
+
+#[test]
+fn an_error_target_adapts_the_step_and_rejects_steps_above_its_limit() {
+    let path = example_with("adaptive", |t| {
+        t.replace("extrapolation = 2", "extrapolation = 1\nerror_target = 1e-6\nmin_step = 1e-5\nreject_above = 2.0")
+    });
+    let mut plan = load(&path).unwrap();
+    std::fs::remove_file(&path).unwrap();
+    let r = run(&mut plan, &mut |_, _| {}).unwrap();
+    assert!(
+        r.rejected > 0 && r.max_step > 1.5 * r.min_step,
+        "{} rejected, steps {} .. {}",
+        r.rejected,
+        r.min_step,
+        r.max_step
+    );
+    let worst = r.errors[1].iter().copied().fold(0.0, f64::max);
+    assert!(worst <= 2e-6, "{worst:e}");
+    assert_eq!(*r.t.last().unwrap(), 8.0);
+}

@@ -13,6 +13,8 @@
 //! # error_target = 1e-6       # adapt the step to this coupling error (input units)
 //! # min_step = 1e-4           # s, with error_target
 //! # max_step = 0.01           # s, with error_target
+//! # reject_above = 3.0        # a step with a coupling error above 3 x error_target is
+//! #                           # taken again shorter, when every unit can roll back
 //!
 //! [units.half1]
 //! kind = "fmu"                # an FMI 2.0 Co-Simulation FMU, from any producer
@@ -193,6 +195,11 @@ pub fn load(path: &Path) -> Result<Plan, Failure> {
         if settings.min_step > settings.max_step {
             return Err(co.err("min_step", "min_step exceeds max_step").into());
         }
+        let reject = co.number("reject_above", seatdyn_model::units::Dim::NONE)?.map_or(3.0, |n| n.si);
+        if reject < 1.0 {
+            return Err(co.err("reject_above", format!("{reject}: expected a factor >= 1 of error_target")).into());
+        }
+        settings.reject_above = Some(reject);
     }
     let order_names = co.strings("order")?;
     co.finish(&[
@@ -206,6 +213,7 @@ pub fn load(path: &Path) -> Result<Plan, Failure> {
         "error_target",
         "min_step",
         "max_step",
+        "reject_above",
     ])?;
 
     // Units: read each and learn what it offers.

@@ -31,6 +31,8 @@ pub struct CosimRun {
     pub errors: Vec<Vec<f64>>,
     pub stats: Vec<CouplingStats>,
     pub steps: usize,
+    /// Steps rejected and taken again shorter (error control with rollback).
+    pub rejected: u64,
     pub min_step: f64,
     pub max_step: f64,
     pub wall_s: f64,
@@ -59,6 +61,7 @@ pub fn run(plan: &mut Plan, progress: &mut dyn FnMut(f64, f64)) -> Result<CosimR
         errors: vec![vec![]; n_links],
         stats: vec![CouplingStats::default(); n_links],
         steps: 0,
+        rejected: 0,
         min_step: f64::INFINITY,
         max_step: 0.0,
         wall_s: 0.0,
@@ -76,7 +79,7 @@ pub fn run(plan: &mut Plan, progress: &mut dyn FnMut(f64, f64)) -> Result<CosimR
     }
     let duration = plan.duration;
     let mut sums = vec![0.0; n_links];
-    run_network(&mut subsystems, &plan.links, &plan.order, &plan.settings, duration, |r| {
+    let rejected = run_network(&mut subsystems, &plan.links, &plan.order, &plan.settings, duration, |r| {
         out.t.push(r.t);
         for &(u, o, _, _) in &plan.channels {
             out.data.push(r.outputs[u][o]);
@@ -108,6 +111,7 @@ pub fn run(plan: &mut Plan, progress: &mut dyn FnMut(f64, f64)) -> Result<CosimR
         };
         failed(format!("{}: {message}", plan.name))
     })?;
+    out.rejected = rejected;
     for (s, sum) in out.stats.iter_mut().zip(sums) {
         if s.steps > 0 {
             s.rms = (sum / s.steps as f64).sqrt();

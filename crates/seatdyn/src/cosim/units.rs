@@ -8,7 +8,7 @@
 //! unit conversion can be checked.
 
 use crate::rig::SeatedCushionUnit;
-use crate::stepper::Stepper;
+use crate::stepper::{Snapshot, Stepper};
 use crate::studies::cushion_stiffness::Setup;
 use crate::studies::full_seat::preloaded;
 use seatdyn_cosim::{input_rates, Subsystem};
@@ -155,6 +155,17 @@ impl Subsystem for ModelUnit {
         for (o, &c) in self.last.iter_mut().zip(&self.channels) {
             *o = all[c];
         }
+        Ok(())
+    }
+
+    fn save(&mut self) -> Option<Box<dyn std::any::Any>> {
+        Some(Box::new((self.stepper.snapshot(), self.last.clone())))
+    }
+
+    fn restore(&mut self, saved: &dyn std::any::Any) -> Result<(), String> {
+        let (snap, last) = saved.downcast_ref::<(Snapshot, Vec<f64>)>().ok_or("a state of another unit")?;
+        self.stepper.restore(snap).map_err(|f| f.message)?;
+        self.last.clone_from(last);
         Ok(())
     }
 }

@@ -103,6 +103,7 @@ fn summary(plan: &Plan, r: &CosimRun) -> serde_json::Value {
             "step_s": plan.settings.step,
             "adaptive": plan.settings.error_target.is_some(),
             "steps": r.steps,
+            "rejected_steps": r.rejected,
             "min_step_s": r.min_step,
             "max_step_s": r.max_step,
             "order": plan.order.iter().map(|&i| plan.info[i].name.clone()).collect::<Vec<_>>(),
@@ -118,12 +119,13 @@ fn report(plan: &Plan, r: &CosimRun, set: &ResultSet, png: bool) -> Result<Strin
     let mut text = format!("{}\n{}\n", plan.name, plan.description);
     let _ = writeln!(
         text,
-        "{} units, {} connections; {:?} master, extrapolation degree {}, {} steps of {:.3e} to {:.3e} s; {:.3} s wall",
+        "{} units, {} connections; {:?} master, extrapolation degree {}, {} steps ({} rejected) of {:.3e} to {:.3e} s; {:.3} s wall",
         plan.units.len(),
         plan.connections.len(),
         plan.settings.scheme,
         plan.settings.extrapolation,
         r.steps,
+        r.rejected,
         r.min_step,
         r.max_step,
         r.wall_s

@@ -375,12 +375,22 @@ fn report(
             worst_relative, plan.coupling_limit
         )
     };
-    write!(
-        text,
-        "\n{verdict} Lumped against FE: study 1's cushion is a fitted polynomial and exponential-kernel element; here the same seated mass \
-         rides on study 2's FE foam, whose stiffness under this preload and magnitude sets the seat resonance. Total {seconds:.1} s."
-    )
-    .unwrap();
+    write!(text, "\n{verdict} Lumped against FE (study 1's cushion is a fitted polynomial and exponential-kernel element; here the same seated mass rides on study 2's FE foam):").unwrap();
+    for c in cases {
+        let (pf, pv) = peak(c, &c.fe);
+        let (lf, lv) = peak(c, &c.lumped);
+        let mid: Vec<usize> = (0..c.f.len()).filter(|&i| c.f[i] >= 4.0 && c.f[i] <= 10.0).collect();
+        let ratio = mid.iter().map(|&i| c.fe[i] / c.lumped[i]).sum::<f64>() / mid.len().max(1) as f64;
+        write!(
+            text,
+            " at {} m/s² the FE seat resonates at {pf:.2} Hz with |T| = {pv:.2} (lumped: {lf:.2} Hz, {lv:.2}) and transmits {:.0} % {} than the lumped seat between 4 and 10 Hz;",
+            c.magnitude,
+            (100.0 * (ratio - 1.0)).abs(),
+            if ratio < 1.0 { "less" } else { "more" }
+        )
+        .unwrap();
+    }
+    write!(text, " Total {seconds:.1} s.").unwrap();
     let html = html_page(&plan.title, &text, &[figure]);
     write_file(&out.join("report.html"), html.as_bytes())?;
     let figures = serde_json::json!({
