@@ -15,6 +15,7 @@ pub mod map;
 pub mod orbit;
 pub mod poincare;
 pub mod reference;
+pub mod zero_one;
 
 /// Why an analysis failed.
 #[derive(Debug, thiserror::Error, PartialEq)]
