@@ -130,7 +130,8 @@ def test_start_values_match_set(tmp_path):
 
 def test_the_python_export_is_the_command_line_export(tmp_path):
     """`seatdyn.fmu` is the library job `seatdyn fmu` runs: the same archive entries,
-    byte for byte, and FMPy's validation finds no problem."""
+    byte for byte but for the export's time stamp, and FMPy's validation finds no
+    problem."""
     import zipfile
 
     import seatdyn
@@ -141,10 +142,16 @@ def test_the_python_export_is_the_command_line_export(tmp_path):
         MODELS / "suspension-seat.toml", py, inputs=["floor"], set=["x2.mass=70"], library=fmu_library()
     )
     assert "inputs: floor" in text and text.endswith(f"wrote {py}\n")
+    import re
+
+    def content(z, name):
+        # The export time stamps the description; everything else must be equal.
+        return re.sub(rb'generationDateAndTime="[^"]*"', b"", z.read(name))
+
     with zipfile.ZipFile(cli) as a, zipfile.ZipFile(py) as b:
         assert sorted(a.namelist()) == sorted(b.namelist())
         for name in a.namelist():
-            assert a.read(name) == b.read(name), name
+            assert content(a, name) == content(b, name), name
     assert validate_fmu(str(py)) == []
     with pytest.raises(seatdyn.InputError, match="nosuch"):
         seatdyn.fmu(MODELS / "suspension-seat.toml", tmp_path / "x.fmu", inputs=["nosuch"], library=fmu_library())
