@@ -57,12 +57,28 @@ st=$(best_of 3 $bin study suspension-seat --out "$out/study")
 echo "seatdyn study suspension-seat ${st} s (2 cores)"
 
 echo
-echo "== dynamics: Lorenz largest exponent; study 4 orbit diagram (400 beta1 values, 300 + 100 periods) vs scipy per point"
+echo "== dynamics: Lorenz largest exponent; Duffing period doubling located; study 4 orbit diagram (400 beta1 values, 300 + 100 periods) vs scipy per point"
 target/release/dynamics_bench
 s=$(date +%s.%N)
 $bin bifurcation models/pilot-cushion-5dof.toml --param cushion.beta1 --from 0 --to 0.8 --steps 399 --channel m1 --samples 100 --rtol 1e-6 --out "$out/bif" >/dev/null
 e=$(date +%s.%N)
-echo "seatdyn bifurcation (the model's radau5), 400 values, 2 cores: $(python3 -c "print(round($e - $s, 2))") s"
+bf=$(python3 -c "print($e - $s)")
+echo "seatdyn bifurcation (the model's radau5), 400 values, 2 cores: $(python3 -c "print(round($bf, 2))") s"
+# The same question by continuation: the period-1 orbit over the same interval with its
+# Floquet multipliers (the answer must agree: stable period 1 throughout, no bifurcation).
+s=$(date +%s.%N)
+$bin continue models/pilot-cushion-5dof.toml --param cushion.beta1 --from 0 --to 0.8 --channel m1 --rtol 1e-6 --atol 1e-12 --out "$out/cont" >/dev/null
+e=$(date +%s.%N)
+ct=$(python3 -c "print($e - $s)")
+python3 - "$out" "$bf" "$ct" <<'PY'
+import csv, json, sys
+out, bf, ct = sys.argv[1], float(sys.argv[2]), float(sys.argv[3])
+regimes = {g["regime"] for g in json.load(open(f"{out}/bif/bifurcation.json"))["regimes"]}
+c = json.load(open(f"{out}/cont/bifurcations.json"))
+rows = list(csv.DictReader(open(f"{out}/cont/branch.csv")))
+print(f"brute force: regimes {sorted(regimes)}; continuation: {len(rows)} points, all stable: {all(r['stable'] == 'true' for r in rows)}, bifurcations {len(c['bifurcations'])}")
+print(f"seatdyn continue, beta1 0-0.8 with multipliers: {ct:.2f} s; ratio brute force (400 values) / continuation: {bf / ct:.0f}x (goal 20x)")
+PY
 for m in radau5 dop853; do
   s=$(date +%s.%N)
   RAYON_NUM_THREADS=1 $bin bifurcation models/pilot-cushion-5dof.toml --method $m --param cushion.beta1 --from 0.25 --to 0.26 --steps 7 --channel m1 --samples 100 --rtol 1e-6 --out "$out/bif1" >/dev/null

@@ -3,7 +3,7 @@
 
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use seatdyn::jobs::{
-    comfort, cosim, cushion, dynamics, fmu, frf, identify, inspect, simulate, spectrum, validate, Failure,
+    comfort, continuation, cosim, cushion, dynamics, fmu, frf, identify, inspect, simulate, spectrum, validate, Failure,
 };
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -46,6 +46,10 @@ enum Command {
     Poincare(dynamics::PoincareArgs),
     /// Orbit (bifurcation) diagram over a parameter, with regime labels.
     Bifurcation(dynamics::BifurcationArgs),
+    /// Periodic orbit by shooting (Newton on the monodromy matrix) with its Floquet multipliers.
+    Orbit(continuation::OrbitArgs),
+    /// Pseudo-arclength continuation of a periodic orbit in a parameter: folds, period doublings, Neimark-Sacker points.
+    Continue(continuation::ContinueArgs),
     /// Fit model parameters to measured records (DE, island GA, CMA-ES, Levenberg-Marquardt; resumable).
     Identify(identify::IdentifyArgs),
     /// Run fitted parameters on held-out records: relative deviations of time course and PSD.
@@ -99,6 +103,8 @@ fn main() -> ExitCode {
         Command::Lyapunov(a) => dynamics::lyapunov(a),
         Command::Poincare(a) => dynamics::poincare(a),
         Command::Bifurcation(a) => dynamics::bifurcation(a),
+        Command::Orbit(a) => continuation::orbit(a),
+        Command::Continue(a) => continuation::continue_command(a),
         Command::Identify(a) => identify::identify(a).map(|f| f.text),
         Command::Validate(a) => validate::validate(a).map(|f| f.text),
         Command::Modes { model, set } => frf::modes(model, &set),

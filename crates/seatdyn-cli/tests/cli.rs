@@ -730,6 +730,106 @@ fn dynamics_commands() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("give --period"));
 }
 
+/// `seatdyn orbit` and `seatdyn continue` on the double-well Duffing model: the orbit's
+/// multipliers multiply to exp(-0.3 T) (Liouville), its orbit.json is a guess that
+/// needs no Newton step, the continuation with two branch switches finds the cascade's
+/// three period doublings within 1e-6 of scipy's values
+/// (crates/seatdyn-dynamics/tests/fixtures/continuation_reference.json) and prints the
+/// Feigenbaum ratio; bad arguments exit 2 naming what is wrong.
+#[test]
+fn orbit_and_continue_commands() {
+    let dir = tmpdir("orbit");
+    let m = repo().join("models/duffing.toml");
+    let run = |args: &[&str], out: &str| exe().args(args).arg("--out").arg(dir.join(out)).output().unwrap();
+    let model = m.to_str().unwrap();
+    let out = run(&["orbit", model, "--set", "forcing.amplitude=0.25"], "o");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let j = read_json(dir.join("o/orbit.json"));
+    assert_eq!(j["stable"], true);
+    let period = j["forcing_period_s"].as_f64().unwrap();
+    let mods: Vec<f64> = j["multipliers"].as_array().unwrap().iter().map(|m| m["modulus"].as_f64().unwrap()).collect();
+    assert!((mods[0] * mods[1] - (-0.3 * period).exp()).abs() < 1e-8, "{mods:?}");
+    let guess = dir.join("o/orbit.json");
+    let out = run(&["orbit", model, "--set", "forcing.amplitude=0.25", "--guess", guess.to_str().unwrap()], "o2");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(read_json(dir.join("o2/orbit.json"))["newton_iterations"], 0);
+    let out = run(
+        &[
+            "continue",
+            model,
+            "--param",
+            "forcing.amplitude",
+            "--from",
+            "0.25",
+            "--to",
+            "0.2915",
+            "--doublings",
+            "2",
+            "--ds",
+            "0.005",
+            "--ds-max",
+            "0.01",
+            "--channel",
+            "mass",
+        ],
+        "c",
+    );
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("Feigenbaum ratio"), "{text}");
+    let j = read_json(dir.join("c/bifurcations.json"));
+    let reference = read_json(repo().join("crates/seatdyn-dynamics/tests/fixtures/continuation_reference.json"));
+    let got: Vec<f64> =
+        j["bifurcations"].as_array().unwrap().iter().map(|b| b["parameter"].as_f64().unwrap()).collect();
+    let want: Vec<f64> = reference["duffing_period_doublings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|d| d["gamma"].as_f64().unwrap())
+        .collect();
+    assert_eq!(got.len(), 3, "{got:?}");
+    for (g, w) in got.iter().zip(&want) {
+        assert!((g - w).abs() < 1e-6, "{g} vs scipy {w}");
+    }
+    assert_eq!(j["feigenbaum_ratios"].as_array().unwrap().len(), 1);
+    let csv = std::fs::read_to_string(dir.join("c/branch.csv")).unwrap();
+    assert!(csv.starts_with("branch,period_k,forcing.amplitude,stable"), "{}", &csv[..80]);
+    assert!(dir.join("c/continuation.html").is_file() && dir.join("c/continuation.svg").is_file());
+    // Refusals.
+    let bad_guess = dir.join("bad.csv");
+    std::fs::write(&bad_guess, "mass.x [m]\n1.0\n").unwrap();
+    for (args, says) in [
+        (vec!["orbit", model, "--period", "0"], "--period 0"),
+        (vec!["orbit", model, "--guess", "/nonexistent/orbit.json"], "--guess"),
+        (vec!["orbit", model, "--guess", bad_guess.to_str().unwrap()], "mass.v"),
+        (vec!["orbit", model, "--rtol", "0"], "--rtol"),
+        (vec!["continue", model, "--param", "forcing.amplitude", "--from", "0.2", "--to", "0.2"], "--from"),
+        (vec!["continue", model, "--param", "forcing.amplitude", "--from", "NaN", "--to", "0.2"], "--from"),
+        (vec!["continue", model, "--param", "nosuch.k", "--from", "0.2", "--to", "0.3"], "nosuch.k"),
+        (vec!["continue", model, "--param", "forcing.amplitude", "--from", "0.2", "--to", "0.3", "--ds", "-1"], "--ds"),
+        (
+            vec![
+                "continue",
+                model,
+                "--param",
+                "forcing.amplitude",
+                "--from",
+                "0.2",
+                "--to",
+                "0.3",
+                "--doublings",
+                "99",
+            ],
+            "--doublings",
+        ),
+    ] {
+        let out = run(&args, "x");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(says), "{args:?}: {err}");
+    }
+}
+
 /// `seatdyn cushion` on a sinusoidal Kelvin-Voigt loop recorded in mm and kN: the loss
 /// factor is c w / k; the fit of the central line returns k; bad records exit 2.
 #[test]

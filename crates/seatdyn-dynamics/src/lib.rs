@@ -1,7 +1,9 @@
 //! Nonlinear dynamics of forced mechanical systems: stroboscopic and hyperplane
 //! Poincare sections, orbit (bifurcation) diagrams over a parameter, Lyapunov exponents
 //! of flows (Benettin's method on the exact tangent dynamics) and of maps, and regime
-//! labels (period k, quasi-periodic, chaotic).
+//! labels (period k, quasi-periodic, chaotic); periodic orbits by shooting with their
+//! Floquet multipliers, and their pseudo-arclength continuation in a parameter with
+//! fold, period-doubling and Neimark-Sacker points located.
 //!
 //! This crate knows nothing of model files: it works on any [`seatdyn_solve::Switching`]
 //! system (a seatdyn model, or a hand-written ODE such as Lorenz's).
@@ -10,11 +12,13 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod classify;
+pub mod continuation;
 pub mod lyapunov;
 pub mod map;
 pub mod orbit;
 pub mod poincare;
 pub mod reference;
+pub mod shooting;
 pub mod zero_one;
 
 /// Why an analysis failed.

@@ -64,7 +64,8 @@ pub struct LyapunovResult {
 }
 
 impl LyapunovResult {
-    /// The sum of the exponents (the mean divergence of the flow).
+    /// The sum of the exponents computed: the mean divergence of the flow when all of
+    /// them were, else only the sum of the largest.
     pub fn sum(&self) -> f64 {
         self.exponents.iter().sum()
     }
@@ -75,11 +76,19 @@ impl LyapunovResult {
 }
 
 /// The state augmented with `k` tangent vectors, `[y, phi_1, .., phi_k]`.
-struct Tangent<'a, S: OdeSystem> {
-    sys: &'a S,
-    n: usize,
-    k: usize,
-    jac: RefCell<Vec<f64>>,
+pub(crate) struct Tangent<'a, S: OdeSystem> {
+    pub(crate) sys: &'a S,
+    pub(crate) n: usize,
+    pub(crate) k: usize,
+    pub(crate) jac: RefCell<Vec<f64>>,
+}
+
+impl<'a, S: OdeSystem> Tangent<'a, S> {
+    /// `sys` with `k` tangent vectors.
+    pub(crate) fn new(sys: &'a S, k: usize) -> Self {
+        let n = sys.dim();
+        Tangent { sys, n, k, jac: RefCell::new(vec![0.0; n * n]) }
+    }
 }
 
 impl<S: OdeSystem> OdeSystem for Tangent<'_, S> {
@@ -209,7 +218,7 @@ pub fn spectrum<S: Switching>(
         z[n * (c + 1) + c] = 1.0;
     }
     let sys_ref: &S = sys;
-    let mut tan = Tangent { sys: sys_ref, n, k, jac: RefCell::new(vec![0.0; n * n]) };
+    let mut tan = Tangent::new(sys_ref, k);
     let steps = (s.duration / s.renormalize).round() as usize;
     let every = (steps / s.history_points.max(1)).max(1);
     let mut sums = vec![0.0; k];

@@ -27,6 +27,19 @@ pub struct Figure<'a> {
     /// The lines come in pairs (measured, model): one colour per pair, the second of
     /// each pair dashed.
     pub paired: bool,
+    /// Per-line styles overriding `points` and `paired` (empty: none), e.g. a
+    /// brute-force orbit diagram as dots under continued branches, stable solid and
+    /// unstable dashed, with bifurcation points as large dots.
+    pub styles: &'a [LineStyle],
+}
+
+/// How one line is drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LineStyle {
+    Solid,
+    Dashed,
+    /// Dots of this radius, px.
+    Dots(u32),
 }
 
 const COLORS: [RGBColor; 6] = [
@@ -206,7 +219,14 @@ fn draw<DB, X, Y>(
     let mut legend_entries = vec![];
     for (i, l) in fig.lines.iter().enumerate() {
         // Paired lines (measured, model): a colour each, the model dashed.
-        let (c, dashed) = (COLORS[i % COLORS.len()], fig.paired && i % 2 == 1);
+        let c = COLORS[i % COLORS.len()];
+        let style = fig.styles.get(i).copied().unwrap_or(if fig.points {
+            LineStyle::Dots(1)
+        } else if fig.paired && i % 2 == 1 {
+            LineStyle::Dashed
+        } else {
+            LineStyle::Solid
+        });
         // The drawable points in runs: a masked (NaN) value breaks a line instead of
         // being bridged.
         let mut runs: Vec<Vec<(f64, f64)>> = vec![vec![]];
@@ -223,28 +243,33 @@ fn draw<DB, X, Y>(
             // Long curves drawn as their envelope at plot resolution: a readable, small
             // SVG that keeps every peak.
             let budget = (MAX_DRAWN * run.len()).div_ceil(total.max(1)).max(2);
-            let pts = if fig.points { run } else { envelope(run, budget) }.into_iter();
-            let r = if fig.points {
-                chart.draw_series(pts.map(|p| Circle::new(p, 1, c.filled()))).map(|_| ())
-            } else if dashed {
-                chart.draw_series(DashedLineSeries::new(pts, 6, 4, c.stroke_width(2))).map(|_| ())
-            } else {
-                chart.draw_series(LineSeries::new(pts, c.stroke_width(1))).map(|_| ())
+            let dots = matches!(style, LineStyle::Dots(_));
+            let pts = if dots { run } else { envelope(run, budget) }.into_iter();
+            let r = match style {
+                LineStyle::Dots(radius) => {
+                    chart.draw_series(pts.map(|p| Circle::new(p, radius, c.filled()))).map(|_| ())
+                }
+                LineStyle::Dashed => chart.draw_series(DashedLineSeries::new(pts, 6, 4, c.stroke_width(2))).map(|_| ()),
+                LineStyle::Solid => chart.draw_series(LineSeries::new(pts, c.stroke_width(1))).map(|_| ()),
             };
             drawn = drawn.and(r);
         }
         if drawn.is_ok() {
-            legend_entries.push((l.label, c, dashed));
+            legend_entries.push((l.label, c, style));
         }
     }
     if legend {
         let x = (width - legend_width) as i32 + 6;
-        for (k, (label, c, dashed)) in legend_entries.into_iter().enumerate() {
+        for (k, (label, c, style)) in legend_entries.into_iter().enumerate() {
             let y = 40 + 20 * k as i32;
-            // A dashed line's mark is two dashes.
-            let gap = if dashed { 6 } else { 0 };
-            let _ = root.draw(&PathElement::new(vec![(x, y), (x + 10 - gap, y)], c.stroke_width(2)));
-            let _ = root.draw(&PathElement::new(vec![(x + 12, y), (x + 22, y)], c.stroke_width(2)));
+            if let LineStyle::Dots(r) = style {
+                let _ = root.draw(&Circle::new((x + 11, y), r.max(2), c.filled()));
+            } else {
+                // A dashed line's mark is two dashes.
+                let gap = if style == LineStyle::Dashed { 6 } else { 0 };
+                let _ = root.draw(&PathElement::new(vec![(x, y), (x + 10 - gap, y)], c.stroke_width(2)));
+                let _ = root.draw(&PathElement::new(vec![(x + 12, y), (x + 22, y)], c.stroke_width(2)));
+            }
             let short: String = label.chars().take(28).collect();
             let _ = root.draw(&Text::new(short, (x + 28, y - 7), ("sans-serif", 13)));
         }

@@ -158,6 +158,7 @@ fn report(plan: &Plan, r: &CosimRun, set: &ResultSet, png: bool) -> Result<Strin
         lines: r.names.iter().zip(&data).take(8).map(|(n, y)| Line { label: n, x: &r.t, y }).collect(),
         points: false,
         paired: false,
+        styles: &[],
     };
     figs.push(emit(&fig, png.then(|| set.dir().join("channels.png")).as_deref())?);
     // Coupling errors on a log axis (zeros, where interpolated or exact, left out).
@@ -181,6 +182,7 @@ fn report(plan: &Plan, r: &CosimRun, set: &ResultSet, png: bool) -> Result<Strin
             lines,
             points: false,
             paired: false,
+            styles: &[],
         };
         figs.push(emit(&fig, png.then(|| set.dir().join("coupling.png")).as_deref())?);
     }

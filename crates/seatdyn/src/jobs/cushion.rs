@@ -297,6 +297,7 @@ pub fn cushion(a: CushionArgs) -> Result<Findings, Failure> {
             lines,
             points: false,
             paired: false,
+            styles: &[],
         },
         png("loop.png").as_deref(),
     )?];
@@ -314,6 +315,7 @@ pub fn cushion(a: CushionArgs) -> Result<Findings, Failure> {
                 lines: rl,
                 points: false,
                 paired: false,
+                styles: &[],
             },
             png("residuals.png").as_deref(),
         )?);

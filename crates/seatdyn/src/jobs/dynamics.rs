@@ -180,7 +180,7 @@ pub fn setup(model: &Model, given_period: Option<f64>) -> Result<(System, Vec<f6
     Ok((prep.system, prep.start, period))
 }
 
-fn reject_stick_slip(model: &Model) -> Result<(), Failure> {
+pub(crate) fn reject_stick_slip(model: &Model) -> Result<(), Failure> {
     if let Some(e) =
         model.elements.iter().find(|e| matches!(e.law, Law::Friction { model: FrictionModel::StickSlip, .. }))
     {
@@ -290,16 +290,19 @@ pub fn exponents(model: &Model, f: &Forcing, count: Option<usize>, periods: usiz
     let stage = Stage::new("lyapunov", (f.transient + periods) as u64, "forcing periods");
     let r = spectrum(&mut Clocked::new(&mut sys, &stage, 0, period), 0.0, &y0, &s).map_err(dyn_failure)?;
     stage.finish("");
-    let json = serde_json::json!({
+    let mut json = serde_json::json!({
         "model": model.name,
         "period_s": period,
         "exponents_per_s": r.exponents,
         "exponents_per_period": r.per_period(period),
-        "sum_per_s": r.sum(),
         "averaged_s": s.duration,
         "transient_s": s.transient,
         "states": sys.state_names(),
     });
+    // The sum of the whole spectrum is the mean divergence of the flow; of fewer
+    // exponents it is only that partial sum, and says so.
+    let key = if count == n { "sum_per_s".to_string() } else { format!("sum_of_{count}_largest_per_s") };
+    json[key] = serde_json::json!(r.sum());
     Ok(Exponents { period, result: r, json })
 }
 
@@ -333,14 +336,20 @@ pub fn lyapunov(a: LyapunovArgs) -> Result<String, Failure> {
         lines,
         points: false,
         paired: false,
+        styles: &[],
     };
     let svg = emit(&fig, png(c, &set, "lyapunov.png").as_deref())?;
+    let n = r.state.len();
+    let sum = if count == n {
+        format!("sum {:.8} 1/s (the full spectrum: the mean divergence of the flow)", r.sum())
+    } else {
+        format!("sum of the {count} largest {:.8} 1/s (not the flow's divergence: that needs all {n})", r.sum())
+    };
     let text = format!(
-        "{}: forcing period {period:.6} s\nexponents (1/s): {}\nper period: {}\nsum {:.8} 1/s (the mean divergence of the flow)\n",
+        "{}: forcing period {period:.6} s\nexponents (1/s): {}\nper period: {}\n{sum}\n",
         model.name,
         r.exponents.iter().map(|v| format!("{v:.5}")).collect::<Vec<_>>().join(", "),
         r.per_period(period).iter().map(|v| format!("{v:.5}")).collect::<Vec<_>>().join(", "),
-        r.sum()
     );
     publish(
         set,
@@ -471,6 +480,7 @@ pub fn diagnosis_figures(
             lines: vec![Line { label: ch, x: &tt[..show], y: &d.x[..show] }],
             points: false,
             paired: false,
+            styles: &[],
         },
         path("time_history").as_deref(),
     )?];
@@ -484,6 +494,7 @@ pub fn diagnosis_figures(
             lines: vec![Line { label: ch, x: &d.x, y: &d.v }],
             points: false,
             paired: false,
+            styles: &[],
         };
         figs.push(emit(&portrait, path("phase_portrait").as_deref())?);
         let map = Figure {
@@ -495,6 +506,7 @@ pub fn diagnosis_figures(
             lines: vec![Line { label: ch, x: &d.sec_x, y: &d.sec_v }],
             points: true,
             paired: false,
+            styles: &[],
         };
         figs.push(emit(&map, path("poincare").as_deref())?);
     }
@@ -507,6 +519,7 @@ pub fn diagnosis_figures(
         lines: vec![Line { label: ch, x: &pf, y: &pa }],
         points: false,
         paired: false,
+        styles: &[],
     };
     figs.push(emit(&spec, path("spectrum").as_deref())?);
     Ok(figs)
@@ -545,12 +558,15 @@ pub fn section(
         reject_stick_slip(model)?;
     }
     let d = diagnose(&mut sys, &y0, period, states, f.transient, points, phase, lyapunov, &int)?;
-    let json = serde_json::json!({
+    let mut json = serde_json::json!({
         "model": model.name, "period_s": period, "regime": d.regime.label(),
         "period_k": match d.regime { Regime::Periodic(k) => Some(k), _ => None },
         "largest_exponent_per_s": d.exponent,
         "dominant_frequencies_hz": d.peaks.iter().map(|p| p.0).collect::<Vec<_>>(),
     });
+    if let Some(why) = d.regime.reason() {
+        json["regime_reason"] = why.into();
+    }
     Ok(Section { diagnosis: d, period, states: sys.state_names(), json })
 }
 
@@ -577,6 +593,9 @@ pub fn poincare(a: PoincareArgs) -> Result<String, Failure> {
     );
     if let Some(l) = d.exponent {
         let _ = write!(text, " (largest exponent {l:.5} 1/s)");
+    }
+    if let Some(why) = d.regime.reason() {
+        let _ = write!(text, ": {why}");
     }
     let _ = writeln!(
         text,
@@ -698,7 +717,11 @@ pub fn orbits(
         .map(|(o, l)| {
             let xs: Vec<f64> = o.section.iter().map(|s| s[ix]).collect();
             let regime = classify(&xs, 16, section_tolerance(amplitude, int.rtol), *l, 1e-3 / period);
-            serde_json::json!({ "parameter": o.parameter, "forward": o.forward, "regime": regime.label(), "largest_exponent_per_s": l })
+            let mut g = serde_json::json!({ "parameter": o.parameter, "forward": o.forward, "regime": regime.label(), "largest_exponent_per_s": l });
+            if let Some(why) = regime.reason() {
+                g["reason"] = why.into();
+            }
+            g
         })
         .collect();
     let json = serde_json::json!({ "model": model.name, "parameter": param, "channel": channel, "period_s": period, "regimes": regimes, "seconds": seconds });
@@ -739,6 +762,7 @@ pub fn bifurcation(a: BifurcationArgs) -> Result<String, Failure> {
             lines: vec![Line { label: &a.channel, x: &px, y: &py }],
             points: true,
             paired: false,
+            styles: &[],
         },
         png(c, &set, "bifurcation.png").as_deref(),
     )?];
@@ -755,6 +779,7 @@ pub fn bifurcation(a: BifurcationArgs) -> Result<String, Failure> {
                 lines: vec![Line { label: "lambda1", x: &lx, y: &ly }],
                 points: false,
                 paired: false,
+                styles: &[],
             },
             png(c, &set, "lyapunov.png").as_deref(),
         )?);

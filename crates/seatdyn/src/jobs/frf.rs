@@ -172,6 +172,7 @@ fn simulated(a: &FrfArgs, model: &Model, freqs: &[f64]) -> Result<String, Failur
         lines,
         points: false,
         paired: false,
+        styles: &[],
     };
     let svg = emit(&fig, png.as_deref())?;
     let mut text = format!("{title}\n");
@@ -295,6 +296,7 @@ pub fn frf(a: FrfArgs) -> Result<String, Failure> {
         lines: vec![Line { label: &label, x: &freqs, y: &modulus }],
         points: false,
         paired: false,
+        styles: &[],
     };
     let unwrapped = unwrap_degrees(&phase);
     let phase_fig = Figure {
@@ -306,6 +308,7 @@ pub fn frf(a: FrfArgs) -> Result<String, Failure> {
         lines: vec![Line { label: &label, x: &freqs, y: &unwrapped }],
         points: false,
         paired: false,
+        styles: &[],
     };
     let figs = vec![
         emit(&modulus_fig, png("frf_modulus.png").as_deref())?,

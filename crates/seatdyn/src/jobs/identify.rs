@@ -502,6 +502,7 @@ pub fn identify(a: IdentifyArgs) -> Result<Findings, Failure> {
             lines: vec![Line { label: "best", x: &g, y: &b }, Line { label: "median", x: &g, y: &m }],
             points: false,
             paired: false,
+            styles: &[],
         },
         a.png.then(|| set.dir().join("convergence.png")).as_deref(),
     )?];

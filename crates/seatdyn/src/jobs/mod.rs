@@ -6,6 +6,7 @@
 //! crate `seatdyn-cli` turns on.
 
 pub mod comfort;
+pub mod continuation;
 pub mod cosim;
 pub mod cushion;
 pub mod dynamics;

@@ -283,6 +283,7 @@ pub(crate) fn overlay(
             lines: vec![Line { label: "measured", x: t, y: measured }, Line { label, x: t, y }],
             points: false,
             paired: true,
+            styles: &[],
         },
         png,
     )?;
@@ -299,6 +300,7 @@ pub(crate) fn overlay(
             lines: vec![Line { label: "residual", x: &t[..n], y: &residual }],
             points: false,
             paired: false,
+            styles: &[],
         },
         residual_png.as_deref(),
     )?;

@@ -116,6 +116,7 @@ pub fn run(args: SimulateArgs) -> Result<String, Failure> {
                 lines,
                 points: false,
                 paired: false,
+                styles: &[],
             };
             let png_path = png.then(|| set.dir().join(format!("{what}.png")));
             figs.push(emit(&fig, png_path.as_deref())?);
@@ -182,6 +183,7 @@ fn acceleration_detail(
         lines,
         points: false,
         paired: false,
+        styles: &[],
     };
     let nperseg = averaging_segment(n, output.fs, 4.0);
     let mut cfg = WelchConfig::new(output.fs);
@@ -202,6 +204,7 @@ fn acceleration_detail(
         lines,
         points: false,
         paired: false,
+        styles: &[],
     };
     Ok(vec![
         emit(&zoom, png.map(|d| d.join("acceleration-window.png")).as_deref())?,

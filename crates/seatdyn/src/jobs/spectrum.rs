@@ -211,6 +211,7 @@ pub fn spectrum(a: SpectrumArgs) -> Result<String, Failure> {
         lines,
         points: false,
         paired: false,
+        styles: &[],
     };
     let svg = emit(&fig, png.as_deref())?;
     let nfft = (f.len() - 1) * 2;
@@ -331,6 +332,7 @@ pub fn transmissibility(a: TransmissibilityArgs) -> Result<String, Failure> {
                 lines: vec![Line { label: &label, x: f, y: &y[1..] }],
                 points: false,
                 paired: false,
+                styles: &[],
             },
             png.as_deref(),
         )

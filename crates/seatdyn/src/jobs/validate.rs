@@ -188,6 +188,7 @@ pub fn validate(a: ValidateArgs) -> Result<Findings, Failure> {
                 ],
                 points: false,
                 paired: false,
+                styles: &[],
             },
             png("psd").as_deref(),
         )?);
@@ -202,6 +203,7 @@ pub fn validate(a: ValidateArgs) -> Result<Findings, Failure> {
                 lines: vec![Line { label: "deviation", x: &d.f, y: &d.psd }],
                 points: false,
                 paired: false,
+                styles: &[],
             },
             png("psd-deviation").as_deref(),
         )?);

@@ -130,6 +130,7 @@ pub fn run(
             lines,
             points: false,
             paired: true,
+            styles: &[],
         },
         png,
     )?;

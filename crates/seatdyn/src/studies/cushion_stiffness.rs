@@ -743,6 +743,7 @@ fn write_outputs(
                 lines,
                 points: false,
                 paired: false,
+                styles: &[],
             };
             figures.push(emit(&fig, png_path(name).as_deref())?);
             Ok(())
@@ -791,6 +792,7 @@ fn write_outputs(
             lines: coh,
             points: false,
             paired: false,
+            styles: &[],
         },
         png_path("coherence").as_deref(),
     )?);
@@ -806,6 +808,7 @@ fn write_outputs(
             lines: vec![Line { label: "coupling error", x: &t, y: &r0.coupling }],
             points: false,
             paired: false,
+            styles: &[],
         },
         png_path("coupling-error").as_deref(),
     )?);
@@ -821,6 +824,7 @@ fn write_outputs(
             lines: vec![Line { label: "force", x: &t[..fz.len()], y: &fz }],
             points: false,
             paired: false,
+            styles: &[],
         },
         png_path("force").as_deref(),
     )?);
@@ -848,6 +852,7 @@ fn write_outputs(
                 lines,
                 points: false,
                 paired: false,
+                styles: &[],
             },
             png_path("calibration").as_deref(),
         )?);

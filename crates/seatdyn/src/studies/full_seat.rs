@@ -301,6 +301,7 @@ fn report(
             lines,
             points: false,
             paired: true,
+            styles: &[],
         },
         png.then(|| out.join("transmissibility.png")).as_deref(),
     )?;

@@ -159,6 +159,7 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
             lines: vec![Line { label: "m1 / seat", x: &bf, y: &bt }],
             points: false,
             paired: false,
+            styles: &[],
         },
         fig_png("figure_body.png").as_deref(),
     )?);
@@ -175,6 +176,7 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
             lines: vec![Line { label: &head, x: &px, y: &py }],
             points: true,
             paired: false,
+            styles: &[],
         },
         fig_png("figure_orbit.png").as_deref(),
     )?);
@@ -188,6 +190,7 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
             lines: vec![Line { label: "lambda1", x: &params, y: &exps }],
             points: false,
             paired: false,
+            styles: &[],
         },
         fig_png("figure_lyapunov.png").as_deref(),
     )?);
@@ -251,6 +254,7 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
                 lines,
                 points: false,
                 paired: false,
+                styles: &[],
             },
             fig_png(&format!("figure_frf{}.png", k + 1)).as_deref(),
         )?);

@@ -253,6 +253,7 @@ pub fn run(
             ],
             points: false,
             paired: false,
+            styles: &[],
         },
         png_at(0).as_deref(),
     )?);
@@ -278,6 +279,7 @@ pub fn run(
             lines: lines8,
             points: false,
             paired: true,
+            styles: &[],
         },
         png_at(1).as_deref(),
     )?);
@@ -296,6 +298,7 @@ pub fn run(
             lines: lines13,
             points: false,
             paired: false,
+            styles: &[],
         },
         png_at(2).as_deref(),
     )?);

@@ -1,0 +1,649 @@
+//! `seatdyn orbit` and `seatdyn continue`: periodic orbits of a periodically forced
+//! model by shooting, with their Floquet multipliers, and their pseudo-arclength
+//! continuation in a model parameter with the fold, period-doubling and
+//! Neimark-Sacker points located (`seatdyn_dynamics::shooting`,
+//! `seatdyn_dynamics::continuation`).
+
+use super::dynamics::{channel_states, dyn_failure, orbits, reject_stick_slip, setup, Forcing};
+use super::{bad, failed, load, Failure};
+use crate::output::csv_header;
+use crate::report::{emit, html_page, Figure, Line, LineStyle};
+use crate::result_set::ResultSet;
+use seatdyn_dynamics::continuation::{
+    continue_orbit, Bifurcation, BifurcationKind, BranchEnd, Continuation, ContinuationSettings,
+};
+use seatdyn_dynamics::poincare::{stroboscopic, Integration};
+use seatdyn_dynamics::shooting::{orbit_amplitude, shoot, Multiplier, PeriodicOrbit, ShootingSettings};
+use seatdyn_dynamics::DynamicsError;
+use seatdyn_model::{Model, System};
+use serde_json::{json, Value};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// Options shared by `seatdyn orbit` and `seatdyn continue`.
+#[cfg_attr(feature = "cli", derive(clap::Args))]
+#[derive(Debug, Clone)]
+pub struct OrbitCommon {
+    /// Model file (TOML).
+    pub model: PathBuf,
+    #[cfg_attr(feature = "cli", arg(long = "set", value_name = "PATH=VALUE"))]
+    pub set: Vec<String>,
+    /// Orbit period in forcing periods: K of a period-K orbit.
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = 1))]
+    pub period: usize,
+    /// Start guess: the orbit.json of `seatdyn orbit`, or a CSV whose header names the
+    /// states (its last row is used, e.g. a poincare.csv). Default: the model's start
+    /// state settled over --transient forcing periods.
+    #[cfg_attr(feature = "cli", arg(long))]
+    pub guess: Option<PathBuf>,
+    /// Forcing period, s (default: from the model's harmonic excitation).
+    #[cfg_attr(feature = "cli", arg(long))]
+    pub forcing_period: Option<f64>,
+    /// Forcing periods integrated to settle the default guess.
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = 300))]
+    pub transient: usize,
+    /// Integration method of the flows: dopri5, dop853 or radau5 (default dop853: the
+    /// flows carry the n x n variational system, which an explicit method integrates
+    /// without an n(n+1)-square Newton matrix).
+    #[cfg_attr(feature = "cli", arg(long))]
+    pub method: Option<String>,
+    /// Relative tolerance of the flows (state and monodromy matrix).
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = 1e-10))]
+    pub rtol: f64,
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = 1e-13))]
+    pub atol: f64,
+    /// Output folder.
+    #[cfg_attr(feature = "cli", arg(long, default_value = "out"))]
+    pub out: PathBuf,
+    /// Also write the plots as PNG.
+    #[cfg_attr(feature = "cli", arg(long))]
+    pub png: bool,
+}
+
+impl OrbitCommon {
+    fn forcing(&self) -> Forcing {
+        Forcing {
+            period: self.forcing_period,
+            transient: self.transient,
+            method: self.method.clone(),
+            rtol: self.rtol,
+            atol: self.atol,
+        }
+    }
+}
+
+/// Arguments of `seatdyn orbit`.
+#[cfg_attr(feature = "cli", derive(clap::Args))]
+#[derive(Debug)]
+pub struct OrbitArgs {
+    #[cfg_attr(feature = "cli", command(flatten))]
+    pub common: OrbitCommon,
+}
+
+/// Arguments of `seatdyn continue`.
+#[cfg_attr(feature = "cli", derive(clap::Args))]
+#[derive(Debug)]
+pub struct ContinueArgs {
+    #[cfg_attr(feature = "cli", command(flatten))]
+    pub common: OrbitCommon,
+    /// Parameter path followed (e.g. `cushion.beta1`), in the file's unit for it.
+    #[cfg_attr(feature = "cli", arg(long))]
+    pub param: String,
+    #[cfg_attr(feature = "cli", arg(long))]
+    pub from: f64,
+    #[cfg_attr(feature = "cli", arg(long))]
+    pub to: f64,
+    #[cfg_attr(feature = "cli", command(flatten))]
+    pub steps: Steps,
+    /// Node (or state) whose section value the plot shows (default: the first state).
+    #[cfg_attr(feature = "cli", arg(long))]
+    pub channel: Option<String>,
+    /// Also draw the brute-force orbit diagram under the branches, at this many steps
+    /// (fresh starts, --transient periods, 100 sampled).
+    #[cfg_attr(feature = "cli", arg(long))]
+    pub brute_force: Option<usize>,
+}
+
+/// Step control of a continuation.
+#[cfg_attr(feature = "cli", derive(clap::Args))]
+#[derive(Debug, Clone)]
+pub struct Steps {
+    /// First arclength step in (state, parameter) units (default: 1/50 of the interval).
+    #[cfg_attr(feature = "cli", arg(long))]
+    pub ds: Option<f64>,
+    /// Largest arclength step (default: 1/10 of the interval).
+    #[cfg_attr(feature = "cli", arg(long))]
+    pub ds_max: Option<f64>,
+    /// Points per branch at most.
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = 1000))]
+    pub max_points: usize,
+    /// Period doublings whose doubled branch is followed (the cascade): 0 for none.
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = 0))]
+    pub doublings: usize,
+}
+
+impl Default for Steps {
+    fn default() -> Steps {
+        Steps { ds: None, ds_max: None, max_points: 1000, doublings: 0 }
+    }
+}
+
+fn shooting_settings(f: &Forcing) -> Result<ShootingSettings, Failure> {
+    if !(f.rtol > 0.0 && f.atol > 0.0 && f.rtol < 1.0 && f.atol.is_finite()) {
+        return Err(bad("--rtol must be in (0, 1) and --atol finite and > 0"));
+    }
+    // The flows carry the n x n variational system with the state: an explicit method
+    // integrates it without factoring the n(n+1)-square Newton matrix an implicit one
+    // needs, which is faster even for a moderately stiff model such as study 4's pilot
+    // (8300 1/s): DOP853 unless --method says otherwise.
+    let method = match &f.method {
+        Some(m) => seatdyn_solve::Method::from_name(m)
+            .ok_or_else(|| bad(format!("--method `{m}`: expected dopri5, dop853 or radau5")))?,
+        None => seatdyn_solve::Method::Dop853,
+    };
+    // Newton stops where the flow's own error would dominate.
+    Ok(ShootingSettings {
+        tol: (10.0 * f.rtol).max(1e-12),
+        int: Integration { method, rtol: f.rtol, atol: f.atol },
+        ..ShootingSettings::default()
+    })
+}
+
+/// The start guess: from `guess` (orbit.json or a CSV naming the states), or the
+/// model's start state settled over the transient.
+fn start_guess(
+    sys: &mut System,
+    y0: &[f64],
+    period: f64,
+    f: &Forcing,
+    guess: Option<&Path>,
+    int: &Integration,
+) -> Result<Vec<f64>, Failure> {
+    let names = sys.state_names();
+    match guess {
+        Some(p) => read_guess(p, &names),
+        None => Ok(stroboscopic(sys, 0.0, y0, period, f.transient, 1, 0.0, int).map_err(dyn_failure)?.final_state),
+    }
+}
+
+/// A state vector from `path`: a JSON object with `"state": {name: value}` (what
+/// `seatdyn orbit` writes), or a CSV whose header names every state (a name may carry
+/// its unit, `mass.x [m]`), whose last row is used.
+pub fn read_guess(path: &Path, names: &[String]) -> Result<Vec<f64>, Failure> {
+    let text = std::fs::read_to_string(path).map_err(|e| bad(format!("--guess {}: {e}", path.display())))?;
+    let at = |what: String| bad(format!("--guess {}: {what}", path.display()));
+    let by_name: Vec<(String, f64)> = if text.trim_start().starts_with('{') {
+        let v: Value = serde_json::from_str(&text).map_err(|e| at(format!("line {}: {e}", e.line())))?;
+        let obj =
+            v["state"].as_object().ok_or_else(|| at("expected an object `state` of state names and values".into()))?;
+        obj.iter()
+            .map(|(k, v)| {
+                v.as_f64().map(|x| (k.clone(), x)).ok_or_else(|| at(format!("state `{k}`: expected a number")))
+            })
+            .collect::<Result<_, _>>()?
+    } else {
+        let mut r = csv::ReaderBuilder::new().flexible(false).from_reader(text.as_bytes());
+        let header: Vec<String> = r
+            .headers()
+            .map_err(|e| at(e.to_string()))?
+            .iter()
+            .map(|h| h.split(" [").next().unwrap_or(h).trim().to_string())
+            .collect();
+        let mut last = None;
+        for (i, rec) in r.records().enumerate() {
+            last = Some((i + 2, rec.map_err(|e| at(e.to_string()))?));
+        }
+        let (line, rec) = last.ok_or_else(|| at("no data row".into()))?;
+        header
+            .iter()
+            .zip(rec.iter())
+            .map(|(h, c)| {
+                c.trim()
+                    .parse::<f64>()
+                    .map(|x| (h.clone(), x))
+                    .map_err(|_| at(format!("line {line}, column `{h}`: `{c}` is not a number")))
+            })
+            .collect::<Result<_, _>>()?
+    };
+    names
+        .iter()
+        .map(|n| {
+            let v = by_name
+                .iter()
+                .find(|(k, _)| k == n)
+                .map(|p| p.1)
+                .ok_or_else(|| at(format!("no value for state `{n}` (states: {})", names.join(", "))))?;
+            if v.is_finite() {
+                Ok(v)
+            } else {
+                Err(at(format!("state `{n}`: expected a finite number, found {v}")))
+            }
+        })
+        .collect()
+}
+
+fn multiplier_json(m: &Multiplier) -> Value {
+    json!({ "re": m.re, "im": m.im, "modulus": m.modulus(), "angle_rad": m.angle() })
+}
+
+fn named(names: &[String], v: &[f64]) -> Value {
+    Value::Object(names.iter().zip(v).map(|(n, x)| (n.clone(), json!(x))).collect())
+}
+
+/// A periodic orbit of a model with what `orbit.json` says of it.
+pub struct OrbitResult {
+    pub orbit: PeriodicOrbit,
+    /// Half the peak-to-peak excursion of every state over the orbit.
+    pub amplitude: Vec<f64>,
+    pub states: Vec<String>,
+    pub json: Value,
+}
+
+/// The period-`k` orbit of `model` forced periodically, from `guess` (a file) or the
+/// model's start state settled over the transient.
+pub fn periodic_orbit(model: &Model, f: &Forcing, k: usize, guess: Option<&Path>) -> Result<OrbitResult, Failure> {
+    if k == 0 || k > 1024 {
+        return Err(bad(format!("--period {k}: expected an orbit of 1 to 1024 forcing periods")));
+    }
+    reject_stick_slip(model)?;
+    let s = shooting_settings(f)?;
+    let (mut sys, y0, period) = setup(model, f.period)?;
+    let x0 = start_guess(&mut sys, &y0, period, f, guess, &s.int)?;
+    let orbit = shoot(&mut sys, &x0, period, k, &s).map_err(dyn_failure)?;
+    let amplitude = orbit_amplitude(&mut sys, &orbit.state, period, k, 64, &s.int).map_err(dyn_failure)?;
+    let states = sys.state_names();
+    let json = json!({
+        "model": model.name,
+        "period_k": k,
+        "forcing_period_s": period,
+        "state": named(&states, &orbit.state),
+        "sections": orbit.sections.iter().map(|x| named(&states, x)).collect::<Vec<_>>(),
+        "amplitude": named(&states, &amplitude),
+        "multipliers": orbit.multipliers.iter().map(multiplier_json).collect::<Vec<_>>(),
+        "stable": orbit.stable(),
+        "residual": orbit.residual,
+        "newton_iterations": orbit.iterations,
+    });
+    Ok(OrbitResult { orbit, amplitude, states, json })
+}
+
+/// Runs `seatdyn orbit`.
+pub fn orbit(a: OrbitArgs) -> Result<String, Failure> {
+    let c = &a.common;
+    let model = load(&c.model, &c.set)?;
+    let mut set = ResultSet::begin(&c.out)?;
+    set.provenance.input_file(&c.model);
+    let r = periodic_orbit(&model, &c.forcing(), c.period, c.guess.as_deref())?;
+    let o = &r.orbit;
+    let mut text = format!(
+        "{}: period-{} orbit (forcing period {:.6} s), {} after {} Newton iterations (residual {:.2e})\n",
+        model.name,
+        o.k,
+        o.forcing_period,
+        if o.stable() { "stable" } else { "unstable" },
+        o.iterations,
+        o.residual
+    );
+    let _ = writeln!(text, "{:<24} {:>14} {:>14}", "state", "section", "amplitude");
+    for ((n, x), a) in r.states.iter().zip(&o.state).zip(&r.amplitude) {
+        let _ = writeln!(text, "{n:<24} {x:>14.6e} {a:>14.6e}");
+    }
+    let _ = writeln!(text, "Floquet multipliers (|lambda|, angle):");
+    for m in &o.multipliers {
+        let _ = writeln!(text, "  {:+.8} {:+.8}i   |{:.8}|  {:+.5} rad", m.re, m.im, m.modulus(), m.angle());
+    }
+    set.write("orbit.html", html_page("seatdyn orbit", &text, &[]).as_bytes())?;
+    set.summary("orbit.json", r.json);
+    set.publish()?;
+    Ok(text)
+}
+
+/// A continuation of a model's periodic orbit, with what `bifurcations.json` says.
+pub struct ContinuationResult {
+    pub result: Continuation,
+    pub states: Vec<String>,
+    /// Wall time, s.
+    pub seconds: f64,
+    pub json: Value,
+}
+
+/// The model at parameter value `p` (the file's unit), ready to run.
+fn model_at(model: &Model, param: &str, p: f64, f: &Forcing) -> Result<(System, Vec<f64>, f64), DynamicsError> {
+    let mut m = model.clone();
+    m.set(param, p, None).map_err(|e| DynamicsError::Invalid(e.to_string()))?;
+    setup(&m, f.period).map_err(|e| DynamicsError::Invalid(e.message))
+}
+
+/// Follows the period-`k` orbit of `model` in `param` (the file's unit) from `from` to
+/// `to`, from `guess` (a file) or the start state settled at `from`.
+pub fn continuation(
+    model: &Model,
+    f: &Forcing,
+    param: &str,
+    (from, to): (f64, f64),
+    k: usize,
+    guess: Option<&Path>,
+    steps: &Steps,
+) -> Result<ContinuationResult, Failure> {
+    if !(from.is_finite() && to.is_finite()) || from == to {
+        return Err(bad(format!("--from {from} --to {to}: expected two different finite values")));
+    }
+    if k == 0 || k > 1024 {
+        return Err(bad(format!("--period {k}: expected an orbit of 1 to 1024 forcing periods")));
+    }
+    let span = (to - from).abs();
+    let ds = steps.ds.unwrap_or(span / 50.0);
+    let ds_max = steps.ds_max.unwrap_or(span / 10.0).max(ds);
+    if !(ds > 0.0 && ds.is_finite() && ds_max.is_finite()) || steps.max_points < 2 || steps.max_points > 1_000_000 {
+        return Err(bad(format!(
+            "--ds {ds} --ds-max {ds_max} --max-points {}: expected finite steps > 0 and 2 to 1e6 points",
+            steps.max_points
+        )));
+    }
+    if steps.doublings > 8 {
+        return Err(bad(format!("--doublings {}: at most 8 (period 256)", steps.doublings)));
+    }
+    reject_stick_slip(model)?;
+    let shooting = shooting_settings(f)?;
+    let mut probe = model.clone();
+    probe.set(param, from, None)?;
+    let (mut sys, y0, period) = setup(&probe, f.period)?;
+    let x0 = start_guess(&mut sys, &y0, period, f, guess, &shooting.int)?;
+    let states = sys.state_names();
+    let s = ContinuationSettings {
+        shooting,
+        ds,
+        ds_min: (ds * 1e-6).max(1e-300),
+        ds_max,
+        max_points: steps.max_points,
+        doublings: steps.doublings,
+        ..ContinuationSettings::default()
+    };
+    let started = std::time::Instant::now();
+    let build = |p: f64| model_at(model, param, p, f);
+    let result = continue_orbit(&build, &x0, k, from, to, &s).map_err(dyn_failure)?;
+    let seconds = started.elapsed().as_secs_f64();
+    let json = continuation_json(model, param, (from, to), &result, &states, seconds);
+    Ok(ContinuationResult { result, states, seconds, json })
+}
+
+/// Feigenbaum ratios `(p_{i+1} - p_i) / (p_{i+2} - p_{i+1})` of the period doublings of
+/// a cascade (each on the branch born at the one before).
+pub fn feigenbaum_ratios(c: &Continuation) -> Vec<f64> {
+    // The chain: the first doubling on the first branch, then each on the branch
+    // switched to from the previous one.
+    let mut chain: Vec<&Bifurcation> = vec![];
+    let mut branch = 0;
+    while let Some(b) = c.bifurcations.iter().find(|b| b.branch == branch && b.kind == BifurcationKind::PeriodDoubling)
+    {
+        chain.push(b);
+        let index = c.bifurcations.iter().position(|x| std::ptr::eq(x, b)).expect("listed");
+        match c.branches.iter().position(|br| br.from == Some(index)) {
+            Some(next) => branch = next,
+            None => break,
+        }
+    }
+    chain.windows(3).map(|w| (w[1].parameter - w[0].parameter) / (w[2].parameter - w[1].parameter)).collect()
+}
+
+fn continuation_json(
+    model: &Model,
+    param: &str,
+    (from, to): (f64, f64),
+    c: &Continuation,
+    states: &[String],
+    seconds: f64,
+) -> Value {
+    let bifurcations: Vec<Value> = c
+        .bifurcations
+        .iter()
+        .map(|b| {
+            json!({
+                "kind": b.kind.label(),
+                "parameter": b.parameter,
+                "branch": b.branch,
+                "period_k": b.orbit.k,
+                "multiplier": multiplier_json(&b.multiplier),
+                "multipliers": b.orbit.multipliers.iter().map(multiplier_json).collect::<Vec<_>>(),
+                "state": named(states, &b.orbit.state),
+            })
+        })
+        .collect();
+    let branches: Vec<Value> = c
+        .branches
+        .iter()
+        .map(|br| {
+            let mut v = json!({
+                "period_k": br.k,
+                "points": br.points.len(),
+                "end": match &br.end { BranchEnd::Boundary => "reached the interval's end".to_string(), BranchEnd::MaxPoints => "max points".into(), BranchEnd::Failed(why) => format!("stopped: {why}") },
+                "parameter_range": [br.points.iter().map(|p| p.parameter).fold(f64::INFINITY, f64::min), br.points.iter().map(|p| p.parameter).fold(f64::NEG_INFINITY, f64::max)],
+            });
+            if let Some(i) = br.from {
+                v["from_bifurcation"] = json!(i);
+            }
+            v
+        })
+        .collect();
+    json!({
+        "model": model.name,
+        "parameter": param,
+        "from": from,
+        "to": to,
+        "bifurcations": bifurcations,
+        "branches": branches,
+        "feigenbaum_ratios": feigenbaum_ratios(c),
+        "shooting_evaluations": c.evaluations,
+        "seconds": seconds,
+    })
+}
+
+/// `branch.csv`: a row per branch point with its stability, section state, amplitude
+/// per state and multipliers.
+pub fn branch_csv(param: &str, c: &Continuation, states: &[String]) -> String {
+    let n = states.len();
+    let mut cols: Vec<(String, &str)> = vec![
+        ("branch".into(), ""),
+        ("period_k".into(), ""),
+        (param.to_string(), ""),
+        ("stable".into(), ""),
+        ("max_multiplier_modulus".into(), ""),
+    ];
+    cols.extend(states.iter().map(|s| (s.clone(), "")));
+    cols.extend(states.iter().map(|s| (format!("amplitude {s}"), "")));
+    for i in 1..=n {
+        cols.push((format!("multiplier{i}_re"), ""));
+        cols.push((format!("multiplier{i}_im"), ""));
+    }
+    let mut csv = csv_header(cols);
+    for (b, br) in c.branches.iter().enumerate() {
+        for p in &br.points {
+            let o = &p.orbit;
+            let _ = write!(csv, "{b},{},{:e},{},{:e}", br.k, p.parameter, o.stable(), o.multipliers[0].modulus());
+            for v in o.state.iter().chain(&p.amplitude) {
+                let _ = write!(csv, ",{v:e}");
+            }
+            for m in &o.multipliers {
+                let _ = write!(csv, ",{:e},{:e}", m.re, m.im);
+            }
+            csv.push('\n');
+        }
+    }
+    csv
+}
+
+/// Runs `seatdyn continue`.
+pub fn continue_command(a: ContinueArgs) -> Result<String, Failure> {
+    let c = &a.common;
+    let model = load(&c.model, &c.set)?;
+    let mut set = ResultSet::begin(&c.out)?;
+    set.provenance.input_file(&c.model);
+    let f = c.forcing();
+    let r = continuation(&model, &f, &a.param, (a.from, a.to), c.period, c.guess.as_deref(), &a.steps)?;
+    // The plotted channel.
+    let (sys, _, _) = {
+        let mut probe = model.clone();
+        probe.set(&a.param, a.from, None)?;
+        setup(&probe, f.period)?
+    };
+    let channel = a.channel.clone().unwrap_or_else(|| r.states[0].clone());
+    let (ix, _) = channel_states(&sys, &model, &channel)?;
+    let brute = match a.brute_force {
+        Some(steps) if (1..=100_000).contains(&steps) => {
+            let values: Vec<f64> = (0..=steps).map(|i| a.from + (a.to - a.from) * i as f64 / steps as f64).collect();
+            let bf_forcing = Forcing { rtol: 1e-9, atol: 1e-12, ..f.clone() };
+            Some(orbits(&model, &bf_forcing, &a.param, &values, &channel, "fresh", 100, false)?)
+        }
+        Some(steps) => return Err(bad(format!("--brute-force {steps}: expected 1 to 100000 steps"))),
+        None => None,
+    };
+    let mut text = format!(
+        "{}: period-{} orbit continued in {} from {} to {}: {} branch(es), {} points, {} shooting evaluations, {:.2} s\n",
+        model.name,
+        c.period,
+        a.param,
+        a.from,
+        a.to,
+        r.result.branches.len(),
+        r.result.branches.iter().map(|b| b.points.len()).sum::<usize>(),
+        r.result.evaluations,
+        r.seconds
+    );
+    for (i, br) in r.result.branches.iter().enumerate() {
+        let _ = writeln!(
+            text,
+            "  branch {i}: period {}, {} points, {}",
+            br.k,
+            br.points.len(),
+            r.json["branches"][i]["end"].as_str().unwrap_or("")
+        );
+    }
+    if r.result.bifurcations.is_empty() {
+        let _ = writeln!(text, "no bifurcation between {} and {}", a.from, a.to);
+    }
+    for b in &r.result.bifurcations {
+        let m = b.multiplier;
+        let _ = writeln!(
+            text,
+            "{:<16} {} = {:.10} on branch {} (period {}): multiplier {:+.8} {:+.8}i, |{:.8}|, angle {:+.6} rad",
+            b.kind.label(),
+            a.param,
+            b.parameter,
+            b.branch,
+            b.orbit.k,
+            m.re,
+            m.im,
+            m.modulus(),
+            m.angle()
+        );
+    }
+    for (i, ratio) in feigenbaum_ratios(&r.result).iter().enumerate() {
+        let _ = writeln!(
+            text,
+            "Feigenbaum ratio of doubling intervals {} and {}: {ratio:.4} (the limit is 4.6692)",
+            i + 1,
+            i + 2
+        );
+    }
+    let svg = diagram(
+        &model.name,
+        &a.param,
+        &channel,
+        ix,
+        &r.result,
+        brute.as_ref(),
+        c.png.then(|| set.dir().join("continuation.png")).as_deref(),
+    )?;
+    let mut json = r.json.clone();
+    json["channel"] = json!(channel);
+    set.write("branch.csv", branch_csv(&a.param, &r.result, &r.states).as_bytes())?;
+    set.write("continuation.svg", svg.as_bytes())?;
+    set.write("continuation.html", html_page("seatdyn continue", &text, &[svg]).as_bytes())?;
+    set.summary("bifurcations.json", json);
+    set.publish()?;
+    Ok(text)
+}
+
+/// The orbit diagram of the branches (section values of `ix`; stable solid, unstable
+/// dashed), the bifurcation points as large dots, over the brute-force diagram's dots.
+fn diagram(
+    name: &str,
+    param: &str,
+    channel: &str,
+    ix: usize,
+    c: &Continuation,
+    brute: Option<&super::dynamics::OrbitDiagram>,
+    png: Option<&Path>,
+) -> Result<String, Failure> {
+    let mut xs: Vec<(String, Vec<f64>, Vec<f64>, LineStyle)> = vec![];
+    if let Some(bf) = brute {
+        let (mut px, mut py) = (vec![], vec![]);
+        for o in &bf.orbit {
+            for s in &o.section {
+                px.push(o.parameter);
+                py.push(s[bf.index]);
+            }
+        }
+        xs.push(("brute force".into(), px, py, LineStyle::Dots(1)));
+    }
+    for (b, br) in c.branches.iter().enumerate() {
+        // The branch's points with its bifurcation points in place: a change of
+        // stability happens at one, which ends one line and starts the next.
+        let mut seq: Vec<(f64, &[Vec<f64>], bool, bool)> = vec![];
+        for (i, p) in br.points.iter().enumerate() {
+            seq.push((p.parameter, &p.orbit.sections, p.orbit.stable(), false));
+            for f in c.bifurcations.iter().filter(|f| f.branch == b && f.after == i && f.orbit.k == br.k) {
+                seq.push((f.parameter, &f.orbit.sections, false, true));
+            }
+        }
+        for stable in [true, false] {
+            let (mut px, mut py) = (vec![], vec![]);
+            for j in 0..br.k {
+                for (i, (p, sections, st, at_bifurcation)) in seq.iter().enumerate() {
+                    // A bifurcation point belongs to the lines on both sides.
+                    let neighbour =
+                        |d: isize| seq.get((i as isize + d) as usize).is_some_and(|q| !q.3 && q.2 == stable);
+                    let keep = if *at_bifurcation { neighbour(-1) || neighbour(1) } else { *st == stable };
+                    px.push(*p);
+                    py.push(if keep { sections[j][ix] } else { f64::NAN });
+                }
+                px.push(f64::NAN);
+                py.push(f64::NAN);
+            }
+            if py.iter().any(|v| v.is_finite()) {
+                let label = format!("period {} {}", br.k, if stable { "stable" } else { "unstable" });
+                xs.push((label, px, py, if stable { LineStyle::Solid } else { LineStyle::Dashed }));
+            }
+        }
+    }
+    if !c.bifurcations.is_empty() {
+        let (mut px, mut py) = (vec![], vec![]);
+        for b in &c.bifurcations {
+            for s in &b.orbit.sections {
+                px.push(b.parameter);
+                py.push(s[ix]);
+            }
+        }
+        xs.push(("bifurcations".into(), px, py, LineStyle::Dots(4)));
+    }
+    if xs.is_empty() {
+        return Err(failed("nothing to plot"));
+    }
+    let styles: Vec<LineStyle> = xs.iter().map(|l| l.3).collect();
+    let lines: Vec<Line> = xs.iter().map(|(l, x, y, _)| Line { label: l, x, y }).collect();
+    let title = format!("{name}: periodic orbits of {channel} over {param}");
+    emit(
+        &Figure {
+            title: &title,
+            x_label: param,
+            y_label: "section value",
+            x_log: false,
+            y_log: false,
+            lines,
+            points: false,
+            paired: false,
+            styles: &styles,
+        },
+        png,
+    )
+}
