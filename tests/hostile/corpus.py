@@ -16,7 +16,7 @@ Every case runs under a 30 s time limit and a 4 GB address-space limit. Outcomes
 The corpus: every parameter of several bundled models set to extreme values (1e308,
 -1e308, 0, 1e-300, -1, 1e6) through `simulate --set`; hostile values of every numeric
 option of simulate, spectrum, transmissibility, comfort, cushion, frf, lyapunov,
-poincare and bifurcation; damaged CSV records (empty, NaN, duplicate or quoted column
+poincare, bifurcation, orbit and continue (and damaged orbit guesses); damaged CSV records (empty, NaN, duplicate or quoted column
 names, uneven time, huge values, all zeros); and damaged model files (lines dropped,
 values replaced); hostile FMU exports; and co-simulation files (`seatdyn cosim`):
 extreme master settings, names with commas and quotes, damaged copies, and FMUs that
@@ -231,6 +231,7 @@ def cases(binary, work):
             ("dynamics option", f"bifurcation --from {v}", ["bifurcation", duffing, "--param", "forcing.amplitude", "--from", v, "--to", "0.3", "--steps", "2", "--samples", "4", "--channel", "mass", *dyn]),
             ("dynamics option", f"frf --f-min {v}", ["frf", seat, "--input", "base", "--output", "x2", "--f-min", v]),
         ]
+    out += orbit_cases(work, duffing)
     # Result folders: a file in the way, a name with commas and quotes, the root
     # (it contains the working directory), an empty name.
     (work / "a-file").write_text("not a folder")
@@ -253,6 +254,49 @@ def cases(binary, work):
         f = work / f"mutated-{k}.toml"
         f.write_text(m)
         out.append(("model file", f"mutation {k}", ["simulate", str(f), *short]))
+    return out
+
+
+def orbit_cases(work, duffing):
+    """`seatdyn orbit` and `seatdyn continue`: hostile numbers for every option, and
+    guess files that are empty, not JSON, missing a state, NaN, or name states with
+    commas and quotes."""
+    out = []
+    orbit = ["orbit", duffing, "--transient", "5"]
+    # At most 20 points a branch: a continuation to an extreme value is legitimate
+    # heavy work (as the orbit diagram's cases use 2 steps).
+    cont = ["continue", duffing, "--param", "forcing.amplitude", "--transient", "5", "--max-points", "20"]
+    for v in OPTION_VALUES:
+        out += [
+            ("orbit option", f"orbit --period {v}", [*orbit, "--period", v]),
+            ("orbit option", f"orbit --forcing-period {v}", [*orbit, "--forcing-period", v]),
+            ("orbit option", f"orbit --rtol {v}", [*orbit, "--rtol", v]),
+            ("orbit option", f"orbit --atol {v}", [*orbit, "--atol", v]),
+            ("orbit option", f"continue --from {v}", [*cont, "--from", v, "--to", "0.26"]),
+            ("orbit option", f"continue --to {v}", [*cont, "--from", "0.25", "--to", v]),
+            ("orbit option", f"continue --ds {v}", [*cont, "--from", "0.25", "--to", "0.26", "--ds", v]),
+            ("orbit option", f"continue --ds-max {v}", [*cont, "--from", "0.25", "--to", "0.26", "--ds-max", v]),
+            ("orbit option", f"continue --max-points {v}", [*cont[:-2], "--from", "0.25", "--to", "0.26", "--max-points", v]),
+            ("orbit option", f"continue --doublings {v}", [*cont, "--from", "0.25", "--to", "0.26", "--doublings", v]),
+            ("orbit option", f"orbit --set forcing.amplitude={v}", [*orbit, "--set", f"forcing.amplitude={v}"]),
+        ]
+    guesses = {
+        "empty": "",
+        "not json": "{ not json",
+        "no state": '{"state": 3}',
+        "missing state": '{"state": {"mass.x": 1.0}}',
+        "nan state": '{"state": {"mass.x": NaN, "mass.v": 0}}',
+        "huge state": '{"state": {"mass.x": 1e308, "mass.v": -1e308}}',
+        "csv header only": "mass.x,mass.v\n",
+        "csv quoted names": '"mass.x, \"q\"",mass.v\n1,2\n',
+        "csv text": "mass.x,mass.v\nabc,1\n",
+        "csv ragged": "mass.x,mass.v\n1\n",
+    }
+    for label, text in guesses.items():
+        f = work / f"guess {label}.{'csv' if label.startswith('csv') else 'json'}"
+        f.write_text(text)
+        out.append(("orbit guess", f"orbit --guess {label}", [*orbit, "--guess", str(f)]))
+        out.append(("orbit guess", f"continue --guess {label}", [*cont, "--from", "0.25", "--to", "0.26", "--guess", str(f)]))
     return out
 
 

@@ -989,6 +989,8 @@ fn study_pilot_cushion_smoke() {
         .replace("frequencies = [5.0, 7.5, 10.0, 12.5, 15.0]", "frequencies = [10.0]")
         .replace("transient = 200", "transient = 20")
         .replace("samples = 32", "samples = 8")
+        .replace("to = 100000.0", "to = 1000.0")
+        .replace("to = 40.0", "to = 12.0")
         .replace("../models/", &format!("{}/models/", repo().display()));
     // A copied, renamed study file: its kind is in the file. Without `kind` and with a
     // name that is no study's, the refusal says what to write.
@@ -1003,7 +1005,11 @@ fn study_pilot_cushion_smoke() {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let report = String::from_utf8_lossy(&out.stdout);
     assert!(
-        report.contains("kN/mm^3") && report.contains("Regime map") && report.contains("Wan & Schimmels"),
+        report.contains("kN/mm^3")
+            && report.contains("Regime map")
+            && report.contains("Wan & Schimmels")
+            && report.contains("Where is the chaos?")
+            && report.contains("rotor.frequency from 1 to 12"),
         "{report}"
     );
     for f in ["report.html", "orbit.csv", "lyapunov.csv", "report.txt"] {

@@ -140,6 +140,10 @@ fn killed_study_leaves_the_old_or_the_new_set() {
     let text = std::fs::read_to_string(repo().join("studies/pilot-cushion-chaos.toml")).unwrap();
     let mut small = String::new();
     for line in text.lines() {
+        // The continuations at the end add run time, not writes.
+        if line.starts_with("[[continuation]]") {
+            break;
+        }
         let key = line.split('=').next().unwrap_or("").trim();
         let line = match key {
             "model" => line.replace("../models", &models.display().to_string()),

@@ -63,7 +63,7 @@ impl Default for ContinuationSettings {
             ds_min: 1e-7,
             ds_max: 0.05,
             max_points: 2000,
-            corrector_iterations: 8,
+            corrector_iterations: 6,
             parameter_step: 1e-6,
             locate_tol: 1e-10,
             doublings: 0,
@@ -228,6 +228,7 @@ where
         // dF/dp from the first iterate only (a chord in the parameter's column: it
         // moves little over a corrector, and the converged point does not depend on it).
         let mut fp: Option<Vec<f64>> = None;
+        let mut last_update = f64::INFINITY;
         for it in 0..=self.s.corrector_iterations {
             let (f, period, new_fp) = self.evaluate(&u[..n], u[n], k, fp.is_none())?;
             let fp = fp.get_or_insert_with(|| new_fp.expect("computed on the first iterate")).clone();
@@ -246,6 +247,13 @@ where
             rhs.push(-arc);
             let du = solve(&a, &rhs)
                 .ok_or_else(|| DynamicsError::Invalid(format!("singular bordered system at p = {}", u[n])))?;
+            // A corrector whose updates grow is diverging: give up at once (the step is
+            // retaken shorter).
+            let size = inf_norm(&du);
+            if it > 0 && size > last_update {
+                break;
+            }
+            last_update = size;
             for (ui, d) in u.iter_mut().zip(&du) {
                 *ui += d;
             }
@@ -447,9 +455,16 @@ where
             }
         };
         let t_new = prob.tangent(&new, &t)?;
-        // A sharp turn of the tangent means the step jumped: retake it shorter.
+        // A sharp turn of the tangent means the step jumped; so does a step over which
+        // the orbit's state moves by more than a quarter of its size or the largest
+        // multiplier's modulus by more than 0.1 (the state may be small beside the
+        // parameter in the arclength, as across a resonance): retake it shorter.
         let turn: f64 = t.iter().zip(&t_new).map(|(a, b)| a * b).sum();
-        if turn < 0.9 && ds > 4.0 * s.ds_min && !leaving {
+        let moved = new.x.iter().zip(&cur.x).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        let size = inf_norm(&cur.x).max(inf_norm(&new.x));
+        let rho = |p: &Solved| p.orbit.multipliers[0].modulus();
+        let jumped = turn < 0.9 || moved > 0.25 * size || (rho(&new) - rho(&cur)).abs() > 0.1;
+        if jumped && ds > 4.0 * s.ds_min && !leaving {
             ds *= 0.5;
             continue;
         }

@@ -148,7 +148,7 @@ impl Default for ShootingSettings {
     fn default() -> Self {
         ShootingSettings {
             tol: 1e-9,
-            max_iterations: 30,
+            max_iterations: 20,
             int: Integration { method: seatdyn_solve::Method::Dop853, rtol: 1e-11, atol: 1e-13 },
         }
     }
@@ -235,7 +235,13 @@ pub fn shoot<S: Switching>(
     let mut f = flow(sys, &x, period, k, true, &s.int)?;
     let residual = |f: &Flow, x: &[f64]| -> Vec<f64> { f.end().iter().zip(x).map(|(a, b)| a - b).collect() };
     let mut r = residual(&f, &x);
+    let first = inf_norm(&r);
     for it in 0..=s.max_iterations {
+        // Newton from a guess near the orbit halves the residual within a few
+        // iterations; one that has not after 8 is not converging.
+        if it == 8 && inf_norm(&r) > 0.5 * first {
+            break;
+        }
         if inf_norm(&r) <= s.threshold(&x) {
             return Ok(orbit_from(x, f, period, k, it));
         }
@@ -252,25 +258,26 @@ pub fn shoot<S: Switching>(
                 "shooting: the monodromy matrix has a multiplier at +1 at iteration {it} (a fold: continue in a parameter instead)"
             ))
         })?;
-        // Halve the step until the residual falls (at most 10 times).
+        // Halve the step until the residual falls (at most 4 times: a guess that needs
+        // more is too far from the orbit, and each trial is a whole flow).
         let mut lambda = 1.0;
         loop {
             let trial: Vec<f64> = x.iter().zip(&dx).map(|(a, b)| a + lambda * b).collect();
             let ft = flow(sys, &trial, period, k, true, &s.int);
             if let Ok(ft) = ft {
                 let rt = residual(&ft, &trial);
-                if inf_norm(&rt) < inf_norm(&r) || lambda < 1e-3 {
+                if inf_norm(&rt) < inf_norm(&r) || lambda < 0.1 {
                     (x, f, r) = (trial, ft, rt);
                     break;
                 }
-            } else if lambda < 1e-3 {
+            } else if lambda < 0.1 {
                 return Err(ft.unwrap_err());
             }
             lambda *= 0.5;
         }
     }
     Err(DynamicsError::Invalid(format!(
-        "shooting did not converge in {} Newton iterations (residual {:.3e}, needed {:.3e}): give a guess closer to the orbit, or settle it by integration first",
+        "shooting did not converge within {} Newton iterations (residual {:.3e}, needed {:.3e}): give a guess closer to the orbit, or settle it by integration first (a longer --transient)",
         s.max_iterations,
         inf_norm(&r),
         s.threshold(&x)

@@ -5,6 +5,7 @@
 //! problem `ModelError` with `.file`, `.line`, `.field`; other bad input `InputError`;
 //! a failed run `RunError`), and a Rust panic becomes `InternalError`, never an abort.
 
+mod continuation;
 mod convert;
 mod dynamics;
 mod jobs;
@@ -33,6 +34,8 @@ fn _seatdyn(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(dynamics::lyapunov, m)?)?;
     m.add_function(wrap_pyfunction!(dynamics::poincare, m)?)?;
     m.add_function(wrap_pyfunction!(dynamics::bifurcation, m)?)?;
+    m.add_function(wrap_pyfunction!(continuation::periodic_orbit, m)?)?;
+    m.add_function(wrap_pyfunction!(continuation::continuation, m)?)?;
     m.add_function(wrap_pyfunction!(jobs::identify, m)?)?;
     m.add_function(wrap_pyfunction!(jobs::validate, m)?)?;
     m.add_function(wrap_pyfunction!(jobs::cushion, m)?)?;

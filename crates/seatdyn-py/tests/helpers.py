@@ -56,6 +56,8 @@ def small_pilot_study(tmp_path):
         ("frequencies = [5.0, 7.5, 10.0, 12.5, 15.0]", "frequencies = [10.0]"),
         ("transient = 200", "transient = 20"),
         ("samples = 32", "samples = 8"),
+        ("to = 100000.0", "to = 1000.0"),
+        ("to = 40.0", "to = 12.0"),
         ("../models/", f"{MODELS}/"),
     ]:
         assert a in text, a

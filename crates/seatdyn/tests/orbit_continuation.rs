@@ -3,7 +3,7 @@
 //! the 400-point orbit diagram finds, and at branch points the orbit's section state
 //! equals the state brute-force integration settles to.
 
-use seatdyn::jobs::continuation::{continuation, Steps};
+use seatdyn::jobs::continuation::{continuation, Guess, Steps};
 use seatdyn::jobs::dynamics::{orbits, Forcing};
 use seatdyn_model::Model;
 use std::path::Path;
@@ -13,7 +13,7 @@ fn pilot_branch_matches_brute_force() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     let model = Model::load(&root.join("models/pilot-cushion-5dof.toml")).unwrap();
     let f = Forcing { rtol: 1e-9, atol: 1e-12, ..Forcing::default() };
-    let r = continuation(&model, &f, "cushion.beta1", (0.0, 0.8), 1, None, &Steps::default()).unwrap();
+    let r = continuation(&model, &f, "cushion.beta1", (0.0, 0.8), 1, &Guess::Settled, &Steps::default()).unwrap();
     assert!(r.result.bifurcations.is_empty());
     assert_eq!(r.result.branches.len(), 1);
     let pts = &r.result.branches[0].points;

@@ -173,6 +173,32 @@ def bifurcation(
     rtol: Optional[float] = None,  # 1e-9
     atol: Optional[float] = None,  # 1e-12
 ) -> Dict[str, Any]: ...
+def periodic_orbit(
+    model: Model,
+    period_k: int = 1,
+    guess: Optional[ArrayLike] = None,
+    forcing_period: Optional[float] = None,
+    transient: Optional[int] = None,  # 300
+    method: Optional[str] = None,  # dop853
+    rtol: Optional[float] = None,  # 1e-10
+    atol: Optional[float] = None,  # 1e-13
+) -> Dict[str, Any]: ...
+def continuation(
+    model: Model,
+    param: str,
+    interval: Tuple[float, float],
+    period_k: int = 1,
+    guess: Optional[ArrayLike] = None,
+    ds: Optional[float] = None,
+    ds_max: Optional[float] = None,
+    max_points: int = 1000,
+    doublings: int = 0,
+    forcing_period: Optional[float] = None,
+    transient: Optional[int] = None,  # 300
+    method: Optional[str] = None,  # dop853
+    rtol: Optional[float] = None,  # 1e-10
+    atol: Optional[float] = None,  # 1e-13
+) -> Dict[str, Any]: ...
 def identify(
     file: Path, out: Path = "out/identify", resume: bool = False, png: bool = False, tables: Optional[Dict[str, Table]] = None
 ) -> Dict[str, Any]: ...

@@ -60,6 +60,16 @@ pub struct OrbitCommon {
     pub png: bool,
 }
 
+/// Refuses a given forcing period that is not a finite time > 0, naming the option.
+fn check_forcing_period(f: &Forcing) -> Result<(), Failure> {
+    match f.period {
+        Some(p) if !(p.is_finite() && p > 0.0) => {
+            Err(bad(format!("--forcing-period {p}: expected a finite time > 0 s")))
+        }
+        _ => Ok(()),
+    }
+}
+
 impl OrbitCommon {
     fn forcing(&self) -> Forcing {
         Forcing {
@@ -149,20 +159,47 @@ fn shooting_settings(f: &Forcing) -> Result<ShootingSettings, Failure> {
     })
 }
 
-/// The start guess: from `guess` (orbit.json or a CSV naming the states), or the
-/// model's start state settled over the transient.
+/// Where the first orbit's start guess comes from.
+#[derive(Debug, Clone, Default)]
+pub enum Guess {
+    /// The model's start state settled over the transient.
+    #[default]
+    Settled,
+    /// orbit.json of `seatdyn orbit`, or a CSV naming the states ([`read_guess`]).
+    File(PathBuf),
+    /// A state vector, in the model's state order (`System::state_names`).
+    State(Vec<f64>),
+}
+
+impl Guess {
+    /// `--guess FILE` or none.
+    pub fn from_option(file: Option<&Path>) -> Guess {
+        file.map_or(Guess::Settled, |p| Guess::File(p.to_path_buf()))
+    }
+}
+
+/// The start guess of the first orbit.
 fn start_guess(
     sys: &mut System,
     y0: &[f64],
     period: f64,
     f: &Forcing,
-    guess: Option<&Path>,
+    guess: &Guess,
     int: &Integration,
 ) -> Result<Vec<f64>, Failure> {
     let names = sys.state_names();
     match guess {
-        Some(p) => read_guess(p, &names),
-        None => Ok(stroboscopic(sys, 0.0, y0, period, f.transient, 1, 0.0, int).map_err(dyn_failure)?.final_state),
+        Guess::File(p) => read_guess(p, &names),
+        Guess::State(x) if x.len() != names.len() || x.iter().any(|v| !v.is_finite()) => Err(bad(format!(
+            "guess: expected {} finite values, one per state ({}), found {}",
+            names.len(),
+            names.join(", "),
+            x.len()
+        ))),
+        Guess::State(x) => Ok(x.clone()),
+        Guess::Settled => {
+            Ok(stroboscopic(sys, 0.0, y0, period, f.transient, 1, 0.0, int).map_err(dyn_failure)?.final_state)
+        }
     }
 }
 
@@ -239,13 +276,13 @@ pub struct OrbitResult {
     pub json: Value,
 }
 
-/// The period-`k` orbit of `model` forced periodically, from `guess` (a file) or the
-/// model's start state settled over the transient.
-pub fn periodic_orbit(model: &Model, f: &Forcing, k: usize, guess: Option<&Path>) -> Result<OrbitResult, Failure> {
+/// The period-`k` orbit of `model` forced periodically, from `guess`.
+pub fn periodic_orbit(model: &Model, f: &Forcing, k: usize, guess: &Guess) -> Result<OrbitResult, Failure> {
     if k == 0 || k > 1024 {
         return Err(bad(format!("--period {k}: expected an orbit of 1 to 1024 forcing periods")));
     }
     reject_stick_slip(model)?;
+    check_forcing_period(f)?;
     let s = shooting_settings(f)?;
     let (mut sys, y0, period) = setup(model, f.period)?;
     let x0 = start_guess(&mut sys, &y0, period, f, guess, &s.int)?;
@@ -273,7 +310,7 @@ pub fn orbit(a: OrbitArgs) -> Result<String, Failure> {
     let model = load(&c.model, &c.set)?;
     let mut set = ResultSet::begin(&c.out)?;
     set.provenance.input_file(&c.model);
-    let r = periodic_orbit(&model, &c.forcing(), c.period, c.guess.as_deref())?;
+    let r = periodic_orbit(&model, &c.forcing(), c.period, &Guess::from_option(c.guess.as_deref()))?;
     let o = &r.orbit;
     let mut text = format!(
         "{}: period-{} orbit (forcing period {:.6} s), {} after {} Newton iterations (residual {:.2e})\n",
@@ -315,14 +352,14 @@ fn model_at(model: &Model, param: &str, p: f64, f: &Forcing) -> Result<(System, 
 }
 
 /// Follows the period-`k` orbit of `model` in `param` (the file's unit) from `from` to
-/// `to`, from `guess` (a file) or the start state settled at `from`.
+/// `to`, from `guess` (settled: the start state at `from` settled over the transient).
 pub fn continuation(
     model: &Model,
     f: &Forcing,
     param: &str,
     (from, to): (f64, f64),
     k: usize,
-    guess: Option<&Path>,
+    guess: &Guess,
     steps: &Steps,
 ) -> Result<ContinuationResult, Failure> {
     if !(from.is_finite() && to.is_finite()) || from == to {
@@ -344,6 +381,7 @@ pub fn continuation(
         return Err(bad(format!("--doublings {}: at most 8 (period 256)", steps.doublings)));
     }
     reject_stick_slip(model)?;
+    check_forcing_period(f)?;
     let shooting = shooting_settings(f)?;
     let mut probe = model.clone();
     probe.set(param, from, None)?;
@@ -479,7 +517,15 @@ pub fn continue_command(a: ContinueArgs) -> Result<String, Failure> {
     let mut set = ResultSet::begin(&c.out)?;
     set.provenance.input_file(&c.model);
     let f = c.forcing();
-    let r = continuation(&model, &f, &a.param, (a.from, a.to), c.period, c.guess.as_deref(), &a.steps)?;
+    let r = continuation(
+        &model,
+        &f,
+        &a.param,
+        (a.from, a.to),
+        c.period,
+        &Guess::from_option(c.guess.as_deref()),
+        &a.steps,
+    )?;
     // The plotted channel.
     let (sys, _, _) = {
         let mut probe = model.clone();
@@ -566,7 +612,7 @@ pub fn continue_command(a: ContinueArgs) -> Result<String, Failure> {
 
 /// The orbit diagram of the branches (section values of `ix`; stable solid, unstable
 /// dashed), the bifurcation points as large dots, over the brute-force diagram's dots.
-fn diagram(
+pub(crate) fn diagram(
     name: &str,
     param: &str,
     channel: &str,

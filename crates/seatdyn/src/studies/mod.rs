@@ -7,6 +7,7 @@ pub mod cushion_calibration;
 pub mod cushion_stiffness;
 pub mod foam_fit;
 pub mod full_seat;
+pub mod pilot_continuation;
 pub mod pilot_cushion;
 pub mod suspension_calibration;
 pub mod suspension_seat;

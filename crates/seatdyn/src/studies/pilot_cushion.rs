@@ -323,6 +323,11 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
     let _ = writeln!(s, "{param} against the forcing frequency (Hz) at F0 = {f0} N:\n{}", table(&freqs, "f", &map_f));
     let np = map_a.iter().chain(&map_f).filter(|c| c.as_str() != "P1").count();
     let _ = writeln!(s, "  {} of {} map cells leave period 1.", np, map_a.len() + map_f.len());
+    // 6. Continuation: where, if anywhere, the period-1 orbit bifurcates.
+    let sweeps = super::pilot_continuation::read_sweeps(&root)?;
+    let search = super::pilot_continuation::search(&pilot, &sweeps, &head, pngdir)?;
+    s.push_str(&search.text);
+    figs.extend(search.figures);
     let _ = writeln!(s, "\nwall time {:.1} s", started.elapsed().as_secs_f64());
     // The parameter in the SI unit of its field; the value is the head's displacement.
     let mut csv = csv_header([(param.as_str(), "SI"), (&format!("{head}.x"), "m")]);
@@ -342,6 +347,7 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
         "largest_exponent_per_s": max_exp,
         "regime_map_amplitude": { "betas": betas, "amplitudes_n": amps, "frequency_hz": freq, "regimes": map_a },
         "regime_map_frequency": { "betas": betas, "frequencies_hz": freqs, "amplitude_n": f0, "regimes": map_f },
+        "continuation": search.json,
     });
     let json = serde_json::to_string_pretty(&summary).expect("json");
     for (name, bytes) in [("orbit.csv", csv), ("lyapunov.csv", ecsv), ("report.txt", s.clone()), ("summary.json", json)]
