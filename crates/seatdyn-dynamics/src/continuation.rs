@@ -472,7 +472,7 @@ where
             let (a, b) = (test_function(kind, &cur.orbit.multipliers), test_function(kind, &new.orbit.multipliers));
             if a.signum() != b.signum() && a != 0.0 {
                 let sigma_b: f64 = t.iter().zip(new.u().iter().zip(&u)).map(|(ti, (x, y))| ti * (x - y)).sum();
-                let (found, _) = locate(prob, kind, &cur, &t, a, sigma_b, b, k)?;
+                let found = locate(prob, kind, &cur, &t, a, sigma_b, b, k)?;
                 let (multiplier, genuine) = critical(kind, &found.orbit.multipliers);
                 if !genuine {
                     continue;
@@ -519,7 +519,7 @@ fn locate<S, B>(
     sigma_b: f64,
     fb: f64,
     k: usize,
-) -> Result<(Solved, usize), DynamicsError>
+) -> Result<Solved, DynamicsError>
 where
     S: Switching + Send,
     B: Fn(f64) -> Result<Setup<S>, DynamicsError> + Sync,
@@ -528,7 +528,7 @@ where
     let (mut s0, mut f0, mut s1, mut f1) = (0.0, fa, sigma_b, fb);
     let mut best: Option<Solved> = None;
     let mut side = 0i8;
-    for it in 0..100 {
+    for _ in 0..100 {
         let sm = (s0 * f1 - s1 * f0) / (f1 - f0);
         let sm = if sm.is_finite() && sm > s0.min(s1) && sm < s0.max(s1) { sm } else { 0.5 * (s0 + s1) };
         let pred: Vec<f64> = u.iter().zip(t).map(|(x, d)| x + sm * d).collect();
@@ -551,10 +551,10 @@ where
         let width = (s1 - s0).abs();
         best = Some(pt);
         if done || width <= prob.s.locate_tol {
-            return Ok((best.expect("a point"), it + 1));
+            return Ok(best.expect("a point"));
         }
     }
-    Ok((best.expect("a point"), 100))
+    Ok(best.expect("a point"))
 }
 
 /// The first point of the period-2k branch born at the period doubling `pd`, or

@@ -3,8 +3,9 @@
 //! arrays.
 
 use crate::convert::*;
+use crate::dynamics::rows;
 use crate::model::PyModel;
-use numpy::{PyArray1, PyArray2};
+use numpy::PyArray1;
 use pyo3::prelude::*;
 use seatdyn::jobs::continuation::{self as job, Guess, Steps};
 use seatdyn::jobs::dynamics::Forcing;
@@ -33,10 +34,6 @@ fn guess_of(py: Python<'_>, guess: Option<&Bound<'_, PyAny>>) -> PyResult<Guess>
         None => Guess::Settled,
         Some(g) => Guess::State(slice(py, &array1(py, g, "guess")?, "guess")?.to_vec()),
     })
-}
-
-fn rows<'py>(py: Python<'py>, r: &[Vec<f64>], width: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    matrix(py, &nalgebra::DMatrix::from_fn(r.len(), width, |i, j| r[i][j]))
 }
 
 /// Multipliers as a complex numpy array, one row per orbit.

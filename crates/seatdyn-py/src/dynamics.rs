@@ -29,7 +29,7 @@ pub(crate) fn forcing(
 }
 
 /// Rows of equal length as a 2-D array (0 x `width` when there are none).
-fn rows<'py>(py: Python<'py>, r: &[Vec<f64>], width: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
+pub(crate) fn rows<'py>(py: Python<'py>, r: &[Vec<f64>], width: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
     matrix(py, &nalgebra::DMatrix::from_fn(r.len(), width, |i, j| r[i][j]))
 }
 

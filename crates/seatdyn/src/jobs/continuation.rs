@@ -412,10 +412,10 @@ pub fn feigenbaum_ratios(c: &Continuation) -> Vec<f64> {
     // switched to from the previous one.
     let mut chain: Vec<&Bifurcation> = vec![];
     let mut branch = 0;
-    while let Some(b) = c.bifurcations.iter().find(|b| b.branch == branch && b.kind == BifurcationKind::PeriodDoubling)
+    while let Some((index, b)) =
+        c.bifurcations.iter().enumerate().find(|(_, b)| b.branch == branch && b.kind == BifurcationKind::PeriodDoubling)
     {
         chain.push(b);
-        let index = c.bifurcations.iter().position(|x| std::ptr::eq(x, b)).expect("listed");
         match c.branches.iter().position(|br| br.from == Some(index)) {
             Some(next) => branch = next,
             None => break,
