@@ -991,6 +991,8 @@ fn study_pilot_cushion_smoke() {
         .replace("samples = 32", "samples = 8")
         .replace("to = 100000.0", "to = 1000.0")
         .replace("to = 40.0", "to = 12.0")
+        .replace("to = 2000.0", "to = 200.0")
+        .replace("to = 30000.0", "to = 1000.0")
         .replace("../models/", &format!("{}/models/", repo().display()));
     // A copied, renamed study file: its kind is in the file. Without `kind` and with a
     // name that is no study's, the refusal says what to write.
@@ -1009,7 +1011,11 @@ fn study_pilot_cushion_smoke() {
             && report.contains("Regime map")
             && report.contains("Wan & Schimmels")
             && report.contains("Where is the chaos?")
-            && report.contains("rotor.frequency from 1 to 12"),
+            && report.contains("rotor.frequency from 1 to 12")
+            && report.contains("cushion damping (cushion_damping.c) from 0 to 200")
+            && report.contains("SI reading of the cushion law")
+            && report.contains("model pilot-cushion-contact")
+            && report.contains("Wk a_w head"),
         "{report}"
     );
     for f in ["report.html", "orbit.csv", "lyapunov.csv", "report.txt"] {

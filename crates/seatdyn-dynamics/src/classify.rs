@@ -32,6 +32,11 @@ pub enum Unsettled {
     Inconclusive(f64),
     /// Not periodic, no exponent, and too few points (under 100) for the 0-1 test.
     TooFewPoints(usize),
+    /// The largest exponent is clearly negative, so the attractor is a stable periodic
+    /// orbit, but its section points scatter by more than the tolerance (integration
+    /// error, as at a loose rtol or across many contact events); k is the period they
+    /// come nearest to repeating with.
+    Scattered(usize),
 }
 
 impl Regime {
@@ -52,6 +57,9 @@ impl Regime {
             Regime::Unconverged(Unsettled::Inconclusive(k)) => {
                 Some(format!("the 0-1 test gives K = {k:.2}, between the regular (< {K_REGULAR}) and chaotic (> {K_CHAOTIC}) limits: sample more periods, or give --lyapunov"))
             }
+            Regime::Unconverged(Unsettled::Scattered(k)) => Some(format!(
+                "the largest exponent is clearly negative (a stable periodic orbit, nearest period {k}) but the section points scatter by more than the tolerance: integration error; tighten --rtol"
+            )),
             Regime::Unconverged(Unsettled::TooFewPoints(n)) => Some(format!(
                 "not periodic, and {n} section points are too few for the 0-1 test (it needs 100): sample more periods, or give --lyapunov"
             )),
@@ -70,6 +78,21 @@ pub const K_REGULAR: f64 = 0.2;
 pub fn period_of(points: &[f64], max_period: usize, tol: f64) -> Option<usize> {
     (1..=max_period.min(points.len().saturating_sub(1)))
         .find(|&k| (0..points.len() - k).all(|j| (points[j + k] - points[j]).abs() <= tol))
+}
+
+/// How many times the chaos threshold an exponent must lie below zero to be clearly
+/// negative: a quasi-periodic response has a zero exponent, whose estimate over a
+/// hundred periods scatters by far more than the threshold.
+pub const STABLE_MARGIN: f64 = 50.0;
+
+/// The smallest `k <= max_period` whose largest difference `|x_{j+k} - x_j|` is within
+/// ten times the smallest over all k (the multiples of the true period scatter alike).
+fn nearest_period(points: &[f64], max_period: usize) -> usize {
+    let spread: Vec<(usize, f64)> = (1..=max_period.min(points.len().saturating_sub(1)))
+        .map(|k| (k, (0..points.len() - k).map(|j| (points[j + k] - points[j]).abs()).fold(0.0, f64::max)))
+        .collect();
+    let least = spread.iter().map(|s| s.1).fold(f64::INFINITY, f64::min);
+    spread.iter().find(|s| s.1 <= 10.0 * least).map_or(1, |s| s.0)
 }
 
 /// A `k <= max_period` whose differences `e_j = |x_{j+k} - x_j|`, taken every k
@@ -101,7 +124,8 @@ fn drifting(points: &[f64], max_period: usize, tol: f64) -> Option<usize> {
 /// largest exponent (1/s): period k when the points repeat within `tol` (absolute; use
 /// a small fraction of the response amplitude); "unconverged" when they are still
 /// drifting steadily; else chaotic if the exponent exceeds
-/// `chaos_threshold`, else quasi-periodic; without an exponent the 0-1 test decides
+/// `chaos_threshold`, unconverged (scattered) if it is below `-STABLE_MARGIN` times it,
+/// else quasi-periodic; without an exponent the 0-1 test decides
 /// (K above [`K_CHAOTIC`] chaotic, below [`K_REGULAR`] quasi-periodic, unconverged
 /// between).
 pub fn classify(
@@ -119,6 +143,9 @@ pub fn classify(
     }
     match largest_exponent {
         Some(l) if l > chaos_threshold => Regime::Chaotic,
+        Some(l) if l < -STABLE_MARGIN * chaos_threshold.abs() && chaos_threshold != 0.0 => {
+            Regime::Unconverged(Unsettled::Scattered(nearest_period(points, max_period)))
+        }
         Some(_) => Regime::QuasiPeriodic,
         None => match zero_one_k(points, &ZeroOneSettings::default()) {
             None => Regime::Unconverged(Unsettled::TooFewPoints(points.len())),

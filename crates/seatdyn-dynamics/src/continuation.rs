@@ -469,6 +469,9 @@ where
             continue;
         }
         for kind in BifurcationKind::ALL {
+            if kind == BifurcationKind::NeimarkSacker && cur.orbit.neutral() && new.orbit.neutral() {
+                continue;
+            }
             let (a, b) = (test_function(kind, &cur.orbit.multipliers), test_function(kind, &new.orbit.multipliers));
             if a.signum() != b.signum() && a != 0.0 {
                 let sigma_b: f64 = t.iter().zip(new.u().iter().zip(&u)).map(|(ti, (x, y))| ti * (x - y)).sum();

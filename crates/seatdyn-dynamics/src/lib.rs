@@ -18,6 +18,7 @@ pub mod map;
 pub mod orbit;
 pub mod poincare;
 pub mod reference;
+pub mod saltation;
 pub mod shooting;
 pub mod zero_one;
 

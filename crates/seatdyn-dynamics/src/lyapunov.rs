@@ -7,13 +7,14 @@
 //! right-hand side) has no zero exponent. The exponents of its stroboscopic map are the
 //! flow exponents times the forcing period ([`LyapunovResult::per_period`]).
 //!
-//! Non-smooth elements: laws with kinks (|v| in Bouc-Wen, end stops, contact, the
-//! linear zone of power-law dampers) keep a continuous right-hand side, so the
-//! one-sided Jacobian on each side propagates the tangent correctly; their event
-//! functions still stop the integration at every kink. Laws with a discontinuous
-//! right-hand side (exact stick/slip friction) would need saltation matrices and are
-//! not supported: use the regularized friction (`tanh(v / v_eps)`), whose Jacobian is
-//! exact and whose exponents converge as `v_eps` falls.
+//! Non-smooth elements: between events the one-sided Jacobian of each side propagates
+//! the tangent; at an event (a kink of |v| in Bouc-Wen, an end stop or contact reached,
+//! the linear zone of a power-law damper) the tangent vectors take the saltation jump of
+//! the crossing ([`crate::saltation`]), the identity where the right-hand side is
+//! continuous and the jump a damped contact makes on impact. Laws that switch modes at
+//! their events (exact stick/slip friction) are not supported: use the regularized
+//! friction (`tanh(v / v_eps)`), whose Jacobian is exact and whose exponents converge as
+//! `v_eps` falls.
 
 use crate::DynamicsError;
 use seatdyn_solve::{integrate_switching, Direction, Method, OdeSystem, Options, Stats, Switching};
@@ -135,7 +136,13 @@ impl<S: OdeSystem> OdeSystem for Tangent<'_, S> {
     }
 }
 
-impl<S: OdeSystem> Switching for Tangent<'_, S> {}
+/// At every event the tangent vectors take the saltation jump of the crossing
+/// ([`crate::saltation`]: the identity where the field is continuous).
+impl<S: OdeSystem> Switching for Tangent<'_, S> {
+    fn on_event(&mut self, index: usize, t: f64, y: &mut [f64]) {
+        crate::saltation::apply(self.sys, index, t, y, self.n, self.k);
+    }
+}
 
 /// Orthonormalizes the `k` columns of length `n` in `v` in place; returns the norms
 /// (the diagonal of R).

@@ -5,10 +5,10 @@
 //! `Phi(0) = I`, integrated with the state). The eigenvalues of `M` are the orbit's
 //! Floquet multipliers: it is stable when all lie inside the unit circle.
 //!
-//! Kinks in the right-hand side (contact, end stops, the linear zone of a power-law
-//! damper) keep the tangent dynamics exact on each side; laws that switch modes at
-//! their events (exact stick/slip) need saltation matrices and are not supported, as
-//! for the Lyapunov exponents.
+//! Events (contact, end stops, the linear zone of a power-law damper) are crossed with
+//! their saltation matrices ([`crate::saltation`]), so the monodromy matrix stays exact
+//! through impacts and lift-off; laws that switch modes at their events (exact
+//! stick/slip) are not supported, as for the Lyapunov exponents.
 
 use crate::lyapunov::Tangent;
 use crate::poincare::Integration;
@@ -185,10 +185,20 @@ pub struct PeriodicOrbit {
     pub iterations: usize,
 }
 
+/// How close to the unit circle a complex multiplier pair counts as neutral.
+pub const NEUTRAL: f64 = 1e-6;
+
 impl PeriodicOrbit {
     /// All multipliers inside the unit circle.
     pub fn stable(&self) -> bool {
         self.multipliers.first().is_some_and(|m| m.modulus() < 1.0)
+    }
+    /// A complex multiplier pair on the unit circle to within [`NEUTRAL`]: a mode
+    /// without damping (an occupant on an undamped cushion), neither decaying nor
+    /// growing. Continuation skips the Neimark-Sacker test while such a pair stays there,
+    /// its sign being rounding noise.
+    pub fn neutral(&self) -> bool {
+        self.multipliers.iter().any(|m| m.im.abs() > 1e-9 * m.modulus() && (m.modulus() - 1.0).abs() < NEUTRAL)
     }
 }
 

@@ -238,6 +238,20 @@ fn classifier_uses_the_zero_one_test() {
     assert_eq!(classify(&x[..50], 16, 1e-6, None, 0.0), Regime::Unconverged(Unsettled::TooFewPoints(50)));
 }
 
+/// A period-2 section whose points scatter by 1e-6 (integration error) with the
+/// tolerance at 1e-8: with a clearly negative exponent (a stable orbit, contracting
+/// every period) it is "unconverged" near period 2, not quasi-periodic; an exponent
+/// near zero, as a torus has, still gives quasi-periodic.
+#[test]
+fn a_scattered_stable_orbit_is_not_quasi_periodic() {
+    use seatdyn_dynamics::classify::{classify, Regime, Unsettled};
+    let noise = |j: usize| 1e-6 * ((j * 7919 % 1000) as f64 / 500.0 - 1.0);
+    let x: Vec<f64> = (0..100).map(|j| if j % 2 == 0 { 0.3 } else { -0.2 } + noise(j)).collect();
+    assert_eq!(classify(&x, 16, 1e-8, Some(-5.0), 0.01), Regime::Unconverged(Unsettled::Scattered(2)));
+    assert_eq!(classify(&x, 16, 1e-8, Some(-0.05), 0.01), Regime::QuasiPeriodic);
+    assert_eq!(classify(&x, 16, 1e-5, Some(-5.0), 0.01), Regime::Periodic(2));
+}
+
 /// The continuation (with its parallel parameter differences) gives identical numbers
 /// on 1 and 2 threads.
 #[test]

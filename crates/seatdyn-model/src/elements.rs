@@ -401,6 +401,9 @@ impl Law {
                 let g: f64 = a.iter().zip(alpha).map(|(a, al)| a / al).sum();
                 (g * u, g)
             }
+            // Touching counts as pressed: a static solve started from the unloaded state
+            // (u = gap) sees the contact's stiffness, as the load will press it.
+            Law::Contact { gap, k, .. } if u <= *gap => (k * (u - gap), *k),
             Law::EndStop { .. } | Law::Contact { .. } => {
                 let mut j = LocalJac::new(0);
                 self.jacobian(u, 0.0, &[], &mut j);

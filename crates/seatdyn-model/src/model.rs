@@ -538,6 +538,23 @@ impl Model {
         out
     }
 
+    /// Makes `unit` the unit in which values of parameter `path` (or an alias) given
+    /// without one are read from now on (by [`Model::set`] with no unit, identification
+    /// and sweeps), in place of the unit the file used; the value held is unchanged.
+    pub fn set_unit(&mut self, path: &str, unit: &str) -> Result<(), ModelError> {
+        let path = self.aliases.get(path).cloned().unwrap_or_else(|| path.to_string());
+        let err = |m: String| ModelError::new("unit", None, Some(&path), m);
+        let factor = match self.meta.get(&path) {
+            Some(m) => crate::units::unit_factor(unit, m.dim).map_err(err)?,
+            None => crate::units::parse_unit(unit).map_err(err)?.0,
+        };
+        if !self.params_mut().iter().any(|(p, _)| *p == path) {
+            return Err(err(format!("no parameter `{path}` in model `{}`", self.name)));
+        }
+        self.units.insert(path, (unit.to_string(), factor));
+        Ok(())
+    }
+
     /// Sets parameter `path` (or an alias) to `value`, given in `unit` if any, else in
     /// the unit the file used for it, else SI. Returns the SI value set.
     pub fn set(&mut self, path: &str, value: f64, unit: Option<&str>) -> Result<f64, ModelError> {

@@ -324,8 +324,8 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
     let np = map_a.iter().chain(&map_f).filter(|c| c.as_str() != "P1").count();
     let _ = writeln!(s, "  {} of {} map cells leave period 1.", np, map_a.len() + map_f.len());
     // 6. Continuation: where, if anywhere, the period-1 orbit bifurcates.
-    let sweeps = super::pilot_continuation::read_sweeps(&root)?;
-    let search = super::pilot_continuation::search(&pilot, &sweeps, &head, pngdir)?;
+    let sweeps = super::pilot_continuation::read_sweeps(&root, &pilot, &dir)?;
+    let search = super::pilot_continuation::search(&sweeps, &head, &seat, pngdir)?;
     s.push_str(&search.text);
     figs.extend(search.figures);
     let _ = writeln!(s, "\nwall time {:.1} s", started.elapsed().as_secs_f64());
