@@ -110,3 +110,29 @@ duration = 0.5
         assert!(out.stats.events >= 4);
     }
 }
+
+/// Study 4's occupant free to leave the cushion (models/pilot-cushion-contact.toml) at
+/// F0 = 18.5 kN: the pelvis lifts off and lands every period with a relative speed of
+/// about 0.24 m/s, so the damped contact's force jumps by c v on each landing. At one
+/// landing near t = 10.18 s the crossing came closer than the resolution of t, and the
+/// steps shrank towards it until the run failed ("step size below the floating-point
+/// resolution of t"); the crossing must be passed and the run finished. Reference: the
+/// static preload (70 kg, the contact compressed by m g / k4 at rest) and lift-off
+/// itself (the contact's extension positive during the run).
+#[test]
+fn a_landing_closer_than_the_resolution_of_t_is_passed() {
+    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/pilot-cushion-contact.toml");
+    let mut model = Model::load(&file).unwrap();
+    model.set("rotor.amplitude", 18511.237041033524, None).unwrap();
+    let opts = RunOptions { duration: Some(11.0), fs: Some(2000.0), ..Default::default() };
+    let mut prep = prepare(&model, &opts).unwrap();
+    // At rest the body's weight compresses the seat contact by m g / k.
+    let body: f64 = 8.3 + 30.5 + 12.7 + 18.5;
+    let (i4, ic) = (prep.system.state_index("m4.x").unwrap(), prep.system.state_index("mc.x").unwrap());
+    let static_u = prep.start[i4] - prep.start[ic];
+    assert!((static_u + body * 9.80665 / 190e3).abs() < 1e-9, "static extension {static_u}");
+    let out = prep.run(&mut |_| {}).unwrap();
+    let (x4, xc) = (out.channel("m4.x").unwrap(), out.channel("mc.x").unwrap());
+    let lift = x4.iter().zip(&xc).map(|(a, b)| a - b).fold(f64::MIN, f64::max);
+    assert!(lift > 1e-3, "the pelvis should leave the cushion: largest extension {lift} m");
+}

@@ -89,6 +89,10 @@ where
     Ok(())
 }
 
+/// Steps (in units of the floating-point resolution of t) short enough to be taken
+/// across a crossing whatever their error estimate.
+const FORCED_STEP: f64 = 64.0;
+
 /// Integrates `sys` from `(*t, y)` towards `t_end` with `method`, calling `on_step`
 /// with the dense output of every accepted step. On return `*t` and `y` hold the state
 /// reached (at `t_end` or at an event) and `*h` the step size to continue with (pass 0
@@ -180,7 +184,25 @@ where
         if attempts > opts.max_steps {
             return Err(SolveError::TooManySteps { t: *t, max_steps: opts.max_steps });
         }
-        match st.attempt(sys, *t, step, opts, stats) {
+        let mut attempt = st.attempt(sys, *t, step, opts, stats);
+        if let Attempt::Error(err) = attempt {
+            // A jump of the right-hand side (a damped contact's force on impact) makes any
+            // step that passes it by more than atol / jump seconds fail the error test;
+            // far from t = 0 the floating-point resolution of t is coarser than that, and
+            // the steps would shrink towards the crossing without ever passing it. A trial
+            // of a few resolutions that crosses an event is accepted, so the crossing is
+            // located on its dense output and the integration restarted beyond it (the
+            // error made is the jump times a step of ~1e-13 s).
+            if err > 1.0
+                && err.is_finite()
+                && ne > 0
+                && step <= FORCED_STEP * resolution
+                && crossing_in_trial(sys, st, *t, step, &g_old, &mut g_new).is_some()
+            {
+                attempt = Attempt::Error(1.0);
+            }
+        }
+        match attempt {
             Attempt::Failed => {
                 stats.steps_rejected += 1;
                 *h = step * 0.5;

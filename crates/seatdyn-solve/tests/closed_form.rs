@@ -177,3 +177,60 @@ fn an_interval_below_the_resolution_of_t_is_finished() {
         assert!((y[0] - 0.3).abs() < 1e-14 && (y[1] + 2.0).abs() < 1e-12, "{method:?}: {y:?}");
     }
 }
+
+/// A mass falling under gravity g until x = 0, then braked by a damper c as well
+/// (x'' = -g - c x' for x < 0): its acceleration jumps by c |v| (about 2000 m/s² here)
+/// at the crossing.
+struct Brake {
+    c: f64,
+    g: f64,
+}
+
+impl OdeSystem for Brake {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn rhs(&self, _t: f64, y: &[f64], d: &mut [f64]) {
+        d[0] = y[1];
+        d[1] = -self.g - if y[0] < 0.0 { self.c * y[1] } else { 0.0 };
+    }
+    fn jacobian(&self, _t: f64, y: &[f64], j: &mut [f64]) {
+        j.copy_from_slice(&[0.0, 1.0, 0.0, if y[0] < 0.0 { -self.c } else { 0.0 }]);
+    }
+    fn n_events(&self) -> usize {
+        1
+    }
+    fn events(&self, _t: f64, y: &[f64], g: &mut [f64]) {
+        g[0] = y[0];
+    }
+}
+
+/// The jump met at t = 100 s, where the resolution of t (1.4e-14 s) is coarser than
+/// atol / jump (5e-16 s): the crossing is located to 1e-12 s and passed, and the state
+/// after it matches the closed form: crossing at s_c with x0 + v0 s_c - g s_c^2 / 2 = 0,
+/// v_c = v0 - g s_c, then v = (v_c + g/c) exp(-c s) - g/c,
+/// x = (v_c + g/c) (1 - exp(-c s)) / c - g s / c. (The stall this guards against, steps
+/// shrinking towards a crossing closer than the resolution, is reproduced on study 4's
+/// contact model in seatdyn-model's tests/contact.rs.)
+#[test]
+fn a_jump_of_the_field_far_from_t0_is_crossed() {
+    let (c, g, v0, x0, t0): (f64, f64, f64, f64, f64) = (8000.0, 9.81, -0.2468, 1.234567e-3, 100.0);
+    let s_c = (v0 + (v0 * v0 + 2.0 * g * x0).sqrt()) / g;
+    let (t_c, v_c) = (t0 + s_c, v0 - g * s_c);
+    for m in METHODS {
+        let opts = Options { rtol: 1e-9, atol: 1e-12, ..Options::default() };
+        let sys = Brake { c, g };
+        let mut y = vec![x0, v0];
+        let (mut t, mut h, mut st) = (t0, 0.0, Stats::default());
+        let stop = integrate(&sys, m, &mut t, &mut y, t0 + 1.0, &opts, &mut h, &mut st, |_| {}).unwrap();
+        assert_eq!(stop, Stop::Event { index: 0 }, "{m:?}");
+        assert!((t - t_c).abs() < 1e-12, "{m:?}: crossing at {t}, exact {t_c}");
+        let t_end = t_c + 5e-4;
+        let stop = integrate(&sys, m, &mut t, &mut y, t_end, &opts, &mut h, &mut st, |_| {}).unwrap();
+        assert_eq!(stop, Stop::Reached, "{m:?}");
+        let (s, a) = (t_end - t_c, v_c + g / c);
+        let e = (-c * s).exp();
+        let (x, v) = (a * (1.0 - e) / c - g * s / c, a * e - g / c);
+        assert!((y[0] - x).abs() < 1e-10 && (y[1] - v).abs() < 1e-7 * v0.abs(), "{m:?}: {y:?} against {x}, {v}");
+    }
+}

@@ -19,6 +19,7 @@ use rayon::prelude::*;
 use seatdyn_dynamics::continuation::{BifurcationKind, BranchEnd, BranchPoint};
 use seatdyn_dynamics::zero_one::{zero_one_k, ZeroOneSettings};
 use seatdyn_model::doc::Reader;
+use seatdyn_model::elements::Law;
 use seatdyn_model::simulate::{prepare, RunOptions};
 use seatdyn_model::units::Dim;
 use seatdyn_model::Model;
@@ -265,7 +266,17 @@ pub fn search(sweeps: &[Sweep], head: &str, seat: &str, png: Option<&Path>) -> R
         // A branch that stops short of the interval's end: brute force beyond it.
         let mut scan_json = vec![];
         if let BranchEnd::Failed(why) = &main.end {
-            let _ = writeln!(text, "    the branch stops short of {}: {why}", sw.to);
+            let contact = sw.model.elements.iter().any(|e| matches!(e.law, Law::Contact { .. }));
+            let _ = writeln!(
+                text,
+                "    the branch stops short of {}: {why}{}",
+                sw.to,
+                if contact {
+                    " (with a contact, the orbit's lift-off and landing events change with the parameter and the multipliers jump where a contact phase appears or vanishes (grazing): the smooth corrector stops there, and brute force takes over)"
+                } else {
+                    ""
+                }
+            );
             if sw.scan > 0 {
                 let values: Vec<f64> =
                     (1..=sw.scan).map(|j| p1.parameter + (sw.to - p1.parameter) * j as f64 / sw.scan as f64).collect();
