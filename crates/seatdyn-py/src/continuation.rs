@@ -12,7 +12,7 @@ use seatdyn::jobs::dynamics::Forcing;
 use seatdyn_dynamics::shooting::Multiplier;
 
 /// The forcing options of the shooting functions; those not given are the command
-/// line's defaults (300 transient periods, DOP853, rtol 1e-10, atol 1e-13).
+/// line's defaults (`job::SHOOTING_*`: 300 transient periods, rtol 1e-10, atol 1e-13; DOP853).
 fn forcing(
     forcing_period: Option<f64>,
     transient: Option<usize>,
@@ -22,10 +22,10 @@ fn forcing(
 ) -> Forcing {
     Forcing {
         period: forcing_period,
-        transient: transient.unwrap_or(300),
+        transient: transient.unwrap_or(job::SHOOTING_TRANSIENT),
         method,
-        rtol: rtol.unwrap_or(1e-10),
-        atol: atol.unwrap_or(1e-13),
+        rtol: rtol.unwrap_or(job::SHOOTING_RTOL),
+        atol: atol.unwrap_or(job::SHOOTING_ATOL),
     }
 }
 

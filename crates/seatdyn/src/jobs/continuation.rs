@@ -40,7 +40,7 @@ pub struct OrbitCommon {
     #[cfg_attr(feature = "cli", arg(long))]
     pub forcing_period: Option<f64>,
     /// Forcing periods integrated to settle the default guess.
-    #[cfg_attr(feature = "cli", arg(long, default_value_t = 300))]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = SHOOTING_TRANSIENT))]
     pub transient: usize,
     /// Integration method of the flows: dopri5, dop853 or radau5 (default dop853: the
     /// flows carry the n x n variational system, which an explicit method integrates
@@ -48,9 +48,9 @@ pub struct OrbitCommon {
     #[cfg_attr(feature = "cli", arg(long))]
     pub method: Option<String>,
     /// Relative tolerance of the flows (state and monodromy matrix).
-    #[cfg_attr(feature = "cli", arg(long, default_value_t = 1e-10))]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = SHOOTING_RTOL))]
     pub rtol: f64,
-    #[cfg_attr(feature = "cli", arg(long, default_value_t = 1e-13))]
+    #[cfg_attr(feature = "cli", arg(long, default_value_t = SHOOTING_ATOL))]
     pub atol: f64,
     /// Output folder.
     #[cfg_attr(feature = "cli", arg(long, default_value = "out"))]
@@ -59,6 +59,14 @@ pub struct OrbitCommon {
     #[cfg_attr(feature = "cli", arg(long))]
     pub png: bool,
 }
+
+/// Forcing periods settling the default guess of `orbit` and `continue` (and of
+/// seatdyn.periodic_orbit and seatdyn.continuation).
+pub const SHOOTING_TRANSIENT: usize = 300;
+/// Relative tolerance of the shooting flows by default (state and monodromy matrix).
+pub const SHOOTING_RTOL: f64 = 1e-10;
+/// Absolute tolerance of the shooting flows by default.
+pub const SHOOTING_ATOL: f64 = 1e-13;
 
 /// Refuses a given forcing period that is not a finite time > 0, naming the option.
 fn check_forcing_period(f: &Forcing) -> Result<(), Failure> {
