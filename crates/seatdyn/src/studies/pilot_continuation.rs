@@ -297,7 +297,9 @@ pub fn search(sweeps: &[Sweep], head: &str, seat: &str, png: Option<&Path>) -> R
             }
         }
         let png_path = png.map(|d| d.join(format!("figure_continuation_{}.png", i + 1)));
-        figures.push(diagram(&sw.model.name, &sw.parameter, head, ih, &r.result, None, png_path.as_deref())?);
+        let title =
+            if sw.label == sw.parameter { sw.model.name.clone() } else { format!("{}, {}", sw.model.name, sw.label) };
+        figures.push(diagram(&title, &sw.parameter, head, ih, &r.result, None, png_path.as_deref())?);
         rows.push(serde_json::json!({
             "label": sw.label, "model": sw.model.name, "parameter": sw.parameter, "from": sw.from, "to": sw.to,
             "points": pts.len(), "largest_multiplier_modulus": max_mod, "bifurcations": bif_json,
