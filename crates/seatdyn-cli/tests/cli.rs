@@ -1001,6 +1001,16 @@ fn study_pilot_cushion_smoke() {
     let out = exe().arg("study").arg(&nameless).arg("--out").arg(dir.join("n")).output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.code() == Some(2) && err.contains("give `kind`"), "{err}");
+    // A bad `[[continuation]]` table is refused before any computation, at its line.
+    let bad = dir.join("bad-sweep.toml");
+    std::fs::write(&bad, small.replace("scan = 6", "scan = 1e308")).unwrap();
+    let out = exe().arg("study").arg(&bad).arg("--out").arg(dir.join("b")).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        out.status.code() == Some(2) && err.contains("bad-sweep.toml:") && err.contains("continuation[5].scan"),
+        "{err}"
+    );
+    assert!(!dir.join("b").join("report.txt").exists());
     let file = dir.join("my-copy.toml");
     std::fs::write(&file, small).unwrap();
     let out = exe().arg("study").arg(&file).arg("--out").arg(dir.join("o")).output().unwrap();

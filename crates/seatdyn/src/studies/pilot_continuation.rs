@@ -52,14 +52,15 @@ pub fn read_sweeps(root: &Reader, base: &Model, dir: &Path) -> Result<Vec<Sweep>
                 Some(p) => Model::load(&dir.join(p))?,
                 None => base.clone(),
             };
-            apply_set(&mut model, &t.strings("set")?.unwrap_or_default())
-                .map_err(|e| bad(format!("{}: {}", t.path_of("set"), e.message)))?;
+            apply_set(&mut model, &t.strings("set")?.unwrap_or_default()).map_err(|e| t.err("set", e.message))?;
             if let Some(u) = t.string("unit")? {
-                model.set_unit(&parameter, &u).map_err(|e| bad(format!("{}: {}", t.path_of("unit"), e.message)))?;
+                model.set_unit(&parameter, &u).map_err(|e| t.err("unit", e.message))?;
             }
             let scan = t.number("scan", Dim::NONE)?.map_or(0.0, |v| v.si);
             if !(0.0..=1000.0).contains(&scan) || scan.fract() != 0.0 {
-                return Err(bad(format!("{}: expected a whole number of values, 0 to 1000", t.path_of("scan"))));
+                return Err(t
+                    .err("scan", format!("expected a whole number of values, 0 to 1000, found {scan:e}"))
+                    .into());
             }
             let s = Sweep {
                 label: t.string("label")?.unwrap_or_else(|| parameter.clone()),
@@ -71,7 +72,7 @@ pub fn read_sweeps(root: &Reader, base: &Model, dir: &Path) -> Result<Vec<Sweep>
             };
             t.finish(&["label", "model", "set", "parameter", "unit", "from", "to", "scan"])?;
             if s.from == s.to {
-                return Err(bad(format!("{}: `from` and `to` are equal", t.path_of("from"))));
+                return Err(t.err("to", "`from` and `to` are equal").into());
             }
             Ok(s)
         })

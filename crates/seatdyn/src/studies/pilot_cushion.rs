@@ -90,6 +90,9 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
     if steps < 1 || samples < 2 || rtol.is_nan() || rtol <= 0.0 {
         return Err(bad(format!("{fname}: [pilot] needs steps >= 1, samples >= 2, rtol > 0")));
     }
+    // The sweeps are read (their model files loaded, their changes applied) before any
+    // computation, so a bad table is refused at once.
+    let sweeps = super::pilot_continuation::read_sweeps(&root, &pilot, &dir)?;
     let int = Integration { method: pilot.solver.method, rtol, atol: 1e-12 };
     let (f0, freq) = harmonic(&pilot, &exc)?;
     let unit = pilot
@@ -324,7 +327,6 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
     let np = map_a.iter().chain(&map_f).filter(|c| c.as_str() != "P1").count();
     let _ = writeln!(s, "  {} of {} map cells leave period 1.", np, map_a.len() + map_f.len());
     // 6. Continuation: where, if anywhere, the period-1 orbit bifurcates.
-    let sweeps = super::pilot_continuation::read_sweeps(&root, &pilot, &dir)?;
     let search = super::pilot_continuation::search(&sweeps, &head, &seat, pngdir)?;
     s.push_str(&search.text);
     figs.extend(search.figures);
