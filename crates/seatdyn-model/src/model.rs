@@ -538,16 +538,29 @@ impl Model {
         out
     }
 
+    /// SI per `unit` for parameter `path` (resolved), checked against its dimension
+    /// when the model knows it.
+    fn factor_of(&self, path: &str, unit: &str) -> Result<f64, String> {
+        match self.meta.get(path) {
+            Some(m) => crate::units::unit_factor(unit, m.dim),
+            None => Ok(crate::units::parse_unit(unit)?.0),
+        }
+    }
+
+    /// The unit in which values of parameter `path` (or an alias) given without one are
+    /// read (the file's, or the one [`Model::set_unit`] gave); `None` for SI.
+    pub fn unit_of(&self, path: &str) -> Option<&str> {
+        let path = self.aliases.get(path).map_or(path, String::as_str);
+        self.units.get(path).map(|(u, _)| u.as_str())
+    }
+
     /// Makes `unit` the unit in which values of parameter `path` (or an alias) given
     /// without one are read from now on (by [`Model::set`] with no unit, identification
     /// and sweeps), in place of the unit the file used; the value held is unchanged.
     pub fn set_unit(&mut self, path: &str, unit: &str) -> Result<(), ModelError> {
         let path = self.aliases.get(path).cloned().unwrap_or_else(|| path.to_string());
         let err = |m: String| ModelError::new("unit", None, Some(&path), m);
-        let factor = match self.meta.get(&path) {
-            Some(m) => crate::units::unit_factor(unit, m.dim).map_err(err)?,
-            None => crate::units::parse_unit(unit).map_err(err)?.0,
-        };
+        let factor = self.factor_of(&path, unit).map_err(err)?;
         if !self.params_mut().iter().any(|(p, _)| *p == path) {
             return Err(err(format!("no parameter `{path}` in model `{}`", self.name)));
         }
@@ -560,13 +573,7 @@ impl Model {
     pub fn set(&mut self, path: &str, value: f64, unit: Option<&str>) -> Result<f64, ModelError> {
         let path = self.aliases.get(path).cloned().unwrap_or_else(|| path.to_string());
         let factor = match unit {
-            Some(u) => {
-                let err = |m: String| ModelError::new("--set", None, Some(&path), m);
-                match self.meta.get(&path) {
-                    Some(m) => crate::units::unit_factor(u, m.dim).map_err(err)?,
-                    None => crate::units::parse_unit(u).map_err(err)?.0,
-                }
-            }
+            Some(u) => self.factor_of(&path, u).map_err(|m| ModelError::new("--set", None, Some(&path), m))?,
             None => self.units.get(&path).map(|(_, f)| *f).unwrap_or(1.0),
         };
         if !value.is_finite() {

@@ -16,6 +16,7 @@ use crate::jobs::continuation::{continuation, diagram, ContinuationResult, Guess
 use crate::jobs::dynamics::{section, Forcing};
 use crate::jobs::{apply_set, bad, failed, Failure};
 use rayon::prelude::*;
+use seatdyn_dynamics::classify::K_CHAOTIC;
 use seatdyn_dynamics::continuation::{BifurcationKind, BranchEnd, BranchPoint};
 use seatdyn_dynamics::zero_one::{zero_one_k, ZeroOneSettings};
 use seatdyn_model::doc::Reader;
@@ -116,6 +117,35 @@ fn comfort(model: &Model, x0: &[f64], head: &str, seat: &str) -> Result<(f64, f6
     Ok((aw(head)?, aw(seat)?))
 }
 
+/// [`comfort`] as JSON fields (`head_aw_m_s2`, `seat_aw_m_s2`, and `comfort_error` when
+/// the run failed, which is reported rather than fatal).
+fn comfort_json(model: &Model, x0: &[f64], head: &str, seat: &str) -> serde_json::Value {
+    match comfort(model, x0, head, seat) {
+        Ok((h, s)) => serde_json::json!({ "head_aw_m_s2": h, "seat_aw_m_s2": s }),
+        Err(e) => serde_json::json!({ "comfort_error": e.message }),
+    }
+}
+
+/// The comfort figures of a [`comfort_json`] value, for the report.
+fn comfort_text(c: &serde_json::Value) -> String {
+    match c["comfort_error"].as_str() {
+        Some(e) => format!("no comfort figures ({e})"),
+        None => format!(
+            "Wk a_w head {:.3} m/s², seat {:.3} m/s²",
+            c["head_aw_m_s2"].as_f64().unwrap_or(f64::NAN),
+            c["seat_aw_m_s2"].as_f64().unwrap_or(f64::NAN)
+        ),
+    }
+}
+
+/// Adds the fields of the JSON object `extra` to the object `v`.
+fn merged(mut v: serde_json::Value, extra: serde_json::Value) -> serde_json::Value {
+    if let (Some(o), serde_json::Value::Object(e)) = (v.as_object_mut(), extra) {
+        o.extend(e);
+    }
+    v
+}
+
 /// The regime of the sweep's model at parameter `p` by brute force: the 0-1 test's K and
 /// the largest exponent over [`CHECK_PERIODS`] sampled periods after the forcing's
 /// transient, whether they agree on chaos, and the comfort figures of that response.
@@ -125,14 +155,10 @@ fn brute_force(sw: &Sweep, p: f64, head: &str, seat: &str, f: &Forcing) -> Resul
     let s = section(&m, f, head, CHECK_PERIODS, 0.0, true)?;
     let k = zero_one_k(&s.diagnosis.sec_x, &ZeroOneSettings::default());
     let lambda = s.diagnosis.exponent.unwrap_or(0.0);
-    let chaos_01 = k.is_some_and(|k| k > 0.8);
+    let chaos_01 = k.is_some_and(|k| k > K_CHAOTIC);
     let chaos_lyap = lambda > 1e-3 / s.period;
     let last = s.diagnosis.sections.last().ok_or_else(|| failed("no section point"))?;
-    let (head_aw, seat_aw, comfort_error) = match comfort(&m, last, head, seat) {
-        Ok((h, s)) => (h, s, None),
-        Err(e) => (f64::NAN, f64::NAN, Some(e.message)),
-    };
-    Ok(serde_json::json!({
+    let check = serde_json::json!({
         "parameter": p,
         "regime": s.diagnosis.regime.label(),
         "reason": s.diagnosis.regime.reason(),
@@ -140,10 +166,8 @@ fn brute_force(sw: &Sweep, p: f64, head: &str, seat: &str, f: &Forcing) -> Resul
         "largest_exponent_per_s": lambda,
         "chaotic": chaos_01 && chaos_lyap,
         "tests_agree": chaos_01 == chaos_lyap,
-        "head_aw_m_s2": head_aw,
-        "seat_aw_m_s2": seat_aw,
-        "comfort_error": comfort_error,
-    }))
+    });
+    Ok(merged(check, comfort_json(&m, last, head, seat)))
 }
 
 /// A brute-force check, or the reason it could not be made (an integration that failed
@@ -158,17 +182,14 @@ fn check_line(param: &str, c: &serde_json::Value) -> String {
     if let Some(e) = c["error"].as_str() {
         return format!("{param} = {:.6}: no brute-force check ({e})", num("parameter"));
     }
-    let comfort = match c["comfort_error"].as_str() {
-        Some(e) => format!("no comfort figures ({e})"),
-        None => format!("Wk a_w head {:.3} m/s², seat {:.3} m/s²", num("head_aw_m_s2"), num("seat_aw_m_s2")),
-    };
     format!(
-        "{param} = {:.6}: {}, 0-1 test K = {:.3}, largest exponent {:.4} 1/s{}; {comfort}",
+        "{param} = {:.6}: {}, 0-1 test K = {:.3}, largest exponent {:.4} 1/s{}; {}",
         num("parameter"),
         c["regime"].as_str().unwrap_or(""),
         num("zero_one_k"),
         num("largest_exponent_per_s"),
         if c["tests_agree"] == true { "" } else { " (the two tests disagree)" },
+        comfort_text(c)
     )
 }
 
@@ -188,8 +209,7 @@ pub fn search(sweeps: &[Sweep], head: &str, seat: &str, png: Option<&Path>) -> R
     let mut found_any = false;
     let mut first_departure: Option<(String, serde_json::Value)> = None;
     for (i, sw) in sweeps.iter().enumerate() {
-        let unit = sw.model.units.get(&sw.model.aliases.get(&sw.parameter).cloned().unwrap_or(sw.parameter.clone()));
-        let unit = unit.map_or(String::new(), |u| format!(" {}", u.0));
+        let unit = sw.model.unit_of(&sw.parameter).map_or(String::new(), |u| format!(" {u}"));
         let r: ContinuationResult =
             continuation(&sw.model, &f, &sw.parameter, (sw.from, sw.to), 1, &Guess::Settled, &Steps::default())?;
         let main = &r.result.branches[0];
@@ -201,26 +221,14 @@ pub fn search(sweeps: &[Sweep], head: &str, seat: &str, png: Option<&Path>) -> R
         let comfort_at = |p: &BranchPoint| -> Result<serde_json::Value, Failure> {
             let mut m = sw.model.clone();
             m.set(&sw.parameter, p.parameter, None)?;
-            let (h, s, e) = match comfort(&m, &p.orbit.state, head, seat) {
-                Ok((h, s)) => (h, s, None),
-                Err(e) => (f64::NAN, f64::NAN, Some(e.message)),
-            };
-            Ok(serde_json::json!({ "parameter": p.parameter, "head_aw_m_s2": h, "seat_aw_m_s2": s,
-                "comfort_error": e, "cushion_amplitude_m": p.amplitude[ic] }))
+            let at = serde_json::json!({ "parameter": p.parameter, "cushion_amplitude_m": p.amplitude[ic] });
+            Ok(merged(at, comfort_json(&m, &p.orbit.state, head, seat)))
         };
         let ends = [comfort_at(p0)?, comfort_at(p1)?];
         let at_end = |e: &serde_json::Value| -> String {
             let mm = 1e3 * e["cushion_amplitude_m"].as_f64().unwrap_or(f64::NAN);
             let p = e["parameter"].as_f64().unwrap_or(f64::NAN);
-            match e["comfort_error"].as_str() {
-                Some(err) => format!("{} amplitude {mm:.4} mm at {p} (no comfort figures: {err})", r.states[ic]),
-                None => format!(
-                    "{} amplitude {mm:.4} mm, Wk a_w head {:.3} / seat {:.3} m/s² at {p}",
-                    r.states[ic],
-                    e["head_aw_m_s2"].as_f64().unwrap_or(f64::NAN),
-                    e["seat_aw_m_s2"].as_f64().unwrap_or(f64::NAN)
-                ),
-            }
+            format!("{} amplitude {mm:.4} mm at {p}, {}", r.states[ic], comfort_text(e))
         };
         let what = if sw.label == sw.parameter { sw.label.clone() } else { format!("{} ({})", sw.label, sw.parameter) };
         let _ = writeln!(
@@ -233,7 +241,8 @@ pub fn search(sweeps: &[Sweep], head: &str, seat: &str, png: Option<&Path>) -> R
             at_end(&ends[0]),
             at_end(&ends[1]),
         );
-        if pts.iter().all(|p| p.orbit.neutral()) {
+        let neutral = pts.iter().all(|p| p.orbit.neutral());
+        if neutral {
             let _ = writeln!(
                 text,
                 "    a complex multiplier pair stays on the unit circle all along (| |rho| - 1 | < {:.0e}): an undamped mode, neutrally stable: a free oscillation started in it neither decays nor grows, so a brute-force run never settles onto the orbit;",
@@ -304,7 +313,7 @@ pub fn search(sweeps: &[Sweep], head: &str, seat: &str, png: Option<&Path>) -> R
         rows.push(serde_json::json!({
             "label": sw.label, "model": sw.model.name, "parameter": sw.parameter, "from": sw.from, "to": sw.to,
             "points": pts.len(), "largest_multiplier_modulus": max_mod, "bifurcations": bif_json,
-            "neutral": pts.iter().all(|p| p.orbit.neutral()),
+            "neutral": neutral,
             "branch_end": match &main.end { BranchEnd::Failed(w) => w.clone(), BranchEnd::Boundary => "boundary".into(), BranchEnd::MaxPoints => "max points".into() },
             "ends": ends, "beyond_branch": scan_json,
         }));

@@ -95,11 +95,7 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
     let sweeps = super::pilot_continuation::read_sweeps(&root, &pilot, &dir)?;
     let int = Integration { method: pilot.solver.method, rtol, atol: 1e-12 };
     let (f0, freq) = harmonic(&pilot, &exc)?;
-    let unit = pilot
-        .units
-        .get(&pilot.aliases.get(&param).cloned().unwrap_or(param.clone()))
-        .map(|u| u.0.clone())
-        .unwrap_or_else(|| "SI".into());
+    let unit = pilot.unit_of(&param).unwrap_or("SI").to_string();
 
     // 1. Body transmissibility (exact, linear).
     let bprep = prepare(&body, &RunOptions { duration: Some(1.0), ..RunOptions::default() })?;
