@@ -3,6 +3,8 @@
 //! 36 864 tet4, as the study's 37 152);
 //! `fe_bench dynamic SIZE [DURATION]`: one dynamic-stiffness run (600 N, 0.5 m/s²
 //! r.m.s., 256 samples/s, co-simulated with the held indenter), and where the time goes.
+//! The foam is seatdyn_fe::testing::study_foam, without friction networks: the case
+//! the figures in BENCHMARKS.md have been measured on since issue 6.
 
 use seatdyn::studies::cushion_stiffness::{run_case, Case, Setup};
 use seatdyn_cosim::Scheme;
@@ -42,10 +44,12 @@ fn dynamic(size: f64, duration: f64) {
         mesh: block(0.4, 0.4, 0.08, size).expect("mesh"),
         foam,
         prony,
+        friction: seatdyn_fe::Friction::default(),
         sprung: None,
         preload_steps: 8,
         preload_step_time: 5.0,
         duration,
+        fade_in: 2.0,
         fs: 256.0,
         band: (0.5, 25.0),
         seed: 1,

@@ -1393,6 +1393,21 @@ fn study_cushion_stiffness_smoke_and_bad_input() {
     assert!(report.contains("Figure 2") && report.contains("Coupling error"), "report");
     let csv = std::fs::read_to_string(dir.join("o/dynamic-stiffness.csv")).unwrap();
     assert!(csv.starts_with("f [Hz],K_400N_0.25ms2 [N/m],phase_400N_0.25ms2 [deg]"), "{}", &csv[..80]);
+    // The calibration at the test magnitudes, on targets the FE model made: every
+    // parameter (hyperfoam, Prony, friction networks) back within 5 % of the study
+    // file's [foam], and the FE validation within 3 % of the target over 2-20 Hz.
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("o/summary.json")).unwrap()).unwrap();
+    let fit = &summary["fit"];
+    let fitted = fit["fitted"].as_array().unwrap();
+    let truth = fit["target_parameters"].as_array().unwrap();
+    assert_eq!(fitted.len(), 11, "{fit}");
+    for (k, (a, b)) in fitted.iter().zip(truth).enumerate() {
+        let (a, b) = (a.as_f64().unwrap(), b.as_f64().unwrap());
+        assert!((a / b - 1.0).abs() < 0.05, "parameter {}: fitted {a} vs {b}", fit["parameters"][k]);
+    }
+    assert!(fit["validation_max_relative_error"].as_f64().unwrap() < 0.03, "{fit}");
+    assert!(report.contains("Trends (source Figure 3"), "report");
     // Resuming: a second run into the same folder reuses every finished case and writes
     // the same numbers; a changed setting re-runs the cases.
     let again = exe().arg("study").arg(&file).arg("--out").arg(dir.join("o")).output().unwrap();
@@ -1422,19 +1437,25 @@ fn study_cushion_stiffness_smoke_and_bad_input() {
     };
     let cases: Vec<(String, &str)> = vec![
         (
-            small.replace("alpha = [4.0, -2.0]", "alpha = [0.0, -2.0]"),
-            "toml:24: field `foam.alpha`: hyperfoam term 1: alpha = 0",
+            small.replace("alpha = [2.0, -1.0]", "alpha = [0.0, -1.0]"),
+            "toml:31: field `foam.alpha`: hyperfoam term 1: alpha = 0",
         ),
         (
             small.replace("convention = \"abaqus\"", "convention = \"ansys\""),
-            "toml:22: field `foam.convention`: convention `ansys`: expected \"abaqus\"",
+            "toml:29: field `foam.convention`: convention `ansys`: expected \"abaqus\"",
         ),
         (
-            small.replace("mu = [7000.0, 1500.0]", "mu = [-7000.0, 1500.0]"),
-            "field `foam.mu`: hyperfoam term 1: mu = -7000",
+            small.replace("mu = [8000.0, 200.0]", "mu = [-8000.0, 200.0]"),
+            "field `foam.mu`: hyperfoam term 1: mu = -8000",
         ),
         (small.replace("prony_g = [0.25, 0.15]", "prony_g = [0.75, 0.5]"), "sum to 1.25"),
         (small.replace("beta = [0.0, 0.0]", "beta = [0.0]"), "one value per term"),
+        (
+            small.replace("friction_yield = [24.0,", "friction_yield = [-24.0,"),
+            "friction network 1: yield stress = -24",
+        ),
+        (small.replace("friction_yield = [24.0,", "friction_yield = ["), "one value per network"),
+        (small.replace("fade_in = 2.0 ", "fade_in = nan "), "fade_in"),
         (gmsh("missing.msh"), "missing.msh"),
         (gmsh("bad.msh"), "inverted"),
         (gmsh("no-top.msh"), "no node set 'top'"),

@@ -14,7 +14,8 @@
 //! invert or Newton does not converge. Quasi-static steps (the study's MARC analysis)
 //! or dynamic steps (Newmark average acceleration, lumped mass).
 
-use crate::element::{evaluate, ElementOut, Tet4, Viscous};
+use crate::element::{evaluate, ElementOut, Slip, Tet4, Viscous};
+use crate::friction::{Friction, Voigt};
 use crate::material::Hyperfoam;
 use crate::mesh::{Mesh, MeshError};
 use crate::sparse::Pattern;
@@ -139,6 +140,8 @@ struct History {
     s0: Vec<[f64; 6]>,
     /// Per element and Prony term: the history stress H_n, Voigt.
     h: Vec<[f64; 6]>,
+    /// Per element and friction network: the slip strain E_p, Voigt (tensor shears).
+    slip: Vec<Voigt>,
 }
 
 /// The FE cushion.
@@ -146,6 +149,7 @@ pub struct Cushion {
     tets: Vec<Tet4>,
     material: Hyperfoam,
     prony: Prony,
+    friction: Friction,
     analysis: Analysis,
     dofs: Vec<Dof>,
     /// Per element, its 12 components' unknowns (node-major).
@@ -163,6 +167,9 @@ pub struct Cushion {
     converged_forces: (f64, f64),
     work: Vec<ElementOut>,
     tangents: Vec<[f64; 144]>,
+    /// The slip strains of the last evaluation, per element in chunks of
+    /// `max(1, networks)` (the chunk unused without friction).
+    trial_slip: Vec<Voigt>,
     pub options: NewtonOptions,
     timing: Timing,
     /// The downward plate force of the last force-controlled step, N.
@@ -298,11 +305,12 @@ impl Cushion {
         let element_dofs = conn.iter().map(|t| std::array::from_fn(|k| dofs[3 * t[k / 3] + k % 3])).collect();
         let ne = conn.len();
         let state = State { t: 0.0, x: vec![0.0; n_eq], v: vec![0.0; n_eq], a: vec![0.0; n_eq], base: 0.0 };
-        let history = History { s0: vec![[0.0; 6]; ne], h: vec![[0.0; 6]; ne * prony.len()] };
+        let history = History { s0: vec![[0.0; 6]; ne], h: vec![[0.0; 6]; ne * prony.len()], slip: vec![] };
         Ok(Cushion {
             tets,
             material,
             prony,
+            friction: Friction::default(),
             analysis,
             dofs,
             element_dofs,
@@ -316,6 +324,7 @@ impl Cushion {
             converged_forces: (0.0, 0.0),
             work: vec![ElementOut::default(); ne],
             tangents: vec![[0.0; 144]; ne],
+            trial_slip: vec![[0.0; 6]; ne],
             options: NewtonOptions::default(),
             timing: Timing::default(),
             load: None,
@@ -326,6 +335,22 @@ impl Cushion {
             predictor: true,
             factored: None,
         })
+    }
+
+    /// Adds friction networks in parallel with the foam (replacing any before), with
+    /// no slip: call before the first step.
+    pub fn set_friction(&mut self, friction: Friction) {
+        let ne = self.tets.len();
+        self.history.slip = vec![[0.0; 6]; ne * friction.len()];
+        self.trial_slip = vec![[0.0; 6]; ne * friction.len().max(1)];
+        self.friction = friction;
+        self.factored = None;
+    }
+
+    /// Slip strain of every element's friction networks, Voigt (tensor shears),
+    /// element-major.
+    pub fn slip_strains(&self) -> &[Voigt] {
+        &self.history.slip
     }
 
     /// Attaches a lumped indenter to the plate (its mass joins the plate's inertia).
@@ -569,6 +594,9 @@ impl Cushion {
             }
             hist.s0[e] = out.elastic_stress;
         }
+        if !self.friction.is_empty() {
+            hist.slip.copy_from_slice(&self.trial_slip);
+        }
         if self.has_inertia() && dt > 0.0 {
             for i in 0..self.n_eq {
                 let a = newmark_acceleration(s.x[i], old, i, dt);
@@ -600,9 +628,11 @@ impl Cushion {
         {
             let mut work = std::mem::take(&mut self.work);
             let mut tangents = std::mem::take(&mut self.tangents);
+            let mut trial_slip = std::mem::take(&mut self.trial_slip);
             let (tets, material) = (&self.tets, &self.material);
             let this = &*self;
-            let kernel = |e: usize, out: &mut ElementOut, tangent: Option<&mut [f64; 144]>| {
+            let nf = this.friction.len();
+            let kernel = |e: usize, out: &mut ElementOut, slip_new: &mut [Voigt], tangent: Option<&mut [f64; 144]>| {
                 let d = &this.element_dofs[e];
                 let mut u = [[0.0; 3]; 4];
                 for k in 0..12 {
@@ -620,18 +650,26 @@ impl Cushion {
                     }
                 }
                 let viscous = Viscous { scale: g_inf + gain_sum, offset, tangent_scale: g_inf + gain_sum };
-                evaluate(&tets[e], &u, material, &viscous, tangent, out);
+                let slip =
+                    Slip { friction: &this.friction, old: &this.history.slip[e * nf..(e + 1) * nf], new: slip_new };
+                evaluate(&tets[e], &u, material, &viscous, slip, tangent, out);
             };
+            let chunk = nf.max(1);
             if with_tangent {
                 work.par_iter_mut()
+                    .zip(trial_slip.par_chunks_mut(chunk))
                     .zip(tangents.par_iter_mut())
                     .enumerate()
-                    .for_each(|(e, (out, k))| kernel(e, out, Some(k)));
+                    .for_each(|(e, ((out, p), k))| kernel(e, out, p, Some(k)));
             } else {
-                work.par_iter_mut().enumerate().for_each(|(e, out)| kernel(e, out, None));
+                work.par_iter_mut()
+                    .zip(trial_slip.par_chunks_mut(chunk))
+                    .enumerate()
+                    .for_each(|(e, (out, p))| kernel(e, out, p, None));
             }
             self.work = work;
             self.tangents = tangents;
+            self.trial_slip = trial_slip;
         }
         if self.work.iter().any(|o| o.inverted) {
             self.timing.assembly += asm_start.elapsed().as_secs_f64();
@@ -712,8 +750,24 @@ mod tests {
 
     #[test]
     fn tangent_equals_differences_of_the_residual() {
-        // Reference: central differences of the assembled residual (elastic, viscous
-        // and inertial parts) at a general state of a distorted mesh.
+        tangent_check(None);
+    }
+
+    #[test]
+    fn tangent_with_friction_equals_differences_of_the_residual() {
+        // Two networks: one slips in some elements only at the trial state, the other
+        // sticks, so both branches of the return meet in one assembly.
+        let friction = Friction::new(vec![
+            crate::FrictionTerm { modulus: 3.0e4, yield_stress: 10000.0 },
+            crate::FrictionTerm { modulus: 1.0e4, yield_stress: 1.0e5 },
+        ])
+        .unwrap();
+        tangent_check(Some(friction));
+    }
+
+    fn tangent_check(friction: Option<Friction>) {
+        // Reference: central differences of the assembled residual (elastic, viscous,
+        // friction and inertial parts) at a general state of a distorted mesh.
         let mesh = crate::testing::distorted_block();
         let foam = Hyperfoam::new(vec![
             OgdenTerm { mu: 1.6e4, alpha: 8.0, beta: 0.1 },
@@ -722,6 +776,10 @@ mod tests {
         .unwrap();
         let prony = Prony::new(vec![PronyTerm { g: 0.3, tau: 0.05 }]).unwrap();
         let mut c = Cushion::new(&mesh, foam, prony, Support::Glued, Analysis::Dynamic { density: 60.0 }).unwrap();
+        let with_friction = friction.is_some();
+        if let Some(f) = friction {
+            c.set_friction(f);
+        }
         c.step(0.01, 0.001, Indenter::Force(40.0)).unwrap();
         let old = c.state.clone();
         let mut s = old.clone();
@@ -733,6 +791,12 @@ mod tests {
         let factors = c.prony.step_factors(dt);
         let n = c.n_eq;
         c.residual(&s, &old, &factors, dt, false, 55.0, true).unwrap();
+        if with_friction {
+            // Some elements slip at the trial state and some do not.
+            let moved = |e: usize| c.trial_slip[2 * e] != c.history.slip[2 * e];
+            let slipping = (0..c.elements()).filter(|&e| moved(e)).count();
+            assert!(slipping > 0 && slipping < c.elements(), "{slipping} of {} slip", c.elements());
+        }
         let dense: Vec<f64> =
             (0..n * n).map(|k| c.pattern.position(k / n, k % n).map_or(0.0, |p| c.pattern.values()[p])).collect();
         let scale = dense.iter().fold(0.0f64, |m, v| m.max(v.abs()));

@@ -2,6 +2,7 @@
 //! reference configuration, one integration point, internal force `f_a = V0 F S ∇N_a`
 //! and the consistent tangent (geometric plus material part).
 
+use crate::friction::{Friction, Voigt};
 use crate::material::{from_voigt, to_voigt, Hyperfoam};
 use nalgebra::{Matrix3, Matrix6, Vector3};
 
@@ -45,6 +46,14 @@ pub struct Viscous {
     pub tangent_scale: f64,
 }
 
+/// The friction networks and this element's slip strains: those of the last converged
+/// state (read) and those the evaluation returns to (written), one per network.
+pub struct Slip<'a> {
+    pub friction: &'a Friction,
+    pub old: &'a [Voigt],
+    pub new: &'a mut [Voigt],
+}
+
 /// One element's contribution: force (12, node-major) and its elastic stress `S0` in
 /// Voigt form (kept for the viscous history). The tangent (12×12 row-major) goes to
 /// a separate buffer, touched only when it is asked for.
@@ -63,11 +72,13 @@ impl Default for ElementOut {
 }
 
 /// Evaluates one element at displacements `u`; the tangent only when a buffer is given.
+/// The stress is the viscous hyperfoam's plus the friction networks'.
 pub fn evaluate(
     tet: &Tet4,
     u: &[[f64; 3]; 4],
     material: &Hyperfoam,
     viscous: &Viscous,
+    slip: Slip,
     tangent: Option<&mut [f64; 144]>,
     out: &mut ElementOut,
 ) {
@@ -86,7 +97,12 @@ pub fn evaluate(
         (material.stress(&c), Matrix6::zeros())
     };
     out.elastic_stress = to_voigt(&s0);
-    let s = viscous.scale * s0 + from_voigt(&viscous.offset);
+    let mut s = viscous.scale * s0 + from_voigt(&viscous.offset);
+    let mut d = d0 * viscous.tangent_scale;
+    if !slip.friction.is_empty() {
+        let e = 0.5 * (c - Matrix3::identity());
+        slip.friction.evaluate(&e, slip.old, slip.new, &mut s, with_tangent.then_some(&mut d));
+    }
     let p = f * s;
     let v0 = tet.volume;
     for a in 0..4 {
@@ -96,7 +112,6 @@ pub fn evaluate(
     let Some(tangent) = tangent else {
         return;
     };
-    let d = d0 * viscous.tangent_scale;
     // B_a: 6×3, rows E11, E22, E33, 2E12, 2E23, 2E13; column i is the displacement component.
     let b: [nalgebra::Matrix6x3<f64>; 4] = tet.grads.map(|g| {
         let mut m = nalgebra::Matrix6x3::zeros();

@@ -10,6 +10,7 @@
 
 pub mod cushion;
 pub mod element;
+pub mod friction;
 pub mod gmsh;
 pub mod material;
 pub mod mesh;
@@ -19,6 +20,7 @@ pub mod testing;
 pub mod viscous;
 
 pub use cushion::{Analysis, Cushion, FeError, Indenter, NewtonOptions, PlateRig, StepReport, Support, Timing};
+pub use friction::{Friction, FrictionError, FrictionTerm};
 pub use material::{Hyperfoam, MaterialError, OgdenTerm};
 pub use mesh::{Mesh, MeshError, Quality};
 pub use viscous::{Prony, PronyError, PronyTerm};

@@ -55,7 +55,8 @@ pub struct StressTangent {
     pub tangent: Matrix6<f64>,
 }
 
-const VOIGT: [(usize, usize); 6] = [(0, 0), (1, 1), (2, 2), (0, 1), (1, 2), (0, 2)];
+/// Voigt order of the symmetric tensor components.
+pub(crate) const VOIGT: [(usize, usize); 6] = [(0, 0), (1, 1), (2, 2), (0, 1), (1, 2), (0, 2)];
 
 /// Voigt vector of a symmetric tensor (stress-like: no factor 2).
 pub fn to_voigt(s: &Matrix3<f64>) -> [f64; 6] {
@@ -232,6 +233,18 @@ pub fn symmetric_eigen3(m: &Matrix3<f64>) -> (Vector3<f64>, Matrix3<f64>) {
     (Vector3::new(a[(0, 0)], a[(1, 1)], a[(2, 2)]), v)
 }
 
+/// `x^q` for `x > 0`, by repeated multiplication when `q` is a whole number of at
+/// most 8 in magnitude (the common foam exponents: α = 2 or 4 give `λ^0` and `λ^2`,
+/// β = 0 gives `λ^-2`), by `powf` otherwise; the same value to a few ulps.
+#[inline]
+pub fn power(x: f64, q: f64) -> f64 {
+    if q == q.trunc() && q.abs() <= 8.0 {
+        x.powi(q as i32)
+    } else {
+        x.powf(q)
+    }
+}
+
 /// `(x^q − y^q)/(x − y)` for `x, y > 0` given their logarithms, continuous into
 /// `q x^(q−1)` at `x = y`.
 fn power_divided_difference(ln_x: f64, ln_y: f64, q: f64) -> f64 {
@@ -272,6 +285,17 @@ mod tests {
         }
         let (l, _) = symmetric_eigen3(&Matrix3::from_diagonal(&Vector3::new(0.25, 1.0, 4.0)));
         assert_eq!(l, Vector3::new(0.25, 1.0, 4.0));
+    }
+
+    #[test]
+    fn whole_powers_agree_with_powf() {
+        // Reference: powf, to 4 ulps, for whole and fractional exponents.
+        for x in [0.3, 0.71, 1.0, 1.9] {
+            for q in [-8.0, -3.0, -2.0, -1.0, 0.0, 1.0, 2.0, 5.0, -2.5, 0.5, 9.0] {
+                let (a, b) = (power(x, q), f64::powf(x, q));
+                assert!((a - b).abs() <= 4.0 * f64::EPSILON * b.abs(), "{x}^{q}: {a} vs {b}");
+            }
+        }
     }
 
     #[test]

@@ -23,8 +23,9 @@ pub fn distorted_block() -> Mesh {
     mesh
 }
 
-/// The study 2 file's foam (hyperfoam mu = 7 / 1.5 kPa, alpha = 4 / -2, beta = 0;
-/// Prony g = 0.25 / 0.15, tau = 0.02 / 0.2 s), shared by tests and benchmarks.
+/// A seat foam (hyperfoam mu = 7 / 1.5 kPa, alpha = 4 / -2, beta = 0; Prony g = 0.25 /
+/// 0.15, tau = 0.02 / 0.2 s; the study 2 file's until it gained friction networks and a
+/// gentler hyperfoam), shared by tests and benchmarks.
 pub fn study_foam() -> (crate::Hyperfoam, crate::Prony) {
     use crate::{Hyperfoam, OgdenTerm, Prony, PronyTerm};
     let foam = Hyperfoam::new(vec![
@@ -35,4 +36,17 @@ pub fn study_foam() -> (crate::Hyperfoam, crate::Prony) {
     let prony =
         Prony::new(vec![PronyTerm { g: 0.25, tau: 0.02 }, PronyTerm { g: 0.15, tau: 0.2 }]).expect("valid series");
     (foam, prony)
+}
+
+/// The play operator, the closed form of an elastic-perfectly-plastic (Jenkins)
+/// element of stiffness `k` and slip force `f_y` driven along the path `x` from rest
+/// with no slip: its force at each point of the path.
+pub fn play(k: f64, f_y: f64, x: &[f64]) -> Vec<f64> {
+    let mut p = 0.0f64;
+    x.iter()
+        .map(|&xi| {
+            p = p.max(xi - f_y / k).min(xi + f_y / k);
+            k * (xi - p)
+        })
+        .collect()
 }

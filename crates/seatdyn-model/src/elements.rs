@@ -106,6 +106,13 @@ pub enum Law {
     /// Unilateral contact: compression-only spring-damper for `u < gap`; the nodes
     /// separate freely (lift-off) otherwise.
     Contact { gap: f64, k: f64, c: f64 },
+    /// A Jenkins element: spring `k` (N/m) in series with a Coulomb slider of slip force
+    /// `f0` (N). State `p` (m), the slider's travel. Stuck: `f = k (u − p)`,
+    /// `dp/dt = 0`; slipping with sign `s`: `f = s f0`, `dp/dt = v`. A stuck element
+    /// slips when `|k (u − p)|` reaches `f0`; a slipping one sticks when `v` reaches 0
+    /// (events). Several in parallel form an Iwan model: a stiffness that falls with
+    /// amplitude, independent of rate.
+    Jenkins { k: f64, f0: f64 },
     /// A hyperfoam column (study 2's cushion reduced to one dimension): loaded `area`
     /// (m²) and free `thickness` h (m) in uniaxial strain, stretch `λ = 1 + u/h`, the
     /// Ogden–Storåkers terms `(μ_i Pa, α_i, β_i)` and Prony terms `(g_n, τ_n s)` on the
@@ -113,6 +120,10 @@ pub enum Law {
     /// `dH_n/dt = −H_n/τ_n + g_n S0'(λ) dλ/dt`; force `f = A λ (g∞ S0(λ) + Σ H_n)`
     /// with `S0(λ) = Σ (2μ/α)(λ^(α−2) − λ^(−αβ−2))`. A glued block with β = 0 deforms
     /// homogeneously, so this equals its FE model exactly. λ is floored at 1e-3.
+    /// With a friction network (seatdyn-fe's, on the Green–Lagrange strain
+    /// `E = (λ² − 1)/2`), a last state `q`: the network's stress `τ = E_f (E − q)` while
+    /// stuck (`dq/dt = 0`), `s σ_y` while slipping (`dq/dt = λ v / h`), added to the
+    /// stress in `f`; it switches as [`Law::Jenkins`] does.
     Foam(FoamColumn),
 }
 
@@ -126,6 +137,14 @@ pub struct FoamColumn {
     pub beta: Vec<f64>,
     pub g: Vec<f64>,
     pub tau: Vec<f64>,
+    pub friction: Option<ColumnFriction>,
+}
+
+/// A column's friction network: Young's modulus `E_f`, Pa, and yield stress `σ_y`, Pa.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ColumnFriction {
+    pub modulus: f64,
+    pub yield_stress: f64,
 }
 
 impl FoamColumn {
@@ -150,6 +169,15 @@ impl FoamColumn {
     /// The long-term fraction `g∞ = 1 − Σ g_n`.
     pub fn long_term(&self) -> f64 {
         1.0 - self.g.iter().sum::<f64>()
+    }
+
+    /// The friction network's stress `τ`, Pa, at stretch `λ` with slip strain `q`.
+    fn friction_stress(&self, lam: f64, q: f64, phase: FrictionPhase) -> f64 {
+        match (self.friction, phase) {
+            (None, _) => 0.0,
+            (Some(f), FrictionPhase::Stick) => f.modulus * (0.5 * (lam * lam - 1.0) - q),
+            (Some(f), FrictionPhase::Slip(s)) => f64::from(s) * f.yield_stress,
+        }
     }
 }
 
@@ -200,6 +228,7 @@ impl Law {
             Law::Friction { .. } => "friction",
             Law::EndStop { .. } => "end_stop",
             Law::Contact { .. } => "contact",
+            Law::Jenkins { .. } => "jenkins",
             Law::Foam(_) => "hyperfoam",
         }
     }
@@ -207,9 +236,9 @@ impl Law {
     /// Number of internal states.
     pub fn n_states(&self) -> usize {
         match self {
-            Law::BoucWen { .. } | Law::Maxwell { .. } | Law::SeriesDamper { .. } => 1,
+            Law::BoucWen { .. } | Law::Maxwell { .. } | Law::SeriesDamper { .. } | Law::Jenkins { .. } => 1,
             Law::Kernel { a, .. } => a.len(),
-            Law::Foam(c) => c.g.len(),
+            Law::Foam(c) => c.g.len() + usize::from(c.friction.is_some()),
             _ => 0,
         }
     }
@@ -221,13 +250,22 @@ impl Law {
             Law::Maxwell { .. } => vec![("stroke".into(), "m")],
             Law::SeriesDamper { .. } => vec![("bushing".into(), "m")],
             Law::Kernel { a, .. } => (1..=a.len()).map(|i| (format!("s{i}"), "m s")).collect(),
-            Law::Foam(c) => (1..=c.g.len()).map(|i| (format!("h{i}"), "Pa")).collect(),
+            Law::Jenkins { .. } => vec![("slip".into(), "m")],
+            Law::Foam(c) => {
+                let mut v: Vec<(String, &'static str)> = (1..=c.g.len()).map(|i| (format!("h{i}"), "Pa")).collect();
+                if c.friction.is_some() {
+                    v.push(("slip".into(), "1"));
+                }
+                v
+            }
             _ => vec![],
         }
     }
 
-    /// Force (N) and internal derivatives at `(u, v, z)`. For stick/slip friction the
-    /// slip force is returned; a stuck element's force is set by the system.
+    /// Force (N) and internal derivatives at `(u, v, z)` in `phase` (of a stick/slip
+    /// friction, Jenkins or column friction element; ignored by the others). For
+    /// stick/slip friction the slip force is returned; a stuck element's force is set
+    /// by the system.
     pub fn eval(&self, u: f64, v: f64, z: &[f64], dz: &mut [f64], phase: FrictionPhase) -> f64 {
         match self {
             Law::Spring { k, l0 } => k * (u - l0),
@@ -283,23 +321,42 @@ impl Law {
                     0.0
                 }
             }
+            Law::Jenkins { k, f0 } => match phase {
+                FrictionPhase::Stick => {
+                    dz[0] = 0.0;
+                    k * (u - z[0])
+                }
+                FrictionPhase::Slip(s) => {
+                    dz[0] = v;
+                    f0 * f64::from(s)
+                }
+            },
             Law::Foam(col) => {
                 let lam = col.stretch(u);
                 let (s0, ds0, _) = col.elastic(lam);
                 let rate = v / col.thickness;
+                let m = col.g.len();
                 let mut s = col.long_term() * s0;
-                for i in 0..col.g.len() {
+                for i in 0..m {
                     dz[i] = -z[i] / col.tau[i] + col.g[i] * ds0 * rate;
                     s += z[i];
+                }
+                if col.friction.is_some() {
+                    s += col.friction_stress(lam, z[m], phase);
+                    let floored = 1.0 + u / col.thickness < 1e-3;
+                    dz[m] = match phase {
+                        FrictionPhase::Slip(_) if !floored => lam * rate,
+                        _ => 0.0,
+                    };
                 }
                 col.area * lam * s
             }
         }
     }
 
-    /// Exact partial derivatives at `(u, v, z)` (one-sided where the law has a kink:
-    /// the side the state is on).
-    pub fn jacobian(&self, u: f64, v: f64, z: &[f64], j: &mut LocalJac) {
+    /// Exact partial derivatives at `(u, v, z)` in `phase` (one-sided where the law has
+    /// a kink: the side the state is on).
+    pub fn jacobian(&self, u: f64, v: f64, z: &[f64], phase: FrictionPhase, j: &mut LocalJac) {
         j.clear();
         match self {
             Law::Spring { k, .. } => j.f_u = *k,
@@ -375,15 +432,39 @@ impl Law {
                 let (s0, ds0, d2s0) = col.elastic(lam);
                 let rate = v / col.thickness;
                 let m = col.g.len();
-                let s = col.long_term() * s0 + z.iter().sum::<f64>();
+                let nz = z.len();
+                let s = col.long_term() * s0 + z[..m].iter().sum::<f64>();
                 j.f_u = col.area * dlam * (s + lam * col.long_term() * ds0);
                 for i in 0..m {
                     j.f_z[i] = col.area * lam;
                     j.g_u[i] = col.g[i] * d2s0 * dlam * rate;
                     j.g_v[i] = col.g[i] * ds0 / col.thickness;
-                    j.g_z[i * m + i] = -1.0 / col.tau[i];
+                    j.g_z[i * nz + i] = -1.0 / col.tau[i];
+                }
+                if let Some(fr) = col.friction {
+                    let tau = col.friction_stress(lam, z[m], phase);
+                    j.f_u += col.area * dlam * tau;
+                    match phase {
+                        FrictionPhase::Stick => {
+                            // d tau / du = E_f lam dlam/du; d tau / dq = -E_f.
+                            j.f_u += col.area * lam * fr.modulus * lam * dlam;
+                            j.f_z[m] = -col.area * lam * fr.modulus;
+                        }
+                        FrictionPhase::Slip(_) => {
+                            // dq/dt = lam v / h.
+                            j.g_u[m] = dlam * rate;
+                            j.g_v[m] = lam * dlam;
+                        }
+                    }
                 }
             }
+            Law::Jenkins { k, .. } => match phase {
+                FrictionPhase::Stick => {
+                    j.f_u = *k;
+                    j.f_z[0] = -k;
+                }
+                FrictionPhase::Slip(_) => j.g_v[0] = 1.0,
+            },
         }
     }
 
@@ -394,7 +475,7 @@ impl Law {
             Law::Spring { k, l0 } => (k * (u - l0), *k),
             Law::Polynomial { .. } => {
                 let mut j = LocalJac::new(0);
-                self.jacobian(u, 0.0, &[], &mut j);
+                self.jacobian(u, 0.0, &[], FrictionPhase::Stick, &mut j);
                 (self.eval(u, 0.0, &[], &mut [], FrictionPhase::Stick), j.f_u)
             }
             Law::Kernel { a, alpha, on_dynamic_deflection: false, .. } => {
@@ -406,15 +487,31 @@ impl Law {
             Law::Contact { gap, k, .. } if u <= *gap => (k * (u - gap), *k),
             Law::EndStop { .. } | Law::Contact { .. } => {
                 let mut j = LocalJac::new(0);
-                self.jacobian(u, 0.0, &[], &mut j);
+                self.jacobian(u, 0.0, &[], FrictionPhase::Stick, &mut j);
                 (self.eval(u, 0.0, &[], &mut [], FrictionPhase::Stick), j.f_u)
             }
-            // Relaxed: the history stresses have decayed.
+            // Relaxed: the history stresses have decayed. The friction network, loaded
+            // monotonically from the unloaded state, has slipped to its yield stress if
+            // the strain exceeds the elastic range.
             Law::Foam(col) => {
                 let lam = col.stretch(u);
                 let (s0, ds0, _) = col.elastic(lam);
                 let g = col.long_term();
-                (col.area * lam * g * s0, col.area / col.thickness * g * (s0 + lam * ds0))
+                let (mut s, mut ds) = (g * s0, g * (s0 + lam * ds0));
+                if let Some(fr) = col.friction {
+                    let e = 0.5 * (lam * lam - 1.0);
+                    let tau = (fr.modulus * e).clamp(-fr.yield_stress, fr.yield_stress);
+                    s += tau;
+                    ds += tau + if tau.abs() < fr.yield_stress { lam * fr.modulus * lam } else { 0.0 };
+                }
+                (col.area * lam * s, col.area / col.thickness * ds)
+            }
+            Law::Jenkins { k, f0 } => {
+                if (k * u).abs() <= *f0 {
+                    (k * u, *k)
+                } else {
+                    (f0 * u.signum(), 0.0)
+                }
             }
             // Dampers, friction, relaxed Maxwell and series dampers, held Bouc-Wen state,
             // and a kernel on the dynamic deflection carry no static force.
@@ -423,7 +520,8 @@ impl Law {
     }
 
     /// Internal states at rest at extension `u` (models.md: hysteretic states held at
-    /// their initial values `z_held`, memory states relaxed).
+    /// their initial values `z_held`, memory states relaxed, sliders as loaded
+    /// monotonically from the unloaded state).
     pub fn static_states(&self, u: f64, z_held: &[f64], z: &mut [f64]) {
         match self {
             Law::BoucWen { .. } => z[0] = z_held[0],
@@ -434,20 +532,29 @@ impl Law {
             }
             Law::Maxwell { .. } => z[0] = u,
             Law::SeriesDamper { .. } => z[0] = 0.0,
-            Law::Foam(_) => z.iter_mut().for_each(|v| *v = 0.0),
+            Law::Foam(col) => {
+                z.iter_mut().for_each(|v| *v = 0.0);
+                if let Some(fr) = col.friction {
+                    let lam = col.stretch(u);
+                    let e = 0.5 * (lam * lam - 1.0);
+                    let tau = (fr.modulus * e).clamp(-fr.yield_stress, fr.yield_stress);
+                    z[col.g.len()] = e - tau / fr.modulus;
+                }
+            }
+            Law::Jenkins { k, f0 } => z[0] = u - (k * u).clamp(-f0, *f0) / k,
             _ => {}
         }
     }
 
-    /// Event functions of this element (kinks and switches), given its extension and
-    /// velocity. Writes at most [`Law::n_events`] values.
+    /// Number of event functions of this element (kinks and switches).
     pub fn n_events(&self) -> usize {
         match self {
             Law::EndStop { .. } => 2,
             // Kinks of |v| and |r|: the step restarts there (no state change).
             Law::BoucWen { .. } => 2,
             Law::Contact { .. } => 1,
-            Law::Friction { model: FrictionModel::StickSlip, .. } => 1,
+            Law::Friction { model: FrictionModel::StickSlip, .. } | Law::Jenkins { .. } => 1,
+            Law::Foam(col) if col.friction.is_some() => 1,
             _ => 0,
         }
     }
@@ -465,6 +572,56 @@ fn int_pow(u: f64, p: i32) -> f64 {
         _ => u.powi(p),
     }
 }
+
+impl Law {
+    /// True for the laws whose phase (stick or slip) the events switch.
+    pub fn has_phase(&self) -> bool {
+        matches!(self, Law::Friction { model: FrictionModel::StickSlip, .. }) || self.is_slider()
+    }
+
+    /// True for a Jenkins element and a column with a friction network.
+    pub fn is_slider(&self) -> bool {
+        match self {
+            Law::Jenkins { .. } => true,
+            Law::Foam(col) => col.friction.is_some(),
+            _ => false,
+        }
+    }
+
+    /// For a Jenkins element or a column's friction network: the force or stress its
+    /// slider would carry if stuck at `(u, z)`, and its slip limit.
+    pub fn slider_trial(&self, u: f64, z: &[f64]) -> Option<(f64, f64)> {
+        match self {
+            Law::Jenkins { k, f0 } => Some((k * (u - z[0]), *f0)),
+            Law::Foam(col) => col.friction.map(|fr| {
+                let lam = col.stretch(u);
+                (col.friction_stress(lam, z[col.g.len()], FrictionPhase::Stick), fr.yield_stress)
+            }),
+            _ => None,
+        }
+    }
+
+    /// Puts a slider that has just stopped slipping with sign `sign` exactly on its slip
+    /// limit, so the stuck phase starts at `|trial| = limit` (inside the event's margin).
+    pub fn slider_settle(&self, u: f64, z: &mut [f64], sign: i8) {
+        let s = f64::from(sign);
+        match self {
+            Law::Jenkins { k, f0 } => z[0] = u - s * f0 / k,
+            Law::Foam(col) => {
+                if let Some(fr) = col.friction {
+                    let lam = col.stretch(u);
+                    z[col.g.len()] = 0.5 * (lam * lam - 1.0) - s * fr.yield_stress / fr.modulus;
+                }
+            }
+            _ => {}
+        }
+    }
+}
+
+/// A stuck slider's event fires at `|trial| = (1 + SLIDER_MARGIN) limit`, so a slider
+/// that starts on its limit (a static preload past yield, or just stopped) starts below
+/// the event and its start of slip is still detected.
+pub const SLIDER_MARGIN: f64 = 1e-12;
 
 #[cfg(test)]
 mod tests {

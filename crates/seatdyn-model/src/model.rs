@@ -25,7 +25,7 @@
 //! `seat.mass`, `floor.rms`, `model.gravity`, `solver.rtol`).
 
 use crate::doc::{Reader, Source};
-use crate::elements::{FoamColumn, FrictionModel, Law, PowerLaw};
+use crate::elements::{ColumnFriction, FoamColumn, FrictionModel, Law, PowerLaw};
 use crate::error::ModelError;
 use crate::ogden::OgdenConvention;
 use crate::units::Dim;
@@ -171,6 +171,7 @@ const ELEMENT_TYPES: &[&str] = &[
     "friction",
     "end_stop",
     "contact",
+    "jenkins",
     "hyperfoam",
 ];
 
@@ -722,6 +723,7 @@ fn law_fields(law: &mut Law) -> Vec<(String, &mut f64)> {
             vec![("u_min".into(), u_min), ("u_max".into(), u_max), ("k".into(), k), ("c".into(), c)]
         }
         Law::Contact { gap, k, c } => vec![("gap".into(), gap), ("k".into(), k), ("c".into(), c)],
+        Law::Jenkins { k, f0 } => vec![("k".into(), k), ("f0".into(), f0)],
         Law::Foam(col) => {
             let mut v: Vec<(String, &mut f64)> =
                 vec![("area".into(), &mut col.area), ("thickness".into(), &mut col.thickness)];
@@ -734,6 +736,10 @@ fn law_fields(law: &mut Law) -> Vec<(String, &mut f64)> {
             for (i, (g, tau)) in col.g.iter_mut().zip(col.tau.iter_mut()).enumerate() {
                 v.push((format!("g{}", i + 1), g));
                 v.push((format!("tau{}", i + 1), tau));
+            }
+            if let Some(fr) = col.friction.as_mut() {
+                v.push(("friction_modulus".into(), &mut fr.modulus));
+                v.push(("friction_yield".into(), &mut fr.yield_stress));
             }
             v
         }
@@ -891,6 +897,12 @@ fn parse_law(t: &Reader, ty: &str, ctx: &mut Ctx) -> Result<Law, ModelError> {
             finish(t, &["f0", "model", "v_eps"])?;
             Law::Friction { f0, v_eps, model }
         }
+        "jenkins" => {
+            let k = ctx.positive(t, "k", stiffness())?;
+            let f0 = ctx.positive(t, "f0", Dim::FORCE)?;
+            finish(t, &["k", "f0"])?;
+            Law::Jenkins { k, f0 }
+        }
         "end_stop" => {
             let u_min = ctx.req(t, "u_min", Dim::LENGTH)?;
             let u_max = ctx.req(t, "u_max", Dim::LENGTH)?;
@@ -941,9 +953,9 @@ fn parse_law(t: &Reader, ty: &str, ctx: &mut Ctx) -> Result<Law, ModelError> {
                 beta.push(ctx.bounded(t, &format!("beta{i}"), Dim::NONE, Bound::NonNegative)?.unwrap_or(0.0));
                 i += 1;
             }
-            if mu.is_empty() {
+            if mu.is_empty() && !t.has("friction_modulus") {
                 return Err(t.err_table(
-                    "a hyperfoam column needs terms mu1 (Pa), alpha1 (and mu2, alpha2, ...; beta_i default 0)",
+                    "a hyperfoam column needs terms mu1 (Pa), alpha1 (and mu2, alpha2, ...; beta_i default 0), or a friction network",
                 ));
             }
             let (mut g, mut tau) = (vec![], vec![]);
@@ -959,8 +971,37 @@ fn parse_law(t: &Reader, ty: &str, ctx: &mut Ctx) -> Result<Law, ModelError> {
                     format!("the Prony moduli g_i sum to {}; expected less than 1", g.iter().sum::<f64>()),
                 ));
             }
-            finish(t, &["area", "thickness", "convention", "mu1", "alpha1", "beta1", "...", "g1", "tau1", "..."])?;
-            Law::Foam(FoamColumn { area, thickness, mu, alpha, beta, g, tau })
+            let friction = match (t.has("friction_modulus"), t.has("friction_yield")) {
+                (false, false) => None,
+                (true, true) => Some(ColumnFriction {
+                    modulus: ctx.positive(t, "friction_modulus", Dim::PRESSURE)?,
+                    yield_stress: ctx.positive(t, "friction_yield", Dim::PRESSURE)?,
+                }),
+                (true, false) => {
+                    return Err(t.err("friction_modulus", "a friction network also needs friction_yield (Pa)"))
+                }
+                (false, true) => {
+                    return Err(t.err("friction_yield", "a friction network also needs friction_modulus (Pa)"))
+                }
+            };
+            finish(
+                t,
+                &[
+                    "area",
+                    "thickness",
+                    "convention",
+                    "mu1",
+                    "alpha1",
+                    "beta1",
+                    "...",
+                    "g1",
+                    "tau1",
+                    "...",
+                    "friction_modulus",
+                    "friction_yield",
+                ],
+            )?;
+            Law::Foam(FoamColumn { area, thickness, mu, alpha, beta, g, tau, friction })
         }
         other => {
             return Err(t.err("type", format!("unknown element type `{other}` (known: {})", ELEMENT_TYPES.join(", "))))

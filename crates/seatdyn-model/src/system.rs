@@ -6,7 +6,7 @@
 //! element's internal states. Base nodes follow their excitation tracks; fixed nodes
 //! stay at 0. Gravity acts as `-m g` on every mass.
 
-use crate::elements::{FrictionModel, FrictionPhase, Law, LocalJac};
+use crate::elements::{FrictionModel, FrictionPhase, Law, LocalJac, SLIDER_MARGIN};
 use crate::model::{Model, NodeKind};
 use seatdyn_signal::{Kinematics, Track};
 use seatdyn_solve::{Direction, OdeSystem, Switching};
@@ -183,7 +183,11 @@ impl System {
             next += nz;
             ne += e.law.n_events();
         }
-        let phases = vec![FrictionPhase::Slip(1); elems.len()];
+        // Sliders start stuck; stick/slip friction elements are set by `init_phases`.
+        let phases = elems
+            .iter()
+            .map(|e| if e.law.is_slider() { FrictionPhase::Stick } else { FrictionPhase::Slip(1) })
+            .collect();
         let (entries, consts, is_linear) = linear_rows(&slots, &elems);
         let nonlinear = (0..elems.len()).filter(|&i| !is_linear[i]).collect();
         let every_element = (0..elems.len()).collect();
@@ -577,8 +581,21 @@ impl System {
     // --- stick/slip events ---
 
     /// Sets each stick/slip friction element's phase from the state: stuck if its
-    /// relative velocity is zero and the force needed to hold it is within `f0`.
+    /// relative velocity is zero and the force needed to hold it is within `f0`; and
+    /// each slider's (Jenkins, column friction): slipping if it is at or past its limit
+    /// and moving outwards, stuck otherwise.
     pub fn init_phases(&mut self, t: f64, y: &[f64]) {
+        for i in 0..self.elems.len() {
+            let e = &self.elems[i];
+            let (u, v) = self.uv(t, y, e);
+            if let Some((trial, limit)) = e.law.slider_trial(u, &y[e.z0..e.z0 + e.nz]) {
+                self.phases[i] = if trial.abs() >= limit && v * trial > 0.0 {
+                    FrictionPhase::Slip(if trial > 0.0 { 1 } else { -1 })
+                } else {
+                    FrictionPhase::Stick
+                };
+            }
+        }
         for i in 0..self.elems.len() {
             if let Law::Friction { model: FrictionModel::StickSlip, .. } = self.elems[i].law {
                 let (_, v) = self.uv(t, y, &self.elems[i]);
@@ -613,17 +630,28 @@ impl System {
 
     /// Acts on event `index` at `(t, y)`: a sliding friction element whose relative
     /// velocity reached zero sticks (velocities projected so it is exactly zero) if it
-    /// can be held, and a stuck one whose holding force reached `f0` slides. Kinks of
-    /// end stops and contacts need no action (the step simply restarts there).
-    /// Returns true if a phase changed.
+    /// can be held, and a stuck one whose holding force reached `f0` slides; a slider
+    /// (Jenkins, column friction) whose trial force reached its limit slips, and one
+    /// whose velocity reached zero sticks, settled exactly on its limit. Kinks of end
+    /// stops and contacts need no action (the step simply restarts there). Returns
+    /// true if a phase changed.
     pub fn handle_event(&mut self, index: usize, t: f64, y: &mut [f64]) -> bool {
         let Some(i) = self.elems.iter().position(|e| index >= e.e0 && index < e.e0 + e.law.n_events()) else {
             return false;
         };
+        let before = self.phases[i];
+        let e = &self.elems[i];
+        if let Some((trial, _)) = e.law.slider_trial(self.uv(t, y, e).0, &y[e.z0..e.z0 + e.nz]) {
+            match before {
+                FrictionPhase::Stick => self.phases[i] = FrictionPhase::Slip(if trial >= 0.0 { 1 } else { -1 }),
+                FrictionPhase::Slip(_) => self.stick_slider(i, t, y),
+            }
+            self.settle_sliders(t, y);
+            return true;
+        }
         if !matches!(self.elems[i].law, Law::Friction { model: FrictionModel::StickSlip, .. }) {
             return false;
         }
-        let before = self.phases[i];
         match before {
             FrictionPhase::Slip(_) => {
                 self.project_stuck(t, y, i);
@@ -636,6 +664,38 @@ impl System {
             }
         }
         self.phases[i] != before
+    }
+
+    /// Sticks slider `i`, settled exactly on its slip limit.
+    fn stick_slider(&mut self, i: usize, t: f64, y: &mut [f64]) {
+        if let FrictionPhase::Slip(sign) = self.phases[i] {
+            let e = &self.elems[i];
+            let (u, _) = self.uv(t, y, e);
+            let (z0, nz) = (e.z0, e.nz);
+            self.elems[i].law.slider_settle(u, &mut y[z0..z0 + nz], sign);
+        }
+        self.phases[i] = FrictionPhase::Stick;
+    }
+
+    /// After an event, switches the other sliders that the same instant switches: the
+    /// parallel sliders of an Iwan model share their velocity, so all stop at once, but
+    /// the integrator reports one crossing at a time, and a crossing already passed
+    /// would never be seen again.
+    fn settle_sliders(&mut self, t: f64, y: &mut [f64]) {
+        for j in 0..self.elems.len() {
+            let e = &self.elems[j];
+            let (u, v) = self.uv(t, y, e);
+            let Some((trial, limit)) = e.law.slider_trial(u, &y[e.z0..e.z0 + e.nz]) else {
+                continue;
+            };
+            match self.phases[j] {
+                FrictionPhase::Slip(sign) if f64::from(sign) * v <= 0.0 => self.stick_slider(j, t, y),
+                FrictionPhase::Stick if trial.abs() >= (1.0 + SLIDER_MARGIN) * limit && v * trial > 0.0 => {
+                    self.phases[j] = FrictionPhase::Slip(if trial > 0.0 { 1 } else { -1 });
+                }
+                _ => {}
+            }
+        }
     }
 
     /// Makes the relative velocity of element `i` exactly zero, conserving momentum.
@@ -695,7 +755,7 @@ impl System {
         let e = &self.elems[i];
         let (u, v) = self.uv(t, y, e);
         let mut lj = LocalJac::new(e.nz);
-        e.law.jacobian(u, v, &y[e.z0..e.z0 + e.nz], &mut lj);
+        e.law.jacobian(u, v, &y[e.z0..e.z0 + e.nz], self.phases[i], &mut lj);
         lj
     }
 
@@ -812,7 +872,7 @@ impl OdeSystem for System {
             }
             let (u, v) = self.uv(t, y, e);
             let mut lj = LocalJac::new(e.nz);
-            e.law.jacobian(u, v, &y[e.z0..e.z0 + e.nz], &mut lj);
+            e.law.jacobian(u, v, &y[e.z0..e.z0 + e.nz], self.phases[i], &mut lj);
             let (ia, ib) = (idx(e.a), idx(e.b));
             // Derivative of a local quantity with partials (q_u, q_v, q_z) into row `row`
             // with sign `s`.
@@ -912,6 +972,17 @@ impl OdeSystem for System {
                     let (u, _) = self.uv(t, y, e);
                     g[e.e0] = u - gap;
                 }
+                _ if e.law.is_slider() => {
+                    g[e.e0] = match self.phases[i] {
+                        FrictionPhase::Slip(_) => self.uv(t, y, e).1,
+                        FrictionPhase::Stick => {
+                            let u = self.uv(t, y, e).0;
+                            let (trial, limit) =
+                                e.law.slider_trial(u, &y[e.z0..e.z0 + e.nz]).expect("a slider has a trial force");
+                            trial.abs() - (1.0 + SLIDER_MARGIN) * limit
+                        }
+                    };
+                }
                 Law::Friction { f0, model: FrictionModel::StickSlip, .. } => {
                     g[e.e0] = match self.phases[i] {
                         FrictionPhase::Slip(_) => self.uv(t, y, e).1,
@@ -928,14 +999,12 @@ impl OdeSystem for System {
 
     fn event_direction(&self, index: usize) -> Direction {
         for (i, e) in self.elems.iter().enumerate() {
-            if index >= e.e0 && index < e.e0 + e.law.n_events() {
-                if let Law::Friction { model: FrictionModel::StickSlip, .. } = e.law {
-                    return match self.phases[i] {
-                        FrictionPhase::Stick => Direction::Rising,
-                        FrictionPhase::Slip(1) => Direction::Falling,
-                        FrictionPhase::Slip(_) => Direction::Rising,
-                    };
-                }
+            if index >= e.e0 && index < e.e0 + e.law.n_events() && e.law.has_phase() {
+                return match self.phases[i] {
+                    FrictionPhase::Stick => Direction::Rising,
+                    FrictionPhase::Slip(1) => Direction::Falling,
+                    FrictionPhase::Slip(_) => Direction::Rising,
+                };
             }
         }
         Direction::Both

@@ -6,7 +6,7 @@
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use seatdyn_model::elements::{FoamColumn, FrictionModel, FrictionPhase, Law, LocalJac, PowerLaw};
+use seatdyn_model::elements::{ColumnFriction, FoamColumn, FrictionModel, FrictionPhase, Law, LocalJac, PowerLaw};
 use seatdyn_model::simulate::{prepare, RunOptions};
 use seatdyn_model::Model;
 use seatdyn_solve::OdeSystem;
@@ -40,6 +40,18 @@ fn laws() -> Vec<Law> {
             beta: vec![0.0, 0.1],
             g: vec![0.25, 0.15],
             tau: vec![0.02, 0.2],
+            friction: None,
+        }),
+        Law::Jenkins { k: 2.0e4, f0: 40.0 },
+        Law::Foam(FoamColumn {
+            area: 0.04,
+            thickness: 0.1,
+            mu: vec![7000.0, 1500.0],
+            alpha: vec![4.0, -2.0],
+            beta: vec![0.0, 0.1],
+            g: vec![0.25],
+            tau: vec![0.02],
+            friction: Some(ColumnFriction { modulus: 3000.0, yield_stress: 150.0 }),
         }),
     ]
 }
@@ -77,7 +89,13 @@ fn element_partials_match_finite_differences() {
     let mut rng = ChaCha8Rng::seed_from_u64(42);
     for law in laws() {
         let nz = law.n_states();
-        for trial in 0..50 {
+        // Sliders in each phase; the others ignore it.
+        let phases: &[FrictionPhase] = if law.is_slider() {
+            &[FrictionPhase::Stick, FrictionPhase::Slip(1), FrictionPhase::Slip(-1)]
+        } else {
+            &[FrictionPhase::Slip(1)]
+        };
+        for (trial, &phase) in (0..50 * phases.len()).zip(phases.iter().cycle()) {
             let u: f64 = rng.random_range(-0.08..0.08);
             let v: f64 = rng.random_range(-0.6..0.6);
             // Keep away from kinks, where one-sided derivatives legitimately differ.
@@ -87,7 +105,10 @@ fn element_partials_match_finite_differences() {
             let z: Vec<f64> = (0..nz)
                 .map(|_| {
                     rng.random_range(-300.0..300.0)
-                        * if matches!(law, Law::Maxwell { .. } | Law::SeriesDamper { .. } | Law::Kernel { .. }) {
+                        * if matches!(
+                            law,
+                            Law::Maxwell { .. } | Law::SeriesDamper { .. } | Law::Kernel { .. } | Law::Jenkins { .. }
+                        ) {
                             1e-4
                         } else {
                             1.0
@@ -95,10 +116,10 @@ fn element_partials_match_finite_differences() {
                 })
                 .collect();
             let mut j = LocalJac::new(nz);
-            law.jacobian(u, v, &z, &mut j);
+            law.jacobian(u, v, &z, phase, &mut j);
             let eval = |u: f64, v: f64, z: &[f64]| {
                 let mut dz = vec![0.0; nz];
-                let f = law.eval(u, v, z, &mut dz, FrictionPhase::Slip(1));
+                let f = law.eval(u, v, z, &mut dz, phase);
                 (f, dz)
             };
             let (f0, g0) = eval(u, v, &z);

@@ -139,20 +139,43 @@ impl Subsystem for SeatedCushionUnit {
     }
 }
 
-/// The rig with the indenter held at `position` (m): outputs the platform track
-/// (relative to its value at the start, so the platform starts where the preload left
-/// it) and the fixed indenter position whatever the force.
+/// The platform displacement a shaker plays, m: the drive track (zero-mean, as a
+/// shaker runs about the centre position where the preload was set) faded in over
+/// `ramp` s by a raised cosine, so the platform starts at rest at 0 and the cushion's
+/// mean compression stays the preload's. With `ramp = 0` the track as it is.
+#[derive(Debug, Clone)]
+pub struct Platform {
+    pub track: Track,
+    pub ramp: f64,
+}
+
+impl Platform {
+    pub fn new(track: Track, ramp: f64) -> Platform {
+        Platform { track, ramp }
+    }
+
+    /// Displacement at `t`, m.
+    pub fn displacement(&self, t: f64) -> f64 {
+        let x = self.track.eval(t).x;
+        if t >= self.ramp {
+            x
+        } else {
+            0.5 * (1.0 - (std::f64::consts::PI * t.max(0.0) / self.ramp).cos()) * x
+        }
+    }
+}
+
+/// The rig with the indenter held at `position` (m): outputs the platform displacement
+/// and the fixed indenter position whatever the force.
 pub struct HeldRig {
-    pub platform: Track,
+    pub platform: Platform,
     pub position: f64,
-    origin: f64,
     t: f64,
 }
 
 impl HeldRig {
-    pub fn new(platform: Track, position: f64, t0: f64) -> HeldRig {
-        let origin = platform.eval(t0).x;
-        HeldRig { platform, position, origin, t: t0 }
+    pub fn new(platform: Platform, position: f64, t0: f64) -> HeldRig {
+        HeldRig { platform, position, t: t0 }
     }
 }
 
@@ -167,7 +190,7 @@ impl Subsystem for HeldRig {
         self.t
     }
     fn outputs(&self, out: &mut [f64]) {
-        out[0] = self.platform.eval(self.t).x - self.origin;
+        out[0] = self.platform.displacement(self.t);
         out[1] = self.position;
     }
     fn advance(&mut self, h: f64, _inputs: &dyn Fn(f64, &mut [f64])) -> Result<(), String> {
@@ -179,10 +202,9 @@ impl Subsystem for HeldRig {
 /// The indenter of mass `mass` (kg) on a spring `stiffness` (N/m, neutral at the
 /// preloaded position `neutral`, m) under the constant downward `preload` (N) and the
 /// cushion force: `m w'' = −k (w − w_n) − P + F`. States `(w, w')`. The platform
-/// output is the track minus `origin` (its value at the start).
+/// output is the [`Platform`] displacement.
 pub struct SprungIndenter {
-    pub platform: Track,
-    pub origin: f64,
+    pub platform: Platform,
     pub mass: f64,
     pub stiffness: f64,
     pub neutral: f64,
@@ -204,7 +226,7 @@ impl InputOde for SprungIndenter {
         dydt[1] = (-self.stiffness * (y[0] - self.neutral) - self.preload + u[0]) / self.mass;
     }
     fn outputs(&self, t: f64, y: &[f64], _u: &[f64], out: &mut [f64]) {
-        out[0] = self.platform.eval(t).x - self.origin;
+        out[0] = self.platform.displacement(t);
         out[1] = y[0];
     }
 }

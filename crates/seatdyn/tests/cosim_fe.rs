@@ -2,7 +2,7 @@
 //! the same cushion and rig (the indenter's mass and spring on the plate degree of
 //! freedom, Newmark on a fine step).
 
-use seatdyn::rig::{CushionUnit, SprungIndenter};
+use seatdyn::rig::{CushionUnit, Platform, SprungIndenter};
 use seatdyn_cosim::ode::OdeSubsystem;
 use seatdyn_cosim::{run, Scheme, Settings};
 use seatdyn_fe::mesh::block;
@@ -65,8 +65,7 @@ fn cosim(degree: usize, step: f64, substeps: usize) -> (Series, Series) {
     let w0 = c.plate_position();
     let mut fe = CushionUnit::new(c, substeps, 0.0);
     let rig = SprungIndenter {
-        platform: platform(),
-        origin: 0.0,
+        platform: Platform::new(platform(), 0.0),
         mass: MASS,
         stiffness: SPRING,
         neutral: w0,
@@ -134,8 +133,7 @@ fn fine_communication_steps_reach_the_end() {
             let w0 = c.plate_position();
             let mut fe = CushionUnit::new(c, 1, 0.0);
             let rig = SprungIndenter {
-                platform: platform(),
-                origin: 0.0,
+                platform: Platform::new(platform(), 0.0),
                 mass: MASS,
                 stiffness: SPRING,
                 neutral: w0,

@@ -17,6 +17,7 @@ fn small_amplitude_dynamic_stiffness_matches_linear_viscoelasticity() {
     let (a, h) = (0.2 * 0.2, 0.08);
     let (foam, prony) = seatdyn_fe::testing::study_foam();
     let setup = Setup {
+        friction: seatdyn_fe::Friction::default(),
         mesh: block(0.2, 0.2, h, 0.04).unwrap(),
         foam: foam.clone(),
         prony: prony.clone(),
@@ -24,6 +25,7 @@ fn small_amplitude_dynamic_stiffness_matches_linear_viscoelasticity() {
         preload_steps: 4,
         preload_step_time: 5.0,
         duration: 32.0,
+        fade_in: 2.0,
         fs: 256.0,
         band: (0.5, 25.0),
         seed: 3,

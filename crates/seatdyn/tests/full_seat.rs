@@ -194,7 +194,13 @@ fn the_full_seat_as_a_cosim_file_matches_the_monolithic_model() {
     let cushion = std::fs::read_to_string(repo.join("studies/cushion-dynamic-stiffness.toml"))
         .unwrap()
         .replace("element_size = 0.025", "element_size = 0.1")
-        .replace("fe_substeps = 1", "fe_substeps = 4");
+        .replace("fe_substeps = 1", "fe_substeps = 4")
+        // The column below carries the foam of seatdyn_fe::testing::study_foam, without
+        // friction networks (those are checked against the FE in tests/foam_column.rs).
+        .replace("mu = [8000.0, 200.0]", "mu = [7000.0, 1500.0]")
+        .replace("alpha = [2.0, -1.0]", "alpha = [4.0, -2.0]")
+        .replace("friction_modulus", "# friction_modulus")
+        .replace("friction_yield", "# friction_yield");
     std::fs::write(dir.join("cushion.toml"), cushion).unwrap();
     let file = dir.join("seat.toml");
     std::fs::write(

@@ -10,7 +10,6 @@
 use crate::rig::SeatedCushionUnit;
 use crate::stepper::{Snapshot, Stepper};
 use crate::studies::cushion_stiffness::Setup;
-use crate::studies::full_seat::preloaded;
 use seatdyn_cosim::{input_rates, Subsystem};
 use seatdyn_fmi::{Causality, Fmu, FmuUnit, Type, UnitSpec};
 
@@ -211,7 +210,7 @@ impl Unit {
                 if inputs.is_empty() {
                     return Err("its input `platform` is not connected".into());
                 }
-                let cushion = preloaded(&setup, weight)?;
+                let cushion = setup.preloaded(weight)?;
                 let inner = SeatedCushionUnit::new(cushion, mass, weight, None, setup.fe_substeps, 0.0);
                 Ok(Unit::Cushion(Box::new(CushionPick { inner, picks: outputs.to_vec() })))
             }

@@ -22,7 +22,6 @@ use crate::report::{emit, html_page, Figure, Line};
 use crate::rig::SeatedCushionUnit;
 use rayon::prelude::*;
 use seatdyn_cosim::{run_network, Link, Scheme, Settings, Subsystem};
-use seatdyn_fe::{Analysis, Cushion, Indenter, Support};
 use seatdyn_fmi::{Fmu, FmuUnit, UnitSpec};
 use seatdyn_model::model::NodeKind;
 use seatdyn_model::simulate::{prepare, RunOptions};
@@ -155,19 +154,6 @@ fn transmissibility(p: &Plan, x: &[f64], y: &[f64]) -> Result<Transmissibility, 
     ))
 }
 
-/// The cushion preloaded by the seated weight, as study 2 preloads it.
-pub fn preloaded(setup: &Setup, weight: f64) -> Result<Cushion, String> {
-    let mut c =
-        Cushion::new(&setup.mesh, setup.foam.clone(), setup.prony.clone(), Support::Glued, Analysis::QuasiStatic)
-            .map_err(|e| e.to_string())?;
-    c.options.rtol = setup.rtol;
-    for k in 1..=setup.preload_steps + 2 {
-        let f = weight * k.min(setup.preload_steps) as f64 / setup.preload_steps as f64;
-        c.step(setup.preload_step_time, 0.0, Indenter::Force(f)).map_err(|e| format!("preload to {f} N: {e}"))?;
-    }
-    Ok(c)
-}
-
 fn run_case(p: &Plan, setup: &Setup, fmu: &Fmu, magnitude: f64) -> Result<Case, String> {
     let started = std::time::Instant::now();
     let weight = p.mass * p.lumped.gravity;
@@ -186,7 +172,7 @@ fn run_case(p: &Plan, setup: &Setup, fmu: &Fmu, magnitude: f64) -> Result<Case, 
     let mut start = [0.0; 2];
     suspension.outputs(&mut start);
     let mut fe =
-        SeatedCushionUnit::new(preloaded(setup, weight)?, p.mass, weight, Some(start[0]), setup.fe_substeps, 0.0);
+        SeatedCushionUnit::new(setup.preloaded(weight)?, p.mass, weight, Some(start[0]), setup.fe_substeps, 0.0);
     let links = [Link { from: (0, 0), to: (1, 0), gain: 1.0 }, Link { from: (1, 0), to: (0, 0), gain: 1.0 }];
     let settings = Settings { start_at_rest: true, ..Settings::fixed(p.scheme, p.extrapolation, 1.0 / p.fs) };
     let (mut base, mut occupant, mut force, mut errors) = (vec![start[1]], vec![0.0], vec![0.0], vec![]);
