@@ -180,12 +180,24 @@ pub struct Cushion {
     plate_entries: Vec<usize>,
     rig: PlateRig,
     /// The unknowns' increment over the last step and its length, for the predictor.
-    last_increment: Option<(Vec<f64>, f64)>,
-    /// Start each step from the extrapolated increment of the last one.
+    last_increment: Option<Increment>,
+    /// The increment of the step before, when it had the same length.
+    earlier_increment: Option<Increment>,
+    /// Start each step from the extrapolated increments of the last steps (linear, or
+    /// quadratic after two steps of the same length).
     pub predictor: bool,
     /// What the factorized tangent was assembled for: (plate prescribed, step length);
     /// `None` when there is no valid factorization.
     factored: Option<(bool, f64)>,
+}
+
+/// A converged step's increment of every unknown, its length (s) and its platform
+/// increment (m), for the predictor.
+#[derive(Debug, Clone)]
+struct Increment {
+    dx: Vec<f64>,
+    dt: f64,
+    base: f64,
 }
 
 /// The outcome of one assembly.
@@ -332,6 +344,7 @@ impl Cushion {
             plate_entries,
             rig: PlateRig::default(),
             last_increment: None,
+            earlier_increment: None,
             predictor: true,
             factored: None,
         })
@@ -431,6 +444,7 @@ impl Cushion {
         if self.load.is_some() != matches!(indenter, Indenter::Force(_)) {
             // The plate control changed: the last increment predicts nothing.
             self.last_increment = None;
+            self.earlier_increment = None;
         }
         let start = self.state.clone();
         let plate0 = start.x[self.plate];
@@ -485,12 +499,32 @@ impl Cushion {
             Indenter::Force(p) => (false, p),
         };
         // Predictor: continue the last step's increment of every unknown (scaled to this
-        // step); smooth boundary motion then starts Newton close to the solution.
-        if let Some((ref dx, dt_prev)) = self.last_increment {
-            if self.predictor && dt_prev > 0.0 {
-                let r = dt / dt_prev;
-                for (x, d) in s.x.iter_mut().zip(dx) {
-                    *x += r * d;
+        // step); smooth boundary motion then starts Newton close to the solution. With
+        // two earlier steps of this length, a combination a dx_n + b dx_(n-1) of their
+        // increments: the one nearest the quadratic through the last three states
+        // (a, b = 2, -1) whose platform increment is this step's. The cushion's field
+        // follows the platform nearly in proportion, so this also predicts a random
+        // platform motion, which a time extrapolation alone does not.
+        if let Some(last) = &self.last_increment {
+            if self.predictor && last.dt > 0.0 {
+                let db = base - old.base;
+                match &self.earlier_increment {
+                    Some(earlier) if dt == last.dt => {
+                        let (g1, g0) = (last.base, earlier.base);
+                        let norm = g1 * g1 + g0 * g0;
+                        let miss = db - (2.0 * g1 - g0);
+                        let l = if norm > 0.0 { miss / norm } else { 0.0 };
+                        let (a, b) = (2.0 + l * g1, -1.0 + l * g0);
+                        for ((x, d), d0) in s.x.iter_mut().zip(&last.dx).zip(&earlier.dx) {
+                            *x += a * d + b * d0;
+                        }
+                    }
+                    _ => {
+                        let r = dt / last.dt;
+                        for (x, d) in s.x.iter_mut().zip(&last.dx) {
+                            *x += r * d;
+                        }
+                    }
                 }
             }
         }
@@ -582,7 +616,10 @@ impl Cushion {
     /// `self.work` (evaluated at `s`), and makes `s` the state.
     fn commit(&mut self, mut s: State, old: &State, factors: &[(f64, f64)], dt: f64, asm: &Assembled) {
         self.converged_forces = (-asm.plate_internal, asm.base_internal);
-        self.last_increment = Some((s.x.iter().zip(&old.x).map(|(a, b)| a - b).collect(), dt));
+        let increment =
+            Increment { dx: s.x.iter().zip(&old.x).map(|(a, b)| a - b).collect(), dt, base: s.base - old.base };
+        self.earlier_increment = self.last_increment.take().filter(|previous| previous.dt == dt);
+        self.last_increment = Some(increment);
         let np = factors.len();
         let hist = &mut self.history;
         for (e, out) in self.work.iter().enumerate() {

@@ -45,6 +45,9 @@ pub enum MaterialError {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Hyperfoam {
     terms: Vec<OgdenTerm>,
+    /// Every term has β = 0 and a whole `α/2 − 1` of at most 4 in magnitude: the stress
+    /// alone needs no eigenbasis ([`Hyperfoam::stress`]).
+    whole: bool,
 }
 
 /// Second Piola–Kirchhoff stress and the material tangent `dS/dE` in Voigt form
@@ -90,7 +93,11 @@ impl Hyperfoam {
                 return Err(MaterialError::Beta { index, value: t.beta });
             }
         }
-        Ok(Hyperfoam { terms })
+        let whole = terms.iter().all(|t| {
+            let q = t.alpha / 2.0 - 1.0;
+            t.beta == 0.0 && q == q.trunc() && q.abs() <= 4.0
+        });
+        Ok(Hyperfoam { terms, whole })
     }
 
     pub fn terms(&self) -> &[OgdenTerm] {
@@ -119,7 +126,31 @@ impl Hyperfoam {
 
     /// The stress `S` alone, Pa.
     pub fn stress(&self, c: &Matrix3<f64>) -> Matrix3<f64> {
+        if self.whole {
+            if let Some(s) = self.stress_by_products(c) {
+                return s;
+            }
+        }
         self.evaluate(c, false).stress
+    }
+
+    /// The stress of a foam whose exponents `α/2 − 1` are whole and whose β are 0 (as
+    /// α = 2, 4, −2 give) from products of `C` and `C⁻¹`, without the eigenbasis:
+    /// `S = Σ a (C^q − C⁻¹)`. `None` if `C` is singular.
+    fn stress_by_products(&self, c: &Matrix3<f64>) -> Option<Matrix3<f64>> {
+        let inv = c.try_inverse()?;
+        let mut s = Matrix3::zeros();
+        for t in &self.terms {
+            let a = 2.0 * t.mu / t.alpha;
+            let q = (t.alpha / 2.0 - 1.0) as i32;
+            let (base, n) = if q >= 0 { (c, q) } else { (&inv, -q) };
+            let mut p = Matrix3::identity();
+            for _ in 0..n {
+                p *= base;
+            }
+            s += a * (p - inv);
+        }
+        Some(0.5 * (s + s.transpose()))
     }
 
     /// The stress and the consistent tangent at `C`.
@@ -141,14 +172,26 @@ impl Hyperfoam {
             let a = 2.0 * t.mu / t.alpha;
             let q = t.alpha / 2.0 - 1.0;
             let jb = if t.beta == 0.0 { 1.0 } else { (-t.alpha * t.beta * ln_j).exp() };
+            // c_i^q once per eigenvalue (whole exponents, as α = 2 or 4 give, by
+            // multiplication).
+            let pw = if q == q.trunc() && q.abs() <= 8.0 {
+                lam.map(|c| c.powi(q as i32))
+            } else {
+                ln_c.map(|l| (q * l).exp())
+            };
             for i in 0..3 {
-                s_diag[i] += a * ((q * ln_c[i]).exp() - jb / lam[i]);
+                s_diag[i] += a * (pw[i] - jb / lam[i]);
             }
             if with_tangent {
+                // Φ is symmetric: the upper triangle, mirrored.
                 for i in 0..3 {
-                    for k in 0..3 {
-                        let theta = power_divided_difference(ln_c[i], ln_c[k], q);
-                        phi[(i, k)] += a * (theta + jb / (lam[i] * lam[k]));
+                    for k in i..3 {
+                        let theta = divided_difference(lam[i], lam[k], pw[i], pw[k], ln_c[i], ln_c[k], q);
+                        let v = a * (theta + jb / (lam[i] * lam[k]));
+                        phi[(i, k)] += v;
+                        if k != i {
+                            phi[(k, i)] += v;
+                        }
                     }
                 }
                 psi += a * jb * 0.5 * t.alpha * t.beta;
@@ -245,6 +288,22 @@ pub fn power(x: f64, q: f64) -> f64 {
     }
 }
 
+/// Logarithms of two eigenvalues closer than this use [`power_divided_difference`]:
+/// the quotient of the differences of the powers would lose about
+/// `ε / |ln x − ln y|` of its digits (1e-13 here).
+const CLOSE: f64 = 1e-3;
+
+/// `(x^q − y^q)/(x − y)` from the powers `px = x^q`, `py = y^q` when `x` and `y` are far
+/// apart, and from their logarithms (continuously into `q x^(q−1)`) when close.
+#[inline]
+fn divided_difference(x: f64, y: f64, px: f64, py: f64, ln_x: f64, ln_y: f64, q: f64) -> f64 {
+    if (ln_x - ln_y).abs() < CLOSE {
+        power_divided_difference(ln_x, ln_y, q)
+    } else {
+        (px - py) / (x - y)
+    }
+}
+
 /// `(x^q − y^q)/(x − y)` for `x, y > 0` given their logarithms, continuous into
 /// `q x^(q−1)` at `x = y`.
 fn power_divided_difference(ln_x: f64, ln_y: f64, q: f64) -> f64 {
@@ -285,6 +344,43 @@ mod tests {
         }
         let (l, _) = symmetric_eigen3(&Matrix3::from_diagonal(&Vector3::new(0.25, 1.0, 4.0)));
         assert_eq!(l, Vector3::new(0.25, 1.0, 4.0));
+    }
+
+    #[test]
+    fn divided_differences_agree_on_both_sides_of_the_switch() {
+        // Reference: the expm1 form, valid everywhere, against the quotient of the
+        // powers used for far-apart eigenvalues, just beyond the switch and far from it.
+        for q in [1.0, -1.5, 0.7, -2.0] {
+            let x = 0.8f64;
+            for r in [1.0001 * CLOSE, 0.01, 0.5] {
+                let y = x * r.exp();
+                let (lx, ly) = (x.ln(), y.ln());
+                let slow = power_divided_difference(ly, lx, q);
+                let fast = divided_difference(y, x, y.powf(q), x.powf(q), ly, lx, q);
+                assert!((fast - slow).abs() < 1e-12 * slow.abs(), "q {q} r {r}: {fast} vs {slow}");
+            }
+        }
+    }
+
+    #[test]
+    fn stress_by_products_equals_the_eigenbasis_stress() {
+        // Reference: the eigenbasis evaluation, for the whole exponents the shortcut
+        // takes (alpha = 4, -2, 2, 10) at a general C and at C = I.
+        let m = Hyperfoam::new(vec![
+            OgdenTerm { mu: 7.0e3, alpha: 4.0, beta: 0.0 },
+            OgdenTerm { mu: 1.5e3, alpha: -2.0, beta: 0.0 },
+            OgdenTerm { mu: 5.0e2, alpha: 2.0, beta: 0.0 },
+            OgdenTerm { mu: 1.0e2, alpha: 10.0, beta: 0.0 },
+        ])
+        .unwrap();
+        assert!(m.whole);
+        let f = Matrix3::new(0.8, 0.1, -0.05, 0.02, 1.1, 0.07, 0.03, -0.04, 0.7);
+        for c in [f.transpose() * f, Matrix3::identity()] {
+            let fast = m.stress(&c);
+            let slow = m.evaluate(&c, false).stress;
+            assert!((fast - slow).norm() <= 1e-12 * slow.norm().max(1.0), "{fast} vs {slow}");
+        }
+        assert!(!foam().whole, "alpha = 8, -2.5: not whole");
     }
 
     #[test]
