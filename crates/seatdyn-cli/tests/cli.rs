@@ -1456,6 +1456,8 @@ fn study_cushion_stiffness_smoke_and_bad_input() {
         ),
         (small.replace("friction_yield = [24.0,", "friction_yield = ["), "one value per network"),
         (small.replace("fade_in = 2.0 ", "fade_in = nan "), "fade_in"),
+        (small.replace("popsize = 6 ", "popsize = 1000000000000 "), "popsize"),
+        (small.replace("friction_slip = [0.01, 0.04]", "friction_slip = [0.04, 0.01]"), "smallest < largest"),
         (gmsh("missing.msh"), "missing.msh"),
         (gmsh("bad.msh"), "inverted"),
         (gmsh("no-top.msh"), "no node set 'top'"),

@@ -418,13 +418,23 @@ fn read_study(root: &Reader, dir: &Path, fname: &str) -> Result<Study, Failure> 
             if range <= 1.0 {
                 return Err(Failure::from(t.err("range", "range must exceed 1")));
             }
+            let popsize = t.integer("popsize")?.unwrap_or(6);
+            if !(1..=100).contains(&popsize) {
+                return Err(Failure::from(t.err("popsize", format!("{popsize}; expected 1 to 100 per parameter"))));
+            }
+            let max_generations = t.integer("max_generations")?.unwrap_or(40);
+            if max_generations > 100_000 {
+                return Err(Failure::from(
+                    t.err("max_generations", format!("{max_generations}; expected at most 100000")),
+                ));
+            }
             Some(FitConfig {
                 shape: fit_shape,
                 initial,
                 range,
                 seed: t.integer("seed")?.unwrap_or(1),
-                popsize: t.integer("popsize")?.unwrap_or(6).max(1) as usize,
-                max_generations: t.integer("max_generations")?.unwrap_or(40) as usize,
+                popsize: popsize as usize,
+                max_generations: max_generations as usize,
             })
         }
     };
