@@ -142,10 +142,13 @@ sp=$(echo "$py" | awk '/^scipy_seconds_per_run/{print $2}')
 python3 -c "print('ratio scipy/seatdyn per model run (one thread each): %.0fx' % ($sp/$sd))"
 
 echo
-echo "== FE cushion (study 2): static 600 N preload of 36 864 tet4; one 60 s dynamic-stiffness run with 4 608 tet4"
-echo "   (the 36 864-element dynamic run takes about 20 minutes: target/release/fe_bench dynamic 0.0125 60)"
+echo "== FE cushion (study 2): static 600 N preload of 36 864 tet4; one 60 s dynamic-stiffness run with 4 608 tet4,"
+echo "   the benchmark foam and the study file's foam (friction networks)"
+echo "   (36 864 elements, about 3-5 minutes each: target/release/fe_bench dynamic 0.0125 60, fe_bench study 0.0125 60;"
+echo "   mesh convergence on a contoured cushion, about 20 minutes: target/release/fe_bench convergence seat)"
 target/release/fe_bench preload
 target/release/fe_bench dynamic 0.025 60
+target/release/fe_bench study 0.025 60
 st=$(best_of 1 $bin study cushion-dynamic-stiffness --out "$out/study2")
 echo "seatdyn study cushion-dynamic-stiffness ${st} s (2 cores)"
 

@@ -1408,6 +1408,16 @@ fn study_cushion_stiffness_smoke_and_bad_input() {
     }
     assert!(fit["validation_max_relative_error"].as_f64().unwrap() < 0.03, "{fit}");
     assert!(report.contains("Trends (source Figure 3"), "report");
+    // One thread gives the same numbers as the default pool: the cases, the trends and
+    // the calibration (its differential evolution evaluates in parallel).
+    let one = exe().arg("study").arg(&file).arg("--out").arg(dir.join("o1")).env("RAYON_NUM_THREADS", "1").output();
+    let one = one.unwrap();
+    assert!(one.status.success(), "{}", String::from_utf8_lossy(&one.stderr));
+    assert_eq!(std::fs::read_to_string(dir.join("o1/dynamic-stiffness.csv")).unwrap(), csv, "1 thread");
+    let summary_one: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("o1/summary.json")).unwrap()).unwrap();
+    assert_eq!(summary_one["fit"], summary["fit"], "1 thread");
+    assert_eq!(summary_one["trends"], summary["trends"], "1 thread");
     // Resuming: a second run into the same folder reuses every finished case and writes
     // the same numbers; a changed setting re-runs the cases.
     let again = exe().arg("study").arg(&file).arg("--out").arg(dir.join("o")).output().unwrap();

@@ -501,10 +501,13 @@ impl Cushion {
         // Predictor: continue the last step's increment of every unknown (scaled to this
         // step); smooth boundary motion then starts Newton close to the solution. With
         // two earlier steps of this length, a combination a dx_n + b dx_(n-1) of their
-        // increments: the one nearest the quadratic through the last three states
-        // (a, b = 2, -1) whose platform increment is this step's. The cushion's field
-        // follows the platform nearly in proportion, so this also predicts a random
-        // platform motion, which a time extrapolation alone does not.
+        // increments: the one nearest the linear extrapolation (a, b = 1, 0) whose
+        // platform increment is this step's. The cushion's field follows the platform
+        // nearly in proportion (exactly, for the glued block), so this also predicts a
+        // random platform motion, which a time extrapolation alone does not. Centred on
+        // the quadratic (2, -1) instead, the prediction would carry the last states'
+        // convergence error amplified up to 7x (3 e_n - 3 e_(n-1) + e_(n-2)), and 60 %
+        // of study 2's steps needed a Newton iteration instead of 12 %.
         if let Some(last) = &self.last_increment {
             if self.predictor && last.dt > 0.0 {
                 let db = base - old.base;
@@ -512,9 +515,9 @@ impl Cushion {
                     Some(earlier) if dt == last.dt => {
                         let (g1, g0) = (last.base, earlier.base);
                         let norm = g1 * g1 + g0 * g0;
-                        let miss = db - (2.0 * g1 - g0);
+                        let miss = db - g1;
                         let l = if norm > 0.0 { miss / norm } else { 0.0 };
-                        let (a, b) = (2.0 + l * g1, -1.0 + l * g0);
+                        let (a, b) = (1.0 + l * g1, l * g0);
                         for ((x, d), d0) in s.x.iter_mut().zip(&last.dx).zip(&earlier.dx) {
                             *x += a * d + b * d0;
                         }

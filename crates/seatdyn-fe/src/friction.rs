@@ -89,39 +89,51 @@ impl Friction {
         stress: &mut Matrix3<f64>,
         mut tangent: Option<&mut Matrix6<f64>>,
     ) {
+        let strain = VOIGT.map(|(i, j)| e[(i, j)]);
+        let mut total = [0.0; 6];
         for (k, t) in self.terms.iter().enumerate() {
-            let trial = t.modulus * (e - from_voigt(&slip[k]));
-            let norm = trial.norm();
+            let trial: Voigt = std::array::from_fn(|q| t.modulus * (strain[q] - slip[k][q]));
+            let norm = frobenius(&trial);
             let limit = t.yield_stress;
-            let (s, ratio) = if norm <= limit {
+            let ratio = if norm <= limit {
                 slip_new[k] = slip[k];
-                (trial, 1.0)
+                1.0
             } else {
-                let n = trial / norm;
-                let moved = (norm - limit) / t.modulus;
-                for (q, &(i, j)) in VOIGT.iter().enumerate() {
-                    slip_new[k][q] = slip[k][q] + moved * n[(i, j)];
+                // Onto the yield surface along n = S*/|S*|; the slip moves by (|S*| − σ_y)/E_f n.
+                let ratio = limit / norm;
+                let moved = (1.0 - ratio) / t.modulus;
+                for q in 0..6 {
+                    slip_new[k][q] = slip[k][q] + moved * trial[q];
                 }
-                (n * limit, limit / norm)
+                ratio
             };
-            *stress += s;
+            for q in 0..6 {
+                total[q] += ratio * trial[q];
+            }
             if let Some(d) = tangent.as_deref_mut() {
                 // I in Voigt form with engineering shears: 1 on the normal, 1/2 on the shears.
                 let scale = t.modulus * ratio;
-                for (row, &(i, j)) in VOIGT.iter().enumerate() {
-                    for (col, &(k2, l)) in VOIGT.iter().enumerate() {
-                        let identity = match (row == col, row < 3) {
-                            (true, true) => 1.0,
-                            (true, false) => 0.5,
-                            _ => 0.0,
-                        };
-                        let nn = if ratio < 1.0 { s[(i, j)] * s[(k2, l)] / (limit * limit) } else { 0.0 };
-                        d[(row, col)] += scale * (identity - nn);
+                for row in 0..6 {
+                    d[(row, row)] += if row < 3 { scale } else { 0.5 * scale };
+                }
+                if ratio < 1.0 {
+                    // − E_f (σ_y/|S*|) n ⊗ n, n = S*/|S*|.
+                    let w = scale / (norm * norm);
+                    for row in 0..6 {
+                        for col in 0..6 {
+                            d[(row, col)] -= w * trial[row] * trial[col];
+                        }
                     }
                 }
             }
         }
+        *stress += from_voigt(&total);
     }
+}
+
+/// Frobenius norm of a symmetric tensor from its Voigt components (each shear twice).
+fn frobenius(v: &Voigt) -> f64 {
+    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2] + 2.0 * (v[3] * v[3] + v[4] * v[4] + v[5] * v[5])).sqrt()
 }
 
 #[cfg(test)]

@@ -45,9 +45,19 @@ pub enum MaterialError {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Hyperfoam {
     terms: Vec<OgdenTerm>,
-    /// Every term has β = 0 and a whole `α/2 − 1` of at most 4 in magnitude: the stress
-    /// alone needs no eigenbasis ([`Hyperfoam::stress`]).
-    whole: bool,
+    /// When every term has β = 0 and an exponent `q = α/2 − 1` that is a whole or half
+    /// number (any whole α) of at most 4 in magnitude, the terms as products of
+    /// matrices: the stress alone then needs no eigenbasis ([`Hyperfoam::stress`]).
+    /// Empty otherwise.
+    products: Vec<ProductTerm>,
+}
+
+/// A term `a (C^m U^h − C⁻¹)`, `a = 2μ/α`, `q = m + h/2`, `h` 0 or 1.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct ProductTerm {
+    a: f64,
+    m: i32,
+    half: bool,
 }
 
 /// Second Piola–Kirchhoff stress and the material tangent `dS/dE` in Voigt form
@@ -93,11 +103,22 @@ impl Hyperfoam {
                 return Err(MaterialError::Beta { index, value: t.beta });
             }
         }
-        let whole = terms.iter().all(|t| {
-            let q = t.alpha / 2.0 - 1.0;
-            t.beta == 0.0 && q == q.trunc() && q.abs() <= 4.0
+        let by_products = terms.iter().all(|t| {
+            let twice_q = t.alpha - 2.0;
+            t.beta == 0.0 && twice_q == twice_q.trunc() && twice_q.abs() <= 8.0
         });
-        Ok(Hyperfoam { terms, whole })
+        let products = if by_products {
+            terms
+                .iter()
+                .map(|t| {
+                    let q = t.alpha / 2.0 - 1.0;
+                    ProductTerm { a: 2.0 * t.mu / t.alpha, m: q.floor() as i32, half: q != q.floor() }
+                })
+                .collect()
+        } else {
+            vec![]
+        };
+        Ok(Hyperfoam { terms, products })
     }
 
     pub fn terms(&self) -> &[OgdenTerm] {
@@ -126,7 +147,7 @@ impl Hyperfoam {
 
     /// The stress `S` alone, Pa.
     pub fn stress(&self, c: &Matrix3<f64>) -> Matrix3<f64> {
-        if self.whole {
+        if !self.products.is_empty() {
             if let Some(s) = self.stress_by_products(c) {
                 return s;
             }
@@ -134,21 +155,24 @@ impl Hyperfoam {
         self.evaluate(c, false).stress
     }
 
-    /// The stress of a foam whose exponents `α/2 − 1` are whole and whose β are 0 (as
-    /// α = 2, 4, −2 give) from products of `C` and `C⁻¹`, without the eigenbasis:
-    /// `S = Σ a (C^q − C⁻¹)`. `None` if `C` is singular.
+    /// The stress of a foam whose exponents `q = α/2 − 1` are whole or half numbers and
+    /// whose β are 0 (any whole α) from products of `C`, `C⁻¹` and the right stretch
+    /// `U = C^(1/2)`, without the eigenbasis: `S = Σ a (C^m U^(2q − 2m) − C⁻¹)` with
+    /// `m = ⌊q⌋`. `None` if `C` is singular or not positive definite.
     fn stress_by_products(&self, c: &Matrix3<f64>) -> Option<Matrix3<f64>> {
         let inv = c.try_inverse()?;
+        let stretch = if self.products.iter().any(|t| t.half) { Some(right_stretch(c)?) } else { None };
         let mut s = Matrix3::zeros();
-        for t in &self.terms {
-            let a = 2.0 * t.mu / t.alpha;
-            let q = (t.alpha / 2.0 - 1.0) as i32;
-            let (base, n) = if q >= 0 { (c, q) } else { (&inv, -q) };
-            let mut p = Matrix3::identity();
+        for t in &self.products {
+            let (base, n) = if t.m >= 0 { (c, t.m) } else { (&inv, -t.m) };
+            let mut p = match (t.half, &stretch) {
+                (true, Some(u)) => *u,
+                _ => Matrix3::identity(),
+            };
             for _ in 0..n {
                 p *= base;
             }
-            s += a * (p - inv);
+            s += t.a * (p - inv);
         }
         Some(0.5 * (s + s.transpose()))
     }
@@ -226,6 +250,45 @@ impl Hyperfoam {
         }
         StressTangent { stress, tangent }
     }
+}
+
+/// The right stretch `U = C^(1/2)` of a positive definite symmetric `C`, from the
+/// invariants of `U` (Hoger and Carlson, 1984): with `I`, `II`, `III` those of `U`,
+/// `U = [−C² + (I² − II) C + I·III·1] / (I·II − III)`, whose divisor
+/// `(λ1 + λ2)(λ2 + λ3)(λ3 + λ1)` never vanishes, so equal stretches need no special
+/// case. `III = √det C`; `I` is the largest root of
+/// `((x² − I_C)/2)² − II_C − 2·III·x = 0` (`I² = I_C + 2 II`, `II² = II_C + 2 III I`),
+/// found by Newton's method from an upper bound, which descends onto it monotonically
+/// (the quartic is convex beyond `√(I_C/3)` and the root exceeds `√I_C`). `None` if `C`
+/// is not positive definite.
+pub fn right_stretch(c: &Matrix3<f64>) -> Option<Matrix3<f64>> {
+    let c2 = c * c;
+    let i_c = c.trace();
+    let ii_c = 0.5 * (i_c * i_c - c2.trace());
+    let det = c.determinant();
+    if !(det > 0.0 && det.is_finite() && ii_c > 0.0) {
+        return None;
+    }
+    let iii = det.sqrt();
+    // Upper bounds: I² ≤ 3 I_C, hence II ≤ √(II_C + 2 III √(3 I_C)).
+    let mut x = (i_c + 2.0 * (ii_c + 2.0 * iii * (3.0 * i_c).sqrt()).sqrt()).sqrt();
+    for _ in 0..64 {
+        let h = 0.5 * (x * x - i_c);
+        let (f, df) = (h * h - ii_c - 2.0 * iii * x, x * (x * x - i_c) - 2.0 * iii);
+        if !(f > 0.0 && df > 0.0) {
+            break;
+        }
+        let step = f / df;
+        x -= step;
+        // The error after a Newton step is about f''/(2f') step², and f''/(2f') is of
+        // order one for a foam's stretches: below an ulp once the step is below 1e-9 x.
+        if step <= 1e-9 * x {
+            break;
+        }
+    }
+    let ii = 0.5 * (x * x - i_c);
+    let u = (-c2 + (x * x - ii) * c + Matrix3::from_diagonal_element(x * iii)) / (x * ii - iii);
+    Some(0.5 * (u + u.transpose()))
 }
 
 /// Eigenvalues and orthonormal eigenvectors (columns) of a symmetric 3×3 matrix by
@@ -362,25 +425,63 @@ mod tests {
         }
     }
 
+    /// Right Cauchy–Green tensors the tests share: general, the glued block's
+    /// axisymmetric compression, nearly isotropic, and the identity.
+    fn test_strains() -> [Matrix3<f64>; 5] {
+        let f = Matrix3::new(0.8, 0.1, -0.05, 0.02, 1.1, 0.07, 0.03, -0.04, 0.7);
+        let g = Matrix3::new(1.0, 1e-9, 0.0, 0.0, 1.0, -2e-9, 3e-9, 0.0, 1.0);
+        [
+            f.transpose() * f,
+            Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, 0.3025)),
+            g.transpose() * g,
+            Matrix3::identity(),
+            Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, 0.01)),
+        ]
+    }
+
     #[test]
     fn stress_by_products_equals_the_eigenbasis_stress() {
-        // Reference: the eigenbasis evaluation, for the whole exponents the shortcut
-        // takes (alpha = 4, -2, 2, 10) at a general C and at C = I.
-        let m = Hyperfoam::new(vec![
-            OgdenTerm { mu: 7.0e3, alpha: 4.0, beta: 0.0 },
-            OgdenTerm { mu: 1.5e3, alpha: -2.0, beta: 0.0 },
-            OgdenTerm { mu: 5.0e2, alpha: 2.0, beta: 0.0 },
-            OgdenTerm { mu: 1.0e2, alpha: 10.0, beta: 0.0 },
-        ])
-        .unwrap();
-        assert!(m.whole);
-        let f = Matrix3::new(0.8, 0.1, -0.05, 0.02, 1.1, 0.07, 0.03, -0.04, 0.7);
-        for c in [f.transpose() * f, Matrix3::identity()] {
-            let fast = m.stress(&c);
-            let slow = m.evaluate(&c, false).stress;
-            assert!((fast - slow).norm() <= 1e-12 * slow.norm().max(1.0), "{fast} vs {slow}");
+        // Reference: the eigenbasis evaluation, for the whole (alpha = 4, -2, 2, 10) and
+        // half (alpha = -1, 3, -5) exponents the shortcut takes, at the test strains.
+        for alphas in [[4.0, -2.0, 2.0, 10.0], [2.0, -1.0, 3.0, -5.0]] {
+            let m = Hyperfoam::new(
+                [7.0e3, 1.5e3, 5.0e2, 1.0e2]
+                    .iter()
+                    .zip(alphas)
+                    .map(|(&mu, alpha)| OgdenTerm { mu, alpha, beta: 0.0 })
+                    .collect(),
+            )
+            .unwrap();
+            assert!(!m.products.is_empty());
+            for c in test_strains() {
+                let fast = m.stress(&c);
+                let slow = m.evaluate(&c, false).stress;
+                assert!((fast - slow).norm() <= 1e-12 * slow.norm().max(1e3), "{alphas:?} {c}: {fast} vs {slow}");
+            }
         }
-        assert!(!foam().whole, "alpha = 8, -2.5: not whole");
+        assert!(foam().products.is_empty(), "alpha = -2.5: q = -2.25 is neither whole nor half");
+    }
+
+    #[test]
+    fn right_stretch_squares_to_c() {
+        // Reference: U² = C with U symmetric and its eigenvalues the square roots of
+        // C's (Jacobi), at the test strains including equal and nearly equal stretches.
+        for c in test_strains() {
+            let u = right_stretch(&c).unwrap();
+            assert!((u * u - c).norm() <= 1e-14 * c.norm(), "{c}: U² = {}", u * u);
+            assert_eq!(u, u.transpose());
+            let (lu, _) = symmetric_eigen3(&u);
+            let (lc, _) = symmetric_eigen3(&c);
+            let mut a: Vec<f64> = lu.iter().copied().collect();
+            let mut b: Vec<f64> = lc.iter().map(|x| x.sqrt()).collect();
+            a.sort_by(f64::total_cmp);
+            b.sort_by(f64::total_cmp);
+            for (x, y) in a.iter().zip(&b) {
+                assert!((x - y).abs() <= 1e-14 * y.max(0.1), "{c}: {a:?} vs {b:?}");
+            }
+        }
+        assert!(right_stretch(&Matrix3::from_diagonal(&Vector3::new(1.0, -1.0, 1.0))).is_none());
+        assert!(right_stretch(&Matrix3::zeros()).is_none());
     }
 
     #[test]

@@ -60,6 +60,9 @@ pub struct System {
     /// The other elements, visited one by one on every evaluation; and all elements.
     nonlinear: Vec<usize>,
     every_element: Vec<usize>,
+    /// The stick/slip elements (Jenkins elements, foam columns with a friction network),
+    /// which an event may switch.
+    sliders: Vec<usize>,
     /// Mass nodes as `(state index of x, 1/m, constant load)`, and force inputs as
     /// `(state index of x, track index)`, for the right-hand side's hot loop.
     mass_rows: Vec<(usize, f64, f64)>,
@@ -191,6 +194,7 @@ impl System {
         let (entries, consts, is_linear) = linear_rows(&slots, &elems);
         let nonlinear = (0..elems.len()).filter(|&i| !is_linear[i]).collect();
         let every_element = (0..elems.len()).collect();
+        let sliders = (0..elems.len()).filter(|&i| elems[i].law.is_slider()).collect();
         let mass_rows: Vec<(usize, f64, f64)> = slots
             .iter()
             .filter_map(|s| match s {
@@ -221,6 +225,7 @@ impl System {
             linear,
             nonlinear,
             every_element,
+            sliders,
             mass_rows,
             force_rows,
         }
@@ -682,7 +687,8 @@ impl System {
     /// the integrator reports one crossing at a time, and a crossing already passed
     /// would never be seen again.
     fn settle_sliders(&mut self, t: f64, y: &mut [f64]) {
-        for j in 0..self.elems.len() {
+        for k in 0..self.sliders.len() {
+            let j = self.sliders[k];
             let e = &self.elems[j];
             let (u, v) = self.uv(t, y, e);
             let Some((trial, limit)) = e.law.slider_trial(u, &y[e.z0..e.z0 + e.nz]) else {

@@ -104,26 +104,43 @@ def test_dask_cluster_equals_local(seat, design, local, client):
     pd.testing.assert_frame_equal(local, remote, check_exact=True)
 
 
+class ChunkCounter:
+    """A scheduler plugin counting the sweep's chunks that finished (each chunk task's
+    transition to memory), however soon the client then releases them."""
+
+    name = "seatdyn-chunk-counter"
+
+    def __init__(self):
+        self.done = 0
+
+    def transition(self, key, start, finish, *args, **kwargs):
+        name = key[0] if isinstance(key, tuple) else str(key)
+        if finish == "memory" and name.startswith("_run_chunk"):
+            self.done += 1
+
+
 def test_worker_killed_mid_sweep_gives_the_same_frame(seat, design, local, client):
     """One worker process is killed (SIGKILL) once some chunks are done; Dask re-runs
     its chunks elsewhere and the frame is the same value for value."""
     pids = list(client.run(os.getpid).values())
     result = {}
+    client.run_on_scheduler(lambda dask_scheduler: dask_scheduler.add_plugin(ChunkCounter()))
+
+    def finished():
+        return client.run_on_scheduler(lambda dask_scheduler: dask_scheduler.plugins[ChunkCounter.name].done)
 
     def run():
         result["frame"] = seatdyn.sweep(seat, design, "simulate", client=client, seed=5, options=OPTIONS, chunk_size=2)
 
-    def finished(dask_scheduler):
-        return sum(ts.state == "memory" and ts.key[0:10] == "_run_chunk" for ts in dask_scheduler.tasks.values())
-
     t = threading.Thread(target=run)
     t.start()
     deadline = time.monotonic() + 120
-    while client.run_on_scheduler(finished) < 3 and time.monotonic() < deadline:
+    while finished() < 3 and time.monotonic() < deadline:
         time.sleep(0.005)
-    done_at_kill = client.run_on_scheduler(finished)
+    done_at_kill = finished()
     os.kill(pids[0], signal.SIGKILL)
     t.join(timeout=300)
+    client.run_on_scheduler(lambda dask_scheduler: dask_scheduler.remove_plugin(name=ChunkCounter.name))
     assert not t.is_alive()
     assert 3 <= done_at_kill < len(design) // 2, "the kill must land mid-sweep"
     pd.testing.assert_frame_equal(local, result["frame"], check_exact=True)

@@ -67,3 +67,49 @@ fn small_amplitude_dynamic_stiffness_matches_linear_viscoelasticity() {
     // The pipeline is not trivially exact: the estimate carries random error.
     assert!(worst > 0.0);
 }
+
+/// The study file's setup (its foam, Prony terms, friction networks, rig and
+/// tolerances) on `mesh`, for `duration` s.
+fn study_setup(mesh: seatdyn_fe::Mesh, duration: f64) -> Setup {
+    let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../studies/cushion-dynamic-stiffness.toml");
+    let mut setup = seatdyn::studies::cushion_stiffness::load_setup(&file).unwrap();
+    setup.mesh = mesh;
+    setup.duration = duration;
+    setup
+}
+
+#[test]
+fn the_glued_block_is_exact_on_any_mesh() {
+    // Reference: the glued, zero-Poisson block deforms homogeneously (uniaxial strain
+    // and zero lateral stress solve the equilibrium exactly, and linear tetrahedra hold
+    // that field), so two meshes of it must give the same dynamic stiffness up to the
+    // Newton tolerance, with the study's friction networks slipping and sticking.
+    use seatdyn::studies::cushion_stiffness::{modulus_deviation, FIT_BAND};
+    let case = Case { preload: 600.0, magnitude: 0.5 };
+    let run = |size: f64| {
+        let mut setup = study_setup(block(0.4, 0.4, 0.08, size).unwrap(), 8.0);
+        setup.nperseg = 256;
+        run_case(&setup, case).unwrap()
+    };
+    let (a, b) = (run(0.1), run(0.05));
+    assert!((a.deflection / b.deflection - 1.0).abs() < 1e-6, "{} vs {} m", a.deflection, b.deflection);
+    let dev = modulus_deviation(&a, &b, FIT_BAND);
+    assert!(dev < 1e-5, "|K| differs by {dev:e}");
+}
+
+#[test]
+#[ignore = "4.6k and 37k elements, 60 s each: about 20 minutes on 2 cores (cargo test --release -p seatdyn --test cushion_stiffness -- --ignored)"]
+fn a_contoured_cushion_converges_at_the_default_mesh_size() {
+    // Mesh convergence where the field is not homogeneous: a seat cushion (55 mm at the
+    // centre, bolsters 15 mm higher, a 5 mm front roll) at the study's element size
+    // (0.025 m, 4 608 tet4) and at the source's (0.0125 m, 36 864 tet4): static
+    // deflection and |K| over 2-20 Hz within 1 %.
+    use seatdyn::studies::cushion_stiffness::{modulus_deviation, FIT_BAND};
+    let case = Case { preload: 600.0, magnitude: 0.5 };
+    let seat = |size: f64| seatdyn_fe::mesh::seat_cushion(0.4, 0.4, 0.055, 0.015, 0.005, size).unwrap();
+    let coarse = run_case(&study_setup(seat(0.025), 60.0), case).unwrap();
+    let fine = run_case(&study_setup(seat(0.0125), 60.0), case).unwrap();
+    assert!((coarse.deflection / fine.deflection - 1.0).abs() < 0.01, "{} vs {} m", coarse.deflection, fine.deflection);
+    let dev = modulus_deviation(&coarse, &fine, FIT_BAND);
+    assert!(dev < 0.01, "|K| differs by {:.2} %", 100.0 * dev);
+}

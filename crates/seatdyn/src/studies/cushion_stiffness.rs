@@ -518,7 +518,7 @@ pub fn run(file: &Path, out: &Path, cache: &Path, png: bool) -> Result<Findings,
     let (src, dir) = read_source(file, "study file")?;
     let fname = src.file.clone();
     let study = read_study(&src.root(), &dir, &fname)?;
-    let (setup, cases, title) = (&study.setup, &study.cases, &study.title);
+    let (setup, cases) = (&study.setup, &study.cases);
     std::fs::create_dir_all(out).map_err(|e| failed(format!("{}: {e}", out.display())))?;
     let q = setup.mesh.quality();
     eprintln!(
@@ -571,7 +571,7 @@ pub fn run(file: &Path, out: &Path, cache: &Path, png: bool) -> Result<Findings,
         (Some(cfg), Some(block)) => Some(calibrate(setup, cfg, block, &results)?),
         _ => None,
     };
-    let figures = write_outputs(setup, &results, fit.as_ref(), title, out, png, started.elapsed().as_secs_f64())?;
+    let figures = write_outputs(&study, &results, fit.as_ref(), out, png, started.elapsed().as_secs_f64())?;
     Ok(Findings { text: String::new(), figures, plots: vec![] })
 }
 
@@ -661,6 +661,8 @@ pub struct FitResult {
     pub target_modulus: Vec<f64>,
     /// The FE co-simulation with the fitted parameters (the validation run).
     pub validation: CaseResult,
+    /// The validation run's |K| at the frequencies `f` (NaN where it has none).
+    pub validation_modulus: Vec<f64>,
     /// The largest relative deviation of the validation run's |K| from the target's
     /// over [`FIT_BAND`].
     pub validation_error: f64,
@@ -668,6 +670,19 @@ pub struct FitResult {
 
 /// The frequencies the calibration fits and validates over, Hz.
 pub const FIT_BAND: (f64, f64) = (2.0, 20.0);
+
+/// The largest relative deviation `max |K_a / K_b − 1|` of run `a`'s dynamic stiffness
+/// modulus from run `b`'s over the frequencies of `b` in `band`, Hz (the two runs on
+/// the same frequency grid, as the same `resolution` and `fs` give): how far two
+/// meshes of one cushion disagree. Infinite if a frequency of `b` is missing in `a`
+/// or a modulus is not finite.
+pub fn modulus_deviation(a: &CaseResult, b: &CaseResult, band: (f64, f64)) -> f64 {
+    b.f.iter()
+        .zip(&b.modulus)
+        .filter(|(&f, _)| f >= band.0 && f <= band.1)
+        .map(|(&f, &kb)| a.f.iter().position(|&g| g == f).map_or(f64::NAN, |i| a.modulus[i] / kb - 1.0).abs())
+        .fold(0.0f64, |m, e| if e.is_nan() { f64::INFINITY } else { m.max(e) })
+}
 
 /// Fits the foam to the dynamic stiffness and static deflection of every case at once,
 /// each case simulated at its own magnitude on its own platform record with the glued
@@ -801,15 +816,16 @@ fn calibrate(setup: &Setup, cfg: &FitConfig, block: Block, results: &[CaseResult
         model_modulus: k_model.iter().map(|k| k.norm()).collect(),
         target_modulus,
         validation,
+        validation_modulus,
         validation_error,
     })
 }
 
 /// Why the friction networks have the values they have, in the report's words: the
 /// span of their slip strains against the strain the three magnitudes reach, their
-/// total modulus, and the share of the preload their slip stress carries.
-fn friction_rationale(setup: &Setup) -> String {
-    let terms = setup.friction.terms();
+/// total modulus, and the force their slip stress carries over the loaded `area`, m².
+fn friction_rationale(friction: &Friction, area: f64) -> String {
+    let terms = friction.terms();
     let slip: Vec<f64> = terms.iter().map(|t| t.yield_stress / t.modulus).collect();
     let (lo, hi) = slip.iter().fold((f64::INFINITY, 0.0f64), |(a, b), &e| (a.min(e), b.max(e)));
     let total: f64 = terms.iter().map(|t| t.modulus).sum();
@@ -826,12 +842,12 @@ fn friction_rationale(setup: &Setup) -> String {
         100.0 * lo,
         100.0 * hi,
         slip_stress,
-        slip_stress * top_footprint(&setup.mesh),
+        slip_stress * area,
     )
 }
 
-/// The area of the bounding rectangle of the top face's nodes, m² (a block's loaded
-/// area; a contoured seat's footprint).
+/// The area of the bounding rectangle of the top face's nodes, m² (a contoured seat's
+/// or a read mesh's footprint).
 fn top_footprint(mesh: &Mesh) -> f64 {
     let Ok(top) = mesh.node_set("top") else {
         return f64::NAN;
@@ -874,14 +890,14 @@ fn wrap_prose(text: &str, width: usize) -> String {
 }
 
 fn write_outputs(
-    setup: &Setup,
+    study: &Study,
     results: &[CaseResult],
     fit: Option<&FitResult>,
-    title: &str,
     out: &Path,
     png: bool,
     seconds: f64,
 ) -> Result<serde_json::Value, Failure> {
+    let (setup, title) = (&study.setup, study.title.as_str());
     let io = |p: &Path| {
         let name = p.display().to_string();
         move |e: std::io::Error| failed(format!("{name}: {e}"))
@@ -1020,12 +1036,10 @@ fn write_outputs(
     let mut fit_html = String::new();
     if let Some(fr) = fit {
         let v = &fr.validation;
-        let validation_modulus: Vec<f64> =
-            fr.f.iter().map(|&f| v.f.iter().position(|&g| g == f).map_or(f64::NAN, |i| v.modulus[i])).collect();
         let lines = vec![
             Line { label: "target (FE, study foam)", x: &fr.f, y: &fr.target_modulus },
             Line { label: "fitted, reduced block model", x: &fr.f, y: &fr.model_modulus },
-            Line { label: "fitted, FE co-simulation", x: &fr.f, y: &validation_modulus },
+            Line { label: "fitted, FE co-simulation", x: &fr.f, y: &fr.validation_modulus },
         ];
         let heading = format!(
             "Calibration at {} N, {} m/s² r.m.s.: target and fitted dynamic stiffness (source Figure 7)",
@@ -1198,7 +1212,8 @@ fn write_outputs(
     if setup.friction.is_empty() {
         summary.push_str(" Without friction networks a hyperfoam stiffening in compression with Prony viscoelasticity stiffens as the magnitude grows (larger motions reach the stiffer part of the curve); the source measured the opposite.");
     } else {
-        write!(summary, " {}", friction_rationale(setup)).unwrap();
+        let area = study.block.map_or_else(|| top_footprint(&setup.mesh), |b| b.area);
+        write!(summary, " {}", friction_rationale(&setup.friction, area)).unwrap();
     }
     let html = html_page(title, &wrap_prose(&summary, 90), &figures);
     let p = out.join("report.html");

@@ -107,6 +107,9 @@ pub struct FitCase {
     pub deflection: f64,
     pub f: Vec<f64>,
     pub k: Vec<Complex<f64>>,
+    /// Where the frequencies `f` are on the spectral estimate's grid (the same for the
+    /// reduced model, which runs on the same record with the same estimate).
+    pub bins: Vec<usize>,
 }
 
 impl FitCase {
@@ -132,6 +135,7 @@ impl FitCase {
             deflection,
             f: keep.iter().map(|&i| fr.f[i]).collect(),
             k: keep.iter().map(|&i| h1[i]).collect(),
+            bins: keep,
         })
     }
 }
@@ -153,14 +157,7 @@ impl Problem<'_> {
         let (deflection, force) = run(m, self.block, &self.schedule, case.preload, &case.platform)?;
         let fr = frequency_response(&case.platform, &force, &self.welch).ok()?;
         let h1 = fr.h1();
-        let k = case
-            .f
-            .iter()
-            .map(|&f| {
-                let i = fr.f.iter().position(|&g| (g - f).abs() < 1e-9 * f.max(1.0))?;
-                Some(h1[i])
-            })
-            .collect::<Option<Vec<_>>>()?;
+        let k = case.bins.iter().map(|&i| h1.get(i).copied()).collect::<Option<Vec<_>>>()?;
         Some((deflection, k))
     }
 
