@@ -55,6 +55,21 @@ pub enum Scheme {
     GaussSeidel,
 }
 
+impl Scheme {
+    /// The name files and reports use: `gauss-seidel` or `jacobi`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Scheme::GaussSeidel => "gauss-seidel",
+            Scheme::Jacobi => "jacobi",
+        }
+    }
+
+    /// The scheme of that name, if any.
+    pub fn parse(name: &str) -> Option<Scheme> {
+        [Scheme::GaussSeidel, Scheme::Jacobi].into_iter().find(|s| s.name() == name)
+    }
+}
+
 /// Master settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Settings {

@@ -148,6 +148,21 @@ fn list(vars: &[Variable]) -> String {
     }
 }
 
+/// A `[cosim]` table's coupling: `scheme` (`gauss-seidel`, the default, or `jacobi`)
+/// and `extrapolation`, the degree of the input polynomials (0, 1 or 2; `default` when
+/// absent), each refused at its line otherwise.
+pub(crate) fn coupling(co: &Reader, default: usize) -> Result<(Scheme, usize), Failure> {
+    let name = co.string("scheme")?.unwrap_or_else(|| Scheme::GaussSeidel.name().to_string());
+    let scheme =
+        Scheme::parse(&name).ok_or_else(|| co.err("scheme", format!("`{name}`: expected gauss-seidel or jacobi")))?;
+    let extrapolation = match co.integer("extrapolation")? {
+        None => default,
+        Some(d) if d <= 2 => d as usize,
+        Some(d) => return Err(co.err("extrapolation", format!("{d}: expected 0, 1 or 2")).into()),
+    };
+    Ok((scheme, extrapolation))
+}
+
 /// Reads the co-simulation file at `path` and builds its units.
 pub fn load(path: &Path) -> Result<Plan, Failure> {
     let file = path.display().to_string();
@@ -175,16 +190,8 @@ pub fn load(path: &Path) -> Result<Plan, Failure> {
     if duration / step > 1e8 {
         return Err(co.err("step", format!("{} communication steps: more than 1e8", duration / step)).into());
     }
-    let scheme = match co.string("scheme")?.as_deref().unwrap_or("gauss-seidel") {
-        "gauss-seidel" => Scheme::GaussSeidel,
-        "jacobi" => Scheme::Jacobi,
-        other => return Err(co.err("scheme", format!("`{other}`: expected gauss-seidel or jacobi")).into()),
-    };
-    let extrapolation = co.integer("extrapolation")?.unwrap_or(1);
-    if extrapolation > 2 {
-        return Err(co.err("extrapolation", format!("{extrapolation}: expected 0, 1 or 2")).into());
-    }
-    let mut settings = Settings::fixed(scheme, extrapolation as usize, step);
+    let (scheme, extrapolation) = coupling(&co, 1)?;
+    let mut settings = Settings::fixed(scheme, extrapolation, step);
     if let Some(target) = co.number("error_target", seatdyn_model::units::Dim::NONE)? {
         if target.si <= 0.0 {
             return Err(co.err("error_target", "expected a coupling error > 0").into());

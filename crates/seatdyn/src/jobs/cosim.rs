@@ -43,10 +43,7 @@ fn table_csv(t: &[f64], columns: &[(String, String, Vec<f64>)]) -> String {
 }
 
 fn summary(plan: &Plan, r: &CosimRun) -> serde_json::Value {
-    let scheme = match plan.settings.scheme {
-        seatdyn_cosim::Scheme::GaussSeidel => "gauss-seidel",
-        seatdyn_cosim::Scheme::Jacobi => "jacobi",
-    };
+    let scheme = plan.settings.scheme.name();
     let channels: serde_json::Map<String, serde_json::Value> = r
         .names
         .iter()

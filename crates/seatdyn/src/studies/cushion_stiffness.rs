@@ -320,19 +320,7 @@ fn read_study(root: &Reader, dir: &Path, fname: &str) -> Result<Study, Failure> 
     }
     let fs = positive(&r, "fs", Dim::FREQUENCY, None)?;
     let co = need("cosim")?;
-    let scheme = match co.string("scheme")?.as_deref().unwrap_or("gauss-seidel") {
-        "gauss-seidel" => Scheme::GaussSeidel,
-        "jacobi" => Scheme::Jacobi,
-        other => {
-            return Err(Failure::from(co.err("scheme", format!("scheme `{other}`; expected gauss-seidel or jacobi"))))
-        }
-    };
-    let extrapolation = co.integer("extrapolation")?.unwrap_or(2) as usize;
-    if extrapolation > 2 {
-        return Err(Failure::from(
-            co.err("extrapolation", format!("extrapolation {extrapolation}; expected 0, 1 or 2")),
-        ));
-    }
+    let (scheme, extrapolation) = crate::cosim::file::coupling(&co, 2)?;
     let setup = Setup {
         mesh,
         foam,

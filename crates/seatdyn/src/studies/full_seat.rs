@@ -88,15 +88,7 @@ fn read_plan(file: &Path) -> Result<Plan, Failure> {
     let c = need(&root, fname, "cushion")?;
     let cushion_file = super::model_file(&c, &dir, "study")?;
     let co = need(&root, fname, "cosim")?;
-    let scheme = match co.string("scheme")?.as_deref().unwrap_or("gauss-seidel") {
-        "gauss-seidel" => Scheme::GaussSeidel,
-        "jacobi" => Scheme::Jacobi,
-        other => return Err(co.err("scheme", format!("`{other}`: expected gauss-seidel or jacobi")).into()),
-    };
-    let extrapolation = co.integer("extrapolation")?.unwrap_or(2) as usize;
-    if extrapolation > 2 {
-        return Err(co.err("extrapolation", "expected 0, 1 or 2").into());
-    }
+    let (scheme, extrapolation) = crate::cosim::file::coupling(&co, 2)?;
     let positive = |key: &str, dim: Dim| -> Result<f64, Failure> {
         let v = co.req_number(key, dim)?.si;
         if v > 0.0 {
