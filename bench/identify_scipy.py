@@ -11,8 +11,11 @@ from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicSpline
 from scipy.optimize import differential_evolution
 
-rec = np.genfromtxt(sys.argv[1], delimiter=",", names=True)
-t, a_floor, measured = rec["t"], rec["floora"], rec["bodya"]
+# Column names carry their unit ("t [s]", "floor.a [m/s^2]"): matched without it.
+with open(sys.argv[1]) as f:
+    names = [n.split(" [")[0] for n in f.readline().strip().split(",")]
+rec = np.loadtxt(sys.argv[1], delimiter=",", skiprows=1)
+t, a_floor, measured = (rec[:, names.index(n)] for n in ("t", "floor.a", "body.a"))
 m, g = 60.0, 9.81
 floor = CubicSpline(t, a_floor)
 win = (t >= 2.0 - 1e-9) & (t <= 9.99 + 1e-9)

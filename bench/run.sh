@@ -1,12 +1,34 @@
 #!/usr/bin/env bash
 # Benchmarks: seatdyn against scipy (solve_ivp, welch, differential_evolution) in the same run,
 # and the FE cushion against the issue goals (no scipy counterpart).
-# usage: bash bench/run.sh        (needs python3 with numpy and scipy; about 30 minutes, 14 of
-#                                 them scipy's Bouc-Wen differential evolution)
+# usage: bash bench/run.sh          (needs python3 with numpy and scipy; about 30 minutes, 14 of
+#                                   them scipy's Bouc-Wen differential evolution)
+#        bash bench/run.sh --quick  (a few minutes, what .ci/run runs: the same commands and
+#                                   scipy scripts on the dev build, one repetition each, the
+#                                   orbit diagram at 40 values; the studies, the FE cushion,
+#                                   the Python module and FMI sections are left to the full run)
+# Every input comes from the repository (models/, data/, bench/): it runs in a fresh clone.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cargo build --release -q --workspace
-bin=target/release/seatdyn
+quick=0
+case "${1:-}" in
+  --quick) quick=1 ;;
+  "") ;;
+  *) echo "usage: bash bench/run.sh [--quick]" >&2; exit 2 ;;
+esac
+if [ "$quick" = 1 ]; then
+  cargo build -q --workspace
+  target=target/debug
+  reps=1
+  bif_steps=39
+  echo "(quick mode: the dev build, one repetition; figures are not the ones BENCHMARKS.md keeps)"
+else
+  cargo build --release -q --workspace
+  target=target/release
+  reps=5
+  bif_steps=399
+fi
+bin=$target/seatdyn
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 
@@ -23,9 +45,9 @@ field() { python3 -c "import json,sys; d=json.load(open('$1')); print(d['solver'
 
 echo "== study 1 suspension seat, 60 s random base input, rtol 1e-6 (single thread)"
 $bin simulate models/suspension-seat.toml --out "$out/ss" 2>/dev/null
-sd_cmd=$(best_of 5 $bin simulate models/suspension-seat.toml --out "$out/ss")
+sd_cmd=$(best_of $reps $bin simulate models/suspension-seat.toml --out "$out/ss")
 best_run=1e9
-for _ in 1 2 3 4 5; do
+for _ in $(seq $reps); do
   $bin simulate models/suspension-seat.toml --out "$out/ss" 2>/dev/null
   best_run=$(python3 -c "print(min($best_run, $(field "$out/ss/summary.json" wall_time_s)))")
 done
@@ -37,13 +59,16 @@ python3 -c "print('ratio scipy/seatdyn: integration %.0fx, whole command %.0fx' 
 
 echo
 echo "== Bouc-Wen benchmark, sine-sweep test input (153 000 output samples)"
-sw=../shared/data/boucwen/test_sinesweep.csv
-bw_cmd=$(best_of 5 $bin simulate models/boucwen-benchmark.toml --input u=$sw --out "$out/bw")
-echo "seatdyn integration $(field "$out/bw/summary.json" wall_time_s) s, whole command (read CSV, run, write CSV) ${bw_cmd} s"
+# The benchmark's own MAT-file (data/boucwen): one vector of samples at 750 Hz.
+sed 's/^column = "u"/column = "uval_sinesweep"/' models/boucwen-benchmark.toml > "$out/boucwen.toml"
+sw=data/boucwen/uval_sinesweep.mat
+bw_cmd=$(best_of $reps $bin simulate "$out/boucwen.toml" --input u=$sw --input-rate u=750 --out "$out/bw")
+test -f "$out/bw/summary.json" || { echo "the Bouc-Wen run failed" >&2; $bin simulate "$out/boucwen.toml" --input u=$sw --input-rate u=750 --out "$out/bw"; exit 1; }
+echo "seatdyn integration $(field "$out/bw/summary.json" wall_time_s) s, whole command (read MAT, run, write CSV) ${bw_cmd} s"
 
 echo
 echo "== spectral kernels: Welch on 2^24 samples (nperseg 4096), Wk + VDV of one hour at 1 kHz"
-rs=$(target/release/spectral_bench)
+rs=$($target/spectral_bench)
 echo "$rs"
 py=$(python3 bench/welch_scipy.py)
 echo "$py"
@@ -51,33 +76,35 @@ a=$(echo "$rs" | awk '/^welch_2/{print $2}')
 b=$(echo "$py" | awk '/^scipy_welch/{print $2}')
 python3 -c "print('ratio scipy/seatdyn welch: %.1fx' % ($b/$a))"
 
+if [ "$quick" = 0 ]; then
 echo
 echo "== study 1 report (seatdyn study suspension-seat: three magnitudes x two models, loops, stepped sine)"
 st=$(best_of 3 $bin study suspension-seat --out "$out/study")
 echo "seatdyn study suspension-seat ${st} s (2 cores)"
+fi
 
 echo
-echo "== dynamics: Lorenz largest exponent; Duffing period doubling located; study 4 orbit diagram (400 beta1 values, 300 + 100 periods) vs scipy per point"
-target/release/dynamics_bench
+echo "== dynamics: Lorenz largest exponent; Duffing period doubling located; study 4 orbit diagram ($((bif_steps + 1)) beta1 values, 300 + 100 periods) vs scipy per point"
+$target/dynamics_bench
 s=$(date +%s.%N)
-$bin bifurcation models/pilot-cushion-5dof.toml --param cushion.beta1 --from 0 --to 0.8 --steps 399 --channel m1 --samples 100 --rtol 1e-6 --out "$out/bif" >/dev/null
+$bin bifurcation models/pilot-cushion-5dof.toml --param cushion.beta1 --from 0 --to 0.8 --steps $bif_steps --channel m1 --samples 100 --rtol 1e-6 --out "$out/bif" >/dev/null
 e=$(date +%s.%N)
 bf=$(python3 -c "print($e - $s)")
-echo "seatdyn bifurcation (the model's radau5), 400 values, 2 cores: $(python3 -c "print(round($bf, 2))") s"
+echo "seatdyn bifurcation (the model's radau5), $((bif_steps + 1)) values, 2 cores: $(python3 -c "print(round($bf, 2))") s"
 # The same question by continuation: the period-1 orbit over the same interval with its
 # Floquet multipliers (the answer must agree: stable period 1 throughout, no bifurcation).
 s=$(date +%s.%N)
 $bin continue models/pilot-cushion-5dof.toml --param cushion.beta1 --from 0 --to 0.8 --channel m1 --rtol 1e-6 --atol 1e-12 --out "$out/cont" >/dev/null
 e=$(date +%s.%N)
 ct=$(python3 -c "print($e - $s)")
-python3 - "$out" "$bf" "$ct" <<'PY'
+python3 - "$out" "$bf" "$ct" "$((bif_steps + 1))" <<'PY'
 import csv, json, sys
-out, bf, ct = sys.argv[1], float(sys.argv[2]), float(sys.argv[3])
+out, bf, ct, values = sys.argv[1], float(sys.argv[2]), float(sys.argv[3]), int(sys.argv[4])
 regimes = {g["regime"] for g in json.load(open(f"{out}/bif/bifurcation.json"))["regimes"]}
 c = json.load(open(f"{out}/cont/bifurcations.json"))
 rows = list(csv.DictReader(open(f"{out}/cont/branch.csv")))
 print(f"brute force: regimes {sorted(regimes)}; continuation: {len(rows)} points, all stable: {all(r['stable'] == 'true' for r in rows)}, bifurcations {len(c['bifurcations'])}")
-print(f"seatdyn continue, beta1 0-0.8 with multipliers: {ct:.2f} s; ratio brute force (400 values) / continuation: {bf / ct:.0f}x (goal 20x)")
+print(f"seatdyn continue, beta1 0-0.8 with multipliers: {ct:.2f} s; ratio brute force ({values} values) / continuation: {bf / ct:.0f}x (goal 20x at 400 values)")
 PY
 for m in radau5 dop853; do
   s=$(date +%s.%N)
@@ -92,8 +119,10 @@ for m in DOP853 Radau; do
   sp=$(echo "$py" | awk '{print $2}')
   python3 -c "print('ratio scipy $m / seatdyn radau5 per point: %.0fx' % ($sp/$per_radau5))"
 done
-st=$(best_of 1 $bin study pilot-cushion-chaos --out "$out/study4")
-echo "seatdyn study pilot-cushion-chaos ${st} s (2 cores)"
+if [ "$quick" = 0 ]; then
+  st=$(best_of 1 $bin study pilot-cushion-chaos --out "$out/study4")
+  echo "seatdyn study pilot-cushion-chaos ${st} s (2 cores)"
+fi
 
 echo
 echo "== identification: DE, 10 generations (330 runs) on a one-dof record, vs scipy differential_evolution + solve_ivp"
@@ -114,6 +143,12 @@ py=$(python3 bench/identify_scipy.py "$out/id/rec.csv")
 echo "$py"
 sp=$(echo "$py" | awk '/^scipy_seconds/{print $2}')
 python3 -c "print('ratio scipy/seatdyn (one thread each): %.0fx' % ($sp/$one))"
+
+if [ "$quick" = 1 ]; then
+  echo
+  echo "(quick mode ends here: the studies, the FE cushion, the Python module and FMI run in the full mode)"
+  exit 0
+fi
 
 echo
 echo "== bus-seat identification (study 3): Isight MIGA defaults, 1000 runs of 130 s at 400 Hz, 5 parameters"

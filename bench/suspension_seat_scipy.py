@@ -27,7 +27,8 @@ def main(out_dir):
     with open(f"{out_dir}/timeseries.csv") as f:
         header = f.readline().strip().split(",")
     data = np.loadtxt(f"{out_dir}/timeseries.csv", delimiter=",", skiprows=1)
-    col = {n: i for i, n in enumerate(header)}
+    # Column names carry their unit: "t [s]", "x2.a [m/s^2]".
+    col = {n.split(" [")[0]: i for i, n in enumerate(header)}
     t = data[:, col["t"]]
     xb, vb = data[:, col["base.x"]], data[:, col["base.v"]]
     u_ref = data[0, col["cushion.u"]]

@@ -11,7 +11,9 @@ Every case runs under a 30 s time limit and a 4 GB address-space limit. Outcomes
              written, no "NaN"/"inf" on stdout);
 - defects:   "panic" (exit 101), "hang" (time limit), "memory" (abort or kill under
              the memory limit), "nonfinite" (exit 0 with a non-finite figure),
-             "unlocated" (a refusal that names nothing), "other" (any other exit).
+             "unlocated" (a refusal that names nothing), "accepted" (a case that
+             must be refused, such as a model with nothing free to move, that ran),
+             "other" (any other exit).
 
 The corpus: every parameter of several bundled models set to extreme values (1e308,
 -1e308, 0, 1e-300, -1, 1e6) through `simulate --set`; hostile values of every numeric
@@ -20,7 +22,9 @@ poincare, bifurcation, orbit and continue (and damaged orbit guesses); damaged C
 names, uneven time, huge values, all zeros); and damaged model files (lines dropped,
 values replaced); hostile FMU exports; and co-simulation files (`seatdyn cosim`):
 extreme master settings, names with commas and quotes, damaged copies, and FMUs that
-are not FMUs, damaged, or lack the variables asked for. Exits 1 when any defect occurs;
+are not FMUs, damaged, or lack the variables asked for; structural nonsense that must
+be refused (empty and duplicate names, no free node, amplitude 0, absurd work sizes in
+every dynamics command, a MAT record without its rate). Exits 1 when any defect occurs;
 prints the counts per class.
 """
 
@@ -44,7 +48,7 @@ TIME_LIMIT = 30.0
 MEMORY_LIMIT = 4 * 1024**3
 EXTREMES = ["1e308", "-1e308", "0", "1e-300", "-1", "1e6"]
 OPTION_VALUES = ["0", "-1", "1e308", "nan", "inf", "1e-300", "99999999"]
-DEFECTS = ("panic", "hang", "memory", "nonfinite", "unlocated", "other")
+DEFECTS = ("panic", "hang", "memory", "nonfinite", "unlocated", "accepted", "other")
 
 
 def limit_memory():
@@ -226,12 +230,16 @@ def cases(binary, work):
     for v in OPTION_VALUES:
         out += [
             ("dynamics option", f"lyapunov --exponents {v}", ["lyapunov", duffing, "--exponents", v, "--periods", "5", *dyn]),
-            ("dynamics option", f"lyapunov --periods {v}", ["lyapunov", duffing, "--periods", v, *dyn]) if v not in ("1e308", "99999999") else ("dynamics option", f"lyapunov --period {v}", ["lyapunov", duffing, "--period", v, "--periods", "5", *dyn]),
-            ("dynamics option", f"poincare --points {v}", ["poincare", duffing, "--channel", "mass", "--points", v, *dyn]) if v not in ("1e308", "99999999") else ("dynamics option", f"poincare --phase {v}", ["poincare", duffing, "--channel", "mass", "--phase", v, "--points", "5", *dyn]),
+            ("dynamics option", f"lyapunov --periods {v}", ["lyapunov", duffing, "--periods", v, *dyn]),
+            ("dynamics option", f"lyapunov --period {v}", ["lyapunov", duffing, "--period", v, "--periods", "5", *dyn]),
+            ("dynamics option", f"poincare --points {v}", ["poincare", duffing, "--channel", "mass", "--points", v, *dyn]),
+            ("dynamics option", f"poincare --phase {v}", ["poincare", duffing, "--channel", "mass", "--phase", v, "--points", "5", *dyn]),
+            ("dynamics option", f"bifurcation --steps {v}", ["bifurcation", duffing, "--param", "forcing.amplitude", "--from", "0.2", "--to", "0.3", "--steps", v, "--samples", "4", "--channel", "mass", *dyn]),
             ("dynamics option", f"bifurcation --from {v}", ["bifurcation", duffing, "--param", "forcing.amplitude", "--from", v, "--to", "0.3", "--steps", "2", "--samples", "4", "--channel", "mass", *dyn]),
             ("dynamics option", f"frf --f-min {v}", ["frf", seat, "--input", "base", "--output", "x2", "--f-min", v]),
         ]
     out += orbit_cases(work, duffing)
+    out += structure_cases(work, seat, duffing)
     # Result folders: a file in the way, a name with commas and quotes, the root
     # (it contains the working directory), an empty name.
     (work / "a-file").write_text("not a folder")
@@ -254,6 +262,80 @@ def cases(binary, work):
         f = work / f"mutated-{k}.toml"
         f.write_text(m)
         out.append(("model file", f"mutation {k}", ["simulate", str(f), *short]))
+    return out
+
+
+ONE_DOF = """[model]
+name = "one"
+[nodes.base]
+kind = "base"
+[nodes.seat]
+mass = 70.0
+[elements.cushion]
+type = "spring"
+a = "seat"
+b = "base"
+k = 50000.0
+[excitations.floor]
+node = "base"
+quantity = "acceleration"
+signal = "random"
+rms = 1.0
+f_lo = 0.5
+f_hi = 20.0
+duration = 2.0
+"""
+
+
+def structure_cases(work, seat, duffing):
+    """Structural nonsense, each of which must be refused (exit 2, located): empty,
+    blank and duplicate names, nothing free to move, a stepped sine of amplitude 0 (or
+    NaN), absurd work in every dynamics command, a MAT record without its rate."""
+    out = []
+    models = {
+        "empty node name": ONE_DOF.replace("[nodes.seat]", '[nodes.""]').replace('a = "seat"', 'a = ""'),
+        "blank node name": ONE_DOF.replace("[nodes.seat]", '[nodes."  "]').replace('a = "seat"', 'a = "  "'),
+        "empty element name": ONE_DOF.replace("[elements.cushion]", '[elements.""]'),
+        "empty excitation name": ONE_DOF.replace("[excitations.floor]", '[excitations.""]'),
+        "node and element of one name": ONE_DOF.replace("[elements.cushion]", "[elements.seat]"),
+        "element and excitation of one name": ONE_DOF.replace("[excitations.floor]", "[excitations.cushion]"),
+        "every node fixed": ONE_DOF.replace("mass = 70.0", 'kind = "fixed"'),
+        "every node base": ONE_DOF.replace("mass = 70.0", 'kind = "base"'),
+        "no elements, no mass": '[model]\nname = "x"\n[nodes.a]\nkind = "fixed"\n',
+        "record rate 0": ONE_DOF.replace(
+            'signal = "random"\nrms = 1.0\nf_lo = 0.5\nf_hi = 20.0\nduration = 2.0',
+            'signal = "record"\nfile = "r.mat"\nsample_rate = 0',
+        ),
+    }
+    for label, text in models.items():
+        f = work / f"structure {label}.toml"
+        f.write_text(text)
+        for command in (["simulate", str(f)], ["check", str(f)]):
+            out.append(("structure", f"{command[0]}: {label}", command, True))
+    frf = ["frf", seat, "--input", "base", "--output", "x2", "--method", "sine"]
+    for v in ["0", "-0", "nan", "0,0.5"]:
+        out.append(("structure", f"frf --amplitudes {v}", [*frf, "--amplitudes", v], True))
+    dyn = ["--transient", "5"]
+    huge = [
+        ["lyapunov", duffing, "--periods", "1000000000", *dyn],
+        ["lyapunov", duffing, "--periods", "10", "--transient", "18446744073709551615"],
+        ["poincare", duffing, "--channel", "mass", "--points", "1000000000", *dyn],
+        ["poincare", duffing, "--channel", "mass", "--points", "10", "--transient", "999999999999"],
+        ["bifurcation", duffing, "--param", "forcing.amplitude", "--from", "0.2", "--to", "0.3", "--steps", "100000000", "--channel", "mass", *dyn],
+        ["bifurcation", duffing, "--param", "forcing.amplitude", "--from", "0.2", "--to", "0.3", "--steps", "2", "--samples", "1000000000", "--channel", "mass", *dyn],
+        ["bifurcation", duffing, "--param", "forcing.amplitude", "--from", "0.2", "--to", "0.3", "--steps", "2", "--start", "forward-backward", "--transient", "999999999999", "--channel", "mass"],
+        ["orbit", duffing, "--transient", "999999999999"],
+        ["continue", duffing, "--param", "forcing.amplitude", "--from", "0.25", "--to", "0.26", "--transient", "999999999999"],
+    ]
+    for argv in huge:
+        out.append(("structure", f"huge work: {' '.join(a for a in argv if a != duffing)}", argv, True))
+    # The Bouc-Wen benchmark's MAT-file has no time vector: refused without a rate.
+    bw = work / "structure boucwen.toml"
+    bw.write_text((MODELS / "boucwen-benchmark.toml").read_text().replace('column = "u"', 'column = "uval_sinesweep"'))
+    mat = REPO / "data" / "boucwen" / "uval_sinesweep.mat"
+    out.append(("structure", "MAT record without its rate", ["simulate", str(bw), "--input", f"u={mat}", "--duration", "0.1"], True))
+    for v in ["u=0", "u=nan", "u=-1", "u=1e308x", "=750", "u"]:
+        out.append(("structure", f"simulate --input-rate {v}", ["simulate", str(bw), "--input", f"u={mat}", "--input-rate", v, "--duration", "0.1"], True))
     return out
 
 
@@ -370,12 +452,15 @@ def non_finite_json(folder):
 def located(stderr, argv):
     """Whether a refusal names what is at fault: a file it was given, an option or
     a field."""
-    words = [Path(a).name for a in argv if "/" in a] + [a for a in argv if a.startswith("--")]
+    # An option by its flag, or by its argument name as the library says it (`periods = 5`).
+    options = [a for a in argv if a.startswith("--")]
+    words = [Path(a).name for a in argv if "/" in a] + options + [f"{a[2:].replace('-', '_')} =" for a in options]
     return any(w and w in stderr for w in words) or "field" in stderr or "line" in stderr
 
 
 def run_case(binary, work, case):
-    kind, name, argv = case
+    kind, name, argv = case[:3]
+    must_refuse = len(case) > 3 and case[3]
     out = Path(tempfile.mkdtemp(dir=work))
     full = [binary, *argv, "--out", str(out)] if argv[0] != "check" and "--out" not in argv else [binary, *argv]
     try:
@@ -397,6 +482,8 @@ def run_case(binary, work, case):
     else:
         outcome = ("other", f"exit {r.returncode}: {err[-300:]}")
     shutil.rmtree(out, ignore_errors=True)
+    if must_refuse and outcome[0] in ("ok", "failed"):
+        outcome = ("accepted", f"exit {r.returncode} where a refusal (exit 2) was due: {err[-300:]}")
     return kind, name, *outcome
 
 

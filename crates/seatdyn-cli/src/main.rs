@@ -5,6 +5,7 @@ use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use seatdyn::jobs::{
     comfort, continuation, cosim, cushion, dynamics, fmu, frf, identify, inspect, simulate, spectrum, validate, Failure,
 };
+use seatdyn::solve::cancel;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -91,6 +92,16 @@ fn main() -> ExitCode {
         }
     };
     seatdyn::progress::set_quiet(cli.quiet);
+    // The first Ctrl-C asks the work to stop at its next step (an optimizer keeps its
+    // last generation's checkpoint; no result folder is published); a second ends the
+    // process at once.
+    let _ = ctrlc::set_handler(|| {
+        if cancel::requested() {
+            std::process::exit(130);
+        }
+        cancel::request();
+        eprintln!("\ninterrupting (Ctrl-C again to stop at once)");
+    });
     let r: Result<String, Failure> = match cli.command {
         Command::Simulate(a) => simulate::run(a),
         Command::Equilibrium { model, set } => inspect::equilibrium(model, &set),
@@ -116,6 +127,10 @@ fn main() -> ExitCode {
         Ok(text) => {
             print!("{text}");
             ExitCode::SUCCESS
+        }
+        Err(_) if cancel::requested() => {
+            eprintln!("error: interrupted");
+            ExitCode::from(130)
         }
         Err(f) => {
             eprintln!("error: {}", f.message);

@@ -229,6 +229,33 @@ fn malformed_models_give_clear_errors() {
             13,
             "--input floor=FILE",
         ),
+        // Issue 29: structural nonsense once accepted.
+        (
+            "empty node name",
+            GOOD.replace("[nodes.seat]", "[nodes.\"\"]").replace("a = \"seat\"", "a = \"\""),
+            5,
+            "a node needs a name",
+        ),
+        ("blank element name", GOOD.replace("[elements.cushion]", "[elements.\" \"]"), 7, "an element needs a name"),
+        ("no free node", GOOD.replace("mass = 70.0", "kind = \"fixed\""), 3, "nothing is free to move"),
+        (
+            "negative sample rate",
+            GOOD.replace(
+                "signal = \"random\"\nrms = 1.0\nf_lo = 0.5\nf_hi = 20.0\nduration = 2.0",
+                "signal = \"record\"\nfile = \"r.mat\"\nsample_rate = -5.0",
+            ),
+            17,
+            "expected a sampling rate > 0 Hz",
+        ),
+        (
+            "sample rate and time column",
+            GOOD.replace(
+                "signal = \"random\"\nrms = 1.0\nf_lo = 0.5\nf_hi = 20.0\nduration = 2.0",
+                "signal = \"record\"\nfile = \"r.mat\"\ntime_column = \"t\"\nsample_rate = 750.0",
+            ),
+            18,
+            "not both",
+        ),
     ];
     assert!(cases.len() >= 20);
     for (what, text, line, needle) in cases {
@@ -244,6 +271,184 @@ fn malformed_models_give_clear_errors() {
             assert!(err.contains(&loc), "{what}: message lacks location `{loc}`: {err}");
         }
         assert_eq!(err.trim().lines().count(), 1, "{what}: one message: {err}");
+    }
+}
+
+/// Issue 29: a stepped sine of amplitude 0 (or NaN) has no gain to measure; it was
+/// accepted and wrote a NaN peak modulus. Now refused with exit 2, nothing written.
+#[test]
+fn stepped_sine_of_zero_amplitude_is_refused() {
+    let dir = tmpdir("sine0");
+    let m = repo().join("models/suspension-seat.toml");
+    for amp in ["0", "nan", "0,0.5"] {
+        let out = exe()
+            .args(["frf"])
+            .arg(&m)
+            .args(["--input", "base", "--output", "x2", "--method", "sine", "--amplitudes", amp, "--out"])
+            .arg(dir.join("o"))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "amplitudes {amp}: {err}");
+        assert!(err.contains("non-zero amplitude"), "amplitudes {amp}: {err}");
+        assert!(!dir.join("o").exists(), "amplitudes {amp}: a result folder was written");
+    }
+}
+
+/// Issue 29: a MAT-file record without a time vector (the Bouc-Wen benchmark's
+/// `uval_sinesweep.mat`, 750 Hz, Noel & Schoukens 2016) had no way to give its rate.
+/// Without one it is refused with the hint; with `--input-rate` or the excitation's
+/// `sample_rate` it runs, and both give the same samples.
+#[test]
+fn mat_record_without_time_takes_its_sample_rate() {
+    let dir = tmpdir("matrate");
+    let text = std::fs::read_to_string(repo().join("models/boucwen-benchmark.toml"))
+        .unwrap()
+        .replace("column = \"u\"", "column = \"uval_sinesweep\"");
+    let by_flag = dir.join("flag.toml");
+    std::fs::write(&by_flag, &text).unwrap();
+    let by_field = dir.join("field.toml");
+    std::fs::write(&by_field, text.replace("time_column = \"t\"", "sample_rate = 750.0")).unwrap();
+    let mat = repo().join("data/boucwen/uval_sinesweep.mat");
+    let run = |model: &Path, extra: &[&str], out: &str| {
+        exe()
+            .arg("simulate")
+            .arg(model)
+            .arg("--input")
+            .arg(format!("u={}", mat.display()))
+            .args(extra)
+            .args(["--duration", "0.2", "--out"])
+            .arg(dir.join(out))
+            .output()
+            .unwrap()
+    };
+    let refused = run(&by_flag, &[], "none");
+    let err = String::from_utf8_lossy(&refused.stderr);
+    assert_eq!(refused.status.code(), Some(2), "{err}");
+    assert!(err.contains("sampling rate") && err.contains("--input-rate NAME=HZ"), "{err}");
+    let a = run(&by_flag, &["--input-rate", "u=750"], "a");
+    assert!(a.status.success(), "{}", String::from_utf8_lossy(&a.stderr));
+    let b = run(&by_field, &[], "b");
+    assert!(b.status.success(), "{}", String::from_utf8_lossy(&b.stderr));
+    let ta = std::fs::read(dir.join("a/timeseries.csv")).unwrap();
+    assert_eq!(ta, std::fs::read(dir.join("b/timeseries.csv")).unwrap());
+    // 0.2 s at the model's output rate, which follows the record's 750 Hz.
+    assert_eq!(String::from_utf8_lossy(&ta).lines().count(), 1 + 150);
+    for bad in ["u=0", "u=-750", "u=abc", "u", "nosuch=750"] {
+        let r = run(&by_flag, &["--input-rate", bad], "bad");
+        assert_eq!(r.status.code(), Some(2), "--input-rate {bad}: {}", String::from_utf8_lossy(&r.stderr));
+    }
+}
+
+/// Issue 29: absurd work sizes are refused before any work, with the estimate (time
+/// measured on the model, memory), from every dynamics command; sane sizes run.
+#[test]
+fn absurd_dynamics_work_is_refused_with_its_estimate() {
+    let dir = tmpdir("worksize");
+    let m = repo().join("models/pilot-cushion-5dof.toml");
+    let cases: [&[&str]; 4] = [
+        &[
+            "bifurcation",
+            "--param",
+            "cushion.k1",
+            "--from",
+            "1",
+            "--to",
+            "2",
+            "--steps",
+            "100000000",
+            "--channel",
+            "m1",
+        ],
+        &["poincare", "--channel", "m1", "--points", "1000000000"],
+        &["lyapunov", "--periods", "1000000000"],
+        &["lyapunov", "--periods", "10", "--transient", "18446744073709551615"],
+    ];
+    for args in cases {
+        let out = exe().arg(args[0]).arg(&m).args(&args[1..]).arg("--out").arg(dir.join("o")).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains("forcing periods to integrate") && err.contains("ask for fewer"), "{args:?}: {err}");
+        assert!(!err.contains("--"), "{args:?}: a flag in the library's message: {err}");
+        assert!(!dir.join("o").exists(), "{args:?}: a result folder was written");
+    }
+}
+
+/// Issue 29: the README sent readers, and `bench/run.sh` its runs, to `../shared`, which
+/// a user's clone does not have. No file a user reads or runs may point outside the
+/// repository (`.ci/run` also runs `bench/run.sh --quick` in a fresh clone).
+#[test]
+fn the_repository_stands_alone() {
+    // (.ci/run names ../shared only to check that the fresh clone has none beside it.)
+    let mut files = vec![repo().join("README.md"), repo().join("BENCHMARKS.md")];
+    for dir in ["bench", "examples", "models", "studies", "tests"] {
+        let mut stack = vec![repo().join(dir)];
+        while let Some(d) = stack.pop() {
+            for e in std::fs::read_dir(&d).unwrap().map(|e| e.unwrap().path()) {
+                if e.is_dir() {
+                    stack.push(e);
+                } else if e.extension().is_some_and(|x| ["md", "sh", "py", "toml"].contains(&x.to_str().unwrap())) {
+                    files.push(e);
+                }
+            }
+        }
+    }
+    assert!(files.len() > 20, "{} files", files.len());
+    let outside: Vec<String> = files
+        .iter()
+        .filter(|f| std::fs::read_to_string(f).unwrap_or_default().contains(&["..", "/shared"].concat()))
+        .map(|f| f.display().to_string())
+        .collect();
+    assert!(outside.is_empty(), "files that point outside the repository: {outside:?}");
+}
+
+/// Sends SIGINT (Ctrl-C) to process `pid`.
+fn sigint(pid: u32) {
+    let ok = Command::new("kill").args(["-INT", &pid.to_string()]).status().unwrap();
+    assert!(ok.success(), "kill -INT {pid}");
+}
+
+/// Issue 29: Ctrl-C stops long work at its next integration step: exit 130, the old
+/// result folder left as it was, no staging folder left behind. (A run that ignored
+/// SIGINT would run its 1e7 forcing periods, about a quarter of an hour, to the end.)
+#[test]
+fn sigint_stops_long_work_with_exit_130() {
+    let dir = tmpdir("sigint");
+    let m = repo().join("models/pilot-cushion-5dof.toml");
+    let cases: [&[&str]; 3] = [
+        &["lyapunov", "--periods", "10000000"],
+        &["poincare", "--channel", "m1", "--points", "1000000"],
+        &["simulate", "--duration", "3000", "--fs", "10"],
+    ];
+    for args in cases {
+        let out = dir.join(args[0]);
+        std::fs::create_dir_all(&out).unwrap();
+        std::fs::write(out.join("old.txt"), "kept").unwrap();
+        let mut child = exe()
+            .arg(args[0])
+            .arg(&m)
+            .args(&args[1..])
+            .arg("--out")
+            .arg(&out)
+            .stderr(std::process::Stdio::piped())
+            .stdout(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(1500));
+        assert!(child.try_wait().unwrap().is_none(), "{args:?} ended before the signal");
+        sigint(child.id());
+        let o = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(130), "{args:?}: {err}");
+        assert!(err.contains("interrupted"), "{args:?}: {err}");
+        let left: Vec<String> =
+            std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into()).collect();
+        assert_eq!(left, vec!["old.txt".to_string()], "{args:?}: the old folder changed");
+        let staging = std::fs::read_dir(&dir)
+            .unwrap()
+            .filter(|e| e.as_ref().unwrap().file_name().to_string_lossy().starts_with('.'))
+            .count();
+        assert_eq!(staging, 0, "{args:?}: a staging folder was left");
     }
 }
 
@@ -1308,6 +1513,31 @@ fn identify_recovers_generating_parameters_and_resumes() {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert_eq!(result_values(&part), x, "resumed from generation {killed_at}");
 
+    // Ctrl-C (SIGINT) stops a run at its next integration step with exit 130, keeps the
+    // last generation's checkpoint (no penalty costs from the runs cut short reach it),
+    // publishes no result, and the resumed run ends as the uninterrupted one.
+    let part = dir.join("part-int");
+    let mut child = exe()
+        .args(["identify", "id.toml", "--out"])
+        .arg(&part)
+        .current_dir(&dir)
+        .stderr(std::process::Stdio::null())
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let ck = part.join("checkpoint.json");
+    while generation(&ck) < 3 && child.try_wait().unwrap().is_none() {
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    sigint(child.id());
+    let status = child.wait().unwrap();
+    let stopped_at = generation(&ck);
+    assert_eq!(status.code(), Some(130), "SIGINT at generation {stopped_at}");
+    assert!(!part.join("result.json").exists(), "a result was published after SIGINT");
+    let out = exe().args(["identify", "id.toml", "--resume", "--out"]).arg(&part).current_dir(&dir).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(result_values(&part), x, "resumed after SIGINT at generation {stopped_at}");
+
     // A resume after a record or the model changed would mix two problems: exit 2,
     // naming the file (the checkpoint keeps the SHA-256 of every input beside it).
     let resume =
@@ -1758,7 +1988,10 @@ fn mat_records_give_the_results_of_the_plain_csv() {
         .output()
         .unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(o.status.code() == Some(2) && err.contains("boucwen_v73.mat") && err.contains("--fs"), "{err}");
+    assert!(
+        o.status.code() == Some(2) && err.contains("boucwen_v73.mat") && err.contains("give it with --fs"),
+        "{err}"
+    );
 }
 
 /// Records in Universal File Format 58, ASCII and binary, written by pyuff: spectrum

@@ -124,6 +124,9 @@ pub enum CosimError {
     Link { link: usize, message: String },
     #[error("Gauss-Seidel order {0:?}: expected every unit once")]
     Order(Vec<usize>),
+    /// A stop was requested (`seatdyn_solve::cancel`).
+    #[error("interrupted at t = {t} s")]
+    Cancelled { t: f64 },
 }
 
 /// One logged communication step.

@@ -129,6 +129,9 @@ pub fn run_network(
     let mut rejected: u64 = 0;
     let fixed = settings.error_target.is_none();
     while t < t_end - 1e-12 * t_end.abs().max(1.0) {
+        if seatdyn_solve::cancel::requested() {
+            return Err(CosimError::Cancelled { t });
+        }
         // A fixed step lands on t0 + k H, so that rounding does not accumulate.
         let t_next = if fixed { (t0 + (steps + 1) as f64 * h).min(t_end) } else { (t + h).min(t_end) };
         let step = t_next - t;

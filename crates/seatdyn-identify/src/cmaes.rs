@@ -253,7 +253,7 @@ pub fn minimize<O: Objective>(
         let xs: Vec<Vec<f64>> =
             ys.iter().map(|y| (0..n).map(|i| state.mean[i] + state.sigma * y[i]).collect()).collect();
         let points: Vec<Vec<f64>> = xs.iter().map(|x| to_unit(x)).collect();
-        let costs = evaluate(obj, space, &points);
+        let costs = evaluate(obj, space, &points)?;
         let mut order: Vec<usize> = (0..lambda).collect();
         order.sort_by(|&p, &q| costs[p].total_cmp(&costs[q]).then(p.cmp(&q)));
         // Mean.

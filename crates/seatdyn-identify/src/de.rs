@@ -102,7 +102,7 @@ pub fn minimize<O: Objective>(
                     population[i][j] = (strata[i] as f64 + rng.random::<f64>()) / np as f64;
                 }
             }
-            let costs = evaluate(obj, space, &population);
+            let costs = evaluate(obj, space, &population)?;
             let b = best_index(&costs);
             let history =
                 vec![HistoryPoint { generation: 0, best: costs[b], median: median(&costs), evaluations: np as u64 }];
@@ -168,7 +168,7 @@ pub fn minimize<O: Objective>(
                     .collect()
             })
             .collect();
-        let trial_costs = evaluate(obj, space, &trials);
+        let trial_costs = evaluate(obj, space, &trials)?;
         for (i, (t, c)) in trials.into_iter().zip(trial_costs).enumerate() {
             if c <= state.costs[i] {
                 state.population[i] = t;

@@ -40,4 +40,8 @@ pub enum IdentifyError {
     Invalid(String),
     #[error("checkpoint {path}: {message}")]
     Checkpoint { path: String, message: String },
+    /// A stop was requested (`seatdyn_solve::cancel`) during a generation; the last
+    /// checkpoint holds the generation before it.
+    #[error("interrupted")]
+    Cancelled,
 }

@@ -188,7 +188,7 @@ pub fn minimize<O: Objective>(
             let genomes: Vec<Vec<Vec<u32>>> = (0..islands)
                 .map(|_| (0..size).map(|_| (0..n).map(|_| rng.random_range(0..=top) as u32).collect()).collect())
                 .collect();
-            let all = evaluate(obj, space, &flat(&genomes));
+            let all = evaluate(obj, space, &flat(&genomes))?;
             let costs: Vec<Vec<f64>> = all.chunks(size).map(<[f64]>::to_vec).collect();
             let evaluations = (islands * size) as u64;
             let history =
@@ -261,7 +261,7 @@ pub fn minimize<O: Objective>(
             next_costs.push(child_costs);
         }
         let fresh: Vec<Vec<f64>> = next.iter().flat_map(|isl| isl[s.elite..].iter().map(|x| decode(x, bits))).collect();
-        let fresh_costs = evaluate(obj, space, &fresh);
+        let fresh_costs = evaluate(obj, space, &fresh)?;
         for (i, chunk) in fresh_costs.chunks(size - s.elite).enumerate() {
             next_costs[i][s.elite..].copy_from_slice(chunk);
         }

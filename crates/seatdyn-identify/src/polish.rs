@@ -77,7 +77,8 @@ pub fn nelder_mead<O: Objective>(obj: &O, space: &Space, x0: &[f64], s: &PolishS
         *costs = idx.iter().map(|&k| costs[k]).collect();
     };
     order(&mut simplex, &mut costs);
-    while iterations < max_iterations {
+    // A requested stop ends the search; its caller refuses the result.
+    while iterations < max_iterations && !seatdyn_solve::cancel::requested() {
         let x_spread =
             simplex[1..].iter().flat_map(|v| v.iter().zip(&simplex[0]).map(|(a, b)| (a - b).abs())).fold(0.0, f64::max);
         let f_spread = costs[1..].iter().map(|c| (c - costs[0]).abs()).fold(0.0, f64::max);

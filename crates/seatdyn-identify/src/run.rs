@@ -45,8 +45,12 @@ pub(crate) fn rng_for(seed: u64, generation: usize) -> ChaCha8Rng {
     ChaCha8Rng::seed_from_u64(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15).wrapping_add(generation as u64))
 }
 
-pub(crate) fn evaluate<O: Objective>(obj: &O, space: &Space, pop: &[Vec<f64>]) -> Vec<f64> {
-    pop.par_iter()
+/// The costs of `pop` (unit-cube points), a NaN cost counted as infinite. Fails with
+/// [`IdentifyError::Cancelled`] when a stop was requested meanwhile: the costs of
+/// runs cut short are not costs, and must reach neither the population nor a checkpoint.
+pub(crate) fn evaluate<O: Objective>(obj: &O, space: &Space, pop: &[Vec<f64>]) -> Result<Vec<f64>, IdentifyError> {
+    let costs = pop
+        .par_iter()
         .map(|u| {
             let c = obj.cost(&space.from_unit(u));
             if c.is_nan() {
@@ -55,7 +59,11 @@ pub(crate) fn evaluate<O: Objective>(obj: &O, space: &Space, pop: &[Vec<f64>]) -
                 c
             }
         })
-        .collect()
+        .collect();
+    if seatdyn_solve::cancel::requested() {
+        return Err(IdentifyError::Cancelled);
+    }
+    Ok(costs)
 }
 
 pub(crate) fn best_index(costs: &[f64]) -> usize {

@@ -73,6 +73,9 @@ pub enum ExcitationSource {
         file: Option<PathBuf>,
         column: String,
         time_column: String,
+        /// The record's sampling rate, Hz, for a file of samples without a time
+        /// column (a MAT-file of one vector); `None`: the times of `time_column`.
+        sample_rate: Option<f64>,
         interpolation: Interpolation,
         scale: f64,
     },
@@ -306,6 +309,7 @@ impl Model {
         let mut nodes = vec![];
         for key in nodes_t.keys() {
             let t = nodes_t.table(&key)?.unwrap();
+            check_name(&t, &key, "node")?;
             let kind_s = t.string("kind")?;
             let mass = ctx.bounded(&t, "mass", Dim::MASS, Bound::Positive)?;
             let kind = match (kind_s.as_deref(), mass) {
@@ -330,6 +334,11 @@ impl Model {
         if nodes.is_empty() {
             return Err(nodes_t.err_table("a model needs at least one node"));
         }
+        if !nodes.iter().any(|n| matches!(n.kind, NodeKind::Mass(_))) {
+            return Err(nodes_t.err_table(
+                "nothing is free to move: every node is base or fixed; a model needs at least one mass node (a node with `mass`, kg)",
+            ));
+        }
         let node_index = |r: &Reader, key: &str| -> Result<usize, ModelError> {
             let n = r.req_string(key)?;
             nodes.iter().position(|x| x.name == n).ok_or_else(|| {
@@ -343,6 +352,7 @@ impl Model {
         if let Some(els) = root.table("elements")? {
             for key in els.keys() {
                 let t = els.table(&key)?.unwrap();
+                check_name(&t, &key, "element")?;
                 if nodes.iter().any(|n| n.name == key) {
                     return Err(t.err_table(format!("duplicate name `{key}`: a node has it already")));
                 }
@@ -373,6 +383,7 @@ impl Model {
         if let Some(exs) = root.table("excitations")? {
             for key in exs.keys() {
                 let t = exs.table(&key)?.unwrap();
+                check_name(&t, &key, "excitation")?;
                 if nodes.iter().any(|n| n.name == key) || elements.iter().any(|e| e.name == key) {
                     return Err(t.err_table(format!("duplicate name `{key}`: a node or element has it already")));
                 }
@@ -1028,6 +1039,18 @@ fn default_f_lo(t: &Reader) -> Result<f64, ModelError> {
     Ok(sweep_min.unwrap_or(0.5))
 }
 
+/// Refuses a node, element or excitation name that would make nameless channels
+/// (`.x`, `.f`): an empty name, or one of white space alone.
+fn check_name(t: &Reader, name: &str, what: &str) -> Result<(), ModelError> {
+    if name.trim().is_empty() {
+        let article = if what.starts_with(['a', 'e', 'i', 'o', 'u']) { "an" } else { "a" };
+        return Err(t.err_table(format!(
+            "{article} {what} needs a name: `{name}` would give channels without one (`{name}.x`); write [{what}s.NAME]"
+        )));
+    }
+    Ok(())
+}
+
 #[allow(clippy::too_many_arguments)]
 fn parse_excitation(
     t: &Reader,
@@ -1237,8 +1260,16 @@ fn parse_excitation(
                 return Err(t.err("interpolation", "linear interpolation cannot give consistent velocity and acceleration for base motion; use \"cubic\" (quintic Hermite) or \"bandlimited\""));
             }
             let scale = ctx.num(t, "scale", Dim::NONE)?.unwrap_or(1.0);
-            finish(t, &["file", "column", "time_column", "interpolation", "scale"])?;
-            ExcitationSource::Record { file, column, time_column, interpolation, scale }
+            let sample_rate = match t.number("sample_rate", Dim::FREQUENCY)? {
+                Some(n) if n.si.is_finite() && n.si > 0.0 => Some(n.si),
+                Some(n) => return Err(t.err("sample_rate", format!("{}: expected a sampling rate > 0 Hz", n.si))),
+                None => None,
+            };
+            if sample_rate.is_some() && t.has("time_column") {
+                return Err(t.err("sample_rate", "give the record's times either by `time_column` or by `sample_rate`, not both"));
+            }
+            finish(t, &["file", "column", "time_column", "sample_rate", "interpolation", "scale"])?;
+            ExcitationSource::Record { file, column, time_column, sample_rate, interpolation, scale }
         }
         "input" => {
             finish(t, &[])?;

@@ -4,6 +4,10 @@
 use crate::error::ModelError;
 use std::path::Path;
 
+/// How the refusal of a MAT-file record without a time vector ends: the record's
+/// sampling rate must be given, which each front end says how to do.
+pub const NEEDS_SAMPLE_RATE: &str = "a MAT-file without a time vector needs the record's sampling rate (Hz)";
+
 /// One channel of a uniformly sampled record.
 #[derive(Debug, Clone)]
 pub struct Record {
@@ -129,7 +133,8 @@ impl RecordFile {
         self.rows(columns).map(|r| r.columns)
     }
 
-    /// [`load_columns`] of this file.
+    /// [`load_columns`] of this file; a MAT-file without a time vector is refused with
+    /// a message ending in [`NEEDS_SAMPLE_RATE`].
     pub fn columns(&self, time_column: &str, columns: &[&str]) -> Result<Table, ModelError> {
         let mut all = vec![time_column];
         all.extend_from_slice(columns);
@@ -137,8 +142,7 @@ impl RecordFile {
             // A MAT-file holds no time axis unless it has a time vector: say what to give.
             let no_time = e.field.as_deref() == Some(time_column) && e.message.starts_with("no numeric variable");
             if crate::mat::is_mat(&self.path) && no_time {
-                let hint = "a MAT-file without a time vector needs its sampling rate (--fs)";
-                ModelError { message: format!("{}; {hint}", e.message), ..e }
+                ModelError { message: format!("{}; {NEEDS_SAMPLE_RATE}", e.message), ..e }
             } else {
                 e
             }

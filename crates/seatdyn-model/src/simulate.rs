@@ -5,7 +5,7 @@
 use crate::equilibrium::{self, Equilibrium};
 use crate::error::ModelError;
 use crate::model::{Excitation, ExcitationSource, Model, MAX_RTOL, MIN_RTOL};
-use crate::records::{load_column, Record};
+use crate::records::{load_record, Record};
 use crate::system::System;
 use seatdyn_signal::excitation::TrackOptions;
 use seatdyn_signal::interp::Interpolation;
@@ -31,6 +31,9 @@ pub struct RunOptions {
     pub fs: Option<f64>,
     /// Record files for excitations, by excitation name (`--input u=FILE`).
     pub inputs: BTreeMap<String, PathBuf>,
+    /// Sampling rates, Hz, of record files without a time column, by excitation name;
+    /// overrides the excitation's `sample_rate`.
+    pub input_rates: BTreeMap<String, f64>,
     /// Records already in memory for excitations, by excitation name (the Python
     /// module's `inputs=`); used like a file given in `inputs`, unscaled values in the
     /// excitation's quantity and SI unit (the excitation's `scale` still applies).
@@ -87,7 +90,7 @@ impl Output {
 /// Builds the excitation tracks, the system and the start state.
 pub fn prepare(model: &Model, opts: &RunOptions) -> Result<Prepared, ModelError> {
     let file = model.file.clone();
-    for name in opts.inputs.keys().chain(opts.records.keys()) {
+    for name in opts.inputs.keys().chain(opts.records.keys()).chain(opts.input_rates.keys()) {
         if let Some(ex) = model.excitations.iter().find(|e| &e.name == name) {
             if let ExcitationSource::Generated(s) = &ex.source {
                 return Err(ModelError::new(
@@ -238,6 +241,7 @@ fn recorded(
     f: Option<&Path>,
     column: &str,
     time_column: &str,
+    sample_rate: Option<f64>,
     interpolation: Interpolation,
     scale: f64,
 ) -> Result<(Signal, Option<f64>), ModelError> {
@@ -256,7 +260,9 @@ fn recorded(
                     )))
                 }
             };
-            loaded = load_column(&path, time_column, column)?;
+            let rate = opts.input_rates.get(&ex.name).copied().or(sample_rate);
+            let mut table = load_record(&path, time_column, rate, &[column])?;
+            loaded = Record { t0: table.t0, dt: table.dt, values: table.columns.remove(0) };
             &loaded
         }
     };
@@ -280,14 +286,14 @@ fn build_track(model: &Model, ex: &Excitation, opts: &RunOptions) -> Result<(Tra
             };
             (s.clone(), d)
         }
-        ExcitationSource::Record { file: f, column, time_column, interpolation, scale } => {
-            recorded(model, ex, opts, f.as_deref(), column, time_column, *interpolation, *scale)?
+        ExcitationSource::Record { file: f, column, time_column, sample_rate, interpolation, scale } => {
+            recorded(model, ex, opts, f.as_deref(), column, time_column, *sample_rate, *interpolation, *scale)?
         }
         // An input is 0 until a stepper sets it, unless a record is given for it.
         ExcitationSource::Input if !opts.inputs.contains_key(&ex.name) && !opts.records.contains_key(&ex.name) => {
             (Signal::Constant { value: 0.0 }, None)
         }
-        ExcitationSource::Input => recorded(model, ex, opts, None, &ex.name, "t", Interpolation::Cubic, 1.0)?,
+        ExcitationSource::Input => recorded(model, ex, opts, None, &ex.name, "t", None, Interpolation::Cubic, 1.0)?,
     };
     let to = TrackOptions { fs: ex.fs, band: ex.band };
     let track: Track = signal

@@ -78,6 +78,16 @@ pub fn stepped_sine(
     freqs: &[f64],
     s: &SineSettings,
 ) -> Result<Vec<SinePoint>, ModelError> {
+    if !amplitude.is_finite() || amplitude == 0.0 {
+        return Err(ModelError::new(
+            &model.file,
+            None,
+            Some("amplitude"),
+            format!(
+                "{amplitude}: a stepped sine needs a finite, non-zero amplitude (the gain is the response over the input)"
+            ),
+        ));
+    }
     freqs
         .par_iter()
         .map(|&f| {

@@ -5,6 +5,7 @@ use nalgebra::DMatrix;
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
+use seatdyn::solve::cancel;
 use seatdyn::{bad, Failure};
 
 /// The exception of `seatdyn.errors` for a library failure.
@@ -26,9 +27,68 @@ pub(crate) fn to_py_err(py: Python<'_>, f: Failure) -> PyErr {
     made.unwrap_or_else(|e| e)
 }
 
-/// Runs `work` without the GIL; a panic inside it becomes `seatdyn.errors.InternalError`.
+/// Stack of the thread a computation runs on (the main thread's size, doubled for deep
+/// recursion in parsers and FE assembly).
+const WORK_STACK_BYTES: usize = 16 << 20;
+
+/// How often a waiting computation looks for a signal (Ctrl-C) on Python's side.
+const SIGNAL_POLL: std::time::Duration = std::time::Duration::from_millis(50);
+
+/// Runs `work` without the GIL on a thread of its own while this thread waits for it,
+/// looking for signals every 50 ms: when a signal handler raises (Ctrl-C gives
+/// `KeyboardInterrupt`, in a terminal and in Jupyter), the work is asked to stop
+/// (`seatdyn::solve::cancel`), awaited, and the exception raised; the work publishes
+/// no result folder. A panic inside the work becomes `seatdyn.errors.InternalError`.
+/// For long work; a short call made in a loop (a stepper's step) uses [`compute_inline`].
 pub(crate) fn compute<T: Send>(py: Python<'_>, work: impl FnOnce() -> Result<T, Failure> + Send) -> PyResult<T> {
+    use std::sync::mpsc::{channel, RecvTimeoutError};
+    let (tx, mut rx) = channel();
+    let outcome = std::thread::scope(|s| -> PyResult<_> {
+        std::thread::Builder::new()
+            .name("seatdyn-work".into())
+            .stack_size(WORK_STACK_BYTES)
+            .spawn_scoped(s, move || {
+                let _ = tx.send(std::panic::catch_unwind(std::panic::AssertUnwindSafe(work)));
+            })
+            .map_err(|e| input_err(py, format!("cannot start the computation's thread: {e}")))?;
+        loop {
+            let (got, back) = py.detach(move || (rx.recv_timeout(SIGNAL_POLL), rx));
+            rx = back;
+            match got {
+                Ok(r) => return Ok(r),
+                Err(RecvTimeoutError::Timeout) => {
+                    if let Err(signal) = py.check_signals() {
+                        cancel::request();
+                        let _ = py.detach(move || rx.recv());
+                        cancel::clear();
+                        return Err(signal);
+                    }
+                }
+                Err(RecvTimeoutError::Disconnected) => {
+                    return Err(internal(py, "the computation's thread ended without a result".into()))
+                }
+            }
+        }
+    })?;
+    // Stopped by a request from another thread (a sweep's Ctrl-C): what it returned
+    // is of runs cut short.
+    if cancel::requested() {
+        return Err(pyo3::exceptions::PyKeyboardInterrupt::new_err("interrupted"));
+    }
+    settle(py, outcome)
+}
+
+/// Runs `work` without the GIL on this thread: for short calls made in a loop, where a
+/// thread per call would cost more than the work. A panic becomes `InternalError`.
+pub(crate) fn compute_inline<T: Send>(py: Python<'_>, work: impl FnOnce() -> Result<T, Failure> + Send) -> PyResult<T> {
     let r = py.detach(|| std::panic::catch_unwind(std::panic::AssertUnwindSafe(work)));
+    settle(py, r)
+}
+
+type Caught<T> = Result<Result<T, Failure>, Box<dyn std::any::Any + Send>>;
+
+/// The value, the failure as its exception, or the panic as `InternalError`.
+fn settle<T>(py: Python<'_>, r: Caught<T>) -> PyResult<T> {
     match r {
         Ok(Ok(v)) => Ok(v),
         Ok(Err(f)) => Err(to_py_err(py, f)),
@@ -38,14 +98,47 @@ pub(crate) fn compute<T: Send>(py: Python<'_>, work: impl FnOnce() -> Result<T, 
                 .cloned()
                 .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
                 .unwrap_or_else(|| "unknown panic".into());
-            let errors = py.import("seatdyn.errors")?;
-            Err(PyErr::from_value(
-                errors
-                    .getattr("InternalError")?
-                    .call1((format!("internal error (please report it with the input that caused it): {what}"),))?,
-            ))
+            Err(internal(py, what))
         }
     }
+}
+
+/// `seatdyn.errors.InternalError` for a defect in seatdyn.
+fn internal(py: Python<'_>, what: String) -> PyErr {
+    let made = (|| -> PyResult<PyErr> {
+        let errors = py.import("seatdyn.errors")?;
+        Ok(PyErr::from_value(
+            errors
+                .getattr("InternalError")?
+                .call1((format!("internal error (please report it with the input that caused it): {what}"),))?,
+        ))
+    })();
+    made.unwrap_or_else(|e| e)
+}
+
+/// _request_stop() -> None: asks every running seatdyn computation to stop at its next
+/// step (the sweep's Ctrl-C, for the chunks running on its threads).
+#[pyfunction]
+pub(crate) fn _request_stop() {
+    cancel::request();
+}
+
+/// _clear_stop() -> None: withdraws `_request_stop` once the work has returned.
+#[pyfunction]
+pub(crate) fn _clear_stop() {
+    cancel::clear();
+}
+
+/// `seatdyn.errors.UnknownNameError` (a `KeyError`): no `what` called `name`;
+/// `known` lists the names there are.
+pub(crate) fn unknown_name(py: Python<'_>, what: &str, name: &str, known: &[String]) -> PyErr {
+    let have =
+        if known.is_empty() { format!("the model has no {what}s") } else { format!("{what}s: {}", known.join(", ")) };
+    let message = format!("no {what} `{name}` ({have})");
+    let made = (|| -> PyResult<PyErr> {
+        Ok(PyErr::from_value(py.import("seatdyn.errors")?.getattr("UnknownNameError")?.call1((message,))?))
+    })();
+    made.unwrap_or_else(|e| e)
 }
 
 pub(crate) fn input_err(py: Python<'_>, msg: impl Into<String>) -> PyErr {

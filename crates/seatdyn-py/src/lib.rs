@@ -25,6 +25,8 @@ fn _seatdyn(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyStateSpace>()?;
     m.add_class::<stepper::PyStepper>()?;
     m.add_class::<stepper::PySnapshot>()?;
+    m.add_function(wrap_pyfunction!(convert::_request_stop, m)?)?;
+    m.add_function(wrap_pyfunction!(convert::_clear_stop, m)?)?;
     m.add_function(wrap_pyfunction!(spectral::welch, m)?)?;
     m.add_function(wrap_pyfunction!(spectral::csd, m)?)?;
     m.add_function(wrap_pyfunction!(spectral::coherence, m)?)?;

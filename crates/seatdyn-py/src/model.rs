@@ -2,7 +2,6 @@
 
 use crate::convert::*;
 use numpy::{Complex64, PyArray1, PyArray2, PyUntypedArrayMethods};
-use pyo3::exceptions::PyKeyError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
 use seatdyn::jobs::inspect;
@@ -352,9 +351,7 @@ impl PyRun {
     fn __getitem__(&self, py: Python<'_>, channel: &str) -> PyResult<Py<PyArray1<f64>>> {
         match self.channels.iter().position(|c| c == channel) {
             Some(i) => Ok(self.columns[i].clone_ref(py)),
-            None => {
-                Err(PyKeyError::new_err(format!("no channel `{channel}` (channels: {})", self.channels.join(", "))))
-            }
+            None => Err(unknown_name(py, "channel", channel, &self.channels)),
         }
     }
 

@@ -192,8 +192,9 @@ pub(crate) fn transmissibility<'py>(
     let est = estimator.to_string();
     let (f, h, c) = compute(py, move || {
         let r = spectral::frequency_response(xs, ys, &cfg).map_err(spectral_err)?;
-        let h = spectrum::estimator(&r, &est)?;
-        Ok((r.f.clone(), h, r.coherence()))
+        let h = spectrum::estimator(&r, &est, ("x", "y"))?;
+        let coherence = r.checked_coherence().map_err(spectral_err)?;
+        Ok((r.f.clone(), h, coherence))
     })?;
     Ok((
         PyArray1::from_vec(py, f),
@@ -223,7 +224,13 @@ pub(crate) fn weighting<'py>(
         if let Some(v) = fs.iter().find(|v| !v.is_finite() || **v < 0.0) {
             return Err(bad(format!("f: each frequency must be a finite number >= 0 Hz, found {v}")));
         }
-        Ok(fs.iter().map(|&f| w.response(f)).collect::<Vec<_>>())
+        let h: Vec<_> = fs.iter().map(|&f| w.response(f)).collect();
+        match h.iter().zip(fs).find(|(c, _)| !(c.re.is_finite() && c.im.is_finite())) {
+            Some((_, f)) => Err(bad(format!(
+                "f: the weighting overflows at {f} Hz (its filters' powers of f); give frequencies of a vibration"
+            ))),
+            None => Ok(h),
+        }
     })?;
     Ok(PyArray1::from_vec(py, h.into_iter().map(|c| Complex64::new(c.re, c.im)).collect()))
 }

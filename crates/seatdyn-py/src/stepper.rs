@@ -4,7 +4,6 @@
 
 use crate::convert::*;
 use numpy::PyArray1;
-use pyo3::exceptions::PyKeyError;
 use pyo3::prelude::*;
 
 /// Stepper(model): the model at its static equilibrium at t = 0, every input 0.
@@ -26,11 +25,11 @@ pub(crate) struct PySnapshot {
 }
 
 impl PyStepper {
-    fn port(&self, name: &str) -> PyResult<usize> {
+    fn port(&self, py: Python<'_>, name: &str) -> PyResult<usize> {
         let ports = self.inner.ports();
         ports.iter().position(|p| p.name == name).ok_or_else(|| {
-            let names: Vec<&str> = ports.iter().map(|p| p.name.as_str()).collect();
-            PyKeyError::new_err(format!("no input `{name}` (inputs: {})", names.join(", ")))
+            let names: Vec<String> = ports.iter().map(|p| p.name.clone()).collect();
+            unknown_name(py, "input", name, &names)
         })
     }
 }
@@ -72,24 +71,28 @@ impl PyStepper {
 
     #[pyo3(signature = (name, value, derivative = None))]
     fn set_input(&mut self, py: Python<'_>, name: &str, value: f64, derivative: Option<f64>) -> PyResult<()> {
-        let k = self.port(name)?;
+        let k = self.port(py, name)?;
         self.inner.set_input(k, value, derivative.as_slice()).map_err(|e| to_py_err(py, e))
     }
 
     /// Advances by `h` s with the inputs as set (the GIL released meanwhile).
     fn step(&mut self, py: Python<'_>, h: f64) -> PyResult<()> {
         let inner = &mut self.inner;
-        compute(py, move || inner.step(h))
+        compute_inline(py, move || inner.step(h))
     }
 
     fn outputs<'py>(&mut self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         PyArray1::from_vec(py, self.inner.outputs())
     }
 
-    fn __getitem__(&mut self, channel: &str) -> PyResult<f64> {
-        let i = self.inner.channels().0.iter().position(|c| c == channel).ok_or_else(|| {
-            PyKeyError::new_err(format!("no channel `{channel}` (channels: {})", self.inner.channels().0.join(", ")))
-        })?;
+    fn __getitem__(&mut self, py: Python<'_>, channel: &str) -> PyResult<f64> {
+        let i = self
+            .inner
+            .channels()
+            .0
+            .iter()
+            .position(|c| c == channel)
+            .ok_or_else(|| unknown_name(py, "channel", channel, self.inner.channels().0))?;
         Ok(self.inner.outputs()[i])
     }
 

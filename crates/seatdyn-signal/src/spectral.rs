@@ -37,8 +37,12 @@ impl Window {
         }
     }
 
-    /// The `n` window samples.
+    /// The `n` window samples (periodic, as scipy's `get_window`); a window of one
+    /// sample is 1, as scipy gives it (the cosine windows would be 0 there).
     pub fn samples(&self, n: usize) -> Vec<f64> {
+        if n == 1 && !matches!(self, Window::Custom(_)) {
+            return vec![1.0];
+        }
         let cosine = |coef: &[f64]| -> Vec<f64> {
             (0..n)
                 .map(|k| {
@@ -116,6 +120,11 @@ pub enum SpectralError {
     Lengths(usize, usize),
     #[error("sample {0} is not a finite number")]
     NonFinite(usize),
+    #[error("the spectrum overflows: the samples are too large to square (beyond about 1e154), or the sampling rate is too low")]
+    Overflow,
+    /// A signal whose PSD is zero at every frequency: its coherence is 0/0.
+    #[error("the {0} signal carries no vibration (its PSD is zero at every frequency): the coherence is undefined")]
+    NoPower(&'static str),
     #[error("{0}")]
     Invalid(String),
 }
@@ -160,6 +169,19 @@ impl FrequencyResponse {
     pub fn coherence(&self) -> Vec<f64> {
         self.pxy.iter().zip(self.pxx.iter().zip(&self.pyy)).map(|(c, (a, b))| c.norm_sqr() / (a * b)).collect()
     }
+    /// [`Self::coherence`], refused when a signal carries no vibration (0/0) or the
+    /// spectra are too large to multiply (beyond about 1e154: a sampling rate near
+    /// 1e-300 Hz).
+    pub fn checked_coherence(&self) -> Result<Vec<f64>, SpectralError> {
+        for (which, p) in [("first", &self.pxx), ("second", &self.pyy)] {
+            if p.iter().all(|v| *v == 0.0) {
+                return Err(SpectralError::NoPower(which));
+            }
+        }
+        let c = self.coherence();
+        check_no_overflow(c.iter().copied())?;
+        Ok(c)
+    }
 }
 
 /// The resolved segment plan shared by all estimates.
@@ -174,8 +196,8 @@ struct Plan {
 }
 
 fn plan(len: usize, cfg: &WelchConfig) -> Result<Plan, SpectralError> {
-    if cfg.fs.is_nan() || cfg.fs <= 0.0 {
-        return Err(SpectralError::Invalid(format!("sampling rate must be > 0 Hz, found {}", cfg.fs)));
+    if !cfg.fs.is_finite() || cfg.fs <= 0.0 {
+        return Err(SpectralError::Invalid(format!("sampling rate must be a finite rate > 0 Hz, found {}", cfg.fs)));
     }
     let nperseg = match (&cfg.window, cfg.nperseg) {
         (Window::Custom(w), Some(n)) if n != w.len() => {
@@ -207,7 +229,24 @@ fn plan(len: usize, cfg: &WelchConfig) -> Result<Plan, SpectralError> {
         Scaling::Density => 1.0 / (cfg.fs * win.iter().map(|w| w * w).sum::<f64>()),
         Scaling::Spectrum => 1.0 / win.iter().sum::<f64>().powi(2),
     };
+    if !scale.is_finite() || scale == 0.0 {
+        return Err(SpectralError::Invalid(format!(
+            "the sampling rate {} Hz and this window give a scale factor of {scale:e}: no spectrum can be expressed in doubles",
+            cfg.fs
+        )));
+    }
     Ok(Plan { win, nperseg, step, nfft, segments, scale, detrend: cfg.detrend })
+}
+
+/// Refuses a spectrum that overflowed: samples too large to square (beyond about
+/// 1e154), or a sampling rate so low that the density scale overflows.
+fn check_no_overflow(values: impl Iterator<Item = f64>) -> Result<(), SpectralError> {
+    let mut values = values;
+    if values.all(f64::is_finite) {
+        Ok(())
+    } else {
+        Err(SpectralError::Overflow)
+    }
 }
 
 fn check_finite(x: &[f64]) -> Result<(), SpectralError> {
@@ -300,7 +339,18 @@ fn averaged(x: &[f64], y: Option<&[f64]>, p: &Plan) -> (Vec<f64>, Vec<Complex64>
 }
 
 fn freqs(p: &Plan, fs: f64) -> Vec<f64> {
-    (0..p.nfft / 2 + 1).map(|i| i as f64 * fs / p.nfft as f64).collect()
+    let n = p.nfft as f64;
+    // i fs / n as always; i (fs / n) only where i fs would overflow (fs near 1e308).
+    (0..p.nfft / 2 + 1)
+        .map(|i| {
+            let f = i as f64 * fs / n;
+            if f.is_finite() {
+                f
+            } else {
+                i as f64 * (fs / n)
+            }
+        })
+        .collect()
 }
 
 /// Power spectral density (or power spectrum) of `x` by Welch's method.
@@ -308,6 +358,7 @@ pub fn welch(x: &[f64], cfg: &WelchConfig) -> Result<Spectrum, SpectralError> {
     check_finite(x)?;
     let p = plan(x.len(), cfg)?;
     let (auto, _) = averaged(x, None, &p);
+    check_no_overflow(auto.iter().copied())?;
     Ok(Spectrum { f: freqs(&p, cfg.fs), p: auto, segments: p.segments })
 }
 
@@ -320,6 +371,7 @@ pub fn csd(x: &[f64], y: &[f64], cfg: &WelchConfig) -> Result<CrossSpectrum, Spe
     check_finite(y)?;
     let p = plan(x.len(), cfg)?;
     let (_, cross) = averaged(x, Some(y), &p);
+    check_no_overflow(cross.iter().flat_map(|c| [c.re, c.im]))?;
     Ok(CrossSpectrum { f: freqs(&p, cfg.fs), p: cross, segments: p.segments })
 }
 
@@ -334,12 +386,44 @@ pub fn frequency_response(x: &[f64], y: &[f64], cfg: &WelchConfig) -> Result<Fre
 /// Magnitude squared coherence of `x` and `y`.
 pub fn coherence(x: &[f64], y: &[f64], cfg: &WelchConfig) -> Result<Spectrum, SpectralError> {
     let r = frequency_response(x, y, cfg)?;
-    Ok(Spectrum { f: r.f.clone(), p: r.coherence(), segments: r.segments })
+    Ok(Spectrum { f: r.f.clone(), p: r.checked_coherence()?, segments: r.segments })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Reference: scipy.signal.get_window gives a window of one sample as [1.0]
+    /// (`_len_guards`); the cosine formula would give 0, and a PSD scale of 1/0.
+    #[test]
+    fn one_sample_windows_are_one_as_in_scipy() {
+        for w in [Window::Hann, Window::Hamming, Window::Blackman, Window::Flattop, Window::Boxcar] {
+            assert_eq!(w.samples(1), vec![1.0], "{w:?}");
+        }
+        let s = welch(&[3.0], &WelchConfig::new(100.0)).unwrap();
+        // One sample, mean removed: zero power, finite (scipy gives [0.]).
+        assert_eq!(s.p, vec![0.0]);
+    }
+
+    /// Hostile magnitudes are refused, not returned as inf or NaN: samples whose
+    /// squares overflow, sampling rates whose scale or frequency axis cannot be held,
+    /// and the coherence of a signal without power (0/0).
+    #[test]
+    fn overflowing_spectra_are_refused() {
+        let x: Vec<f64> = (0..512).map(|k| 1e300 * ((k as f64) * 0.3).sin()).collect();
+        assert!(matches!(welch(&x, &WelchConfig::new(100.0)), Err(SpectralError::Overflow)));
+        let y: Vec<f64> = (0..512).map(|k| ((k as f64) * 0.3).sin()).collect();
+        assert!(matches!(welch(&y, &WelchConfig::new(1e308)), Err(SpectralError::Invalid(_))));
+        assert!(welch(&y, &WelchConfig::new(f64::INFINITY)).is_err());
+        // fs = 1e300 is representable: the frequency axis stays finite (fs / nfft first).
+        let s = welch(&y, &WelchConfig::new(1e300)).unwrap();
+        assert!(s.f.iter().all(|f| f.is_finite()) && (s.f.last().unwrap() - 5e299).abs() < 1e285);
+        assert!(matches!(coherence(&y, &y, &WelchConfig::new(1e-300)), Err(SpectralError::Overflow)));
+        assert!(matches!(
+            coherence(&vec![0.0; 512], &y, &WelchConfig::new(100.0)),
+            Err(SpectralError::NoPower("first"))
+        ));
+    }
 
     /// Reference: Parseval — the density PSD of white-ish data integrates to its
     /// variance (exactly for a boxcar window and non-overlapping segments).

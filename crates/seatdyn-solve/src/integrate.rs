@@ -181,6 +181,9 @@ where
             return Err(SolveError::StepTooSmall { t: *t, h: step });
         }
         attempts += 1;
+        if crate::cancel::requested() {
+            return Err(SolveError::Cancelled { t: *t });
+        }
         if attempts > opts.max_steps {
             return Err(SolveError::TooManySteps { t: *t, max_steps: opts.max_steps });
         }

@@ -10,6 +10,7 @@
 // Numerical kernels index several arrays in step; index loops read best there.
 #![allow(clippy::needless_range_loop)]
 
+pub mod cancel;
 mod dop853;
 mod dopri5;
 mod integrate;
@@ -108,4 +109,7 @@ pub enum SolveError {
     NonFinite { t: f64 },
     #[error("the Newton iteration matrix is singular at t = {t} s")]
     Singular { t: f64 },
+    /// A stop was requested ([`cancel::request`]).
+    #[error("interrupted at t = {t} s")]
+    Cancelled { t: f64 },
 }

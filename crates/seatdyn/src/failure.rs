@@ -20,6 +20,12 @@ impl From<ModelError> for Failure {
     }
 }
 
+/// The failure of work stopped on request (`seatdyn_solve::cancel`): exit code 130,
+/// as a shell gives a program ended by SIGINT.
+pub fn interrupted() -> Failure {
+    Failure { code: 130, message: "interrupted".into(), location: None }
+}
+
 impl std::fmt::Display for Failure {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(&self.message)

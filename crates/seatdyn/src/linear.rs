@@ -130,6 +130,11 @@ pub fn frequency_response(
     frequency_response_at(model, &equilibrium_state(model)?, input_node, output, kind_name, reference, freqs)
 }
 
+/// The highest frequency a response is computed at, Hz: a thousand times beyond any
+/// vibration of a seat, where the dynamic stiffness (mass times (2 pi f)^2) still
+/// fits a double with all the digits the solve needs; 1e308 Hz overflowed to NaN.
+pub const MAX_FREQUENCY_HZ: f64 = 1e9;
+
 /// [`frequency_response`] about a state already prepared by [`equilibrium_state`].
 pub fn frequency_response_at(
     model: &Model,
@@ -140,8 +145,10 @@ pub fn frequency_response_at(
     reference: Option<&str>,
     freqs: &[f64],
 ) -> Result<Vec<Complex<f64>>, Failure> {
-    if let Some(f) = freqs.iter().find(|f| !f.is_finite() || **f < 0.0) {
-        return Err(bad(format!("frequencies: each must be a finite number >= 0 Hz, found {f}")));
+    if let Some(f) = freqs.iter().find(|f| !f.is_finite() || **f < 0.0 || **f > MAX_FREQUENCY_HZ) {
+        return Err(bad(format!(
+            "frequencies: each must be a finite number from 0 to {MAX_FREQUENCY_HZ:e} Hz, found {f}"
+        )));
     }
     let inp = input(model, prep, input_node, "--input")?;
     let k = kind(model, kind_name, reference)?;

@@ -127,6 +127,11 @@ impl ResultSet {
     /// Publishes the set: writes the main JSON and the manifest, carries over what the
     /// old folder held that was not its result, and swaps the folders.
     pub fn publish(mut self) -> Result<PathBuf, Failure> {
+        // Work stopped on request may have returned figures of runs cut short: the
+        // set is dropped (its staging folder removed), and the old folder stays.
+        if seatdyn_solve::cancel::requested() {
+            return Err(crate::failure::interrupted());
+        }
         let mut files: Vec<String> = entries(&self.staging).into_iter().collect();
         let (name, figures) = self.summary.take().unwrap_or_else(|| {
             // A job that wrote its own summary.json: the provenance is added to it.

@@ -36,7 +36,7 @@ from ._seatdyn import (
     weighting,
     welch,
 )
-from .errors import InputError, InternalError, ModelError, RunError, SeatdynError
+from .errors import InputError, InternalError, ModelError, RunError, SeatdynError, UnknownNameError
 from .sweep import grid, latin_hypercube, point_seed, sweep
 
 __all__ = [
@@ -72,4 +72,5 @@ __all__ = [
     "InputError",
     "RunError",
     "InternalError",
+    "UnknownNameError",
 ]

@@ -2,7 +2,8 @@
 
 Every error is a :class:`SeatdynError`. Bad input is also a :class:`ValueError`
 (:class:`ModelError` for a problem located in an input file, :class:`InputError` for
-a bad argument); a run that fails (the integrator cannot meet its tolerance, a model
+a bad argument); a name the model lacks is an :class:`UnknownNameError`, also a
+:class:`KeyError`; a run that fails (the integrator cannot meet its tolerance, a model
 diverges) is a :class:`RunError`, also a :class:`RuntimeError`.
 """
 
@@ -30,6 +31,15 @@ class ModelError(SeatdynError, ValueError):
 
 class InputError(SeatdynError, ValueError):
     """A bad argument: a value out of range, a NaN in an array, a wrong shape."""
+
+
+class UnknownNameError(SeatdynError, KeyError):
+    """A channel, input or other name the model does not have; the message lists the
+    names it has (or says it has none)."""
+
+    def __str__(self) -> str:
+        # KeyError would show the message quoted, as a key.
+        return str(self.args[0]) if self.args else ""
 
 
 class RunError(SeatdynError, RuntimeError):

@@ -90,6 +90,26 @@ def _run_chunk(model, points, indices, seed, task, options, on_error):
     return [(i, {}, r) if isinstance(r, BaseException) else (i, r, None) for i, r in zip(indices, rows)]
 
 
+def _run_local(args, workers):
+    """Runs the chunks on a thread pool. On Ctrl-C (``KeyboardInterrupt`` in the
+    waiting thread) the chunks not begun are dropped, the running ones are asked to
+    stop at their next integration step, and the interrupt is raised once they have."""
+    pool = ThreadPoolExecutor(max_workers=workers)
+    futures = []
+    try:
+        futures = [pool.submit(_run_chunk, *a) for a in args]
+        return [f.result() for f in futures]
+    except KeyboardInterrupt:
+        _seatdyn._request_stop()
+        for f in futures:
+            f.cancel()
+        pool.shutdown(wait=True)
+        _seatdyn._clear_stop()
+        raise
+    finally:
+        pool.shutdown(wait=True)
+
+
 def sweep(
     model,
     design,
@@ -173,8 +193,7 @@ def sweep(
     args = [(model, [points[i] for i in c], list(c), seed, task, options, on_error) for c in chunks]
 
     if client is None:
-        with ThreadPoolExecutor(max_workers=workers) as pool:
-            results = list(pool.map(lambda a: _run_chunk(*a), args))
+        results = _run_local(args, workers)
     else:
         futures = [client.submit(_run_chunk, *a, pure=False) for a in args]
         results = client.gather(futures)

@@ -1,7 +1,7 @@
 //! `seatdyn comfort`: ISO 2631-1 figures of channels of a CSV record, and the same
 //! figures for the simulate summary.
 
-use super::{bad, failed, Failure};
+use super::{bad, failed, sample_rate_hint, Failure};
 use crate::result_set::ResultSet;
 use seatdyn_model::records::load_record;
 use seatdyn_signal::comfort::{axis_sum, comfort_reaction, figures, seat_percent, Figures};
@@ -181,7 +181,8 @@ pub fn comfort(a: ComfortArgs) -> Result<String, Failure> {
     if let Some(r) = &a.reference {
         names.push(r);
     }
-    let table = load_record(&a.file, &a.time_column, a.fs, &names)?;
+    let table =
+        load_record(&a.file, &a.time_column, a.fs, &names).map_err(Failure::from).map_err(sample_rate_hint("--fs"))?;
     let fs = 1.0 / table.dt;
     let mut text = format!(
         "{}: fs {} Hz, {:.1} s, weighting by {}\n",

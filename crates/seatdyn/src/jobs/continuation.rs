@@ -5,6 +5,7 @@
 //! `seatdyn_dynamics::continuation`).
 
 use super::dynamics::{channel_states, dyn_failure, orbits, reject_stick_slip, setup, Forcing};
+use super::work_size::{seconds_per_period, WorkSize};
 use super::{bad, failed, load, Failure};
 use crate::output::csv_header;
 use crate::report::{emit, html_page, Figure, Line, LineStyle};
@@ -206,6 +207,11 @@ fn start_guess(
         ))),
         Guess::State(x) => Ok(x.clone()),
         Guess::Settled => {
+            let work = WorkSize { periods: f.transient as f64 + 1.0, stored: 0.0 };
+            work.check(
+                &format!("the settled start guess: transient = {}", f.transient),
+                (!work.is_sane()).then(|| seconds_per_period(sys, y0, period, int)).flatten(),
+            )?;
             Ok(stroboscopic(sys, 0.0, y0, period, f.transient, 1, 0.0, int).map_err(dyn_failure)?.final_state)
         }
     }

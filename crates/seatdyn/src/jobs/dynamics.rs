@@ -1,6 +1,7 @@
 //! `seatdyn lyapunov`, `seatdyn poincare` and `seatdyn bifurcation`: the nonlinear
 //! dynamics of a model forced periodically, each writing CSV, JSON and plots.
 
+use super::work_size::{seconds_per_period, WorkSize};
 use super::{bad, failed, load, Failure};
 use crate::output::csv_header;
 use crate::progress::{Clocked, Stage};
@@ -277,6 +278,15 @@ pub fn exponents(model: &Model, f: &Forcing, count: Option<usize>, periods: usiz
         return Err(bad("--periods 0: expected at least 1 forcing period to average over"));
     }
     run_span(period, f.transient, periods)?;
+    // The tangent dynamics integrate `count` more copies of the state.
+    let work = WorkSize { periods: f.transient as f64 + periods as f64, stored: 100.0 * (count as f64 + 1.0) };
+    work.check(
+        &format!("lyapunov: periods = {periods}, transient = {}", f.transient),
+        (!work.is_sane())
+            .then(|| seconds_per_period(&sys, &y0, period, &int))
+            .flatten()
+            .map(|s| s * (count as f64 + 1.0)),
+    )?;
     let s = LyapunovSettings {
         exponents: count,
         transient: f.transient as f64 * period,
@@ -557,6 +567,18 @@ pub fn section(
     if lyapunov {
         reject_stick_slip(model)?;
     }
+    // The transient and the section, a time history of 64 samples a period over the
+    // sampled periods, and the exponent's average over them; the sections of every
+    // state and the time history kept.
+    let (t, n) = (f.transient as f64, points as f64);
+    let work = WorkSize {
+        periods: t + n + (n - 1.0) + if lyapunov { n } else { 0.0 },
+        stored: n * sys.dim() as f64 + 64.0 * (n - 1.0),
+    };
+    work.check(
+        &format!("Poincare section: points = {points}, transient = {}", f.transient),
+        (!work.is_sane()).then(|| seconds_per_period(&sys, &y0, period, &int)).flatten(),
+    )?;
     let d = diagnose(&mut sys, &y0, period, states, f.transient, points, phase, lyapunov, &int)?;
     let mut json = serde_json::json!({
         "model": model.name, "period_s": period, "regime": d.regime.label(),
@@ -662,6 +684,7 @@ pub fn orbits(
     if lyapunov {
         reject_stick_slip(model)?;
     }
+    orbit_work(model, f, values.len() as f64, &format!("{} parameter values", values.len()), start, samples, lyapunov)?;
     // Check the path and channel once, with clear messages, before the sweep.
     let mut probe = model.clone();
     probe.set(param, values[0], None)?;
@@ -728,6 +751,36 @@ pub fn orbits(
     Ok(OrbitDiagram { orbit, exponents, index: ix, seconds, json })
 }
 
+/// Refuses an orbit diagram of `values` parameter values (`counted`: how the caller
+/// gave them) too large to run: each value integrates the transient and `samples`
+/// sections (twice for "forward-backward"), and `samples` periods more for its
+/// exponent, and keeps every state's sections.
+fn orbit_work(
+    model: &Model,
+    f: &Forcing,
+    values: f64,
+    counted: &str,
+    start: &str,
+    samples: usize,
+    lyapunov: bool,
+) -> Result<(), Failure> {
+    let legs = if start == "forward-backward" { 2.0 } else { 1.0 };
+    let n = samples as f64;
+    let per_value = f.transient as f64 + n + if lyapunov { n } else { 0.0 };
+    let states = model.nodes.len() as f64 * 2.0 + model.elements.len() as f64;
+    let work = WorkSize { periods: legs * values * per_value, stored: legs * values * n * states };
+    if work.is_sane() {
+        return Ok(());
+    }
+    let measured = setup(model, f.period)
+        .ok()
+        .and_then(|(sys, y0, period)| seconds_per_period(&sys, &y0, period, &integration(f, model).ok()?));
+    work.check(
+        &format!("orbit diagram: {counted}, samples = {samples}, transient = {} (each value)", f.transient),
+        measured,
+    )
+}
+
 /// Runs `seatdyn bifurcation`.
 pub fn bifurcation(a: BifurcationArgs) -> Result<String, Failure> {
     let c = &a.common;
@@ -736,6 +789,8 @@ pub fn bifurcation(a: BifurcationArgs) -> Result<String, Failure> {
     if a.steps < 1 || a.samples < 2 || a.from.is_nan() || a.to.is_nan() {
         return Err(bad("need --steps >= 1, --samples >= 2 and finite --from/--to"));
     }
+    let what = format!("steps = {} ({} parameter values)", a.steps, a.steps as f64 + 1.0);
+    orbit_work(&model, &c.forcing, a.steps as f64 + 1.0, &what, &a.start, a.samples, a.lyapunov)?;
     let params: Vec<f64> = (0..=a.steps).map(|i| a.from + (a.to - a.from) * i as f64 / a.steps as f64).collect();
     let r = orbits(&model, &c.forcing, &a.param, &params, &a.channel, &a.start, a.samples, a.lyapunov)?;
     let ix = r.index;

@@ -19,8 +19,21 @@ pub mod records;
 pub mod simulate;
 pub mod spectrum;
 pub mod validate;
+pub mod work_size;
 
 pub use crate::failure::{bad, failed, Failure};
+
+/// Says `how` a command takes a record's sampling rate when the library refused a
+/// MAT-file without a time vector for the want of one.
+pub(crate) fn sample_rate_hint(how: &'static str) -> impl Fn(Failure) -> Failure {
+    move |f| {
+        if f.message.ends_with(seatdyn_model::records::NEEDS_SAMPLE_RATE) {
+            Failure { message: format!("{}: give it with {how}", f.message), ..f }
+        } else {
+            f
+        }
+    }
+}
 
 /// What a job that fits, checks or studies gives back: the text the command prints
 /// and the figures of the main JSON file it wrote (`result.json`, `validation.json`,

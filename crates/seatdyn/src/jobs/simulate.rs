@@ -1,7 +1,7 @@
 //! `seatdyn simulate`: a dynamic run and its result files.
 
 use super::spectrum::averaging_segment;
-use super::{apply_params, apply_set, bad, failed, Failure};
+use super::{apply_params, apply_set, bad, failed, sample_rate_hint, Failure};
 use crate::output::timeseries_csv;
 use crate::progress::Stage;
 use crate::report::{emit, html_page, Figure, Line};
@@ -30,6 +30,10 @@ pub struct SimulateArgs {
     /// Record for an excitation: NAME=FILE (CSV with a time column).
     #[cfg_attr(feature = "cli", arg(long = "input", value_name = "NAME=FILE"))]
     pub input: Vec<String>,
+    /// Sampling rate of an input record that has no time column (a MAT-file of
+    /// samples): NAME=HZ; overrides the excitation's `sample_rate`.
+    #[cfg_attr(feature = "cli", arg(long = "input-rate", value_name = "NAME=HZ"))]
+    pub input_rate: Vec<String>,
     /// Run length, s (default: the model's, or the length of its input records).
     #[cfg_attr(feature = "cli", arg(long))]
     pub duration: Option<f64>,
@@ -57,8 +61,21 @@ pub struct SimulateArgs {
 
 /// Runs `seatdyn simulate`.
 pub fn run(args: SimulateArgs) -> Result<String, Failure> {
-    let SimulateArgs { model: model_path, set, params, input, duration, fs, method, rtol, atol, max_steps, out, png } =
-        args;
+    let SimulateArgs {
+        model: model_path,
+        set,
+        params,
+        input,
+        input_rate,
+        duration,
+        fs,
+        method,
+        rtol,
+        atol,
+        max_steps,
+        out,
+        png,
+    } = args;
     let mut model = Model::load(&model_path)?;
     if let Some(p) = &params {
         apply_params(&mut model, p)?;
@@ -69,13 +86,23 @@ pub fn run(args: SimulateArgs) -> Result<String, Failure> {
         let (n, f) = i.split_once('=').ok_or_else(|| bad(format!("--input `{i}`: expected NAME=FILE")))?;
         inputs.insert(n.to_string(), PathBuf::from(f));
     }
+    let mut input_rates = BTreeMap::new();
+    for i in &input_rate {
+        let rate = i.split_once('=').and_then(|(n, r)| Some((n, r.trim().parse::<f64>().ok()?)));
+        match rate {
+            Some((n, r)) if r.is_finite() && r > 0.0 => {
+                input_rates.insert(n.to_string(), r);
+            }
+            _ => return Err(bad(format!("--input-rate `{i}`: expected NAME=HZ, a sampling rate > 0 Hz"))),
+        }
+    }
     let method = match method {
         None => None,
         Some(m) => Some(
             Method::from_name(&m).ok_or_else(|| bad(format!("--method `{m}`: expected dopri5, dop853 or radau5")))?,
         ),
     };
-    let opts = RunOptions { duration, fs, inputs, method, rtol, atol, max_steps, ..RunOptions::default() };
+    let opts = RunOptions { duration, fs, inputs, input_rates, method, rtol, atol, max_steps, ..RunOptions::default() };
     let mut set = ResultSet::begin(&out)?;
     set.provenance.input_file(&model_path);
     if let Some(p) = &params {
@@ -92,7 +119,7 @@ pub fn run(args: SimulateArgs) -> Result<String, Failure> {
     if let Some((stage, _)) = &progress {
         stage.finish("");
     }
-    let run = result?;
+    let run = result.map_err(sample_rate_hint("--input-rate NAME=HZ or the excitation's `sample_rate`"))?;
     let (output, summary) = (&run.output, &run.summary);
     set.write("timeseries.csv", timeseries_csv(output).as_bytes())?;
     set.summary("summary.json", summary.clone());

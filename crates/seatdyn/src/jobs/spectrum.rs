@@ -1,7 +1,7 @@
 //! `seatdyn spectrum` and `seatdyn transmissibility`: Welch estimates from a CSV record
 //! (a `timeseries.csv` of seatdyn or any measured record with a uniform time column).
 
-use super::{bad, failed, Failure};
+use super::{bad, failed, sample_rate_hint, Failure};
 use crate::output::{csv_header, psd_unit, ratio_unit, DIMENSIONLESS};
 use crate::report::{emit, html_page, unwrap_degrees, Figure, Line};
 use crate::result_set::ResultSet;
@@ -143,8 +143,18 @@ pub fn welch_config(
 }
 
 /// The H1 (`Pxy / Pxx`, noise on the output) or H2 (`Pyy / Pyx`, noise on the input)
-/// estimate named `name`.
-pub fn estimator(r: &FrequencyResponse, name: &str) -> Result<Vec<Complex64>, Failure> {
+/// estimate named `name` of the response of `channels.1` to `channels.0`. Refused when
+/// either channel carries no vibration (a PSD zero at every frequency: all zero, or
+/// constant after detrending), which leaves the estimate or its coherence 0/0.
+pub fn estimator(r: &FrequencyResponse, name: &str, channels: (&str, &str)) -> Result<Vec<Complex64>, Failure> {
+    for (channel, psd) in [(channels.0, &r.pxx), (channels.1, &r.pyy)] {
+        if psd.iter().all(|p| *p == 0.0) {
+            return Err(bad(format!(
+                "`{channel}` carries no vibration (its PSD is zero at every frequency): the {} estimate and its coherence are undefined",
+                name.to_uppercase()
+            )));
+        }
+    }
     match name {
         "h1" | "H1" => Ok(r.h1()),
         "h2" | "H2" => Ok(r.h2()),
@@ -173,7 +183,9 @@ fn finite_psd(file: &std::path::Path, channel: &str, p: &[f64]) -> Result<(), Fa
 /// `spectrum.svg` and `spectrum.html`.
 pub fn spectrum(a: SpectrumArgs) -> Result<String, Failure> {
     let names: Vec<&str> = a.channels.iter().map(String::as_str).collect();
-    let table = load_record(&a.file, &a.welch.time_column, a.welch.fs, &names)?;
+    let table = load_record(&a.file, &a.welch.time_column, a.welch.fs, &names)
+        .map_err(Failure::from)
+        .map_err(sample_rate_hint("--fs"))?;
     let cfg = config(&a.welch, 1.0 / table.dt)?;
     let mut spectra = vec![];
     for (col, name) in table.columns.iter().zip(&names) {
@@ -272,7 +284,9 @@ pub fn transmissibility(a: TransmissibilityArgs) -> Result<String, Failure> {
     if !(0.0..=1.0).contains(&a.min_coherence) {
         return Err(bad(format!("--min-coherence {}: expected a coherence in [0, 1]", a.min_coherence)));
     }
-    let table = load_record(&a.file, &a.welch.time_column, a.welch.fs, &[a.input.as_str(), a.output.as_str()])?;
+    let table = load_record(&a.file, &a.welch.time_column, a.welch.fs, &[a.input.as_str(), a.output.as_str()])
+        .map_err(Failure::from)
+        .map_err(sample_rate_hint("--fs"))?;
     // Without --nperseg the segment suits the record: 8 averages, at most 8 s (0.125 Hz,
     // fine enough for a seat's 1-5 Hz resonances), instead of scipy's fixed 256.
     let mut welch = a.welch.clone();
@@ -282,16 +296,9 @@ pub fn transmissibility(a: TransmissibilityArgs) -> Result<String, Failure> {
     let r = frequency_response(&table.columns[0], &table.columns[1], &cfg).map_err(|e| spectral_failure(&a.file, e))?;
     finite_psd(&a.file, &a.input, &r.pxx)?;
     finite_psd(&a.file, &a.output, &r.pyy)?;
-    let (divisor, psd) = if a.estimator == "h2" { (&a.output, &r.pyy) } else { (&a.input, &r.pxx) };
-    if psd.iter().all(|p| *p == 0.0) {
-        return Err(bad(format!(
-            "{}: channel `{divisor}` carries no vibration (its PSD is zero at every frequency): {} is undefined",
-            a.file.display(),
-            a.estimator.to_uppercase()
-        )));
-    }
-    let h = estimator(&r, &a.estimator)?;
-    let coh = r.coherence();
+    let h = estimator(&r, &a.estimator, (&a.input, &a.output))
+        .map_err(|e| Failure { message: format!("{}: channel {}", a.file.display(), e.message), ..e })?;
+    let coh = r.checked_coherence().map_err(|e| spectral_failure(&a.file, e))?;
     let modulus: Vec<f64> = h.iter().map(|c| c.norm()).collect();
     let phase: Vec<f64> = h.iter().map(|c| c.arg().to_degrees()).collect();
     // In the ratio of the channels' units where the record gives both.
