@@ -299,8 +299,7 @@ def structure_cases(work, seat, duffing):
         "empty excitation name": ONE_DOF.replace("[excitations.floor]", '[excitations.""]'),
         "node and element of one name": ONE_DOF.replace("[elements.cushion]", "[elements.seat]"),
         "element and excitation of one name": ONE_DOF.replace("[excitations.floor]", "[excitations.cushion]"),
-        "every node fixed": ONE_DOF.replace("mass = 70.0", 'kind = "fixed"'),
-        "every node base": ONE_DOF.replace("mass = 70.0", 'kind = "base"'),
+        "every node fixed": ONE_DOF.replace("mass = 70.0", 'kind = "fixed"').replace('kind = "base"', 'kind = "fixed"'),
         "no elements, no mass": '[model]\nname = "x"\n[nodes.a]\nkind = "fixed"\n',
         "record rate 0": ONE_DOF.replace(
             'signal = "random"\nrms = 1.0\nf_lo = 0.5\nf_hi = 20.0\nduration = 2.0',

@@ -237,7 +237,12 @@ fn malformed_models_give_clear_errors() {
             "a node needs a name",
         ),
         ("blank element name", GOOD.replace("[elements.cushion]", "[elements.\" \"]"), 7, "an element needs a name"),
-        ("no free node", GOOD.replace("mass = 70.0", "kind = \"fixed\""), 3, "nothing is free to move"),
+        (
+            "no free node",
+            GOOD.replace("mass = 70.0", "kind = \"fixed\"").replace("kind = \"base\"", "kind = \"fixed\""),
+            3,
+            "nothing is free to move",
+        ),
         (
             "negative sample rate",
             GOOD.replace(

@@ -334,9 +334,11 @@ impl Model {
         if nodes.is_empty() {
             return Err(nodes_t.err_table("a model needs at least one node"));
         }
-        if !nodes.iter().any(|n| matches!(n.kind, NodeKind::Mass(_))) {
+        // A rig of base nodes alone is a model (prescribed motions drive its elements:
+        // the cushion rig); fixed nodes alone give a run in which nothing happens.
+        if nodes.iter().all(|n| matches!(n.kind, NodeKind::Fixed)) {
             return Err(nodes_t.err_table(
-                "nothing is free to move: every node is base or fixed; a model needs at least one mass node (a node with `mass`, kg)",
+                "nothing is free to move: every node is fixed; a model needs a mass node (a node with `mass`, kg) or a base node whose prescribed motion drives its elements",
             ));
         }
         let node_index = |r: &Reader, key: &str| -> Result<usize, ModelError> {
