@@ -16,15 +16,17 @@ case "${1:-}" in
   "") ;;
   *) echo "usage: bash bench/run.sh [--quick]" >&2; exit 2 ;;
 esac
+# Where cargo puts the binaries (.ci/run shares its checkout's target folder).
+target_dir=${CARGO_TARGET_DIR:-target}
 if [ "$quick" = 1 ]; then
   cargo build -q --workspace
-  target=target/debug
+  target=$target_dir/debug
   reps=1
   bif_steps=39
   echo "(quick mode: the dev build, one repetition; figures are not the ones BENCHMARKS.md keeps)"
 else
   cargo build --release -q --workspace
-  target=target/release
+  target=$target_dir/release
   reps=5
   bif_steps=399
 fi
@@ -181,9 +183,9 @@ echo "== FE cushion (study 2): static 600 N preload of 36 864 tet4; one 60 s dyn
 echo "   the benchmark foam and the study file's foam (friction networks)"
 echo "   (36 864 elements, about 3-5 minutes each: target/release/fe_bench dynamic 0.0125 60, fe_bench study 0.0125 60;"
 echo "   mesh convergence on a contoured cushion, about 20 minutes: target/release/fe_bench convergence seat)"
-target/release/fe_bench preload
-target/release/fe_bench dynamic 0.025 60
-target/release/fe_bench study 0.025 60
+$target/fe_bench preload
+$target/fe_bench dynamic 0.025 60
+$target/fe_bench study 0.025 60
 st=$(best_of 1 $bin study cushion-dynamic-stiffness --out "$out/study2")
 echo "seatdyn study cushion-dynamic-stiffness ${st} s (2 cores)"
 
@@ -198,5 +200,5 @@ python3 -m venv "$venv"
 echo
 echo "== FMI: the exported study 1 seat at 1/256 s steps for 60 s, through seatdyn's importer and FMPy, against the library"
 $bin fmu models/suspension-seat.toml --input floor --out "$out/seat.fmu" >/dev/null
-target/release/fmu_bench models/suspension-seat.toml "$out/seat.fmu"
+$target/fmu_bench models/suspension-seat.toml "$out/seat.fmu"
 "$venv/bin/python" bench/fmu_fmpy.py "$bin" models/suspension-seat.toml "$out/seat.fmu" "$out"
