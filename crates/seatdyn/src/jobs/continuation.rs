@@ -208,10 +208,9 @@ fn start_guess(
         Guess::State(x) => Ok(x.clone()),
         Guess::Settled => {
             let work = WorkSize { periods: f.transient as f64 + 1.0, stored: 0.0 };
-            work.check(
-                &format!("the settled start guess: transient = {}", f.transient),
-                (!work.is_sane()).then(|| seconds_per_period(sys, y0, period, int)).flatten(),
-            )?;
+            work.check(&format!("the settled start guess: transient = {}", f.transient), || {
+                seconds_per_period(sys, y0, period, int)
+            })?;
             Ok(stroboscopic(sys, 0.0, y0, period, f.transient, 1, 0.0, int).map_err(dyn_failure)?.final_state)
         }
     }

@@ -280,13 +280,9 @@ pub fn exponents(model: &Model, f: &Forcing, count: Option<usize>, periods: usiz
     run_span(period, f.transient, periods)?;
     // The tangent dynamics integrate `count` more copies of the state.
     let work = WorkSize { periods: f.transient as f64 + periods as f64, stored: 100.0 * (count as f64 + 1.0) };
-    work.check(
-        &format!("lyapunov: periods = {periods}, transient = {}", f.transient),
-        (!work.is_sane())
-            .then(|| seconds_per_period(&sys, &y0, period, &int))
-            .flatten()
-            .map(|s| s * (count as f64 + 1.0)),
-    )?;
+    work.check(&format!("lyapunov: periods = {periods}, transient = {}", f.transient), || {
+        seconds_per_period(&sys, &y0, period, &int).map(|s| s * (count as f64 + 1.0))
+    })?;
     let s = LyapunovSettings {
         exponents: count,
         transient: f.transient as f64 * period,
@@ -575,10 +571,9 @@ pub fn section(
         periods: t + n + (n - 1.0) + if lyapunov { n } else { 0.0 },
         stored: n * sys.dim() as f64 + 64.0 * (n - 1.0),
     };
-    work.check(
-        &format!("Poincare section: points = {points}, transient = {}", f.transient),
-        (!work.is_sane()).then(|| seconds_per_period(&sys, &y0, period, &int)).flatten(),
-    )?;
+    work.check(&format!("Poincare section: points = {points}, transient = {}", f.transient), || {
+        seconds_per_period(&sys, &y0, period, &int)
+    })?;
     let d = diagnose(&mut sys, &y0, period, states, f.transient, points, phase, lyapunov, &int)?;
     let mut json = serde_json::json!({
         "model": model.name, "period_s": period, "regime": d.regime.label(),
@@ -769,15 +764,12 @@ fn orbit_work(
     let per_value = f.transient as f64 + n + if lyapunov { n } else { 0.0 };
     let states = model.nodes.len() as f64 * 2.0 + model.elements.len() as f64;
     let work = WorkSize { periods: legs * values * per_value, stored: legs * values * n * states };
-    if work.is_sane() {
-        return Ok(());
-    }
-    let measured = setup(model, f.period)
-        .ok()
-        .and_then(|(sys, y0, period)| seconds_per_period(&sys, &y0, period, &integration(f, model).ok()?));
     work.check(
         &format!("orbit diagram: {counted}, samples = {samples}, transient = {} (each value)", f.transient),
-        measured,
+        || {
+            let (sys, y0, period) = setup(model, f.period).ok()?;
+            seconds_per_period(&sys, &y0, period, &integration(f, model).ok()?)
+        },
     )
 }
 

@@ -36,13 +36,14 @@ impl WorkSize {
     }
 
     /// Refuses an absurd size, naming `what` (the job and its counts) and the
-    /// estimate: the forcing periods, the time they would take at `seconds_per_period`
-    /// (measured on the model; `None` when not measured) and the memory.
-    pub fn check(&self, what: &str, seconds_per_period: Option<f64>) -> Result<(), Failure> {
+    /// estimate: the forcing periods, the time they would take at the seconds per
+    /// period that `measure` gives (called only when refusing; `None`: not measured)
+    /// and the memory.
+    pub fn check(&self, what: &str, measure: impl FnOnce() -> Option<f64>) -> Result<(), Failure> {
         if self.is_sane() {
             return Ok(());
         }
-        let time = match seconds_per_period {
+        let time = match measure() {
             Some(s) if s > 0.0 => format!(
                 ", about {} at the {:.3} ms a forcing period measured on this model",
                 duration_words(s * self.periods),
@@ -103,7 +104,7 @@ mod tests {
         assert!(!WorkSize { periods: MAX_FORCING_PERIODS * 1.000001, stored: 0.0 }.is_sane());
         assert!(!WorkSize { periods: 1.0, stored: MAX_STORED_VALUES * 1.000001 }.is_sane());
         assert!(!WorkSize { periods: f64::INFINITY, stored: 0.0 }.is_sane());
-        let e = WorkSize { periods: 4e10, stored: 1e10 }.check("bifurcation", Some(1e-4)).unwrap_err();
+        let e = WorkSize { periods: 4e10, stored: 1e10 }.check("bifurcation", || Some(1e-4)).unwrap_err();
         // 4e10 periods at 0.1 ms = 4e6 s = 46.3 days; 1e10 values of 8 bytes = 80 GB.
         assert!(e.message.contains("46.296 days"), "{}", e.message);
         assert!(e.message.contains("80.000 GB"), "{}", e.message);
