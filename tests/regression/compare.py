@@ -13,12 +13,15 @@ more). Prints one line per command, "same" or the files and fields that differ, 
 exits 1 when anything differs.
 
 A change meant to move numbers (a fixed defect) shows here as a difference; say so in
-its commit.
+its commit. A changed text (a message in a JSON field, a comment of a TOML file, the
+words of a printed table around the same numbers) is listed and marked "(text)", and
+does not count as a difference of numbers.
 """
 
 import argparse
 import json
 import math
+import re
 import os
 import shutil
 import subprocess
@@ -44,6 +47,7 @@ COMMANDS = [
     ("simulate full seat", ["simulate", "models/full-seat-suspension.toml", "--duration", "5"]),
     ("simulate mechanism", ["simulate", "models/suspension-mechanism.toml", "--duration", "5"]),
     ("simulate duffing", ["simulate", "models/duffing.toml", "--duration", "20"]),
+    ("simulate seat on road", ["simulate", "models/seat-on-road.toml", "--duration", "10"]),
     ("equilibrium seat", ["equilibrium", "models/suspension-seat.toml"]),
     ("modes seat", ["modes", "models/suspension-seat.toml"]),
     ("frf seat", ["frf", "models/suspension-seat.toml", "--input", "base", "--output", "x2"]),
@@ -78,7 +82,8 @@ def strip(value):
 
 
 def differences(a, b, path=""):
-    """The dotted paths where two JSON values differ (NaN equals NaN)."""
+    """The dotted paths where two JSON values differ (NaN equals NaN); a changed text
+    (a message, a label) is marked "(text)", apart from the numbers."""
     if isinstance(a, dict) and isinstance(b, dict):
         out = []
         for k in sorted(set(a) | set(b)):
@@ -93,7 +98,26 @@ def differences(a, b, path=""):
         return [d for i, (x, y) in enumerate(zip(a, b)) for d in differences(x, y, f"{path}[{i}]")]
     if isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b):
         return []
-    return [] if a == b else [f"{path}: {a!r} -> {b!r}"]
+    if a == b:
+        return []
+    text = isinstance(a, str) and isinstance(b, str)
+    return [f"{path} (text): {a!r} -> {b!r}" if text else f"{path}: {a!r} -> {b!r}"]
+
+
+NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
+
+
+def text_differences(a, b):
+    """A text file (a TOML, a printed table) whose bytes differ: the same numbers in
+    the same order once comments (`#` lines) are left out is a text change; else the
+    numbers differ."""
+    strip_comments = lambda t: [l for l in t.splitlines() if not l.lstrip().startswith("#")]
+    la, lb = strip_comments(a.decode(errors="replace")), strip_comments(b.decode(errors="replace"))
+    if la == lb:
+        return "comments (text)"
+    if NUMBER.findall("\n".join(la)) == NUMBER.findall("\n".join(lb)):
+        return "words around the same numbers (text)"
+    return "differs"
 
 
 def compare_sets(base, work):
@@ -110,7 +134,7 @@ def compare_sets(base, work):
             d = differences(strip(json.loads(a.read_text())), strip(json.loads(b.read_text())))
             out += [f"{name}{x}" for x in d[:5]] + ([f"{name}: {len(d) - 5} more"] if len(d) > 5 else [])
         elif a.read_bytes() != b.read_bytes():
-            out.append(f"{name}: differs")
+            out.append(f"{name}: " + ("differs" if name.endswith(".csv") else text_differences(a.read_bytes(), b.read_bytes())))
     return out
 
 
@@ -151,8 +175,10 @@ def main():
                 print(f"{label}: exit {codes[0]} -> {codes[1]}")
                 continue
             d = compare_sets(tmp / "base" / slug, tmp / "work" / slug)
-            differing += bool(d)
-            print(f"{label}: " + ("same" if not d else "DIFFERS\n  " + "\n  ".join(d)), flush=True)
+            numbers = [x for x in d if "(text)" not in x]
+            differing += bool(numbers)
+            verdict = "DIFFERS" if numbers else ("same numbers, text changed" if d else "same")
+            print(f"{label}: {verdict}" + ("".join(f"\n  {x}" for x in d)), flush=True)
         total = len(COMMANDS) + (len(STUDIES) if a.studies else 0)
         print(f"{total - differing} of {total} commands give the same numbers as {a.base}")
         sys.exit(1 if differing else 0)

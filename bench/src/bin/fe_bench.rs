@@ -14,11 +14,12 @@
 //! front roll) whose field is not homogeneous, `block` the study's block, whose glued,
 //! zero-Poisson field is homogeneous on any mesh.
 
-use seatdyn::studies::cushion_stiffness::{load_setup, modulus_deviation, run_case, Case, CaseResult, Setup, FIT_BAND};
+use seatdyn::fe_rig::{load_setup, run_case, Case, CaseResult, Setup};
 use seatdyn_cosim::Scheme;
 use seatdyn_fe::mesh::{block, seat_cushion, Mesh};
 use seatdyn_fe::testing::study_foam;
 use seatdyn_fe::{Analysis, Cushion, Indenter, Prony, Support};
+use seatdyn_studies::cushion_stiffness::{modulus_deviation, FIT_BAND};
 use std::time::Instant;
 
 fn preload(size: f64) {

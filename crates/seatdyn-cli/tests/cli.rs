@@ -33,7 +33,7 @@ fn tmpdir(tag: &str) -> PathBuf {
     d
 }
 
-/// Study 1 (models.md): with the elastic polynomial alone the static balance
+/// Study 1: with the elastic polynomial alone the static balance
 /// k1 d + k3 d^3 + k5 d^5 = (m_c2 + m0) g gives d = 0.0315 m for Table 1.
 #[test]
 fn equilibrium_gives_study1_static_cushion_deflection() {
@@ -937,7 +937,8 @@ fn dynamics_commands() {
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("give --period"));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--period: the model has no harmonic excitation"), "{err}");
 }
 
 /// `seatdyn orbit` and `seatdyn continue` on the double-well Duffing model: the orbit's
@@ -1009,7 +1010,7 @@ fn orbit_and_continue_commands() {
     let bad_guess = dir.join("bad.csv");
     std::fs::write(&bad_guess, "mass.x [m]\n1.0\n").unwrap();
     for (args, says) in [
-        (vec!["orbit", model, "--period", "0"], "--period 0"),
+        (vec!["orbit", model, "--period", "0"], "--period `0`"),
         (vec!["orbit", model, "--guess", "/nonexistent/orbit.json"], "--guess"),
         (vec!["orbit", model, "--guess", bad_guess.to_str().unwrap()], "mass.v"),
         (vec!["orbit", model, "--rtol", "0"], "--rtol"),
@@ -1109,7 +1110,7 @@ fn cushion_command() {
 /// grey-box fit reaches a test RMSE below 1e-5 m on both official test sets
 /// (data/boucwen, the benchmark's MAT-files; the goal, published black-box results about
 /// 1.2e-5 m), and the report flags the benchmark's beta (seatdyn's `kappa`) with gamma
-/// and delta as redundant (references.md: only beta*gamma and beta*delta matter).
+/// and delta as redundant (only beta*gamma and beta*delta enter the equations).
 #[test]
 fn study_boucwen_benchmark() {
     let dir = tmpdir("boucwen");
@@ -1245,7 +1246,7 @@ fn study_pilot_cushion_smoke() {
 
 /// The full study 4 (about 25 s in a release build, minutes in a debug one): with the
 /// printed data the pilot model is period-1 over the whole beta1 sweep and the regime
-/// map, with negative exponents, as models.md's independent computation found. Run with
+/// map, with negative exponents, as an independent computation found. Run with
 /// `cargo test --release -p seatdyn --test cli -- --ignored`.
 #[test]
 #[ignore]

@@ -1,4 +1,4 @@
-//! The dual mass oscillator of the OMSimulator test suite (references.md): the
+//! The dual mass oscillator of the OMSimulator test suite: the
 //! co-simulated solution converges to the monolithic one, and the coupling error
 //! falls as H^1, H^2, H^3 for constant, linear and quadratic extrapolation.
 

@@ -1,5 +1,5 @@
 //! The network master on a three-mass chain split into three units (the dual mass
-//! oscillator of references.md with a third mass): reference, the monolithic chain
+//! oscillator of the OMSimulator test suite with a third mass): reference, the monolithic chain
 //! integrated at tight tolerance. The coupling error falls at order p + 1 in the
 //! communication step for extrapolation degree p and the co-simulated solution
 //! converges to the monolithic one (at order min(p + 1, 2): the first steps, with too

@@ -55,13 +55,13 @@ impl Regime {
                 "the section is still drifting steadily (nearest a period-{k} orbit): the transient has not settled, as near a bifurcation; give a longer transient"
             )),
             Regime::Unconverged(Unsettled::Inconclusive(k)) => {
-                Some(format!("the 0-1 test gives K = {k:.2}, between the regular (< {K_REGULAR}) and chaotic (> {K_CHAOTIC}) limits: sample more periods, or give --lyapunov"))
+                Some(format!("the 0-1 test gives K = {k:.2}, between the regular (< {K_REGULAR}) and chaotic (> {K_CHAOTIC}) limits: sample more periods, or compute the Lyapunov exponents as well"))
             }
             Regime::Unconverged(Unsettled::Scattered(k)) => Some(format!(
-                "the largest exponent is clearly negative (a stable periodic orbit, nearest period {k}) but the section points scatter by more than the tolerance: integration error; tighten --rtol"
+                "the largest exponent is clearly negative (a stable periodic orbit, nearest period {k}) but the section points scatter by more than the tolerance: integration error; tighten the relative tolerance (rtol)"
             )),
             Regime::Unconverged(Unsettled::TooFewPoints(n)) => Some(format!(
-                "not periodic, and {n} section points are too few for the 0-1 test (it needs 100): sample more periods, or give --lyapunov"
+                "not periodic, and {n} section points are too few for the 0-1 test (it needs 100): sample more periods, or compute the Lyapunov exponents as well"
             )),
             _ => None,
         }

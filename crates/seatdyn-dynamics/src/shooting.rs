@@ -287,7 +287,7 @@ pub fn shoot<S: Switching>(
         }
     }
     Err(DynamicsError::Invalid(format!(
-        "shooting did not converge within {} Newton iterations (residual {:.3e}, needed {:.3e}): give a guess closer to the orbit, or settle it by integration first (a longer --transient)",
+        "shooting did not converge within {} Newton iterations (residual {:.3e}, needed {:.3e}): give a guess closer to the orbit, or settle it by integration first (more transient periods)",
         s.max_iterations,
         inf_norm(&r),
         s.threshold(&x)

@@ -1,5 +1,5 @@
 //! Lyapunov exponents, sections and regime labels on reference systems with published
-//! values (references.md): Lorenz, Henon, the forced Duffing oscillator, Ueda.
+//! values: Lorenz, Henon, the forced Duffing oscillator, Ueda.
 
 use seatdyn_dynamics::classify::{classify, Regime};
 use seatdyn_dynamics::lyapunov::{spectrum, LyapunovSettings};

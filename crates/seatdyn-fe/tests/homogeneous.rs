@@ -1,5 +1,6 @@
-//! Homogeneous deformations of a foam block, against the closed forms of
-//! references.md ("Hyperfoam checks") and the linear-viscoelastic Prony solution.
+//! Homogeneous deformations of a foam block, against the closed forms of the
+//! Ogden-Storakers hyperfoam (Storakers 1986; Abaqus's `hyperfoam`) and the
+//! linear-viscoelastic Prony solution.
 
 use seatdyn_fe::mesh::block;
 use seatdyn_fe::{Analysis, Cushion, Hyperfoam, Indenter, OgdenTerm, Prony, PronyTerm, Support};
@@ -17,7 +18,7 @@ fn nominal(m: &Hyperfoam, lam: f64, lat: f64) -> f64 {
 
 #[test]
 fn uniaxial_compression_to_half_height_matches_closed_form() {
-    // references.md: with beta = 0 the lateral stretches stay exactly 1, J = lambda.
+    // Hyperfoam with beta = 0: the lateral stretches stay exactly 1, J = lambda.
     let (lx, ly, h) = (0.1, 0.08, 0.05);
     let mesh = block(lx, ly, h, 0.02).unwrap();
     let m = foam(0.0);

@@ -121,9 +121,11 @@ impl Fmu {
         &self.0.file
     }
 
-    /// The `resources/` folder as the file URI FMI passes to `fmi2Instantiate`.
+    /// The `resources/` folder as the file URI FMI passes to `fmi2Instantiate`
+    /// (`file:///...`, a space or another reserved character percent-encoded).
     pub fn resource_uri(&self) -> String {
-        format!("file://{}/resources", self.0.unpacked.dir().display())
+        let dir = self.0.unpacked.dir().join("resources");
+        url::Url::from_file_path(&dir).map_or_else(|()| format!("file://{}", dir.display()), String::from)
     }
 
     /// The variable `name`, or an error naming the FMU and listing what it has.

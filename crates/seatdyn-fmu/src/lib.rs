@@ -230,27 +230,11 @@ unsafe fn text<'a>(s: *const c_char) -> &'a str {
 }
 
 /// The folder of a `file:` URI (`file:///a/b`, `file:/a/b`, `file://localhost/a/b`),
-/// with `%XX` escapes decoded.
+/// with `%XX` escapes decoded (the `url` crate's reading, as WHATWG's URL standard
+/// says); `None` for another scheme or a remote host.
 pub fn uri_path(uri: &str) -> Option<PathBuf> {
-    let rest = uri.strip_prefix("file:")?;
-    let rest = rest.strip_prefix("//localhost").or_else(|| rest.strip_prefix("//")).unwrap_or(rest);
-    let bytes = rest.as_bytes();
-    let mut out = Vec::with_capacity(bytes.len());
-    let mut i = 0;
-    while i < bytes.len() {
-        if bytes[i] == b'%' && i + 2 < bytes.len() {
-            if let Some(b) =
-                std::str::from_utf8(bytes.get(i + 1..i + 3)?).ok().and_then(|h| u8::from_str_radix(h, 16).ok())
-            {
-                out.push(b);
-                i += 3;
-                continue;
-            }
-        }
-        out.push(bytes[i]);
-        i += 1;
-    }
-    String::from_utf8(out).ok().map(PathBuf::from)
+    let url = url::Url::parse(uri).ok().filter(|u| u.scheme() == "file")?;
+    url.to_file_path().ok()
 }
 
 #[no_mangle]
@@ -815,4 +799,23 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(c: *mut c_void, kind: c_int, value
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetStringStatus(c: *mut c_void, _kind: c_int, _value: *mut *const c_char) -> Status {
     with(c, |_| DISCARD)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::uri_path;
+    use std::path::PathBuf;
+
+    /// Reference: the file URI forms of RFC 8089 (with and without an authority,
+    /// `localhost` as none) and its percent-encoding.
+    #[test]
+    fn file_uris_of_every_form_name_the_folder() {
+        for u in ["file:///a/b", "file:/a/b", "file://localhost/a/b"] {
+            assert_eq!(uri_path(u), Some(PathBuf::from("/a/b")), "{u}");
+        }
+        assert_eq!(uri_path("file:///tmp/a%20b/resources"), Some(PathBuf::from("/tmp/a b/resources")));
+        assert_eq!(uri_path("http://example.org/a"), None);
+        assert_eq!(uri_path("file://remote.example.org/a"), None);
+        assert_eq!(uri_path("no uri"), None);
+    }
 }

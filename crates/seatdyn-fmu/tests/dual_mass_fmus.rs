@@ -1,4 +1,4 @@
-//! The dual mass oscillator of the OMSimulator test suite (references.md) split into
+//! The dual mass oscillator of the OMSimulator test suite split into
 //! two seatdyn models (examples/cosim/dual-mass), each exported as an FMU by
 //! `seatdyn fmu`, loaded by the importer (seatdyn-fmi) and coupled by seatdyn's master.
 //! Reference: the same convergence orders with the communication step H as the

@@ -38,7 +38,7 @@ fn the_full_seat_study_runs_and_its_seat_follows_the_floor_at_low_frequency() {
     let dir = std::env::temp_dir().join(format!("seatdyn-full-seat-{}", std::process::id()));
     let file = short_study(&dir);
     let out = dir.join("out");
-    let found = seatdyn::studies::run(file.to_str().unwrap(), &out, false).unwrap();
+    let found = seatdyn_studies::run(file.to_str().unwrap(), &out, false).unwrap();
     for f in ["report.html", "summary.json", "transmissibility.csv", "suspension.fmu"] {
         assert!(out.join(f).is_file(), "{f}");
     }

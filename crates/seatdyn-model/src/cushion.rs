@@ -244,7 +244,7 @@ pub fn fit_polynomial(x: &[f64], f: &[f64], powers: &[i32], monotonic: bool) -> 
     Ok(PolyFit { rms_residual: rms, ..fit })
 }
 
-/// Nominal uniaxial stress of an Ogden-Storakers hyperfoam with beta = 0 (references.md):
+/// Nominal uniaxial stress of an Ogden-Storakers hyperfoam with beta = 0 (Storakers 1986; Abaqus's `hyperfoam`):
 /// `T(lambda) = (1/lambda) sum (2 mu_i / alpha_i)(lambda^alpha_i - 1)`, Pa.
 pub fn hyperfoam_stress(mu: &[f64], alpha: &[f64], lambda: f64) -> f64 {
     mu.iter().zip(alpha).map(|(m, a)| 2.0 * m / a * (lambda.powf(*a) - 1.0)).sum::<f64>() / lambda

@@ -1,4 +1,4 @@
-//! The element catalogue (models.md): force laws of connectors and their exact partial
+//! The element catalogue of the seed studies: force laws of connectors and their exact partial
 //! derivatives.
 //!
 //! Conventions: a connector joins an upper node `a` and a lower node `b`;
@@ -88,7 +88,7 @@ pub enum Law {
     BoucWen { a: f64, gamma: f64, beta: f64, n: f64, kappa: f64 },
     /// Hereditary exponential kernel, states `s_i` (m s): `ds_i/dt = -alpha_i s_i + w`,
     /// `f = sum a_i s_i`, `w = u - u_ref` (u_ref the static deflection when the kernel
-    /// acts on the dynamic deflection, models.md's interpretation; 0 otherwise).
+    /// acts on the dynamic deflection, as this project reads study 1's kernel; 0 otherwise).
     Kernel { a: Vec<f64>, alpha: Vec<f64>, on_dynamic_deflection: bool, u_ref: f64 },
     /// Spring `k` in series with damper `c`; state `m` (m), the damper stroke:
     /// `f = k (u - m)`, `dm/dt = f / c`.
@@ -519,7 +519,7 @@ impl Law {
         }
     }
 
-    /// Internal states at rest at extension `u` (models.md: hysteretic states held at
+    /// Internal states at rest at extension `u` (hysteretic states held at
     /// their initial values `z_held`, memory states relaxed, sliders as loaded
     /// monotonically from the unloaded state).
     pub fn static_states(&self, u: f64, z_held: &[f64], z: &mut [f64]) {

@@ -1,10 +1,12 @@
-//! Static equilibrium (models.md): Newton's method on the static forces of the mass
+//! Static equilibrium: Newton's method on the static forces of the mass
 //! nodes, with velocities zero, hysteretic states held at their initial values, memory
 //! states relaxed, and the excitation at its value at `t0`.
 
 use crate::error::ModelError;
+use crate::model::Model;
 use crate::system::System;
 use seatdyn_solve::linalg::Lu;
+use seatdyn_solve::OdeSystem;
 
 /// The outcome of a static solve.
 #[derive(Debug, Clone)]
@@ -14,6 +16,28 @@ pub struct Equilibrium {
     pub iterations: usize,
     /// Largest residual force at the solution, N.
     pub residual: f64,
+}
+
+/// The state a run of `model` starts from: its `[initial]` state, or else the static
+/// equilibrium at t = 0 (returned too); the friction phases of `sys` are set from it.
+pub fn start_state(model: &Model, sys: &mut System) -> Result<(Vec<f64>, Option<Equilibrium>), ModelError> {
+    let mut start = vec![0.0; sys.dim()];
+    let equilibrium = match &model.initial {
+        Some(init) => {
+            for (name, v) in init {
+                let i = sys.state_index(name).expect("checked at load");
+                start[i] = *v;
+            }
+            None
+        }
+        None => {
+            let eq = solve(sys, 0.0, &start, &model.file)?;
+            start.copy_from_slice(&eq.state);
+            Some(eq)
+        }
+    };
+    sys.init_phases(0.0, &start);
+    Ok((start, equilibrium))
 }
 
 /// Solves for the static equilibrium at time `t0`, starting from the displacements in

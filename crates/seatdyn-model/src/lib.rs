@@ -1,5 +1,5 @@
 //! Seat–cushion–occupant models for seatdyn: the TOML model format, the element
-//! catalogue of models.md with exact Jacobians, assembly into an ODE system, and the
+//! catalogue of the four seed studies with exact Jacobians, assembly into an ODE system, and the
 //! static equilibrium every dynamic run starts from.
 //!
 //! This crate knows nothing of plots, reports or the command line.
@@ -23,6 +23,7 @@ pub mod sine;
 pub mod system;
 pub mod uff;
 pub mod units;
+pub mod vehicle;
 
 pub use error::ModelError;
 pub use model::Model;

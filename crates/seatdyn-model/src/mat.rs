@@ -9,7 +9,6 @@
 //! hold no time axis: the caller gives the sampling rate.
 
 use crate::error::ModelError;
-use crate::records::Record;
 use hdf5_reader::{Datatype, Hdf5File, OpenOptions};
 use matfile::{MatFile, NumericData};
 use std::path::Path;
@@ -208,12 +207,6 @@ fn listing_size(size: &[usize]) -> String {
     size.iter().map(|s| s.to_string()).collect::<Vec<_>>().join("x")
 }
 
-/// A record from the MAT-file vector `variable`, sampled at `fs` Hz from t = 0.
-pub fn load_record(path: &Path, variable: Option<&str>, fs: f64) -> Result<Record, ModelError> {
-    let values = load_vector(path, variable)?;
-    Record::at_rate(&path.display().to_string(), fs, &values)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -268,7 +261,7 @@ mod tests {
         let e = load_vector(&p, Some("z")).unwrap_err().to_string();
         assert!(e.contains("no numeric variable `z`"), "{e}");
         let one = write("one", &v5(&[("x", &[1, 4], &[0.5; 4], None)]));
-        let r = load_record(&one, None, 100.0).unwrap();
+        let r = crate::records::Record::at_rate("one", 100.0, &load_vector(&one, None).unwrap()).unwrap();
         assert_eq!((r.dt, r.values.len()), (0.01, 4));
     }
 

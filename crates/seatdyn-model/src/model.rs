@@ -28,6 +28,7 @@ use crate::doc::{Reader, Source};
 use crate::elements::{ColumnFriction, FoamColumn, FrictionModel, Law, PowerLaw};
 use crate::error::ModelError;
 use crate::ogden::OgdenConvention;
+use crate::road::{Road, VehicleRef};
 use crate::units::Dim;
 use seatdyn_signal::fdint::Band;
 use seatdyn_signal::interp::Interpolation;
@@ -68,6 +69,9 @@ pub struct Element {
 #[derive(Debug, Clone)]
 pub enum ExcitationSource {
     Generated(Signal),
+    /// An ISO 8608 road, resolved into its signal when a run is prepared
+    /// ([`crate::vehicle::road_signal`]).
+    Road(Road),
     /// A CSV record, loaded when the run starts (`file` may come from `--input`).
     Record {
         file: Option<PathBuf>,
@@ -96,19 +100,20 @@ pub struct Excitation {
     /// Sampling rate for generated sampled signals, Hz.
     pub fs: f64,
     /// Whether the file gave `fs`; if not, the rate follows the signal's parameters
-    /// when `--set` changes them ([`default_rate`]), as if the file had said so.
+    /// when parameter changes change them ([`default_rate`]), as if the file had said so.
     pub fs_given: bool,
 }
 
 /// The rate a generated signal is sampled at when its table gives no `fs`, Hz: 20
 /// samples a period of the highest sweep frequency; 8 a period of a random band's upper
-/// edge, at least 256 Hz; 256 Hz for ISO 7096. `None`: the rate chosen when the file
-/// was read stays (road profiles, whose band is fixed when they are generated).
+/// edge, at least 256 Hz; 256 Hz for ISO 7096; as a random band for an ISO 8608 road.
+/// `None`: the rate chosen when the file was read stays.
 pub fn default_rate(source: &ExcitationSource) -> Option<f64> {
     match source {
         ExcitationSource::Generated(Signal::Sweep { f0, f1, .. }) => Some(f0.max(*f1) * 20.0),
         ExcitationSource::Generated(Signal::Random { f_hi, .. }) => Some((f_hi * 8.0).max(256.0)),
         ExcitationSource::Generated(Signal::Iso7096 { .. }) => Some(256.0),
+        ExcitationSource::Road(r) => Some((8.0 * r.f_hi).max(256.0)),
         _ => None,
     }
 }
@@ -545,6 +550,10 @@ impl Model {
                         out.push((format!("{}.{f}", x.name), v));
                     }
                 }
+                ExcitationSource::Road(r) => {
+                    out.push((format!("{}.speed", x.name), &mut r.speed));
+                    out.push((format!("{}.duration", x.name), &mut r.duration));
+                }
                 ExcitationSource::Record { scale, .. } => out.push((format!("{}.scale", x.name), scale)),
                 ExcitationSource::Input => {}
             }
@@ -587,16 +596,11 @@ impl Model {
     pub fn set(&mut self, path: &str, value: f64, unit: Option<&str>) -> Result<f64, ModelError> {
         let path = self.aliases.get(path).cloned().unwrap_or_else(|| path.to_string());
         let factor = match unit {
-            Some(u) => self.factor_of(&path, u).map_err(|m| ModelError::new("--set", None, Some(&path), m))?,
+            Some(u) => self.factor_of(&path, u).map_err(|m| ModelError::argument("set", Some(&path), m))?,
             None => self.units.get(&path).map(|(_, f)| *f).unwrap_or(1.0),
         };
         if !value.is_finite() {
-            return Err(ModelError::new(
-                "--set",
-                None,
-                Some(&path),
-                format!("expected a finite number, found {value}"),
-            ));
+            return Err(ModelError::argument("set", Some(&path), format!("expected a finite number, found {value}")));
         }
         self.set_si(&path, value * factor)
     }
@@ -606,10 +610,10 @@ impl Model {
     pub fn set_si(&mut self, path: &str, si: f64) -> Result<f64, ModelError> {
         let path = self.aliases.get(path).cloned().unwrap_or_else(|| path.to_string());
         if !si.is_finite() {
-            return Err(ModelError::new("--set", None, Some(&path), format!("expected a finite number, found {si}")));
+            return Err(ModelError::argument("set", Some(&path), format!("expected a finite number, found {si}")));
         }
         if let Some(m) = self.meta.get(&path) {
-            m.bound.check(si, &m.dim.si_name()).map_err(|e| ModelError::new("--set", None, Some(&path), e))?;
+            m.bound.check(si, &m.dim.si_name()).map_err(|e| ModelError::argument("set", Some(&path), e))?;
         }
         let mut params = self.params_mut();
         let known: Vec<String> = params.iter().map(|(p, _)| p.clone()).collect();
@@ -620,19 +624,18 @@ impl Model {
                 for x in self.excitations.iter_mut().filter(|x| !x.fs_given) {
                     x.fs = default_rate(&x.source).unwrap_or(x.fs);
                 }
-                self.validate_values().map_err(|m| ModelError::new("--set", None, Some(&path), m))?;
+                self.validate_values().map_err(|m| ModelError::argument("set", Some(&path), m))?;
                 Ok(si)
             }
-            None => Err(ModelError::new(
-                "--set",
-                None,
+            None => Err(ModelError::argument(
+                "set",
                 Some(&path),
                 format!("unknown parameter path (known: {})", known.join(", ")),
             )),
         }
     }
 
-    /// Checks the relations between parameters that `--set` could break (single
+    /// Checks the relations between parameters that a parameter change could break (single
     /// values are checked against their bounds).
     fn validate_values(&self) -> Result<(), String> {
         if !(MIN_RTOL..MAX_RTOL).contains(&self.solver.rtol) {
@@ -1226,10 +1229,11 @@ fn parse_excitation(
                 Quantity::Acceleration => 2,
                 Quantity::Force => return Err(t.err("quantity", "a road input is a motion, not a force")),
             };
-            let path = vehicle_file.as_ref().map(|f| dir.join(f));
-            let vehicle = path.as_deref().map(|file| crate::road::Vehicle { file, input: &v_in, output: &v_out });
-            let signal = crate::road::road_signal(class, upper, speed, order, f_lo, f_hi, vehicle, duration, seed)
-                .map_err(|m| t.err(if vehicle_file.is_some() { "vehicle" } else { "class" }, m))?;
+            if seatdyn_signal::standard::iso8608_gd0(class, upper).is_none() {
+                return Err(t.err("class", format!("unknown ISO 8608 class `{class}` (A to H)")));
+            }
+            let line = t.line_of("vehicle");
+            let vehicle = vehicle_file.map(|f| VehicleRef { file: dir.join(f), input: v_in, output: v_out, line });
             fs.get_or_insert((8.0 * f_hi).max(256.0));
             finish(
                 t,
@@ -1246,7 +1250,7 @@ fn parse_excitation(
                     "vehicle_output",
                 ],
             )?;
-            ExcitationSource::Generated(signal)
+            ExcitationSource::Road(Road { class, upper, speed, order, f_lo, f_hi, duration, seed, vehicle })
         }
         "record" => {
             let file = t.string("file")?.map(PathBuf::from);

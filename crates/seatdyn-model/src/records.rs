@@ -6,6 +6,9 @@ use std::path::Path;
 
 /// How the refusal of a MAT-file record without a time vector ends: the record's
 /// sampling rate must be given, which each front end says how to do.
+/// The start of the refusal of a run whose record excitation names no file and was
+/// given none: each front end says how to give one.
+pub const NEEDS_RECORD: &str = "this excitation reads a record, and the run has none for it";
 pub const NEEDS_SAMPLE_RATE: &str = "a MAT-file without a time vector needs the record's sampling rate (Hz)";
 
 /// One channel of a uniformly sampled record.
@@ -156,7 +159,7 @@ impl RecordFile {
     /// [`load_columns_at`] of this file.
     pub fn columns_at(&self, fs: f64, columns: &[&str]) -> Result<Table, ModelError> {
         if !(fs.is_finite() && fs > 0.0) {
-            return Err(ModelError::new("--fs", None, None, format!("{fs}: expected a sampling rate > 0 Hz")));
+            return Err(ModelError::argument("fs", None, format!("{fs}: expected a sampling rate > 0 Hz")));
         }
         let Rows { columns: cols, units, .. } = self.rows(columns)?;
         enough_samples(&self.path.display().to_string(), cols.first().map_or(0, Vec::len))?;
@@ -330,7 +333,7 @@ pub fn load_columns(path: &Path, time_column: &str, columns: &[&str]) -> Result<
 /// [`load_columns`].
 pub fn load_columns_at(path: &Path, fs: f64, columns: &[&str]) -> Result<Table, ModelError> {
     if !(fs.is_finite() && fs > 0.0) {
-        return Err(ModelError::new("--fs", None, None, format!("{fs}: expected a sampling rate > 0 Hz")));
+        return Err(ModelError::argument("fs", None, format!("{fs}: expected a sampling rate > 0 Hz")));
     }
     RecordFile::read(path)?.columns_at(fs, columns)
 }

@@ -1,70 +1,71 @@
-//! ISO 8608 road excitation as a seat-floor input: the road displacement PSD at a speed,
-//! optionally through a vehicle model (a model file whose base node is the road and
-//! whose chosen mass node is the floor under the seat; `models/quarter-car.toml` is the
-//! documented default), tabulated for the shaped random generator.
+//! ISO 8608 road excitation as a seat-floor input, as a model file describes it: the
+//! road class at a speed, optionally through a vehicle model (a model file whose base
+//! node is the road and whose chosen mass node is the floor under the seat;
+//! `models/quarter-car.toml` is the documented default). Parsing keeps this description
+//! (so that a road's speed is a parameter like any other); [`crate::vehicle`] resolves
+//! it into the shaped random signal when a run is prepared.
 
-use crate::linear::{Input, Kind, Linear, Response};
-use crate::model::Model;
-use crate::simulate::{prepare, RunOptions};
 use seatdyn_signal::standard::{iso8608_gd0, iso8608_temporal_psd};
 use seatdyn_signal::Signal;
-use std::path::Path;
+use std::path::PathBuf;
 
-/// How the road reaches the seat.
-pub struct Vehicle<'a> {
-    pub file: &'a Path,
-    /// Base node of the vehicle model driven by the road profile.
-    pub input: &'a str,
-    /// Mass node whose motion is the floor input.
-    pub output: &'a str,
+/// Points of the PSD table a road is tabulated on (logarithmic from `f_lo` to `f_hi`).
+const TABLE_POINTS: usize = 2000;
+
+/// An ISO 8608 road at a speed, as the floor motion of derivative order `order`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Road {
+    /// Class letter, A to H.
+    pub class: char,
+    /// The class's upper bound instead of its geometric mean.
+    pub upper: bool,
+    /// Vehicle speed, m/s.
+    pub speed: f64,
+    /// The quantity's derivative order: 0 displacement, 1 velocity, 2 acceleration.
+    pub order: i32,
+    /// Band of the generated signal, Hz.
+    pub f_lo: f64,
+    pub f_hi: f64,
+    /// Length of the generated signal, s.
+    pub duration: f64,
+    pub seed: u64,
+    /// The vehicle between road and floor; `None`: the road profile is the floor's.
+    pub vehicle: Option<VehicleRef>,
 }
 
-/// The PSD table (Hz, quantity^2/Hz) of an ISO 8608 road of `class` at `speed` m/s, in
-/// the quantity of derivative order `order` (0 displacement, 1 velocity, 2 acceleration),
-/// through `vehicle` if given, on 2000 logarithmic points from `f_lo` to `f_hi`.
-#[allow(clippy::too_many_arguments)]
-pub fn road_signal(
-    class: char,
-    upper: bool,
-    speed: f64,
-    order: i32,
-    f_lo: f64,
-    f_hi: f64,
-    vehicle: Option<Vehicle>,
-    duration: f64,
-    seed: u64,
-) -> Result<Signal, String> {
-    let gd0 = iso8608_gd0(class, upper).ok_or_else(|| format!("unknown ISO 8608 class `{class}` (A to H)"))?;
-    let n = 2000;
-    let f: Vec<f64> = (0..n).map(|i| f_lo * (f_hi / f_lo).powf(i as f64 / (n - 1) as f64)).collect();
-    let transfer: Vec<f64> = match vehicle {
-        None => vec![1.0; n],
-        Some(v) => {
-            let model = Model::load(v.file).map_err(|e| format!("vehicle model: {e}"))?;
-            let prep = prepare(&model, &RunOptions { duration: Some(1.0), ..RunOptions::default() })
-                .map_err(|e| format!("vehicle model: {e}"))?;
-            let node = |name: &str| {
-                model.node(name).ok_or_else(|| format!("vehicle model {}: no node `{name}`", v.file.display()))
-            };
-            let (i, o) = (node(v.input)?, node(v.output)?);
-            if !prep.system.is_base(i) {
-                return Err(format!(
-                    "vehicle model {}: `{}` must be a base node (the road)",
-                    v.file.display(),
-                    v.input
-                ));
-            }
-            let lin = Linear::new(&prep.system, 0.0, &prep.start);
-            lin.frequency_response(Input::Base(i), Response::Node(o), Kind::Transmissibility { reference: None }, &f)
-                .into_iter()
-                .map(|h| h.map_or(0.0, |h| h.norm_sqr()))
-                .collect()
-        }
-    };
-    let g = f
-        .iter()
-        .zip(&transfer)
-        .map(|(&fr, t)| t * iso8608_temporal_psd(gd0, speed, fr) * (2.0 * std::f64::consts::PI * fr).powi(2 * order))
-        .collect();
-    Ok(Signal::Shaped { f, g, duration, seed })
+/// How the road reaches the seat: a vehicle model file and two of its nodes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VehicleRef {
+    pub file: PathBuf,
+    /// Base node of the vehicle model driven by the road profile.
+    pub input: String,
+    /// Mass node whose motion is the floor input.
+    pub output: String,
+    /// The line of the model file that names the vehicle, for messages.
+    pub line: Option<usize>,
+}
+
+impl Road {
+    /// The frequencies the road's PSD is tabulated at, Hz.
+    pub fn frequencies(&self) -> Vec<f64> {
+        let n = TABLE_POINTS;
+        (0..n).map(|i| self.f_lo * (self.f_hi / self.f_lo).powf(i as f64 / (n - 1) as f64)).collect()
+    }
+
+    /// The shaped random signal of this road: its PSD (quantity^2/Hz) at `f` (from
+    /// [`Road::frequencies`]) times `power_transfer` (the vehicle's |H(f)|^2, 1 without
+    /// a vehicle).
+    pub fn signal(&self, f: Vec<f64>, power_transfer: Option<&[f64]>) -> Result<Signal, String> {
+        let gd0 = iso8608_gd0(self.class, self.upper)
+            .ok_or_else(|| format!("unknown ISO 8608 class `{}` (A to H)", self.class))?;
+        let g = f
+            .iter()
+            .enumerate()
+            .map(|(i, &fr)| {
+                let t = power_transfer.map_or(1.0, |p| p[i]);
+                t * iso8608_temporal_psd(gd0, self.speed, fr) * (2.0 * std::f64::consts::PI * fr).powi(2 * self.order)
+            })
+            .collect();
+        Ok(Signal::Shaped { f, g, duration: self.duration, seed: self.seed })
+    }
 }

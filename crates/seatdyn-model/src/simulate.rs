@@ -5,13 +5,14 @@
 use crate::equilibrium::{self, Equilibrium};
 use crate::error::ModelError;
 use crate::model::{Excitation, ExcitationSource, Model, MAX_RTOL, MIN_RTOL};
-use crate::records::{load_record, Record};
+use crate::records::{load_record, Record, NEEDS_RECORD};
 use crate::system::System;
+use crate::vehicle::road_signal;
 use seatdyn_signal::excitation::TrackOptions;
 use seatdyn_signal::interp::Interpolation;
 use seatdyn_signal::limits::check_memory;
 use seatdyn_signal::{Quantity, Signal, Track};
-use seatdyn_solve::{integrate_switching, Method, OdeSystem, Options, Stats};
+use seatdyn_solve::{integrate_switching, Method, Options, Stats};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -92,22 +93,23 @@ pub fn prepare(model: &Model, opts: &RunOptions) -> Result<Prepared, ModelError>
     let file = model.file.clone();
     for name in opts.inputs.keys().chain(opts.records.keys()).chain(opts.input_rates.keys()) {
         if let Some(ex) = model.excitations.iter().find(|e| &e.name == name) {
-            if let ExcitationSource::Generated(s) = &ex.source {
-                return Err(ModelError::new(
-                    "--input",
-                    None,
-                    Some(name),
+            let generated = match &ex.source {
+                ExcitationSource::Generated(s) => Some(s.kind()),
+                ExcitationSource::Road(_) => Some("iso8608"),
+                _ => None,
+            };
+            if let Some(kind) = generated {
+                return Err(ModelError::argument("inputs", Some(name),
                     format!(
                         "excitation `{name}` of {file} is generated (signal = \"{}\"), so a record would not drive it: give it `signal = \"record\"` (with `column` and `time_column`) in the model file to drive it from a record",
-                        s.kind()
+                        kind
                     ),
                 ));
             }
         } else {
             let known: Vec<&str> = model.excitations.iter().map(|e| e.name.as_str()).collect();
-            return Err(ModelError::new(
-                "--input",
-                None,
+            return Err(ModelError::argument(
+                "inputs",
                 Some(name),
                 format!(
                     "no excitation `{name}` in {file} (excitations: {})",
@@ -141,31 +143,26 @@ pub fn prepare(model: &Model, opts: &RunOptions) -> Result<Prepared, ModelError>
             &file,
             None,
             Some("output.duration"),
-            "no run length: give --duration, [output] duration, or an excitation with a duration or a record",
+            "no run length: give the run a duration, or the model an [output] duration or an excitation with a duration or a record",
         )
     })?;
     if duration.is_nan() || duration <= 0.0 {
-        return Err(ModelError::new("--duration", None, None, format!("must be > 0 s, found {duration:?}")));
+        return Err(ModelError::argument("duration", None, format!("must be > 0 s, found {duration:?}")));
     }
-    for (name, v) in [("--rtol", opts.rtol), ("--atol", opts.atol)] {
+    for (name, v) in [("rtol", opts.rtol), ("atol", opts.atol)] {
         if let Some(v) = v.filter(|v| v.is_nan() || *v <= 0.0) {
-            return Err(ModelError::new(name, None, None, format!("must be > 0, found {v}")));
+            return Err(ModelError::argument(name, None, format!("must be > 0, found {v}")));
         }
     }
     if opts.max_steps == Some(0) {
-        return Err(ModelError::new("--max-steps", None, None, "expected at least 1"));
+        return Err(ModelError::argument("max_steps", None, "expected at least 1"));
     }
     if let Some(r) = opts.rtol.filter(|r| !(MIN_RTOL..MAX_RTOL).contains(r)) {
-        return Err(ModelError::new(
-            "--rtol",
-            None,
-            None,
-            format!("{r:?}; expected {MIN_RTOL:e} <= rtol < {MAX_RTOL}"),
-        ));
+        return Err(ModelError::argument("rtol", None, format!("{r:?}; expected {MIN_RTOL:e} <= rtol < {MAX_RTOL}")));
     }
     let fs = opts.fs.unwrap_or(model.output.fs);
     if fs.is_nan() || fs <= 0.0 {
-        return Err(ModelError::new("--fs", None, None, format!("must be > 0 Hz, found {fs:?}")));
+        return Err(ModelError::argument("fs", None, format!("must be > 0 Hz, found {fs:?}")));
     }
     let mut system = System::new(model, motion, forces);
     let samples = (duration * fs).round().max(1.0);
@@ -173,33 +170,18 @@ pub fn prepare(model: &Model, opts: &RunOptions) -> Result<Prepared, ModelError>
     // CSV text (about 24 bytes): the memory budget of the limits applies to both.
     let channels = system.channel_names().len();
     let bytes = samples * channels as f64 * 32.0;
-    let what = format!("{samples:.3e} output samples of {channels} channels (shorten the run or lower --fs)");
-    check_memory(bytes, &what).map_err(|m| ModelError::new("--duration", None, None, m))?;
+    let what =
+        format!("{samples:.3e} output samples of {channels} channels (shorten the run or lower its output rate fs)");
+    check_memory(bytes, &what).map_err(|m| ModelError::argument("duration", None, m))?;
     let n_samples = samples as usize;
     if n_samples < 2 {
-        return Err(ModelError::new(
-            "--duration",
-            None,
+        return Err(ModelError::argument(
+            "duration",
             None,
             format!("the run of {duration:?} s at {fs:?} Hz has {n_samples} output sample; it needs at least 2"),
         ));
     }
-    let mut start = vec![0.0; system.dim()];
-    let equilibrium = match &model.initial {
-        Some(init) => {
-            for (name, v) in init {
-                let i = system.state_index(name).expect("checked at load");
-                start[i] = *v;
-            }
-            None
-        }
-        None => {
-            let eq = equilibrium::solve(&mut system, 0.0, &start, &file)?;
-            start.copy_from_slice(&eq.state);
-            Some(eq)
-        }
-    };
-    system.init_phases(0.0, &start);
+    let (start, equilibrium) = equilibrium::start_state(model, &mut system)?;
     let options = Options {
         rtol: opts.rtol.unwrap_or(model.solver.rtol),
         atol: opts.atol.unwrap_or(model.solver.atol),
@@ -254,10 +236,15 @@ fn recorded(
                 (Some(p), _) => p.clone(),
                 (None, Some(f)) => model.dir.join(f),
                 (None, None) => {
-                    return Err(ModelError::new(file, None, Some(&format!("excitations.{}", ex.name)), format!(
-                        "this excitation reads a record: give its file with `--input {}=FILE` (a CSV with columns `{time_column},{column}`)",
-                        ex.name
-                    )))
+                    return Err(ModelError::new(
+                        file,
+                        None,
+                        Some(&format!("excitations.{}", ex.name)),
+                        format!(
+                            "{NEEDS_RECORD} (a CSV with columns `{time_column},{column}`, as the run's input `{}`)",
+                            ex.name
+                        ),
+                    ))
                 }
             };
             let rate = opts.input_rates.get(&ex.name).copied().or(sample_rate);
@@ -285,6 +272,14 @@ fn build_track(model: &Model, ex: &Excitation, opts: &RunOptions) -> Result<(Tra
                 _ => None,
             };
             (s.clone(), d)
+        }
+        ExcitationSource::Road(road) => {
+            let signal = road_signal(road).map_err(|m| {
+                let at = if road.vehicle.is_some() { "vehicle" } else { "class" };
+                let line = road.vehicle.as_ref().and_then(|v| v.line);
+                ModelError::new(file, line, Some(&format!("excitations.{}.{at}", ex.name)), m)
+            })?;
+            (signal, Some(road.duration))
         }
         ExcitationSource::Record { file: f, column, time_column, sample_rate, interpolation, scale } => {
             recorded(model, ex, opts, f.as_deref(), column, time_column, *sample_rate, *interpolation, *scale)?

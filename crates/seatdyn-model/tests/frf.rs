@@ -24,7 +24,7 @@ fn rel(a: C64, b: C64) -> f64 {
     (a - b).norm() / b.norm()
 }
 
-/// Reference: models.md, the linear comparison model of study 1 (Stein et al.):
+/// Reference: the closed form of study 1's linear comparison model (Stein et al.):
 /// T(w) = (k_s + K_m) / (k_s + K_m - w^2 M), K_m = i w c k / (k + i w c).
 #[test]
 fn linear_suspension_model_matches_closed_form() {

@@ -106,3 +106,30 @@ fn iso8608_road_through_the_quarter_car() {
     }
     assert!((sum / count as f64 - 1.0).abs() < 0.03, "mean ratio {}", sum / count as f64);
 }
+
+/// A road's speed is a parameter like any other (the parse keeps the road's
+/// description; the run's preparation resolves it): the model parsed at 20 m/s with its
+/// speed changed to 10 m/s gives the floor motion of the model parsed at 10 m/s, sample
+/// for sample. Reference: the same model file with the other speed.
+#[test]
+fn a_road_speed_changed_as_a_parameter_is_the_road_at_that_speed() {
+    let road = |speed: f64| {
+        seat_on(&format!(
+            "quantity = \"acceleration\"\nsignal = \"iso8608\"\nclass = \"C\"\nspeed = {speed:?}\nduration = 20.0\nseed = 2\nvehicle = \"quarter-car.toml\""
+        ))
+    };
+    let floor = |model: &Model| {
+        let mut prep = prepare(model, &RunOptions::default()).unwrap();
+        prep.run(&mut |_| {}).unwrap().channel("floor.a").unwrap()
+    };
+    let mut changed = Model::parse("road.toml", &road(20.0), &models()).unwrap();
+    let fast = floor(&changed);
+    assert_eq!(changed.set("input.speed", 10.0, Some("m/s")).unwrap(), 10.0);
+    let slow = floor(&changed);
+    assert_eq!(slow, floor(&Model::parse("road.toml", &road(10.0), &models()).unwrap()));
+    // Slower over the same road: less power in the floor acceleration (for a class's
+    // displacement PSD Gd(n0) (n / n0)^-2 at speed V, the acceleration PSD grows with V).
+    let rms = |x: &[f64]| (x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64).sqrt();
+    assert!(rms(&slow) < 0.9 * rms(&fast), "{} vs {}", rms(&slow), rms(&fast));
+    assert!(changed.set("input.speed", -1.0, None).is_err(), "a negative speed is refused");
+}

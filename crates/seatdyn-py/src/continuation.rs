@@ -12,7 +12,7 @@ use seatdyn::jobs::dynamics::Forcing;
 use seatdyn_dynamics::shooting::Multiplier;
 
 /// The forcing options of the shooting functions; those not given are the command
-/// line's defaults (`job::SHOOTING_*`: 300 transient periods, rtol 1e-10, atol 1e-13; DOP853).
+/// line's defaults (`seatdyn::defaults::SHOOTING_*`: 300 transient periods, rtol 1e-10, atol 1e-13; DOP853).
 fn forcing(
     forcing_period: Option<f64>,
     transient: Option<usize>,
@@ -22,10 +22,10 @@ fn forcing(
 ) -> Forcing {
     Forcing {
         period: forcing_period,
-        transient: transient.unwrap_or(job::SHOOTING_TRANSIENT),
+        transient: transient.unwrap_or(seatdyn::defaults::SHOOTING_TRANSIENT),
         method,
-        rtol: rtol.unwrap_or(job::SHOOTING_RTOL),
-        atol: atol.unwrap_or(job::SHOOTING_ATOL),
+        rtol: rtol.unwrap_or(seatdyn::defaults::SHOOTING_RTOL),
+        atol: atol.unwrap_or(seatdyn::defaults::SHOOTING_ATOL),
     }
 }
 
@@ -54,7 +54,7 @@ fn complex_rows<'py>(py: Python<'py>, m: &[&[Multiplier]]) -> PyResult<Bound<'py
 /// `states`, `state_array`, `section_array` (one row per forcing period of the orbit),
 /// `monodromy` (2-D) and `floquet_multipliers` (complex, largest modulus first).
 #[pyfunction]
-#[pyo3(signature = (model, period_k = 1, guess = None, forcing_period = None, transient = None, method = None, rtol = None, atol = None))]
+#[pyo3(signature = (model, period_k = seatdyn::defaults::ORBIT_PERIOD_K, guess = None, forcing_period = None, transient = None, method = None, rtol = None, atol = None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn periodic_orbit<'py>(
     py: Python<'py>,
@@ -92,7 +92,7 @@ pub(crate) fn periodic_orbit<'py>(
 /// `stable`, `state` (2-D), `amplitude` (2-D, half the peak-to-peak excursion per
 /// state) and `multipliers` (2-D complex).
 #[pyfunction]
-#[pyo3(signature = (model, param, interval, period_k = 1, guess = None, ds = None, ds_max = None, max_points = 1000, doublings = 0, forcing_period = None, transient = None, method = None, rtol = None, atol = None))]
+#[pyo3(signature = (model, param, interval, period_k = seatdyn::defaults::ORBIT_PERIOD_K, guess = None, ds = None, ds_max = None, max_points = seatdyn::defaults::CONTINUATION_MAX_POINTS, doublings = seatdyn::defaults::CONTINUATION_DOUBLINGS, forcing_period = None, transient = None, method = None, rtol = None, atol = None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn continuation<'py>(
     py: Python<'py>,

@@ -12,12 +12,18 @@ use seatdyn::{bad, Failure};
 pub(crate) fn to_py_err(py: Python<'_>, f: Failure) -> PyErr {
     let made = (|| -> PyResult<PyErr> {
         let errors = py.import("seatdyn.errors")?;
+        // An argument's problem names the argument as the Python keyword (the library's
+        // name): a parameter path or an input name with it is a problem of the model.
         let exc = match (&f.location, f.code) {
+            (Some(loc), _) if loc.argument.is_some() && loc.field.is_none() => {
+                errors.getattr("InputError")?.call1((f.message.clone(), loc.argument.clone()))?
+            }
             (Some(loc), _) => errors.getattr("ModelError")?.call1((
                 f.message.clone(),
                 loc.file.clone(),
                 loc.line,
                 loc.field.clone(),
+                loc.argument.clone(),
             ))?,
             (None, 2) => errors.getattr("InputError")?.call1((f.message.clone(),))?,
             (None, _) => errors.getattr("RunError")?.call1((f.message.clone(),))?,
@@ -54,6 +60,7 @@ pub(crate) fn compute<T: Send>(py: Python<'_>, work: impl FnOnce() -> Result<T, 
         loop {
             let (got, back) = py.detach(move || (rx.recv_timeout(SIGNAL_POLL), rx));
             rx = back;
+            crate::observe::show(py);
             match got {
                 Ok(r) => return Ok(r),
                 Err(RecvTimeoutError::Timeout) => {

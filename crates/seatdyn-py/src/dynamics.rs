@@ -40,7 +40,7 @@ pub(crate) fn rows<'py>(py: Python<'py>, r: &[Vec<f64>], width: usize) -> PyResu
 /// lyapunov.json, plus `t_averaged` (s) and `history` (running exponents, 1/s, one row
 /// per time).
 #[pyfunction]
-#[pyo3(signature = (model, exponents = None, periods = 1000, period = None, transient = None, method = None, rtol = None, atol = None))]
+#[pyo3(signature = (model, exponents = None, periods = seatdyn::defaults::LYAPUNOV_PERIODS, period = None, transient = None, method = None, rtol = None, atol = None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn lyapunov<'py>(
     py: Python<'py>,
@@ -70,7 +70,7 @@ pub(crate) fn lyapunov<'py>(
 /// per row, SI), `states` (their names), and `x`, `v` (the channel's displacement, m,
 /// and velocity, m/s, 64 samples a period, from the first section) with `fs` (Hz).
 #[pyfunction]
-#[pyo3(signature = (model, channel, points = 200, phase = 0.0, lyapunov = false, period = None, transient = None, method = None, rtol = None, atol = None))]
+#[pyo3(signature = (model, channel, points = seatdyn::defaults::SECTION_POINTS, phase = seatdyn::defaults::SECTION_PHASE, lyapunov = false, period = None, transient = None, method = None, rtol = None, atol = None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn poincare<'py>(
     py: Python<'py>,
@@ -104,7 +104,7 @@ pub(crate) fn poincare<'py>(
 /// on the backward leg of "forward-backward") and `value` (the channel's section
 /// values, SI), as bifurcation.csv has them.
 #[pyfunction]
-#[pyo3(signature = (model, param, values, channel, start = "fresh".to_string(), samples = 100, lyapunov = false, period = None, transient = None, method = None, rtol = None, atol = None))]
+#[pyo3(signature = (model, param, values, channel, start = seatdyn::defaults::BIFURCATION_START.to_string(), samples = seatdyn::defaults::BIFURCATION_SAMPLES, lyapunov = false, period = None, transient = None, method = None, rtol = None, atol = None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn bifurcation<'py>(
     py: Python<'py>,

@@ -6,9 +6,9 @@ use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use seatdyn::jobs::cushion::CushionArgs;
-use seatdyn::jobs::identify::IdentifyArgs;
-use seatdyn::jobs::records::Tables;
-use seatdyn::jobs::validate::ValidateArgs;
+use seatdyn_fit::identify::IdentifyArgs;
+use seatdyn_fit::records::Tables;
+use seatdyn_fit::validate::ValidateArgs;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
@@ -41,7 +41,7 @@ fn tables_arg(py: Python<'_>, tables: Option<&Bound<'_, PyDict>>) -> PyResult<Ta
 /// a `[[records]]` entry whose `file` is a key of `tables` reads its time, input and
 /// measured columns from that dict of arrays (or DataFrame) instead of a CSV file.
 #[pyfunction]
-#[pyo3(signature = (file, out = PathBuf::from("out/identify"), resume = false, png = false, tables = None))]
+#[pyo3(signature = (file, out = PathBuf::from(seatdyn::defaults::IDENTIFY_OUT), resume = false, png = false, tables = None))]
 pub(crate) fn identify<'py>(
     py: Python<'py>,
     file: PathBuf,
@@ -51,7 +51,7 @@ pub(crate) fn identify<'py>(
     tables: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let tables = tables_arg(py, tables)?;
-    let r = compute(py, move || seatdyn::jobs::identify::identify(IdentifyArgs { file, out, resume, png, tables }))?;
+    let r = compute(py, move || seatdyn_fit::identify::identify(IdentifyArgs { file, out, resume, png, tables }))?;
     json_to_py(py, &r.figures)
 }
 
@@ -61,7 +61,7 @@ pub(crate) fn identify<'py>(
 /// figures (per record: time-domain r.m.s. deviation, PSD deviation in dB, r.m.s. and
 /// peak differences). `tables` as for `identify`.
 #[pyfunction]
-#[pyo3(signature = (file, params, out = PathBuf::from("out/validate"), png = false, tables = None))]
+#[pyo3(signature = (file, params, out = PathBuf::from(seatdyn::defaults::VALIDATE_OUT), png = false, tables = None))]
 pub(crate) fn validate<'py>(
     py: Python<'py>,
     file: PathBuf,
@@ -71,7 +71,7 @@ pub(crate) fn validate<'py>(
     tables: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let tables = tables_arg(py, tables)?;
-    let r = compute(py, move || seatdyn::jobs::validate::validate(ValidateArgs { file, params, out, png, tables }))?;
+    let r = compute(py, move || seatdyn_fit::validate::validate(ValidateArgs { file, params, out, png, tables }))?;
     json_to_py(py, &r.figures)
 }
 
@@ -84,7 +84,7 @@ pub(crate) fn validate<'py>(
 /// cushion.json's figures. Deflection and force are compression positive; lengths in
 /// m, forces in N unless the unit arguments say otherwise.
 #[pyfunction]
-#[pyo3(signature = (file, deflection_unit, force_unit, deflection = "deflection".to_string(), force = "force".to_string(), time = None, frequency = None, preload = None, fit = vec![], monotonic = false, coefficient_units = None, static_deflection = None, thickness = None, area = None, out = PathBuf::from("out"), png = false))]
+#[pyo3(signature = (file, deflection_unit, force_unit, deflection = seatdyn::defaults::DEFLECTION_COLUMN.to_string(), force = seatdyn::defaults::FORCE_COLUMN.to_string(), time = None, frequency = None, preload = None, fit = vec![], monotonic = false, coefficient_units = None, static_deflection = None, thickness = None, area = None, out = PathBuf::from(seatdyn::defaults::OUT), png = false))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn cushion<'py>(
     py: Python<'py>,
@@ -132,9 +132,9 @@ pub(crate) fn cushion<'py>(
 /// "pilot-cushion-chaos", "boucwen-benchmark", or a study file), writing its folder
 /// `out`; returns the figures of its summary.json.
 #[pyfunction]
-#[pyo3(signature = (name, out = PathBuf::from("out"), png = false))]
+#[pyo3(signature = (name, out = PathBuf::from(seatdyn::defaults::OUT), png = false))]
 pub(crate) fn study<'py>(py: Python<'py>, name: String, out: PathBuf, png: bool) -> PyResult<Bound<'py, PyAny>> {
-    let r = compute(py, move || seatdyn::studies::run(&name, &out, png))?;
+    let r = compute(py, move || seatdyn_studies::run(&name, &out, png))?;
     json_to_py(py, &r.figures)
 }
 
@@ -146,7 +146,7 @@ pub(crate) fn study<'py>(py: Python<'py>, name: String, out: PathBuf, png: bool)
 /// (`libseatdyn_fmu.so`, built by `cargo build --release -p seatdyn-fmu`); by default
 /// `SEATDYN_FMU_LIBRARY`. Returns the summary `seatdyn fmu` prints.
 #[pyfunction]
-#[pyo3(signature = (model, out, inputs = Vec::new(), set = Vec::new(), step = 1.0 / 256.0, library = None))]
+#[pyo3(signature = (model, out, inputs = Vec::new(), set = Vec::new(), step = seatdyn::defaults::FMU_STEP_S, library = None))]
 pub(crate) fn fmu(
     py: Python<'_>,
     model: PathBuf,
@@ -168,7 +168,7 @@ pub(crate) fn fmu(
 /// `timeseries` (channel -> array) and `coupling_error` (connection `from -> to` ->
 /// array, 0 where the input was interpolated).
 #[pyfunction]
-#[pyo3(signature = (file, out = PathBuf::from("out/cosim"), png = false))]
+#[pyo3(signature = (file, out = PathBuf::from(seatdyn::defaults::COSIM_OUT), png = false))]
 pub(crate) fn cosim<'py>(py: Python<'py>, file: PathBuf, out: PathBuf, png: bool) -> PyResult<Bound<'py, PyAny>> {
     let f = compute(py, move || seatdyn::jobs::cosim::cosim(seatdyn::jobs::cosim::CosimArgs { file, out, png }))?;
     let d = json_to_py(py, &f.figures)?;
@@ -203,8 +203,8 @@ pub(crate) fn cushion_case<'py>(
     magnitude: f64,
 ) -> PyResult<Bound<'py, PyAny>> {
     let r = compute(py, move || {
-        let file = seatdyn::studies::locate(&study)?;
-        seatdyn::studies::cushion_stiffness::study_case(&file, preload, magnitude)
+        let file = seatdyn_studies::locate(&study)?;
+        seatdyn_studies::cushion_stiffness::study_case(&file, preload, magnitude)
     })?;
     json_to_py(py, &r)
 }

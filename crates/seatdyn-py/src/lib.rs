@@ -10,6 +10,7 @@ mod convert;
 mod dynamics;
 mod jobs;
 mod model;
+mod observe;
 mod spectral;
 mod stepper;
 mod sweep;
@@ -20,6 +21,7 @@ use pyo3::prelude::*;
 /// The native part of the seatdyn package; use it through `import seatdyn`.
 #[pymodule]
 fn _seatdyn(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    observe::install();
     m.add_class::<PyModel>()?;
     m.add_class::<PyRun>()?;
     m.add_class::<PyStateSpace>()?;

@@ -243,7 +243,7 @@ impl PyModel {
     /// node (unit force); `output`: a node (`head`, `head.a`), an element force
     /// (`cushion.f`) or "driving"; `kind`: "transmissibility" (-), "apparent-mass"
     /// (kg), "impedance" (N s/m) or "dynamic-stiffness" (N/m).
-    #[pyo3(signature = (input, output = None, kind = "transmissibility".to_string(), frequencies = None, reference = None))]
+    #[pyo3(signature = (input, output = None, kind = seatdyn::defaults::FRF_KIND.to_string(), frequencies = None, reference = None))]
     fn frf<'py>(
         &self,
         py: Python<'py>,

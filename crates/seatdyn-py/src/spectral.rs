@@ -5,7 +5,8 @@ use crate::convert::*;
 use numpy::{Complex64, PyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
-use seatdyn::jobs::{comfort as comfort_job, spectrum};
+use seatdyn::comfort as comfort_job;
+use seatdyn::jobs::spectrum;
 use seatdyn::signal::spectral::{self, Window};
 use seatdyn::signal::weighting::Weighting;
 use seatdyn::{bad, Failure};
@@ -171,7 +172,7 @@ pub(crate) fn coherence<'py>(
 /// the output) or H2 (Pyy / Pyx: noise on the input), with the magnitude squared
 /// coherence; f in Hz.
 #[pyfunction]
-#[pyo3(signature = (x, y, fs, estimator = "h1", window = None, nperseg = None, noverlap = None, nfft = None, detrend = None))]
+#[pyo3(signature = (x, y, fs, estimator = seatdyn::defaults::ESTIMATOR, window = None, nperseg = None, noverlap = None, nfft = None, detrend = None))]
 #[allow(clippy::too_many_arguments)]
 #[allow(clippy::type_complexity)]
 pub(crate) fn transmissibility<'py>(
@@ -244,7 +245,7 @@ pub(crate) fn weighting<'py>(
 /// "fft" (exact analog weighting) or "filter" (pre-warped IIR, with its
 /// `filter_error`).
 #[pyfunction]
-#[pyo3(signature = (a, fs, weighting = "Wk", k = 1.0, method = "fft", tau = 1.0, reference = None))]
+#[pyo3(signature = (a, fs, weighting = seatdyn::defaults::WEIGHTING, k = 1.0, method = seatdyn::defaults::WEIGHTING_METHOD, tau = seatdyn::defaults::RUNNING_RMS_TAU_S, reference = None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn comfort<'py>(
     py: Python<'py>,

@@ -107,7 +107,10 @@ fn task(py: Python<'_>, name: &str, options: Option<&Bound<'_, PyDict>>) -> PyRe
                 ..RunOptions::default()
             };
             let channels = o.take("channels")?.unwrap_or_default();
-            let weighting = weighting_arg(py, &o.take::<String>("weighting")?.unwrap_or_else(|| "Wk".into()))?;
+            let weighting = weighting_arg(
+                py,
+                &o.take::<String>("weighting")?.unwrap_or_else(|| seatdyn::defaults::WEIGHTING.into()),
+            )?;
             o.finish("duration, fs, method, rtol, atol, max_steps, channels, weighting")?;
             Task::Simulate { options, channels, weighting }
         }
@@ -117,7 +120,7 @@ fn task(py: Python<'_>, name: &str, options: Option<&Bound<'_, PyDict>>) -> PyRe
             let t = Task::Frf {
                 input,
                 output: o.take("output")?,
-                kind: o.take("kind")?.unwrap_or_else(|| "transmissibility".into()),
+                kind: o.take("kind")?.unwrap_or_else(|| seatdyn::defaults::FRF_KIND.into()),
                 reference: o.take("reference")?,
                 frequencies,
             };
@@ -132,7 +135,7 @@ fn task(py: Python<'_>, name: &str, options: Option<&Bound<'_, PyDict>>) -> PyRe
             let t = Task::Lyapunov {
                 forcing: o.forcing()?,
                 exponents: o.take("exponents")?,
-                periods: o.take("periods")?.unwrap_or(1000),
+                periods: o.take("periods")?.unwrap_or(seatdyn::defaults::LYAPUNOV_PERIODS),
             };
             o.finish(&format!("exponents, periods, {FORCING}"))?;
             t
@@ -143,8 +146,8 @@ fn task(py: Python<'_>, name: &str, options: Option<&Bound<'_, PyDict>>) -> PyRe
                 channel: o
                     .take("channel")?
                     .ok_or_else(|| input_err(py, "task `poincare`: option `channel` is required"))?,
-                points: o.take("points")?.unwrap_or(200),
-                phase: o.take("phase")?.unwrap_or(0.0),
+                points: o.take("points")?.unwrap_or(seatdyn::defaults::SECTION_POINTS),
+                phase: o.take("phase")?.unwrap_or(seatdyn::defaults::SECTION_PHASE),
                 lyapunov: o.take("lyapunov")?.unwrap_or(false),
             };
             o.finish(&format!("channel, points, phase, lyapunov, {FORCING}"))?;

@@ -306,7 +306,6 @@ def test_named_defects_are_refused():
         seatdyn.bifurcation(duffing, "forcing.amplitude", [0.2, 0.3], "mass", transient=10**12)
 
 
-@pytest.mark.xfail(strict=True, reason="issue 29 item 3 is open: library messages still name command-line flags")
 def test_no_python_exception_names_a_command_line_flag():
     flagged = []
     for group in sorted(GROUPS):

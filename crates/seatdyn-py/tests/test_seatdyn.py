@@ -180,7 +180,8 @@ def test_bad_model_file_raises_model_error_with_location(tmp_path):
     assert cli.stderr.strip() == f"error: {e.value}"
     with pytest.raises(seatdyn.ModelError) as e:
         seatdyn.Model.load(MODELS / "suspension-seat.toml").set("cushion.k3", 1.0, unit="kg")
-    assert e.value.file == "--set"
+    assert e.value.argument == "set" and e.value.field == "cushion.k3"
+    assert "--" not in str(e.value)
 
 
 @pytest.mark.parametrize(
@@ -311,7 +312,7 @@ def test_model_parameters_set_and_pickle():
 
 
 def test_equilibrium_closed_form():
-    """Reference: models.md's static balance of study 1's cushion, k1 d + k3 d^3 + k5 d^5
+    """Reference: the static balance of study 1's cushion, k1 d + k3 d^3 + k5 d^5
     = (m_c2 + m0) g, d = 0.0315 m (the CLI test checks the same root by bisection)."""
     eq = seatdyn.Model.load(MODELS / "suspension-seat.toml").equilibrium()
     assert abs(eq["extensions"]["cushion"] + 0.0315) < 1e-4

@@ -548,7 +548,7 @@ mod tests {
     }
 
     /// Reference: a whole number of cycles of a measured acceleration record
-    /// -(2 pi f)^2 A sin(2 pi f t) comes back as displacement A sin(2 pi f t) (references.md),
+    /// -(2 pi f)^2 A sin(2 pi f t) comes back as displacement A sin(2 pi f t) (a closed form),
     /// with both interpolations; linear interpolation of motion is refused.
     #[test]
     fn acceleration_record_integrates_to_displacement() {

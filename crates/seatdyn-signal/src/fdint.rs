@@ -1,5 +1,5 @@
-//! Integration and differentiation in the frequency domain (references.md, "Double
-//! integration of measured acceleration"): remove the mean, FFT (optionally
+//! Integration and differentiation in the frequency domain (double integration of
+//! measured acceleration): remove the mean, FFT (optionally
 //! zero-padded), multiply bin k by `(i w_k)^p`, zero DC and every bin outside the pass
 //! band, inverse FFT, truncate.
 
@@ -66,7 +66,7 @@ mod tests {
     use super::*;
     use std::f64::consts::PI;
 
-    /// Reference (references.md): a whole number of cycles of -(2 pi f)^2 sin(2 pi f t)
+    /// Reference, a closed form: a whole number of cycles of -(2 pi f)^2 sin(2 pi f t)
     /// integrates twice to sin(2 pi f t).
     #[test]
     fn double_integration_of_whole_cycles_is_exact() {

@@ -1,4 +1,4 @@
-//! Spectral estimation with the conventions of `scipy.signal` (references.md):
+//! Spectral estimation with the conventions of `scipy.signal`:
 //! Welch's averaged periodogram (`welch`), cross spectral density (`csd`), magnitude
 //! squared coherence (`coherence`) and the H1/H2 frequency-response estimators.
 //!

@@ -1,5 +1,5 @@
 //! Standard excitations: the ISO 7096 input spectra for earth-moving machinery seats
-//! (EM1-EM9, values as implemented in the HVLab toolbox; references.md) and the ISO 8608
+//! (EM1-EM9, values as implemented in the HVLab toolbox) and the ISO 8608
 //! road profile classes, plus a generator of random signals with a prescribed PSD.
 
 use rand::{Rng, SeedableRng};

@@ -1,5 +1,5 @@
 //! Frequency weightings of ISO 8041-1:2017 (used by ISO 2631-1 and -4), in the frequency
-//! domain and as time-domain IIR filters (references.md):
+//! domain and as time-domain IIR filters:
 //!
 //! `W(s) = Hh Hl Ht Hs` with band-limiting high- and low-pass `Hh = 1 / (1 + w1/(Q1 s) +
 //! (w1/s)^2)`, `Hl = 1 / (1 + s/(Q2 w2) + (s/w2)^2)`, `Q1 = Q2 = 1/sqrt 2`, the

@@ -11,12 +11,12 @@ pub struct Failure {
     pub code: u8,
     pub message: String,
     /// The located input-file problem behind this failure, when there is one.
-    pub location: Option<ModelError>,
+    pub location: Option<Box<ModelError>>,
 }
 
 impl From<ModelError> for Failure {
     fn from(e: ModelError) -> Self {
-        Failure { code: 2, message: e.to_string(), location: Some(e) }
+        Failure { code: 2, message: e.to_string(), location: Some(Box::new(e)) }
     }
 }
 
@@ -33,6 +33,23 @@ impl std::fmt::Display for Failure {
 }
 
 impl std::error::Error for Failure {}
+
+/// A bad argument `name` of a job (exit code 2), named as the library names it,
+/// snake_case as the Python keyword; the command line shows its flag instead.
+pub fn bad_argument(name: &str, message: impl Into<String>) -> Failure {
+    ModelError::argument(name, None, message).into()
+}
+
+impl Failure {
+    /// The message with an argument named by `name_of` (the command line's flag): the
+    /// library's text where the failure is not an argument's.
+    pub fn render(&self, name_of: impl Fn(&str) -> String) -> String {
+        match &self.location {
+            Some(loc) if loc.argument.is_some() => self.message.replacen(&loc.to_string(), &loc.render(name_of), 1),
+            _ => self.message.clone(),
+        }
+    }
+}
 
 /// Bad input (exit code 2).
 pub fn bad(msg: impl Into<String>) -> Failure {

@@ -7,6 +7,7 @@
 
 use crate::failure::{bad, Failure};
 use crate::provenance::Input;
+use crate::report::escape;
 use seatdyn_model::doc::Source;
 use seatdyn_model::model::ExcitationSource;
 use seatdyn_model::{Model, System};
@@ -137,10 +138,6 @@ fn base_unit(unit: &str) -> Option<(i32, i32, i32)> {
     })
 }
 
-fn xml_escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
-}
-
 /// `modelDescription.xml` of the FMU of `model` with these `vars` (FMI 2.0
 /// Co-Simulation; `step` the default experiment's communication step, s).
 pub fn model_description(model: &Model, vars: &[Variable], guid: &str, step: f64) -> String {
@@ -148,8 +145,8 @@ pub fn model_description(model: &Model, vars: &[Variable], guid: &str, step: f64
     let _ = writeln!(
         x,
         "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"{}\" guid=\"{guid}\" description=\"seatdyn model {}\" generationTool=\"seatdyn {}\" generationDateAndTime=\"{}\" variableNamingConvention=\"flat\" numberOfEventIndicators=\"0\">",
-        xml_escape(&model.name),
-        xml_escape(&model.file),
+        escape(&model.name),
+        escape(&model.file),
         env!("CARGO_PKG_VERSION"),
         crate::provenance::utc(std::time::SystemTime::now()),
     );
@@ -162,7 +159,7 @@ pub fn model_description(model: &Model, vars: &[Variable], guid: &str, step: f64
     units.dedup();
     x.push_str("  <UnitDefinitions>\n");
     for u in &units {
-        let _ = write!(x, "    <Unit name=\"{}\">", xml_escape(u));
+        let _ = write!(x, "    <Unit name=\"{}\">", escape(u));
         if let Some((kg, m, s)) = base_unit(u) {
             x.push_str("<BaseUnit");
             for (sym, e) in [("kg", kg), ("m", m), ("s", s)] {
@@ -187,7 +184,7 @@ pub fn model_description(model: &Model, vars: &[Variable], guid: &str, step: f64
         let _ = write!(
             x,
             "    <ScalarVariable name=\"{}\" valueReference=\"{}\" causality=\"{causality}\" variability=\"{variability}\"",
-            xml_escape(&v.name),
+            escape(&v.name),
             v.value_reference
         );
         if let Some(i) = initial {
@@ -198,7 +195,7 @@ pub fn model_description(model: &Model, vars: &[Variable], guid: &str, step: f64
             let _ = write!(x, " start=\"{s:e}\"");
         }
         if let Some(u) = v.unit {
-            let _ = write!(x, " unit=\"{}\"", xml_escape(u));
+            let _ = write!(x, " unit=\"{}\"", escape(u));
         }
         x.push_str("/></ScalarVariable>\n");
     }

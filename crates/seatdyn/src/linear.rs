@@ -6,7 +6,7 @@
 //! velocity m/s, acceleration m/s^2, force N (positive up; element forces tension
 //! positive).
 
-use crate::failure::{bad, Failure};
+use crate::failure::{bad, bad_argument, Failure};
 use nalgebra::Complex;
 use seatdyn_model::linear::{Input, Kind, Linear, Mode, Response, StateInput, StateOutput, StateSpace};
 use seatdyn_model::simulate::{prepare, Prepared, RunOptions};
@@ -22,7 +22,7 @@ pub fn equilibrium_state(model: &Model) -> Result<Prepared, Failure> {
 pub fn node(model: &Model, name: &str, what: &str) -> Result<usize, Failure> {
     model.node(name).ok_or_else(|| {
         let known: Vec<&str> = model.nodes.iter().map(|n| n.name.as_str()).collect();
-        bad(format!("{what} `{name}`: no such node (nodes: {})", known.join(", ")))
+        bad_argument(what, format!("`{name}`: no such node (nodes: {})", known.join(", ")))
     })
 }
 
@@ -35,7 +35,7 @@ pub fn input(model: &Model, prep: &Prepared, name: &str, what: &str) -> Result<I
     } else if prep.system.mass_state(k).is_some() {
         Ok(Input::Force(k))
     } else {
-        Err(bad(format!("{what} `{name}` is a fixed node: excite a base or a mass node")))
+        Err(bad_argument(what, format!("`{name}` is a fixed node: excite a base or a mass node")))
     }
 }
 
@@ -44,16 +44,17 @@ pub fn input(model: &Model, prep: &Prepared, name: &str, what: &str) -> Result<I
 pub fn kind(model: &Model, kind: &str, reference: Option<&str>) -> Result<Kind, Failure> {
     Ok(match kind {
         "transmissibility" => {
-            let reference = reference.map(|r| node(model, r, "--reference")).transpose()?;
+            let reference = reference.map(|r| node(model, r, "reference")).transpose()?;
             Kind::Transmissibility { reference }
         }
         "apparent-mass" => Kind::ApparentMass,
         "impedance" => Kind::Impedance,
         "dynamic-stiffness" => Kind::DynamicStiffness,
         o => {
-            return Err(bad(format!(
-                "--kind `{o}`: expected transmissibility, apparent-mass, impedance or dynamic-stiffness"
-            )))
+            return Err(bad_argument(
+                "kind",
+                format!("`{o}`: expected transmissibility, apparent-mass, impedance or dynamic-stiffness"),
+            ))
         }
     })
 }
@@ -85,7 +86,7 @@ pub fn response(model: &Model, output: Option<&str>, kind: Kind) -> Result<Respo
     match output {
         None | Some("driving") => {
             if matches!(kind, Kind::Transmissibility { .. }) {
-                return Err(bad("--output: transmissibility needs a response node (e.g. --output head)"));
+                return Err(bad_argument("output", "transmissibility needs a response node (e.g. `head`)"));
             }
             Ok(Response::DrivingForce)
         }
@@ -95,16 +96,16 @@ pub fn response(model: &Model, output: Option<&str>, kind: Kind) -> Result<Respo
                 Ok(Response::Element(i))
             } else if let Some(n) = model.node(if ["x", "v", "a"].contains(&suffix) { name } else { o }) {
                 if !matches!(kind, Kind::Transmissibility { .. }) {
-                    return Err(bad(format!(
-                        "--output `{o}`: {} is a force over a motion of the input, and `{o}` is a motion; use `driving` (the driving-point force), an element force (`cushion.f`), or --kind transmissibility for the motion of `{o}`",
+                    return Err(bad_argument("output", format!("`{o}`: {} is a force over a motion of the input, and `{o}` is a motion; use `driving` (the driving-point force), an element force (`cushion.f`), or the kind `transmissibility` for the motion of `{o}`",
                         kind_label(kind)
                     )));
                 }
                 Ok(Response::Node(n))
             } else {
-                Err(bad(format!(
-                    "--output `{o}`: expected a node (`head`, `head.a`), an element force (`cushion.f`) or `driving`"
-                )))
+                Err(bad_argument(
+                    "output",
+                    format!("`{o}`: expected a node (`head`, `head.a`), an element force (`cushion.f`) or `driving`"),
+                ))
             }
         }
     }
@@ -150,7 +151,7 @@ pub fn frequency_response_at(
             "frequencies: each must be a finite number from 0 to {MAX_FREQUENCY_HZ:e} Hz, found {f}"
         )));
     }
-    let inp = input(model, prep, input_node, "--input")?;
+    let inp = input(model, prep, input_node, "input")?;
     let k = kind(model, kind_name, reference)?;
     let resp = response(model, output, k)?;
     let lin = Linear::new(&prep.system, 0.0, &prep.start);

@@ -1,136 +1,118 @@
-//! One progress display for every long job, on stderr: on a terminal an indicatif bar
-//! with the stage, the count and the estimated time left, shown once the stage has run
-//! for a second; otherwise (a log file, a pipe, CI) a plain line at most every five
-//! seconds and at the end. `--quiet` ([`set_quiet`]) silences both.
+//! Progress of long work, through one observer. Every optimizer, sweep, study, FE run
+//! and dynamics command reports its stages ([`Stage`]: `total` steps of a unit, the
+//! count done, a note) and its log lines ([`note`]) to the [`Observer`] that the front
+//! end installed ([`set_observer`]), and stops at its next step when asked
+//! ([`cancelled`], `seatdyn_solve::cancel`). The library itself prints nothing: without
+//! an observer, work runs silently. The command line's observer draws a progress bar on
+//! stderr (`--quiet` silences it); the Python module's shows a tqdm bar and sends the
+//! notes to the `seatdyn` logger.
 
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use std::io::IsTerminal;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Mutex;
-use std::time::{Duration, Instant};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::{Arc, RwLock};
+use std::time::Instant;
 
-static QUIET: AtomicBool = AtomicBool::new(false);
-
-/// Silences every progress display of this process (`--quiet`).
-pub fn set_quiet(quiet: bool) {
-    QUIET.store(quiet, Ordering::Relaxed);
+/// Who watches long work: a front end's display.
+pub trait Observer: Send + Sync {
+    /// A stage starts.
+    fn begin(&self, stage: &StageInfo);
+    /// `done` of the stage's steps are done; `note` says where it is (the best
+    /// objective, the case, the simulated time).
+    fn progress(&self, stage: &StageInfo, done: u64, note: &str);
+    /// The stage ended (`note`: its outcome, or empty).
+    fn end(&self, stage: &StageInfo, note: &str);
+    /// A line of a job's log for the person watching (the study file read, a warning).
+    fn note(&self, text: &str);
 }
 
-/// Whether progress is silenced.
-pub fn quiet() -> bool {
-    QUIET.load(Ordering::Relaxed)
+/// A stage of long work, as an observer sees it.
+#[derive(Debug, Clone)]
+pub struct StageInfo {
+    /// Unique in the process, so that an observer can tell nested stages apart.
+    pub id: u64,
+    pub name: String,
+    /// What a step is: `cases`, `generations`, `periods`, `%`.
+    pub unit: String,
+    /// Steps in all (at least 1).
+    pub total: u64,
+    pub started: Instant,
 }
 
-/// Seconds as a person reads them: `42 s`, `3 min 20 s`, `1 h 05 min`.
-pub fn human(secs: f64) -> String {
-    let s = secs.max(0.0).round() as u64;
-    match s {
-        0..=59 => format!("{s} s"),
-        60..=3599 => format!("{} min {:02} s", s / 60, s % 60),
-        _ => format!("{} h {:02} min", s / 3600, s / 60 % 60),
+static OBSERVER: RwLock<Option<Arc<dyn Observer>>> = RwLock::new(None);
+static NEXT_STAGE: AtomicU64 = AtomicU64::new(1);
+
+/// Installs the observer of this process (`None`: silence).
+pub fn set_observer(observer: Option<Arc<dyn Observer>>) {
+    *OBSERVER.write().unwrap_or_else(|e| e.into_inner()) = observer;
+}
+
+fn observer() -> Option<Arc<dyn Observer>> {
+    OBSERVER.read().unwrap_or_else(|e| e.into_inner()).clone()
+}
+
+/// Sends a log line to the observer.
+pub fn note(text: &str) {
+    if let Some(o) = observer() {
+        o.note(text);
     }
 }
 
-/// The progress of one stage of a job: `total` steps of `unit` (`cases`, `generations`,
-/// `s simulated`).
+/// Whether the work has been asked to stop (Ctrl-C on the command line or in Python).
+pub fn cancelled() -> bool {
+    seatdyn_solve::cancel::requested()
+}
+
+/// The progress of one stage of a job, reported to the observer installed when it
+/// began; ended when finished or dropped.
 pub struct Stage {
-    name: String,
-    unit: String,
-    total: u64,
-    started: Instant,
-    bar: Option<ProgressBar>,
-    /// Plain lines: when the last was printed, and the count then.
-    plain: Option<Mutex<(Instant, u64)>>,
-    shown: AtomicBool,
+    info: StageInfo,
+    observer: Option<Arc<dyn Observer>>,
+    ended: AtomicBool,
 }
 
 impl Stage {
-    /// Starts a stage. Nothing is drawn in its first second.
+    /// Starts a stage of `total` steps of `unit`.
     pub fn new(name: &str, total: u64, unit: &str) -> Stage {
-        let (bar, plain) = if quiet() {
-            (None, None)
-        } else if std::io::stderr().is_terminal() {
-            let b = ProgressBar::with_draw_target(Some(total.max(1)), ProgressDrawTarget::hidden());
-            let style = ProgressStyle::with_template(&format!(
-                "{{prefix}} [{{bar:30}}] {{pos}}/{{len}} {unit}, {{elapsed}} elapsed, about {{eta}} left {{msg}}"
-            ))
-            .unwrap_or_else(|_| ProgressStyle::default_bar());
-            b.set_style(style.progress_chars("=> "));
-            b.set_prefix(name.to_string());
-            (Some(b), None)
-        } else {
-            (None, Some(Mutex::new((Instant::now(), 0))))
-        };
-        Stage {
+        let info = StageInfo {
+            id: NEXT_STAGE.fetch_add(1, Ordering::Relaxed),
             name: name.to_string(),
             unit: unit.to_string(),
             total: total.max(1),
             started: Instant::now(),
-            bar,
-            plain,
-            shown: AtomicBool::new(false),
+        };
+        let observer = observer();
+        if let Some(o) = &observer {
+            o.begin(&info);
         }
+        Stage { info, observer, ended: AtomicBool::new(false) }
     }
 
     /// Sets the count done (and a note: the best objective, the case).
     pub fn set(&self, done: u64, note: &str) {
-        let elapsed = self.started.elapsed();
-        if let Some(b) = &self.bar {
-            if !self.shown.load(Ordering::Relaxed) && elapsed > Duration::from_secs(1) {
-                b.set_draw_target(ProgressDrawTarget::stderr_with_hz(4));
-                self.shown.store(true, Ordering::Relaxed);
-            }
-            b.set_position(done);
-            b.set_message(note.to_string());
-        }
-        if let Some(p) = &self.plain {
-            let mut last = p.lock().unwrap_or_else(|e| e.into_inner());
-            if last.0.elapsed() >= Duration::from_secs(5) && done > last.1 {
-                *last = (Instant::now(), done);
-                eprintln!("{}", self.line(done, note));
-            }
+        if let Some(o) = &self.observer {
+            o.progress(&self.info, done, note);
         }
     }
 
-    /// Prints a line of the job's log above the bar (plain when not a terminal;
-    /// nothing with `--quiet`).
+    /// A line of the job's log, shown with the stage.
     pub fn println(&self, line: &str) {
-        match &self.bar {
-            Some(b) => b.println(line),
-            None if !quiet() => eprintln!("{line}"),
-            None => {}
+        if let Some(o) = &self.observer {
+            o.note(line);
         }
     }
 
-    /// The plain line for `done` steps.
-    fn line(&self, done: u64, note: &str) -> String {
-        let t = self.started.elapsed().as_secs_f64();
-        let left = if done > 0 && done < self.total {
-            format!(", about {} left", human(t * (self.total - done) as f64 / done as f64))
-        } else {
-            String::new()
-        };
-        let note = if note.is_empty() { String::new() } else { format!(" ({note})") };
-        format!("{}: {done}/{} {}, {}{left}{note}", self.name, self.total, self.unit, human(t))
-    }
-
-    /// Ends the stage: clears the bar; a plain line says it finished when the stage
-    /// took longer than a second.
+    /// Ends the stage.
     pub fn finish(&self, note: &str) {
-        if let Some(b) = &self.bar {
-            b.finish_and_clear();
-        }
-        if self.plain.is_some() && self.started.elapsed() > Duration::from_secs(1) {
-            eprintln!("{}", self.line(self.total, note));
+        if !self.ended.swap(true, Ordering::Relaxed) {
+            if let Some(o) = &self.observer {
+                o.end(&self.info, note);
+            }
         }
     }
 }
 
 impl Drop for Stage {
     fn drop(&mut self) {
-        if let Some(b) = &self.bar {
-            b.finish_and_clear();
-        }
+        self.finish("");
     }
 }
 
@@ -189,24 +171,6 @@ impl<S: seatdyn_solve::Switching> seatdyn_solve::Switching for Clocked<'_, S> {
 mod tests {
     use super::*;
 
-    #[test]
-    fn durations_read_as_people_say_them() {
-        assert_eq!(human(0.4), "0 s");
-        assert_eq!(human(42.0), "42 s");
-        assert_eq!(human(200.0), "3 min 20 s");
-        assert_eq!(human(3900.0), "1 h 05 min");
-    }
-
-    /// The time left is the elapsed time scaled by the steps left over the steps done.
-    #[test]
-    fn plain_lines_estimate_the_time_left() {
-        let s = Stage::new("identify", 10, "generations");
-        let line = s.line(5, "best 1e-3");
-        assert!(line.starts_with("identify: 5/10 generations, 0 s"), "{line}");
-        assert!(line.ends_with("(best 1e-3)"), "{line}");
-        assert!(!s.line(10, "").contains("left"));
-    }
-
     /// A damped oscillator, x'' + 0.2 x' + x = cos t, with an event at x = 0.
     struct Oscillator;
     impl seatdyn_solve::OdeSystem for Oscillator {
@@ -228,6 +192,26 @@ mod tests {
         }
     }
     impl seatdyn_solve::Switching for Oscillator {}
+
+    /// An observer that counts what it is told.
+    #[derive(Default)]
+    struct Counting {
+        begun: AtomicU64,
+        updates: AtomicU64,
+        ended: AtomicU64,
+    }
+    impl Observer for Counting {
+        fn begin(&self, _: &StageInfo) {
+            self.begun.fetch_add(1, Ordering::Relaxed);
+        }
+        fn progress(&self, _: &StageInfo, _: u64, _: &str) {
+            self.updates.fetch_add(1, Ordering::Relaxed);
+        }
+        fn end(&self, _: &StageInfo, _: &str) {
+            self.ended.fetch_add(1, Ordering::Relaxed);
+        }
+        fn note(&self, _: &str) {}
+    }
 
     /// Reference: the same integration without the wrapper. Reporting progress changes
     /// nothing the integrator computes: the end state and the step counts are bit for
@@ -252,8 +236,16 @@ mod tests {
             .unwrap();
             (y, stats.steps_accepted, stats.rhs_evals)
         }
-        let stage = Stage::new("test", 20, "periods");
+        let counting = Arc::new(Counting::default());
+        let info = StageInfo { id: 0, name: "test".into(), unit: "periods".into(), total: 20, started: Instant::now() };
+        let stage = Stage { info, observer: Some(counting.clone()), ended: AtomicBool::new(false) };
         let period = std::f64::consts::TAU;
         assert_eq!(run(&mut Clocked::new(&mut Oscillator, &stage, 0, period)), run(&mut Oscillator));
+        // One update per whole forcing period passed (20, or 19 when the last step ends
+        // a rounding short of the 20th), one end on drop.
+        assert!((19..=20).contains(&counting.updates.load(Ordering::Relaxed)));
+        drop(stage);
+        assert_eq!(counting.ended.load(Ordering::Relaxed), 1);
+        assert_eq!(counting.begun.load(Ordering::Relaxed), 0, "this stage began before its observer was set");
     }
 }

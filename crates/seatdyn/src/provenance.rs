@@ -115,7 +115,7 @@ impl Provenance {
 
     /// Adds `input`; one inside a set being written is named by its published path.
     pub fn add(&mut self, mut input: Input) {
-        input.name = crate::result_set::shown(Path::new(&input.name));
+        input.name = crate::staging::shown(Path::new(&input.name));
         if !self.inputs.iter().any(|i| i.name == input.name) {
             self.inputs.push(input);
         }

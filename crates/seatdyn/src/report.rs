@@ -316,9 +316,9 @@ fn tick(v: f64, span: f64) -> String {
     }
 }
 
-/// Escapes text for HTML.
+/// Escapes text for HTML and XML, in element content and in quoted attributes.
 pub fn escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
 }
 
 /// A self-contained HTML page: a title, a preformatted summary and inline SVG figures.

@@ -13,40 +13,16 @@
 
 use crate::failure::{failed, Failure};
 use crate::provenance::{Input, Provenance};
+use crate::staging;
+pub use crate::staging::shown;
 use std::ffi::OsStr;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Mutex;
 
 /// The manifest a published set keeps of its own entries and provenance.
 pub const MANIFEST: &str = ".seatdyn-set.json";
 
 static COUNTER: AtomicUsize = AtomicUsize::new(0);
-
-/// The sets being written in this process: (staging folder, destination).
-static ACTIVE: Mutex<Vec<(PathBuf, PathBuf)>> = Mutex::new(Vec::new());
-
-/// How a result names the file `path`: a file inside a set being written (a study's
-/// generated identification file, a nested job's output) by the path it will have
-/// once that set is published; any other path as given.
-pub fn shown(path: &Path) -> String {
-    let mut p = match std::path::absolute(path) {
-        Ok(p) => p,
-        Err(_) => return path.display().to_string(),
-    };
-    let active = ACTIVE.lock().unwrap_or_else(|e| e.into_inner());
-    let mut mapped = false;
-    // Innermost first: a nested set's staging folder lies inside its parent's.
-    while let Some((from, to)) = active.iter().rev().find(|(from, _)| p.starts_with(from)) {
-        p = to.join(p.strip_prefix(from).unwrap_or(Path::new("")));
-        mapped = true;
-    }
-    if mapped {
-        p.display().to_string()
-    } else {
-        path.display().to_string()
-    }
-}
 
 /// A result set being written; dropped without [`publish`](ResultSet::publish), its
 /// staging folder is removed and the destination is left as it was.
@@ -93,7 +69,7 @@ impl ResultSet {
         let n = COUNTER.fetch_add(1, Ordering::Relaxed);
         let staging = parent.join(format!(".{name}.partial-{}-{n}", std::process::id()));
         std::fs::create_dir(&staging).map_err(io(&staging))?;
-        ACTIVE.lock().unwrap_or_else(|e| e.into_inner()).push((staging.clone(), dest.clone()));
+        staging::begin(&staging, &dest);
         Ok(ResultSet { dest, staging, summary: None, provenance: Provenance::new(), published: false })
     }
 
@@ -180,7 +156,7 @@ impl ResultSet {
 
 impl Drop for ResultSet {
     fn drop(&mut self) {
-        ACTIVE.lock().unwrap_or_else(|e| e.into_inner()).retain(|(s, _)| *s != self.staging);
+        staging::end(&self.staging);
         if !self.published {
             let _ = std::fs::remove_dir_all(&self.staging);
         }

@@ -5,8 +5,8 @@
 //! Channels are SI: displacements in m (positive up, from the unloaded geometry),
 //! velocities in m/s, accelerations in m/s^2, forces in N (tension positive).
 
+use crate::comfort::figures_json;
 use crate::failure::{failed, Failure};
-use crate::jobs::comfort::figures_json;
 use crate::output::channel_stats;
 use seatdyn_model::model::NodeKind;
 use seatdyn_model::simulate::{prepare, Output, RunOptions};

@@ -22,7 +22,7 @@ class Model:
     def set(self, path: str, value: float, unit: Optional[str] = None) -> float:
         """Changes a parameter; returns its SI value."""
     def set_params(self, path: Union[str, PathLike]) -> Dict[str, float]:
-        """Applies a parameters file (an identification's best.toml) as `simulate --params`."""
+        """Applies a parameters file (`"PATH" = VALUE` lines, as an identification's best.toml); returns the SI values applied."""
     def parameters(self) -> Dict[str, float]:
         """Every parameter path and its SI value."""
     def copy(self) -> "Model": ...

@@ -17,20 +17,38 @@ class SeatdynError(Exception):
 class ModelError(SeatdynError, ValueError):
     """A problem in a model, study or identification file, or in a parameter change.
 
-    ``file`` names the file (or ``--set``), ``line`` is the 1-based line when known,
-    ``field`` the dotted field path (``elements.cushion.k3``) when the problem belongs
-    to a field; ``str(e)`` is the message the command line prints.
+    ``file`` names the file (empty for a parameter change or an input given as an
+    argument), ``line`` is the 1-based line when known, ``field`` the dotted field path
+    (``elements.cushion.k3``) when the problem belongs to a field, ``argument`` the
+    argument the problem is in (``"set"`` for a parameter change, ``"inputs"``), else
+    None; ``str(e)`` is the message the command line prints for a file's problem.
     """
 
-    def __init__(self, message: str, file: str = "", line: Optional[int] = None, field: Optional[str] = None):
+    def __init__(
+        self,
+        message: str,
+        file: str = "",
+        line: Optional[int] = None,
+        field: Optional[str] = None,
+        argument: Optional[str] = None,
+    ):
         super().__init__(message)
         self.file = file
         self.line = line
         self.field = field
+        self.argument = argument
 
 
 class InputError(SeatdynError, ValueError):
-    """A bad argument: a value out of range, a NaN in an array, a wrong shape."""
+    """A bad argument: a value out of range, a NaN in an array, a wrong shape.
+
+    ``argument`` is the keyword of the argument at fault when the library knows it
+    (``"duration"``), else None.
+    """
+
+    def __init__(self, message: str, argument: Optional[str] = None):
+        super().__init__(message)
+        self.argument = argument
 
 
 class UnknownNameError(SeatdynError, KeyError):

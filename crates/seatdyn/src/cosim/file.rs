@@ -48,9 +48,10 @@
 //! summary says the conversion was not checked.
 
 use super::units::{Candidate, Unit, Variable};
+use crate::coupling::coupling;
 use crate::failure::{bad, Failure};
 use crate::stepper::Stepper;
-use seatdyn_cosim::{Link, Scheme, Settings};
+use seatdyn_cosim::{Link, Settings};
 use seatdyn_fmi::Fmu;
 use seatdyn_model::doc::{Reader, Source};
 use seatdyn_model::units::parse_unit;
@@ -148,21 +149,6 @@ fn list(vars: &[Variable]) -> String {
     }
 }
 
-/// A `[cosim]` table's coupling: `scheme` (`gauss-seidel`, the default, or `jacobi`)
-/// and `extrapolation`, the degree of the input polynomials (0, 1 or 2; `default` when
-/// absent), each refused at its line otherwise.
-pub(crate) fn coupling(co: &Reader, default: usize) -> Result<(Scheme, usize), Failure> {
-    let name = co.string("scheme")?.unwrap_or_else(|| Scheme::GaussSeidel.name().to_string());
-    let scheme =
-        Scheme::parse(&name).ok_or_else(|| co.err("scheme", format!("`{name}`: expected gauss-seidel or jacobi")))?;
-    let extrapolation = match co.integer("extrapolation")? {
-        None => default,
-        Some(d) if d <= 2 => d as usize,
-        Some(d) => return Err(co.err("extrapolation", format!("{d}: expected 0, 1 or 2")).into()),
-    };
-    Ok((scheme, extrapolation))
-}
-
 /// Reads the co-simulation file at `path` and builds its units.
 pub fn load(path: &Path) -> Result<Plan, Failure> {
     let file = path.display().to_string();
@@ -253,7 +239,7 @@ pub fn load(path: &Path) -> Result<Plan, Failure> {
                 let mut model =
                     Model::load(&file).map_err(|e| Failure::from(u.err("file", format!("{rel}: {}", e))))?;
                 let set = u.strings("set")?.unwrap_or_default();
-                crate::jobs::apply_set(&mut model, &set).map_err(|f| Failure::from(u.err("set", f.message)))?;
+                crate::inputs::apply_set(&mut model, &set).map_err(|f| Failure::from(u.err("set", f.message)))?;
                 let stepper =
                     Stepper::new(&model).map_err(|f| Failure::from(u.err("file", format!("{rel}: {}", f.message))))?;
                 u.finish(&["kind", "file", "set"])?;
@@ -279,7 +265,7 @@ pub fn load(path: &Path) -> Result<Plan, Failure> {
                 ("fmu", Candidate::Fmu(fmu), start, derivatives)
             }
             "fe-cushion" => {
-                let setup = crate::studies::cushion_stiffness::load_setup(&file)
+                let setup = crate::fe_rig::load_setup(&file)
                     .map_err(|f| Failure::from(u.err("file", format!("{rel}: {}", f.message))))?;
                 let mass = u.req_number("seated_mass", seatdyn_model::units::Dim::MASS)?.si;
                 if mass <= 0.0 {

@@ -7,9 +7,9 @@
 //! displacement). Each names its variables with their units so that a connection's
 //! unit conversion can be checked.
 
+use crate::fe_rig::Setup;
 use crate::rig::SeatedCushionUnit;
 use crate::stepper::{Snapshot, Stepper};
-use crate::studies::cushion_stiffness::Setup;
 use seatdyn_cosim::{input_rates, Subsystem};
 use seatdyn_fmi::{Causality, Fmu, FmuUnit, Type, UnitSpec};
 

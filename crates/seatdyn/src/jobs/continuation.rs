@@ -6,7 +6,8 @@
 
 use super::dynamics::{channel_states, dyn_failure, orbits, reject_stick_slip, setup, Forcing};
 use super::work_size::{seconds_per_period, WorkSize};
-use super::{bad, failed, load, Failure};
+use super::{bad, bad_argument, failed, load, Failure};
+use crate::defaults::{CONTINUATION_DOUBLINGS, CONTINUATION_MAX_POINTS};
 use crate::output::csv_header;
 use crate::report::{emit, html_page, Figure, Line, LineStyle};
 use crate::result_set::ResultSet;
@@ -22,58 +23,39 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 /// Options shared by `seatdyn orbit` and `seatdyn continue`.
-#[cfg_attr(feature = "cli", derive(clap::Args))]
 #[derive(Debug, Clone)]
 pub struct OrbitCommon {
     /// Model file (TOML).
     pub model: PathBuf,
-    #[cfg_attr(feature = "cli", arg(long = "set", value_name = "PATH=VALUE"))]
     pub set: Vec<String>,
     /// Orbit period in forcing periods: K of a period-K orbit.
-    #[cfg_attr(feature = "cli", arg(long, default_value_t = 1))]
     pub period: usize,
     /// Start guess: the orbit.json of `seatdyn orbit`, or a CSV whose header names the
     /// states (its last row is used, e.g. a poincare.csv). Default: the model's start
     /// state settled over --transient forcing periods.
-    #[cfg_attr(feature = "cli", arg(long))]
     pub guess: Option<PathBuf>,
     /// Forcing period, s (default: from the model's harmonic excitation).
-    #[cfg_attr(feature = "cli", arg(long))]
     pub forcing_period: Option<f64>,
     /// Forcing periods integrated to settle the default guess.
-    #[cfg_attr(feature = "cli", arg(long, default_value_t = SHOOTING_TRANSIENT))]
     pub transient: usize,
     /// Integration method of the flows: dopri5, dop853 or radau5 (default dop853: the
     /// flows carry the n x n variational system, which an explicit method integrates
     /// without an n(n+1)-square Newton matrix).
-    #[cfg_attr(feature = "cli", arg(long))]
     pub method: Option<String>,
     /// Relative tolerance of the flows (state and monodromy matrix).
-    #[cfg_attr(feature = "cli", arg(long, default_value_t = SHOOTING_RTOL))]
     pub rtol: f64,
-    #[cfg_attr(feature = "cli", arg(long, default_value_t = SHOOTING_ATOL))]
     pub atol: f64,
     /// Output folder.
-    #[cfg_attr(feature = "cli", arg(long, default_value = "out"))]
     pub out: PathBuf,
     /// Also write the plots as PNG.
-    #[cfg_attr(feature = "cli", arg(long))]
     pub png: bool,
 }
-
-/// Forcing periods settling the default guess of `orbit` and `continue` (and of
-/// seatdyn.periodic_orbit and seatdyn.continuation).
-pub const SHOOTING_TRANSIENT: usize = 300;
-/// Relative tolerance of the shooting flows by default (state and monodromy matrix).
-pub const SHOOTING_RTOL: f64 = 1e-10;
-/// Absolute tolerance of the shooting flows by default.
-pub const SHOOTING_ATOL: f64 = 1e-13;
 
 /// Refuses a given forcing period that is not a finite time > 0, naming the option.
 fn check_forcing_period(f: &Forcing) -> Result<(), Failure> {
     match f.period {
         Some(p) if !(p.is_finite() && p > 0.0) => {
-            Err(bad(format!("--forcing-period {p}: expected a finite time > 0 s")))
+            Err(bad_argument("forcing_period", format!("`{p}`: expected a finite time > 0 s")))
         }
         _ => Ok(()),
     }
@@ -92,64 +74,49 @@ impl OrbitCommon {
 }
 
 /// Arguments of `seatdyn orbit`.
-#[cfg_attr(feature = "cli", derive(clap::Args))]
 #[derive(Debug)]
 pub struct OrbitArgs {
-    #[cfg_attr(feature = "cli", command(flatten))]
     pub common: OrbitCommon,
 }
 
 /// Arguments of `seatdyn continue`.
-#[cfg_attr(feature = "cli", derive(clap::Args))]
 #[derive(Debug)]
 pub struct ContinueArgs {
-    #[cfg_attr(feature = "cli", command(flatten))]
     pub common: OrbitCommon,
     /// Parameter path followed (e.g. `cushion.beta1`), in the file's unit for it.
-    #[cfg_attr(feature = "cli", arg(long))]
     pub param: String,
-    #[cfg_attr(feature = "cli", arg(long))]
     pub from: f64,
-    #[cfg_attr(feature = "cli", arg(long))]
     pub to: f64,
-    #[cfg_attr(feature = "cli", command(flatten))]
     pub steps: Steps,
     /// Node (or state) whose section value the plot shows (default: the first state).
-    #[cfg_attr(feature = "cli", arg(long))]
     pub channel: Option<String>,
     /// Also draw the brute-force orbit diagram under the branches, at this many steps
     /// (fresh starts, --transient periods, 100 sampled).
-    #[cfg_attr(feature = "cli", arg(long))]
     pub brute_force: Option<usize>,
 }
 
 /// Step control of a continuation.
-#[cfg_attr(feature = "cli", derive(clap::Args))]
 #[derive(Debug, Clone)]
 pub struct Steps {
     /// First arclength step in (state, parameter) units (default: 1/50 of the interval).
-    #[cfg_attr(feature = "cli", arg(long))]
     pub ds: Option<f64>,
     /// Largest arclength step (default: 1/10 of the interval).
-    #[cfg_attr(feature = "cli", arg(long))]
     pub ds_max: Option<f64>,
     /// Points per branch at most.
-    #[cfg_attr(feature = "cli", arg(long, default_value_t = 1000))]
     pub max_points: usize,
     /// Period doublings whose doubled branch is followed (the cascade): 0 for none.
-    #[cfg_attr(feature = "cli", arg(long, default_value_t = 0))]
     pub doublings: usize,
 }
 
 impl Default for Steps {
     fn default() -> Steps {
-        Steps { ds: None, ds_max: None, max_points: 1000, doublings: 0 }
+        Steps { ds: None, ds_max: None, max_points: CONTINUATION_MAX_POINTS, doublings: CONTINUATION_DOUBLINGS }
     }
 }
 
 fn shooting_settings(f: &Forcing) -> Result<ShootingSettings, Failure> {
     if !(f.rtol > 0.0 && f.atol > 0.0 && f.rtol < 1.0 && f.atol.is_finite()) {
-        return Err(bad("--rtol must be in (0, 1) and --atol finite and > 0"));
+        return Err(bad_argument("rtol", "must be in (0, 1), and `atol` finite and > 0"));
     }
     // The flows carry the n x n variational system with the state: an explicit method
     // integrates it without factoring the n(n+1)-square Newton matrix an implicit one
@@ -157,7 +124,7 @@ fn shooting_settings(f: &Forcing) -> Result<ShootingSettings, Failure> {
     // (8300 1/s): DOP853 unless --method says otherwise.
     let method = match &f.method {
         Some(m) => seatdyn_solve::Method::from_name(m)
-            .ok_or_else(|| bad(format!("--method `{m}`: expected dopri5, dop853 or radau5")))?,
+            .ok_or_else(|| bad_argument("method", format!("`{m}`: expected dopri5, dop853 or radau5")))?,
         None => seatdyn_solve::Method::Dop853,
     };
     // Newton stops where the flow's own error would dominate.
@@ -220,8 +187,9 @@ fn start_guess(
 /// `seatdyn orbit` writes), or a CSV whose header names every state (a name may carry
 /// its unit, `mass.x [m]`), whose last row is used.
 pub fn read_guess(path: &Path, names: &[String]) -> Result<Vec<f64>, Failure> {
-    let text = std::fs::read_to_string(path).map_err(|e| bad(format!("--guess {}: {e}", path.display())))?;
-    let at = |what: String| bad(format!("--guess {}: {what}", path.display()));
+    let text =
+        std::fs::read_to_string(path).map_err(|e| bad_argument("guess", format!("`{}`: {e}", path.display())))?;
+    let at = |what: String| bad_argument("guess", format!("`{}`: {what}", path.display()));
     let by_name: Vec<(String, f64)> = if text.trim_start().starts_with('{') {
         let v: Value = serde_json::from_str(&text).map_err(|e| at(format!("line {}: {e}", e.line())))?;
         let obj =
@@ -292,7 +260,7 @@ pub struct OrbitResult {
 /// The period-`k` orbit of `model` forced periodically, from `guess`.
 pub fn periodic_orbit(model: &Model, f: &Forcing, k: usize, guess: &Guess) -> Result<OrbitResult, Failure> {
     if k == 0 || k > 1024 {
-        return Err(bad(format!("--period {k}: expected an orbit of 1 to 1024 forcing periods")));
+        return Err(bad_argument("period", format!("`{k}`: expected an orbit of 1 to 1024 forcing periods")));
     }
     reject_stick_slip(model)?;
     check_forcing_period(f)?;
@@ -376,22 +344,25 @@ pub fn continuation(
     steps: &Steps,
 ) -> Result<ContinuationResult, Failure> {
     if !(from.is_finite() && to.is_finite()) || from == to {
-        return Err(bad(format!("--from {from} --to {to}: expected two different finite values")));
+        return Err(bad_argument("from", format!("{from} (to {to}): expected two different finite values")));
     }
     if k == 0 || k > 1024 {
-        return Err(bad(format!("--period {k}: expected an orbit of 1 to 1024 forcing periods")));
+        return Err(bad_argument("period", format!("`{k}`: expected an orbit of 1 to 1024 forcing periods")));
     }
     let span = (to - from).abs();
     let ds = steps.ds.unwrap_or(span / 50.0);
     let ds_max = steps.ds_max.unwrap_or(span / 10.0).max(ds);
     if !(ds > 0.0 && ds.is_finite() && ds_max.is_finite()) || steps.max_points < 2 || steps.max_points > 1_000_000 {
-        return Err(bad(format!(
-            "--ds {ds} --ds-max {ds_max} --max-points {}: expected finite steps > 0 and 2 to 1e6 points",
-            steps.max_points
-        )));
+        return Err(bad_argument(
+            "ds",
+            format!(
+                "{ds} (ds_max {ds_max}, max_points {}): expected finite steps > 0 and 2 to 1e6 points",
+                steps.max_points
+            ),
+        ));
     }
     if steps.doublings > 8 {
-        return Err(bad(format!("--doublings {}: at most 8 (period 256)", steps.doublings)));
+        return Err(bad_argument("doublings", format!("`{}`: at most 8 (period 256)", steps.doublings)));
     }
     reject_stick_slip(model)?;
     check_forcing_period(f)?;
@@ -553,7 +524,7 @@ pub fn continue_command(a: ContinueArgs) -> Result<String, Failure> {
             let bf_forcing = Forcing { rtol: 1e-9, atol: 1e-12, ..f.clone() };
             Some(orbits(&model, &bf_forcing, &a.param, &values, &channel, "fresh", 100, false)?)
         }
-        Some(steps) => return Err(bad(format!("--brute-force {steps}: expected 1 to 100000 steps"))),
+        Some(steps) => return Err(bad_argument("brute_force", format!("`{steps}`: expected 1 to 100000 steps"))),
         None => None,
     };
     let mut text = format!(
@@ -625,7 +596,7 @@ pub fn continue_command(a: ContinueArgs) -> Result<String, Failure> {
 
 /// The orbit diagram of the branches (section values of `ix`; stable solid, unstable
 /// dashed), the bifurcation points as large dots, over the brute-force diagram's dots.
-pub(crate) fn diagram(
+pub fn diagram(
     name: &str,
     param: &str,
     channel: &str,

@@ -14,16 +14,13 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 
 /// Arguments of `seatdyn cosim`.
-#[cfg_attr(feature = "cli", derive(clap::Args))]
 #[derive(Debug)]
 pub struct CosimArgs {
     /// Co-simulation file (TOML).
     pub file: PathBuf,
     /// Output folder.
-    #[cfg_attr(feature = "cli", arg(long, default_value = "out/cosim"))]
     pub out: PathBuf,
     /// Also write the report's plots as PNG.
-    #[cfg_attr(feature = "cli", arg(long))]
     pub png: bool,
 }
 

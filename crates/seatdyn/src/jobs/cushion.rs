@@ -2,7 +2,7 @@
 //! static deflection, polynomial and hyperfoam fits, dynamic-loop figures, ISO 2439 and
 //! ISO 3386-1 figures).
 
-use super::{bad, failed, Failure, Findings};
+use super::{bad, bad_argument, failed, Failure, Findings};
 use crate::output::csv_header;
 use crate::report::{emit, html_page, Figure, Line};
 use crate::result_set::ResultSet;
@@ -20,63 +20,47 @@ const MAX_POWER: i32 = 9;
 const MAX_FOAM_TERMS: usize = 6;
 
 /// Arguments of `seatdyn cushion`.
-#[cfg_attr(feature = "cli", derive(clap::Args))]
 #[derive(Debug)]
 pub struct CushionArgs {
     /// CSV record with a header row.
     pub file: PathBuf,
     /// Deflection column (compression positive).
-    #[cfg_attr(feature = "cli", arg(long, default_value = "deflection"))]
     pub deflection: String,
     /// Force column (compression positive).
-    #[cfg_attr(feature = "cli", arg(long, default_value = "force"))]
     pub force: String,
     /// Unit of the deflection column, e.g. mm (required: records rarely say).
-    #[cfg_attr(feature = "cli", arg(long, required = true))]
     pub deflection_unit: String,
     /// Unit of the force column, e.g. N or kN.
-    #[cfg_attr(feature = "cli", arg(long, required = true))]
     pub force_unit: String,
     /// Time column (needed for dynamic-loop figures with --frequency).
-    #[cfg_attr(feature = "cli", arg(long))]
     pub time: Option<String>,
     /// Frequency of a sinusoidal test, Hz: secant/storage/loss stiffness, loss factor.
-    #[cfg_attr(feature = "cli", arg(long))]
     pub frequency: Option<f64>,
     /// Preload, N: the static deflection where the central line carries it.
-    #[cfg_attr(feature = "cli", arg(long))]
     pub preload: Option<f64>,
     /// Fits: poly:1,3,5 (powers) or hyperfoam:N (needs --thickness and --area).
-    #[cfg_attr(feature = "cli", arg(long = "fit"))]
     pub fits: Vec<String>,
     /// Constrain polynomial fits to a non-decreasing force.
-    #[cfg_attr(feature = "cli", arg(long))]
     pub monotonic: bool,
     /// Also report polynomial coefficients in these units, FORCE/LENGTH (e.g. kN/mm:
     /// k_p in kN/mm^p).
-    #[cfg_attr(feature = "cli", arg(long))]
     pub coefficient_units: Option<String>,
     /// Static deflection to add to a dynamic loop for its actual-deflection copy, m
     /// (study 1's Figure 5(c) step; default: --preload's static deflection).
-    #[cfg_attr(feature = "cli", arg(long))]
     pub static_deflection: Option<f64>,
     /// Specimen thickness, m (hyperfoam, ISO 2439, ISO 3386-1).
-    #[cfg_attr(feature = "cli", arg(long))]
     pub thickness: Option<f64>,
     /// Loaded area, m^2 (hyperfoam, ISO 3386-1).
-    #[cfg_attr(feature = "cli", arg(long))]
     pub area: Option<f64>,
     /// Output folder.
-    #[cfg_attr(feature = "cli", arg(long, default_value = "out"))]
     pub out: PathBuf,
-    #[cfg_attr(feature = "cli", arg(long))]
     pub png: bool,
 }
 
 /// Runs `seatdyn cushion`.
 pub fn cushion(a: CushionArgs) -> Result<Findings, Failure> {
-    let kx = unit_factor(&a.deflection_unit, Dim::LENGTH).map_err(|m| bad(format!("--deflection-unit: {m}")))?;
-    let kf = unit_factor(&a.force_unit, Dim::FORCE).map_err(|m| bad(format!("--force-unit: {m}")))?;
+    let kx = unit_factor(&a.deflection_unit, Dim::LENGTH).map_err(|m| bad_argument("deflection_unit", m))?;
+    let kf = unit_factor(&a.force_unit, Dim::FORCE).map_err(|m| bad_argument("force_unit", m))?;
     let cols = [a.deflection.as_str(), a.force.as_str()];
     let (x, f, fs) = match &a.time {
         Some(t) => {
@@ -138,34 +122,35 @@ pub fn cushion(a: CushionArgs) -> Result<Findings, Failure> {
     let coef_units = match &a.coefficient_units {
         None => None,
         Some(u) => {
-            let (fu, lu) = u
-                .split_once('/')
-                .ok_or_else(|| bad(format!("--coefficient-units `{u}`: expected FORCE/LENGTH, e.g. kN/mm")))?;
-            let f_si = unit_factor(fu, Dim::FORCE).map_err(|m| bad(format!("--coefficient-units: {m}")))?;
-            let l_si = unit_factor(lu, Dim::LENGTH).map_err(|m| bad(format!("--coefficient-units: {m}")))?;
+            let (fu, lu) = u.split_once('/').ok_or_else(|| {
+                bad_argument("coefficient_units", format!("`{u}`: expected FORCE/LENGTH, e.g. kN/mm"))
+            })?;
+            let f_si = unit_factor(fu, Dim::FORCE).map_err(|m| bad_argument("coefficient_units", m))?;
+            let l_si = unit_factor(lu, Dim::LENGTH).map_err(|m| bad_argument("coefficient_units", m))?;
             Some((fu.to_string(), lu.to_string(), f_si, l_si))
         }
     };
     let mut fit_curves: Vec<(String, Vec<f64>)> = vec![];
     let mut fits_json = vec![];
     for spec in &a.fits {
-        let (kind, rest) =
-            spec.split_once(':').ok_or_else(|| bad(format!("--fit `{spec}`: expected poly:1,3,5 or hyperfoam:N")))?;
+        let (kind, rest) = spec
+            .split_once(':')
+            .ok_or_else(|| bad_argument("fit", format!("`{spec}`: expected poly:1,3,5 or hyperfoam:N")))?;
         match kind {
             "poly" => {
                 let powers: Vec<i32> = rest
                     .split(',')
                     .map(|p| p.trim().parse())
                     .collect::<Result<_, _>>()
-                    .map_err(|_| bad(format!("--fit `{spec}`: powers must be integers")))?;
+                    .map_err(|_| bad_argument("fit", format!("`{spec}`: powers must be integers")))?;
                 if let Some(p) = powers.iter().find(|p| !(0..=MAX_POWER).contains(*p)) {
-                    return Err(bad(format!("--fit `{spec}`: power {p}; expected powers 0 to {MAX_POWER}")));
+                    return Err(bad_argument("fit", format!("`{spec}`: power {p}; expected powers 0 to {MAX_POWER}")));
                 }
                 let fit = fit_polynomial(&cl.x, &cl.f, &powers, a.monotonic)
-                    .map_err(|m| bad(format!("--fit {spec}: {m}")))?;
+                    .map_err(|m| bad_argument("fit", format!("`{spec}`: {m}")))?;
                 if !(fit.rms_residual.is_finite() && fit.coefficients.iter().all(|c| c.is_finite())) {
                     return Err(failed(format!(
-                        "--fit {spec}: the least-squares fit is not finite (ill-conditioned powers)"
+                        "fit `{spec}`: the least-squares fit is not finite (ill-conditioned powers)"
                     )));
                 }
                 let terms: Vec<String> =
@@ -190,28 +175,38 @@ pub fn cushion(a: CushionArgs) -> Result<Findings, Failure> {
                 fit_curves.push((spec.clone(), cl.x.iter().map(|x| fit.eval(*x)).collect()));
             }
             "hyperfoam" => {
-                let terms: usize =
-                    rest.trim().parse().map_err(|_| bad(format!("--fit `{spec}`: expected the number of terms")))?;
+                let terms: usize = rest
+                    .trim()
+                    .parse()
+                    .map_err(|_| bad_argument("fit", format!("`{spec}`: expected the number of terms")))?;
                 if !(1..=MAX_FOAM_TERMS).contains(&terms) {
-                    return Err(bad(format!("--fit `{spec}`: {terms} terms; expected 1 to {MAX_FOAM_TERMS}")));
+                    return Err(bad_argument(
+                        "fit",
+                        format!("`{spec}`: {terms} terms; expected 1 to {MAX_FOAM_TERMS}"),
+                    ));
                 }
                 let (h, area) = match (a.thickness, a.area) {
                     (Some(h), Some(ar)) if h.is_finite() && ar.is_finite() && h > 0.0 && ar > 0.0 => (h, ar),
                     _ => {
-                        return Err(bad("--fit hyperfoam needs --thickness (m) and --area (m^2), both finite and > 0"))
+                        return Err(bad_argument(
+                            "fit",
+                            "hyperfoam needs the specimen's `thickness` (m) and `area` (m^2), both finite and > 0",
+                        ))
                     }
                 };
                 let deepest = cl.x.iter().fold(0.0f64, |m, v| m.max(*v));
                 if h <= deepest {
-                    return Err(bad(format!(
-                        "--thickness {h} m: the specimen must be thicker than its largest deflection, {deepest} m"
-                    )));
+                    return Err(bad_argument(
+                        "thickness",
+                        format!("{h} m: the specimen must be thicker than its largest deflection, {deepest} m"),
+                    ));
                 }
                 let lambda: Vec<f64> = cl.x.iter().map(|d| 1.0 - d / h).collect();
                 let stress: Vec<f64> = cl.f.iter().map(|f| -f / area).collect();
-                let fit = fit_hyperfoam(&lambda, &stress, terms).map_err(|m| bad(format!("--fit {spec}: {m}")))?;
+                let fit = fit_hyperfoam(&lambda, &stress, terms)
+                    .map_err(|m| bad_argument("fit", format!("`{spec}`: {m}")))?;
                 if !(fit.rms_residual.is_finite() && fit.mu.iter().chain(&fit.alpha).all(|v| v.is_finite())) {
-                    return Err(failed(format!("--fit {spec}: the hyperfoam fit did not converge to finite values")));
+                    return Err(failed(format!("fit `{spec}`: the hyperfoam fit did not converge to finite values")));
                 }
                 let _ = writeln!(
                     text,
@@ -224,13 +219,13 @@ pub fn cushion(a: CushionArgs) -> Result<Findings, Failure> {
                     lambda.iter().map(|l| -hyperfoam_stress(&fit.mu, &fit.alpha, *l) * area).collect(),
                 ));
             }
-            o => return Err(bad(format!("--fit `{o}`: expected poly or hyperfoam"))),
+            o => return Err(bad_argument("fit", format!("`{o}`: expected poly or hyperfoam"))),
         }
     }
     json["fits"] = serde_json::json!(fits_json);
     let mut extra_files: Vec<(String, Vec<u8>)> = vec![];
     if let Some(freq) = a.frequency {
-        let fs = fs.ok_or_else(|| bad("--frequency needs --time (a timed record)"))?;
+        let fs = fs.ok_or_else(|| bad_argument("frequency", "needs a timed record (its `time` column)"))?;
         let d = dynamic_loop(&x, &f, fs, freq).map_err(|m| bad(format!("{file}: {m}")))?;
         let _ = writeln!(
             text,

@@ -2,7 +2,8 @@
 //! dynamics of a model forced periodically, each writing CSV, JSON and plots.
 
 use super::work_size::{seconds_per_period, WorkSize};
-use super::{bad, failed, load, Failure};
+use super::{bad, bad_argument, failed, load, Failure};
+use crate::defaults::{DYNAMICS_ATOL, DYNAMICS_RTOL, TRANSIENT_PERIODS};
 use crate::output::csv_header;
 use crate::progress::{Clocked, Stage};
 use crate::report::{emit, html_page, Figure, Line};
@@ -24,109 +25,78 @@ use std::path::{Path, PathBuf};
 /// How a forced response is computed: the forcing period, the transient discarded
 /// and the integration. What the three commands, their Python functions and sweep
 /// tasks share.
-#[cfg_attr(feature = "cli", derive(clap::Args))]
 #[derive(Debug, Clone)]
 pub struct Forcing {
     /// Forcing period, s (default: from the model's harmonic excitation).
-    #[cfg_attr(feature = "cli", arg(long))]
     pub period: Option<f64>,
     /// Forcing periods discarded before sampling.
-    #[cfg_attr(feature = "cli", arg(long, default_value_t = 300))]
     pub transient: usize,
     /// Integration method: dopri5, dop853 or radau5 (default: the model file's
     /// `[solver] method`; radau5 for models with stiff modes, such as a light cushion mass).
-    #[cfg_attr(feature = "cli", arg(long))]
     pub method: Option<String>,
-    #[cfg_attr(feature = "cli", arg(long, default_value_t = 1e-9))]
     pub rtol: f64,
-    #[cfg_attr(feature = "cli", arg(long, default_value_t = 1e-12))]
     pub atol: f64,
 }
 
 impl Default for Forcing {
     fn default() -> Forcing {
-        Forcing { period: None, transient: 300, method: None, rtol: 1e-9, atol: 1e-12 }
+        Forcing { period: None, transient: TRANSIENT_PERIODS, method: None, rtol: DYNAMICS_RTOL, atol: DYNAMICS_ATOL }
     }
 }
 
 /// Options shared by the three commands.
-#[cfg_attr(feature = "cli", derive(clap::Args))]
 #[derive(Debug, Clone)]
 pub struct Common {
     /// Model file (TOML).
     pub model: PathBuf,
-    #[cfg_attr(feature = "cli", arg(long = "set", value_name = "PATH=VALUE"))]
     pub set: Vec<String>,
-    #[cfg_attr(feature = "cli", command(flatten))]
     pub forcing: Forcing,
     /// Output folder.
-    #[cfg_attr(feature = "cli", arg(long, default_value = "out"))]
     pub out: PathBuf,
     /// Also write the plots as PNG.
-    #[cfg_attr(feature = "cli", arg(long))]
     pub png: bool,
 }
 
 /// Arguments of `seatdyn lyapunov`.
-#[cfg_attr(feature = "cli", derive(clap::Args))]
 #[derive(Debug)]
 pub struct LyapunovArgs {
-    #[cfg_attr(feature = "cli", command(flatten))]
     pub common: Common,
     /// Number of exponents (default: all).
-    #[cfg_attr(feature = "cli", arg(long))]
     pub exponents: Option<usize>,
     /// Averaging length, forcing periods.
-    #[cfg_attr(feature = "cli", arg(long, default_value_t = 1000))]
     pub periods: usize,
 }
 
 /// Arguments of `seatdyn poincare`.
-#[cfg_attr(feature = "cli", derive(clap::Args))]
 #[derive(Debug)]
 pub struct PoincareArgs {
-    #[cfg_attr(feature = "cli", command(flatten))]
     pub common: Common,
     /// Node whose displacement and velocity are plotted (or a state name).
-    #[cfg_attr(feature = "cli", arg(long))]
     pub channel: String,
     /// Section points (forcing periods sampled).
-    #[cfg_attr(feature = "cli", arg(long, default_value_t = 200))]
     pub points: usize,
     /// Phase of the section within the period, 0..1.
-    #[cfg_attr(feature = "cli", arg(long, default_value_t = 0.0))]
     pub phase: f64,
     /// Also compute the largest Lyapunov exponent for the regime label.
-    #[cfg_attr(feature = "cli", arg(long))]
     pub lyapunov: bool,
 }
 
 /// Arguments of `seatdyn bifurcation`.
-#[cfg_attr(feature = "cli", derive(clap::Args))]
 #[derive(Debug)]
 pub struct BifurcationArgs {
-    #[cfg_attr(feature = "cli", command(flatten))]
     pub common: Common,
     /// Parameter path swept (e.g. `cushion.beta1`), in the file's unit for it.
-    #[cfg_attr(feature = "cli", arg(long))]
     pub param: String,
-    #[cfg_attr(feature = "cli", arg(long))]
     pub from: f64,
-    #[cfg_attr(feature = "cli", arg(long))]
     pub to: f64,
-    #[cfg_attr(feature = "cli", arg(long, default_value_t = 100))]
     pub steps: usize,
     /// Node (or state) sampled at the section.
-    #[cfg_attr(feature = "cli", arg(long))]
     pub channel: String,
     /// fresh (parallel), continuation, or forward-backward.
-    #[cfg_attr(feature = "cli", arg(long, default_value = "fresh"))]
     pub start: String,
     /// Section points per parameter value.
-    #[cfg_attr(feature = "cli", arg(long, default_value_t = 100))]
     pub samples: usize,
     /// Also compute the largest Lyapunov exponent per value (over `samples` periods).
-    #[cfg_attr(feature = "cli", arg(long))]
     pub lyapunov: bool,
 }
 
@@ -140,7 +110,7 @@ pub fn forcing_period(model: &Model, given: Option<f64>) -> Result<f64, Failure>
         return if p.is_finite() && p > 0.0 {
             Ok(p)
         } else {
-            Err(bad(format!("--period must be a finite time > 0 s, found {p}")))
+            Err(bad_argument("period", format!("must be a finite time > 0 s, found {p}")))
         };
     }
     let freqs: Vec<f64> = model
@@ -153,9 +123,12 @@ pub fn forcing_period(model: &Model, given: Option<f64>) -> Result<f64, Failure>
         .collect();
     match freqs.as_slice() {
         [f] => Ok(1.0 / f),
-        [] => Err(bad("the model has no harmonic excitation: give --period")),
+        [] => Err(bad_argument("period", "the model has no harmonic excitation: give the forcing period")),
         _ if freqs.iter().all(|f| (f - freqs[0]).abs() < 1e-12 * f) => Ok(1.0 / freqs[0]),
-        _ => Err(bad("the model has harmonic excitations of different frequencies: give --period")),
+        _ => Err(bad_argument(
+            "period",
+            "the model has harmonic excitations of different frequencies: give the forcing period",
+        )),
     }
 }
 
@@ -166,9 +139,10 @@ fn run_span(period: f64, transient: usize, periods: usize) -> Result<(), Failure
     if end.is_finite() {
         Ok(())
     } else {
-        Err(bad(format!(
-            "--period {period:e} s: {transient} transient and {periods} sampled periods would end at t = {end:e} s"
-        )))
+        Err(bad_argument(
+            "period",
+            format!("{period:e} s: {transient} transient and {periods} sampled periods would end at t = {end:e} s"),
+        ))
     }
 }
 
@@ -203,7 +177,10 @@ pub fn channel_states(sys: &System, model: &Model, ch: &str) -> Result<(usize, O
         return Ok((ix, Some(ix + 1)));
     }
     sys.state_index(ch).map(|i| (i, None)).ok_or_else(|| {
-        bad(format!("--channel `{ch}`: expected a mass node or a state (states: {})", sys.state_names().join(", ")))
+        bad_argument(
+            "channel",
+            format!("`{ch}`: expected a mass node or a state (states: {})", sys.state_names().join(", ")),
+        )
     })
 }
 
@@ -211,17 +188,17 @@ pub fn channel_states(sys: &System, model: &Model, ch: &str) -> Result<(usize, O
 /// fraction of the response amplitude, and never finer than the integration resolves
 /// (the section points of a periodic response scatter by about `rtol` times the
 /// amplitude with an accuracy-limited method such as Radau IIA).
-pub(crate) fn section_tolerance(amplitude: f64, rtol: f64) -> f64 {
+pub fn section_tolerance(amplitude: f64, rtol: f64) -> f64 {
     1e-6f64.max(20.0 * rtol) * amplitude
 }
 
 fn integration(f: &Forcing, model: &Model) -> Result<Integration, Failure> {
     if f.rtol.is_nan() || f.rtol <= 0.0 || f.atol.is_nan() || f.atol <= 0.0 {
-        return Err(bad("--rtol and --atol must be > 0"));
+        return Err(bad_argument("rtol", "must be > 0, and `atol` too"));
     }
     let method = match &f.method {
         Some(m) => seatdyn_solve::Method::from_name(m)
-            .ok_or_else(|| bad(format!("--method `{m}`: expected dopri5, dop853 or radau5")))?,
+            .ok_or_else(|| bad_argument("method", format!("`{m}`: expected dopri5, dop853 or radau5")))?,
         None => model.solver.method,
     };
     Ok(Integration { method, rtol: f.rtol, atol: f.atol })
@@ -272,10 +249,10 @@ pub fn exponents(model: &Model, f: &Forcing, count: Option<usize>, periods: usiz
     let int = integration(f, model)?;
     let count = count.unwrap_or(n);
     if count == 0 || count > n {
-        return Err(bad(format!("--exponents {count}: expected 1 to {n} (the state dimension)")));
+        return Err(bad_argument("exponents", format!("`{count}`: expected 1 to {n} (the state dimension)")));
     }
     if periods == 0 {
-        return Err(bad("--periods 0: expected at least 1 forcing period to average over"));
+        return Err(bad_argument("periods", "0: expected at least 1 forcing period to average over"));
     }
     run_span(period, f.transient, periods)?;
     // The tangent dynamics integrate `count` more copies of the state.
@@ -557,7 +534,7 @@ pub fn section(
     let states = channel_states(&sys, model, channel)?;
     let int = integration(f, model)?;
     if !(0.0..1.0).contains(&phase) || points < 2 {
-        return Err(bad("--phase must be in [0, 1) and --points at least 2"));
+        return Err(bad_argument("phase", "must be in [0, 1), and `points` at least 2"));
     }
     run_span(period, f.transient, points)?;
     if lyapunov {
@@ -668,13 +645,13 @@ pub fn orbits(
     lyapunov: bool,
 ) -> Result<OrbitDiagram, Failure> {
     if values.is_empty() || samples < 2 || values.iter().any(|v| !v.is_finite()) {
-        return Err(bad("need at least one finite parameter value and --samples >= 2"));
+        return Err(bad_argument("samples", "need at least one finite parameter value and `samples` >= 2"));
     }
     let start_kind = match start {
         "fresh" => Start::Fresh,
         "continuation" => Start::Continuation,
         "forward-backward" => Start::ForwardBackward,
-        o => return Err(bad(format!("--start `{o}`: expected fresh, continuation or forward-backward"))),
+        o => return Err(bad_argument("start", format!("`{o}`: expected fresh, continuation or forward-backward"))),
     };
     if lyapunov {
         reject_stick_slip(model)?;
@@ -779,7 +756,7 @@ pub fn bifurcation(a: BifurcationArgs) -> Result<String, Failure> {
     let model = load(&c.model, &c.set)?;
     let set = begin(c)?;
     if a.steps < 1 || a.samples < 2 || a.from.is_nan() || a.to.is_nan() {
-        return Err(bad("need --steps >= 1, --samples >= 2 and finite --from/--to"));
+        return Err(bad_argument("steps", "need `steps` >= 1, `samples` >= 2 and finite `from` and `to`"));
     }
     let what = format!("steps = {} ({} parameter values)", a.steps, a.steps as f64 + 1.0);
     orbit_work(&model, &c.forcing, a.steps as f64 + 1.0, &what, &a.start, a.samples, a.lyapunov)?;

@@ -5,33 +5,27 @@
 //! and `fmu.toml`: the excitations made inputs, the `--set` values). It is written to a
 //! temporary file beside `--out` and renamed into place.
 
-use super::{bad, failed, parse_set, Failure};
+use super::{bad, bad_argument, failed, parse_set, Failure};
 use crate::fmu::{config_text, guid, model_description, variables, Role, MODEL_IDENTIFIER};
 use seatdyn_model::model::ExcitationSource;
 use seatdyn_model::Model;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
-#[cfg_attr(feature = "cli", derive(clap::Args))]
 #[derive(Debug)]
 pub struct FmuArgs {
     /// Model file (TOML).
     pub model: PathBuf,
     /// Make an excitation an FMU input (its node and quantity kept, its signal dropped);
     /// excitations declared `signal = "input"` are inputs already.
-    #[cfg_attr(feature = "cli", arg(long = "input", value_name = "EXCITATION"))]
     pub inputs: Vec<String>,
     /// Change a parameter's start value: PATH=VALUE, optionally with a unit.
-    #[cfg_attr(feature = "cli", arg(long = "set", value_name = "PATH=VALUE"))]
     pub set: Vec<String>,
     /// The default experiment's communication step, s.
-    #[cfg_attr(feature = "cli", arg(long, default_value_t = 1.0 / 256.0))]
     pub step: f64,
     /// The FMU binary to pack (default: libseatdyn_fmu.so beside this executable).
-    #[cfg_attr(feature = "cli", arg(long))]
     pub library: Option<PathBuf>,
     /// The FMU file to write.
-    #[cfg_attr(feature = "cli", arg(long))]
     pub out: PathBuf,
 }
 
@@ -50,12 +44,12 @@ fn default_library() -> Option<PathBuf> {
 /// Writes the FMU; returns a summary of its variables.
 pub fn export(a: FmuArgs) -> Result<String, Failure> {
     if !(a.step.is_finite() && a.step > 0.0) {
-        return Err(bad(format!("--step {}: expected a communication step > 0 s", a.step)));
+        return Err(bad_argument("step", format!("`{}`: expected a communication step > 0 s", a.step)));
     }
     let (file, model_text, dir) = Model::read(&a.model)?;
     let mut model = Model::parse(&file, &model_text, &dir)?;
     for name in &a.inputs {
-        model.make_input(name).map_err(|e| bad(format!("--input {name}: {}", e.message)))?;
+        model.make_input(name).map_err(|e| bad_argument("input", format!("`{name}`: {}", e.message)))?;
     }
     let mut sets = vec![];
     for s in &a.set {
@@ -65,7 +59,7 @@ pub fn export(a: FmuArgs) -> Result<String, Failure> {
     }
     if let Some(x) = model.excitations.iter().find(|x| matches!(x.source, ExcitationSource::Record { .. })) {
         return Err(bad(format!(
-            "{}: excitation `{}` reads a record file, which the FMU would not carry: make it an input (--input {})",
+            "{}: excitation `{}` reads a record file, which the FMU would not carry: make it one of the FMU's inputs (`{}`)",
             a.model.display(),
             x.name,
             x.name
@@ -79,11 +73,12 @@ pub fn export(a: FmuArgs) -> Result<String, Failure> {
         Some(p) => p.clone(),
         None => default_library().ok_or_else(|| {
             bad(format!(
-                "no FMU binary lib{MODEL_IDENTIFIER}.so beside this executable: build it with `cargo build --release -p seatdyn-fmu`, and give --library or set SEATDYN_FMU_LIBRARY"
+                "no FMU binary lib{MODEL_IDENTIFIER}.so beside this executable: build it with `cargo build --release -p seatdyn-fmu`, and give the FMU binary (`library`) or set SEATDYN_FMU_LIBRARY"
             ))
         })?,
     };
-    let binary = std::fs::read(&library).map_err(|e| bad(format!("--library {}: {e}", library.display())))?;
+    let binary =
+        std::fs::read(&library).map_err(|e| bad_argument("library", format!("`{}`: {e}", library.display())))?;
     let entries: [(&str, &[u8]); 4] = [
         ("modelDescription.xml", xml.as_bytes()),
         ("binaries/linux64/seatdyn_fmu.so", &binary),

@@ -1,7 +1,7 @@
 //! `seatdyn frf` and `seatdyn modes`: the exact frequency response and the linear modes
 //! of a model linearized at its static equilibrium.
 
-use super::{bad, load, Failure};
+use super::{bad_argument, load, Failure};
 use crate::linear::{self, equilibrium_state, node};
 use crate::output::{csv_field, csv_header, ratio_unit, DIMENSIONLESS};
 use crate::report::{emit, html_page, unwrap_degrees, Figure, Line};
@@ -12,63 +12,45 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 
 /// Arguments of `seatdyn frf`.
-#[cfg_attr(feature = "cli", derive(clap::Args))]
 #[derive(Debug)]
 pub struct FrfArgs {
     /// Model file (TOML).
     pub model: PathBuf,
     /// Excited node: a base node (unit displacement) or a mass node (unit force).
-    #[cfg_attr(feature = "cli", arg(long))]
     pub input: String,
     /// Response: a node (`head`, `head.a`), an element force (`cushion.f`) or `driving`
     /// (the driving-point force; the default for apparent mass, impedance and stiffness).
-    #[cfg_attr(feature = "cli", arg(long))]
     pub output: Option<String>,
     /// transmissibility, apparent-mass, impedance or dynamic-stiffness.
-    #[cfg_attr(feature = "cli", arg(long, default_value = "transmissibility"))]
     pub kind: String,
     /// For transmissibility: the node whose motion divides the response (default: input).
-    #[cfg_attr(feature = "cli", arg(long))]
     pub reference: Option<String>,
     /// Lowest frequency, Hz.
-    #[cfg_attr(feature = "cli", arg(long, default_value_t = 0.1))]
     pub f_min: f64,
     /// Highest frequency, Hz.
-    #[cfg_attr(feature = "cli", arg(long, default_value_t = 50.0))]
     pub f_max: f64,
     /// Number of frequencies (logarithmically spaced unless --linear; 30 for --method sine
     /// unless given).
-    #[cfg_attr(feature = "cli", arg(long, default_value_t = 400))]
     pub points: usize,
     /// Linear frequency spacing.
-    #[cfg_attr(feature = "cli", arg(long))]
     pub linear: bool,
     /// exact (linearized state space), sine (stepped sine by simulation) or random
     /// (H1 of simulated random runs); sine and random give transmissibility only.
-    #[cfg_attr(feature = "cli", arg(long, default_value = "exact"))]
     pub method: String,
     /// sine/random: the excitation to drive (default: the one on the input node).
-    #[cfg_attr(feature = "cli", arg(long))]
     pub excitation: Option<String>,
     /// sine: harmonic amplitude(s) in the excitation's quantity (SI), comma-separated.
-    #[cfg_attr(feature = "cli", arg(long, value_delimiter = ',', default_value = "1.0"))]
     pub amplitudes: Vec<f64>,
     /// random: values of the magnitude parameter, comma-separated (default: the file's).
-    #[cfg_attr(feature = "cli", arg(long, value_delimiter = ','))]
     pub magnitudes: Vec<f64>,
     /// random: the parameter the magnitudes set (default: `<excitation>.rms`).
-    #[cfg_attr(feature = "cli", arg(long))]
     pub magnitude_param: Option<String>,
     /// random: Welch segment length, samples.
-    #[cfg_attr(feature = "cli", arg(long, default_value_t = 1024))]
     pub nperseg: usize,
-    #[cfg_attr(feature = "cli", arg(long = "set", value_name = "PATH=VALUE"))]
     pub set: Vec<String>,
     /// Output folder.
-    #[cfg_attr(feature = "cli", arg(long, default_value = "out"))]
     pub out: PathBuf,
     /// Also write the plots as PNG.
-    #[cfg_attr(feature = "cli", arg(long))]
     pub png: bool,
 }
 
@@ -78,21 +60,21 @@ type Curve = (String, Vec<f64>, Vec<nalgebra::Complex<f64>>, Vec<f64>);
 /// `seatdyn frf --method sine|random`: transmissibility by simulation, one curve per
 /// amplitude or magnitude.
 fn simulated(a: &FrfArgs, model: &Model, freqs: &[f64]) -> Result<String, Failure> {
-    let in_node = node(model, &a.input, "--input")?;
-    let out_name = a.output.as_deref().ok_or_else(|| bad("--output: give the response node (e.g. --output x2)"))?;
+    let in_node = node(model, &a.input, "input")?;
+    let out_name = a.output.as_deref().ok_or_else(|| bad_argument("output", "give the response node (e.g. `x2`)"))?;
     let out_node = out_name.split('.').next().unwrap_or(out_name);
-    node(model, out_node, "--output")?;
+    node(model, out_node, "output")?;
     if a.kind != "transmissibility" {
-        return Err(bad(format!("--method {}: only --kind transmissibility is estimated by simulation", a.method)));
+        return Err(bad_argument(
+            "method",
+            format!("`{}`: only the kind `transmissibility` is estimated by simulation", a.method),
+        ));
     }
     let excitation = match &a.excitation {
         Some(e) => e.clone(),
-        None => model
-            .excitations
-            .iter()
-            .find(|x| x.node == in_node)
-            .map(|x| x.name.clone())
-            .ok_or_else(|| bad(format!("no excitation drives `{}`: give --excitation", a.input)))?,
+        None => model.excitations.iter().find(|x| x.node == in_node).map(|x| x.name.clone()).ok_or_else(|| {
+            bad_argument("excitation", format!("no excitation drives `{}`: name the one to use", a.input))
+        })?,
     };
     let (input_ch, output_ch) = (format!("{}.a", a.input), format!("{out_node}.a"));
     let mut curves: Vec<Curve> = vec![];
@@ -110,7 +92,10 @@ fn simulated(a: &FrfArgs, model: &Model, freqs: &[f64]) -> Result<String, Failur
                 )?;
                 let unsettled: Vec<String> = pts.iter().filter(|p| !p.settled).map(|p| format!("{:.3}", p.f)).collect();
                 if !unsettled.is_empty() {
-                    eprintln!("warning: not settled within the cycle limit at {} Hz", unsettled.join(", "));
+                    crate::progress::note(&format!(
+                        "warning: not settled within the cycle limit at {} Hz",
+                        unsettled.join(", ")
+                    ));
                 }
                 curves.push((
                     format!("amplitude {amp}"),
@@ -125,7 +110,7 @@ fn simulated(a: &FrfArgs, model: &Model, freqs: &[f64]) -> Result<String, Failur
             let mut m = model.clone();
             let mags = if a.magnitudes.is_empty() {
                 let v = m.param_list().into_iter().find(|(p, _)| *p == param).map(|(_, v)| v);
-                vec![v.ok_or_else(|| bad(format!("--magnitude-param `{param}`: no such parameter")))?]
+                vec![v.ok_or_else(|| bad_argument("magnitude_param", format!("`{param}`: no such parameter")))?]
             } else {
                 a.magnitudes.clone()
             };
@@ -144,7 +129,7 @@ fn simulated(a: &FrfArgs, model: &Model, freqs: &[f64]) -> Result<String, Failur
                 ));
             }
         }
-        o => return Err(bad(format!("--method `{o}`: expected exact, sine or random"))),
+        o => return Err(bad_argument("method", format!("`{o}`: expected exact, sine or random"))),
     }
     let third = if a.method == "sine" { "thd" } else { "coherence" };
     let unit = |c: &str| model.channel_unit(c).unwrap_or_default();
@@ -241,7 +226,7 @@ pub fn frf(a: FrfArgs) -> Result<String, Failure> {
     let model = load(&a.model, &a.set)?;
     if a.method != "exact" {
         if !(a.f_min > 0.0 && a.f_max > a.f_min && a.points >= 2) {
-            return Err(bad("frequency grid: need 0 < --f-min < --f-max and --points >= 2"));
+            return Err(bad_argument("f_min", "frequency grid: need 0 < `f_min` < `f_max` and `points` >= 2"));
         }
         let n = if a.method == "sine" && a.points == 400 { 30 } else { a.points };
         let freqs: Vec<f64> = (0..n).map(|k| a.f_min * (a.f_max / a.f_min).powf(k as f64 / (n - 1) as f64)).collect();
@@ -249,11 +234,11 @@ pub fn frf(a: FrfArgs) -> Result<String, Failure> {
     }
     let prep = equilibrium_state(&model)?;
     // The names are checked before the frequency grid, in the command's argument order.
-    linear::input(&model, &prep, &a.input, "--input")?;
+    linear::input(&model, &prep, &a.input, "input")?;
     let kind = linear::kind(&model, &a.kind, a.reference.as_deref())?;
     linear::response(&model, a.output.as_deref(), kind)?;
     if !(a.f_min > 0.0 && a.f_max > a.f_min && a.points >= 2) {
-        return Err(bad("frequency grid: need 0 < --f-min < --f-max and --points >= 2"));
+        return Err(bad_argument("f_min", "frequency grid: need 0 < `f_min` < `f_max` and `points` >= 2"));
     }
     let freqs: Vec<f64> = (0..a.points)
         .map(|k| {
@@ -331,7 +316,7 @@ pub fn frf(a: FrfArgs) -> Result<String, Failure> {
     set.write("frf.html", html_page(&format!("seatdyn frf: {}", model.name), &text, &figs).as_bytes())?;
     set.summary("summary.json", figures);
     let out = set.publish()?;
-    eprintln!("wrote {}", out.display());
+    crate::progress::note(&format!("wrote {}", out.display()));
     Ok(text)
 }
 

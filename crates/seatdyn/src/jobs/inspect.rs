@@ -116,6 +116,7 @@ pub fn check(model_path: PathBuf) -> Result<String, Failure> {
     for x in &model.excitations {
         let signal = match &x.source {
             ExcitationSource::Generated(g) => g.kind(),
+            ExcitationSource::Road(_) => "iso8608",
             ExcitationSource::Record { .. } => "record",
             ExcitationSource::Input => "input",
         };
@@ -124,7 +125,7 @@ pub fn check(model_path: PathBuf) -> Result<String, Failure> {
     }
     let sys = seatdyn_model::System::new(&model, vec![], vec![]);
     let _ = writeln!(s, "\nstates ({}): {}", sys.dim(), sys.state_names().join(", "));
-    let _ = writeln!(s, "\nparameters (SI values; --set uses the file's unit where it gave one):");
+    let _ = writeln!(s, "\nparameters (SI values; a parameter change takes the file's unit where it gave one):");
     let units = model.units.clone();
     for (p, v) in model.param_list() {
         let u = units.get(&p).map(|(u, f)| format!("  (file unit {u}: {})", v / f)).unwrap_or_default();

@@ -1,7 +1,7 @@
 //! `seatdyn simulate`: a dynamic run and its result files.
 
 use super::spectrum::averaging_segment;
-use super::{apply_params, apply_set, bad, failed, sample_rate_hint, Failure};
+use super::{apply_params, apply_set, bad_argument, failed, Failure};
 use crate::output::timeseries_csv;
 use crate::progress::Stage;
 use crate::report::{emit, html_page, Figure, Line};
@@ -15,47 +15,34 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 /// Arguments of `seatdyn simulate`.
-#[cfg_attr(feature = "cli", derive(clap::Args))]
 #[derive(Debug)]
 pub struct SimulateArgs {
     /// Model file (TOML).
     pub model: PathBuf,
     /// Change a parameter: PATH=VALUE, optionally with a unit (`cushion.k3=0.25kN/mm^3`).
-    #[cfg_attr(feature = "cli", arg(long = "set", value_name = "PATH=VALUE"))]
     pub set: Vec<String>,
     /// Parameters from a file of `"PATH" = VALUE` lines (an identification's
     /// `best.toml`), applied before `--set`.
-    #[cfg_attr(feature = "cli", arg(long, value_name = "FILE"))]
     pub params: Option<PathBuf>,
     /// Record for an excitation: NAME=FILE (CSV with a time column).
-    #[cfg_attr(feature = "cli", arg(long = "input", value_name = "NAME=FILE"))]
     pub input: Vec<String>,
     /// Sampling rate of an input record that has no time column (a MAT-file of
     /// samples): NAME=HZ; overrides the excitation's `sample_rate`.
-    #[cfg_attr(feature = "cli", arg(long = "input-rate", value_name = "NAME=HZ"))]
     pub input_rate: Vec<String>,
     /// Run length, s (default: the model's, or the length of its input records).
-    #[cfg_attr(feature = "cli", arg(long))]
     pub duration: Option<f64>,
     /// Output sampling rate, Hz.
-    #[cfg_attr(feature = "cli", arg(long))]
     pub fs: Option<f64>,
     /// Integration method: dopri5, dop853 or radau5.
-    #[cfg_attr(feature = "cli", arg(long))]
     pub method: Option<String>,
-    #[cfg_attr(feature = "cli", arg(long))]
     pub rtol: Option<f64>,
-    #[cfg_attr(feature = "cli", arg(long))]
     pub atol: Option<f64>,
     /// Step budget of the run (default: the model's `[solver] max_steps`, else 1e6 plus
     /// 200 per output sample): the run fails when the step size collapses.
-    #[cfg_attr(feature = "cli", arg(long))]
     pub max_steps: Option<u64>,
     /// Output folder.
-    #[cfg_attr(feature = "cli", arg(long, default_value = "out"))]
     pub out: PathBuf,
     /// Also write the report's plots as PNG.
-    #[cfg_attr(feature = "cli", arg(long))]
     pub png: bool,
 }
 
@@ -83,7 +70,7 @@ pub fn run(args: SimulateArgs) -> Result<String, Failure> {
     apply_set(&mut model, &set)?;
     let mut inputs = BTreeMap::new();
     for i in &input {
-        let (n, f) = i.split_once('=').ok_or_else(|| bad(format!("--input `{i}`: expected NAME=FILE")))?;
+        let (n, f) = i.split_once('=').ok_or_else(|| bad_argument("inputs", format!("`{i}`: expected NAME=FILE")))?;
         inputs.insert(n.to_string(), PathBuf::from(f));
     }
     let mut input_rates = BTreeMap::new();
@@ -93,13 +80,14 @@ pub fn run(args: SimulateArgs) -> Result<String, Failure> {
             Some((n, r)) if r.is_finite() && r > 0.0 => {
                 input_rates.insert(n.to_string(), r);
             }
-            _ => return Err(bad(format!("--input-rate `{i}`: expected NAME=HZ, a sampling rate > 0 Hz"))),
+            _ => return Err(bad_argument("input_rate", format!("`{i}`: expected NAME=HZ, a sampling rate > 0 Hz"))),
         }
     }
     let method = match method {
         None => None,
         Some(m) => Some(
-            Method::from_name(&m).ok_or_else(|| bad(format!("--method `{m}`: expected dopri5, dop853 or radau5")))?,
+            Method::from_name(&m)
+                .ok_or_else(|| bad_argument("method", format!("`{m}`: expected dopri5, dop853 or radau5")))?,
         ),
     };
     let opts = RunOptions { duration, fs, inputs, input_rates, method, rtol, atol, max_steps, ..RunOptions::default() };
@@ -119,7 +107,7 @@ pub fn run(args: SimulateArgs) -> Result<String, Failure> {
     if let Some((stage, _)) = &progress {
         stage.finish("");
     }
-    let run = result.map_err(sample_rate_hint("--input-rate NAME=HZ or the excitation's `sample_rate`"))?;
+    let run = result?;
     let (output, summary) = (&run.output, &run.summary);
     set.write("timeseries.csv", timeseries_csv(output).as_bytes())?;
     set.summary("summary.json", summary.clone());
@@ -169,7 +157,7 @@ pub fn run(args: SimulateArgs) -> Result<String, Failure> {
     );
     set.write("report.html", html_page(&format!("seatdyn simulate: {}", model.name), &text, &figs).as_bytes())?;
     let out = set.publish()?;
-    eprintln!(
+    crate::progress::note(&format!(
         "{}: {} samples at {} Hz, {} steps, {:.3} s; wrote {}",
         model.name,
         output.n_samples(),
@@ -177,7 +165,7 @@ pub fn run(args: SimulateArgs) -> Result<String, Failure> {
         st.steps_accepted,
         wall,
         out.display()
-    );
+    ));
     Ok(String::new())
 }
 

@@ -1,7 +1,7 @@
 //! `seatdyn spectrum` and `seatdyn transmissibility`: Welch estimates from a CSV record
 //! (a `timeseries.csv` of seatdyn or any measured record with a uniform time column).
 
-use super::{bad, failed, sample_rate_hint, Failure};
+use super::{bad, bad_argument, failed, Failure};
 use crate::output::{csv_header, psd_unit, ratio_unit, DIMENSIONLESS};
 use crate::report::{emit, html_page, unwrap_degrees, Figure, Line};
 use crate::result_set::ResultSet;
@@ -16,74 +16,54 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 /// Welch settings, with scipy.signal's defaults.
-#[cfg_attr(feature = "cli", derive(clap::Args))]
 #[derive(Debug, Clone)]
 pub struct WelchArgs {
     /// Window: hann, hamming, blackman, boxcar, flattop (periodic, as scipy).
-    #[cfg_attr(feature = "cli", arg(long, default_value = "hann"))]
     pub window: String,
     /// Segment length, samples (default 256, or the record length if shorter).
-    #[cfg_attr(feature = "cli", arg(long))]
     pub nperseg: Option<usize>,
     /// Overlap, samples (default nperseg / 2).
-    #[cfg_attr(feature = "cli", arg(long))]
     pub noverlap: Option<usize>,
     /// FFT length, samples (default nperseg; larger zero-pads).
-    #[cfg_attr(feature = "cli", arg(long))]
     pub nfft: Option<usize>,
     /// Trend removed from each segment: constant, linear or none.
-    #[cfg_attr(feature = "cli", arg(long, default_value = "constant"))]
     pub detrend: String,
     /// density (units^2/Hz) or spectrum (units^2).
-    #[cfg_attr(feature = "cli", arg(long, default_value = "density"))]
     pub scaling: String,
     /// Name of the time column.
-    #[cfg_attr(feature = "cli", arg(long, default_value = "t"))]
     pub time_column: String,
     /// Sampling rate, Hz, for a record without a time column (the time column, if
     /// any, is then not read).
-    #[cfg_attr(feature = "cli", arg(long))]
     pub fs: Option<f64>,
     /// Output folder.
-    #[cfg_attr(feature = "cli", arg(long, default_value = "out"))]
     pub out: PathBuf,
     /// Also write the plots as PNG.
-    #[cfg_attr(feature = "cli", arg(long))]
     pub png: bool,
 }
 
 /// Arguments of `seatdyn spectrum`.
-#[cfg_attr(feature = "cli", derive(clap::Args))]
 #[derive(Debug)]
 pub struct SpectrumArgs {
     /// CSV record with a header row.
     pub file: PathBuf,
     /// Channel(s) to analyse.
-    #[cfg_attr(feature = "cli", arg(long = "channel", required = true))]
     pub channels: Vec<String>,
-    #[cfg_attr(feature = "cli", command(flatten))]
     pub welch: WelchArgs,
 }
 
 /// Arguments of `seatdyn transmissibility`.
-#[cfg_attr(feature = "cli", derive(clap::Args))]
 #[derive(Debug)]
 pub struct TransmissibilityArgs {
     /// CSV record with a header row.
     pub file: PathBuf,
     /// Input (reference) channel, e.g. base.a.
-    #[cfg_attr(feature = "cli", arg(long))]
     pub input: String,
     /// Output (response) channel, e.g. x2.a.
-    #[cfg_attr(feature = "cli", arg(long))]
     pub output: String,
     /// Estimator: h1 (Pxy/Pxx, noise on the output) or h2 (Pyy/Pyx, noise on the input).
-    #[cfg_attr(feature = "cli", arg(long, default_value = "h1"))]
     pub estimator: String,
     /// Bins below this coherence are left out of the plots and the peak (kept in the CSV).
-    #[cfg_attr(feature = "cli", arg(long, default_value_t = 0.5))]
     pub min_coherence: f64,
-    #[cfg_attr(feature = "cli", command(flatten))]
     pub welch: WelchArgs,
 }
 
@@ -95,7 +75,7 @@ fn config(a: &WelchArgs, fs: f64) -> Result<WelchConfig, Failure> {
 /// scipy's `get_window`).
 pub fn window(name: &str) -> Result<Window, Failure> {
     Window::from_name(name)
-        .ok_or_else(|| bad(format!("--window `{name}`: expected hann, hamming, blackman, boxcar or flattop")))
+        .ok_or_else(|| bad_argument("window", format!("`{name}`: expected hann, hamming, blackman, boxcar or flattop")))
 }
 
 /// Welch settings from scipy's arguments: sampling rate `fs` (Hz), the window,
@@ -114,11 +94,11 @@ pub fn welch_config(
         return Err(bad(format!("fs must be a finite rate > 0 Hz, found {fs}")));
     }
     if let Some(n) = nperseg.filter(|n| *n < 2) {
-        return Err(bad(format!("--nperseg must be at least 2 samples, found {n}")));
+        return Err(bad_argument("nperseg", format!("must be at least 2 samples, found {n}")));
     }
     // A segment's FFT needs about six buffers of nfft values (input, window, spectra).
     let segment = nfft.or(nperseg).unwrap_or(256) as f64;
-    seatdyn_signal::limits::check_memory(48.0 * segment, &format!("an FFT of {segment} points (--nfft/--nperseg)"))
+    seatdyn_signal::limits::check_memory(48.0 * segment, &format!("an FFT of {segment} points (nfft, nperseg)"))
         .map_err(bad)?;
     if let Window::Custom(w) = &window {
         if w.len() < 2 || w.iter().any(|v| !v.is_finite()) {
@@ -132,12 +112,12 @@ pub fn welch_config(
         "constant" => Detrend::Constant,
         "linear" => Detrend::Linear,
         "none" | "false" => Detrend::None,
-        o => return Err(bad(format!("--detrend `{o}`: expected constant, linear or none"))),
+        o => return Err(bad_argument("detrend", format!("`{o}`: expected constant, linear or none"))),
     };
     let scaling = match scaling {
         "density" => Scaling::Density,
         "spectrum" => Scaling::Spectrum,
-        o => return Err(bad(format!("--scaling `{o}`: expected density or spectrum"))),
+        o => return Err(bad_argument("scaling", format!("`{o}`: expected density or spectrum"))),
     };
     Ok(WelchConfig { fs, window, nperseg, noverlap, nfft, detrend, scaling })
 }
@@ -158,13 +138,13 @@ pub fn estimator(r: &FrequencyResponse, name: &str, channels: (&str, &str)) -> R
     match name {
         "h1" | "H1" => Ok(r.h1()),
         "h2" | "H2" => Ok(r.h2()),
-        o => Err(bad(format!("--estimator `{o}`: expected h1 or h2"))),
+        o => Err(bad_argument("estimator", format!("`{o}`: expected h1 or h2"))),
     }
 }
 
 fn spectral_failure(file: &Path, e: SpectralError) -> Failure {
     let hint = match e {
-        SpectralError::TooShort { .. } => " (lower --nperseg)",
+        SpectralError::TooShort { .. } => " (lower nperseg)",
         _ => "",
     };
     bad(format!("{}: {e}{hint}", file.display()))
@@ -183,9 +163,7 @@ fn finite_psd(file: &std::path::Path, channel: &str, p: &[f64]) -> Result<(), Fa
 /// `spectrum.svg` and `spectrum.html`.
 pub fn spectrum(a: SpectrumArgs) -> Result<String, Failure> {
     let names: Vec<&str> = a.channels.iter().map(String::as_str).collect();
-    let table = load_record(&a.file, &a.welch.time_column, a.welch.fs, &names)
-        .map_err(Failure::from)
-        .map_err(sample_rate_hint("--fs"))?;
+    let table = load_record(&a.file, &a.welch.time_column, a.welch.fs, &names).map_err(Failure::from)?;
     let cfg = config(&a.welch, 1.0 / table.dt)?;
     let mut spectra = vec![];
     for (col, name) in table.columns.iter().zip(&names) {
@@ -262,7 +240,7 @@ pub fn spectrum(a: SpectrumArgs) -> Result<String, Failure> {
         }),
     );
     let out = set.publish()?;
-    eprintln!("wrote {}", out.display());
+    crate::progress::note(&format!("wrote {}", out.display()));
     Ok(text)
 }
 
@@ -282,11 +260,10 @@ pub fn averaging_segment(n: usize, fs: f64, longest: f64) -> usize {
 /// HTML page.
 pub fn transmissibility(a: TransmissibilityArgs) -> Result<String, Failure> {
     if !(0.0..=1.0).contains(&a.min_coherence) {
-        return Err(bad(format!("--min-coherence {}: expected a coherence in [0, 1]", a.min_coherence)));
+        return Err(bad_argument("min_coherence", format!("`{}`: expected a coherence in [0, 1]", a.min_coherence)));
     }
     let table = load_record(&a.file, &a.welch.time_column, a.welch.fs, &[a.input.as_str(), a.output.as_str()])
-        .map_err(Failure::from)
-        .map_err(sample_rate_hint("--fs"))?;
+        .map_err(Failure::from)?;
     // Without --nperseg the segment suits the record: 8 averages, at most 8 s (0.125 Hz,
     // fine enough for a seat's 1-5 Hz resonances), instead of scipy's fixed 256.
     let mut welch = a.welch.clone();
@@ -357,7 +334,7 @@ pub fn transmissibility(a: TransmissibilityArgs) -> Result<String, Failure> {
         mk("coherence", "coherence", "coherence", &coh, false)?,
     ];
     let segment = match chosen {
-        Some(n) => format!("nperseg {n} (chosen: 8 averages, at most 8 s; --nperseg to set)"),
+        Some(n) => format!("nperseg {n} (chosen: 8 averages, at most 8 s; give nperseg to set it)"),
         None => format!("nperseg {}", welch.nperseg.unwrap_or_default()),
     };
     let mut text = format!(
@@ -396,6 +373,6 @@ pub fn transmissibility(a: TransmissibilityArgs) -> Result<String, Failure> {
     set.write("transmissibility.html", html_page("seatdyn transmissibility", &text, &figs).as_bytes())?;
     set.summary("summary.json", figures);
     let out = set.publish()?;
-    eprintln!("wrote {}", out.display());
+    crate::progress::note(&format!("wrote {}", out.display()));
     Ok(text)
 }

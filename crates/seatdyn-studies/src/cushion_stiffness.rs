@@ -5,29 +5,21 @@
 //! `K(f) = G_xF / G_xx` (indenter force over platform displacement) with coherence.
 //! The report plots modulus and phase per preload and per magnitude (Figures 2, 3, 7).
 
-use crate::jobs::Findings;
-use crate::jobs::{bad, failed, read_source, Failure};
-use crate::output::{csv_header, write_atomic, DIMENSIONLESS};
-use crate::progress::Stage;
-use crate::report::{emit, html_page, Figure, Line};
-use crate::rig::{CushionUnit, HeldRig, Platform, SprungIndenter};
-use crate::studies::glued_block::{Block, Material, Schedule};
-use crate::studies::magnitude_fit::{FitCase, Problem, Shape};
-use crate::studies::stiffness_trends::{trends, Curve, TREND_FREQUENCIES, TREND_HALF_WIDTH};
+use crate::glued_block::{Block, Material, Schedule};
+use crate::magnitude_fit::{FitCase, Problem, Shape};
+use crate::stiffness_trends::{trends, Curve, TREND_FREQUENCIES, TREND_HALF_WIDTH};
 use rayon::prelude::*;
-use seatdyn_cosim::ode::OdeSubsystem;
-use seatdyn_cosim::{run as cosimulate, CouplingRecord, Scheme, Settings};
-use seatdyn_fe::mesh::{block, seat_cushion};
-use seatdyn_fe::{
-    Analysis, Cushion, Friction, FrictionError, FrictionTerm, Hyperfoam, Indenter, MaterialError, Mesh, OgdenTerm,
-    Prony, PronyError, PronyTerm, Support,
-};
+use seatdyn::fe_rig::file::{list, ogden_form, positive};
+use seatdyn::fe_rig::{read_setup, run_case, Case, CaseResult, Setup};
+use seatdyn::jobs::Findings;
+use seatdyn::jobs::{bad, failed, read_source, Failure};
+use seatdyn::output::{csv_header, write_atomic, DIMENSIONLESS};
+use seatdyn::progress::Stage;
+use seatdyn::report::{emit, html_page, Figure, Line};
+use seatdyn_fe::{Friction, Mesh};
 use seatdyn_model::doc::Reader;
-use seatdyn_model::ogden::OgdenConvention;
 use seatdyn_model::units::Dim;
-use seatdyn_signal::excitation::{Quantity, Signal, TrackOptions};
-use seatdyn_signal::fdint::Band;
-use seatdyn_signal::spectral::{frequency_response, WelchConfig};
+use seatdyn_signal::spectral::WelchConfig;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -52,39 +44,6 @@ fn below(f: &[f64], coherence: &[f64], threshold: f64) -> String {
 
 /// The Ogden form a foam table's `mu` is written in (`convention`, default Abaqus'):
 /// the values are converted to Abaqus' form, which the FE material takes.
-fn ogden_form(t: &Reader) -> Result<OgdenConvention, Failure> {
-    match t.string("convention")? {
-        None => Ok(OgdenConvention::Abaqus),
-        Some(c) => OgdenConvention::parse(&c).map_err(|m| Failure::from(t.err("convention", m))),
-    }
-}
-
-/// Everything a case needs besides its preload and magnitude.
-pub struct Setup {
-    pub mesh: Mesh,
-    pub foam: Hyperfoam,
-    pub prony: Prony,
-    /// Friction networks beside the foam (none: hyperfoam and Prony only).
-    pub friction: Friction,
-    /// Sprung indenter `(mass kg, stiffness N/m)`, or `None` for the held indenter.
-    pub sprung: Option<(f64, f64)>,
-    pub preload_steps: usize,
-    /// Duration of each preload step, s (the foam relaxes meanwhile).
-    pub preload_step_time: f64,
-    pub duration: f64,
-    /// The platform's fade-in, s (raised cosine; the drive oscillates about the
-    /// preloaded position).
-    pub fade_in: f64,
-    pub fs: f64,
-    pub band: (f64, f64),
-    pub seed: u64,
-    pub scheme: Scheme,
-    pub extrapolation: usize,
-    pub fe_substeps: usize,
-    pub rtol: f64,
-    pub nperseg: usize,
-}
-
 /// The calibration step: what is fitted, start values, search range and budget.
 pub struct FitConfig {
     pub shape: Shape,
@@ -98,248 +57,13 @@ pub struct FitConfig {
     pub max_generations: usize,
 }
 
-/// One preload/magnitude case.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Case {
-    /// N
-    pub preload: f64,
-    /// Platform acceleration r.m.s., m/s².
-    pub magnitude: f64,
-}
-
-/// The outcome of a case.
-pub struct CaseResult {
-    pub case: Case,
-    /// Static indenter deflection at the preload, m (positive down).
-    pub deflection: f64,
-    pub f: Vec<f64>,
-    /// Dynamic stiffness modulus, N/m, and phase, degrees.
-    pub modulus: Vec<f64>,
-    pub phase: Vec<f64>,
-    pub coherence: Vec<f64>,
-    /// Platform displacement (m) and indenter force (N) at the communication points.
-    pub platform: Vec<f64>,
-    pub force: Vec<f64>,
-    /// Local coupling error per communication step, N.
-    pub coupling: Vec<f64>,
-    pub seconds: f64,
-    pub newton_iterations: usize,
-    pub factorizations: usize,
-    pub assembly_s: f64,
-    pub solve_s: f64,
-}
-
-impl Setup {
-    /// The FE cushion (foam, Prony series and friction networks) preloaded to `preload`
-    /// N: the load steps, then two hold steps at the preload so that the viscous
-    /// overstress of the ramp relaxes before the test (a step of length dt leaves the
-    /// fraction tau/dt).
-    pub fn preloaded(&self, preload: f64) -> Result<Cushion, String> {
-        let mut c =
-            Cushion::new(&self.mesh, self.foam.clone(), self.prony.clone(), Support::Glued, Analysis::QuasiStatic)
-                .map_err(|e| e.to_string())?;
-        c.set_friction(self.friction.clone());
-        c.options.rtol = self.rtol;
-        for k in 1..=self.preload_steps + 2 {
-            let p = preload * k.min(self.preload_steps) as f64 / self.preload_steps as f64;
-            c.step(self.preload_step_time, 0.0, Indenter::Force(p)).map_err(|e| format!("preload to {p} N: {e}"))?;
-        }
-        Ok(c)
-    }
-}
-
-/// Runs one case: preload, co-simulated random test, dynamic stiffness.
-pub fn run_case(s: &Setup, case: Case) -> Result<CaseResult, String> {
-    let started = std::time::Instant::now();
-    let cushion = s.preloaded(case.preload)?;
-    let w0 = cushion.plate_position();
-    let signal =
-        Signal::Random { rms: case.magnitude, f_lo: s.band.0, f_hi: s.band.1, duration: s.duration, seed: s.seed };
-    let track = signal
-        .track(
-            Quantity::Acceleration,
-            &TrackOptions { fs: s.fs, band: Band { f_lo: s.band.0, f_hi: s.band.1, pad: false } },
-        )
-        .map_err(|e| e.to_string())?;
-    let settings = Settings { start_at_rest: true, ..Settings::fixed(s.scheme, s.extrapolation, 1.0 / s.fs) };
-    let mut fe = CushionUnit::new(cushion, s.fe_substeps, 0.0);
-    let mut platform = Vec::new();
-    let mut force = Vec::new();
-    let mut coupling = Vec::new();
-    let mut record = |r: &CouplingRecord| {
-        platform.push(r.outputs_1[0]);
-        force.push(r.outputs_2[0]);
-        coupling.push(r.error);
-    };
-    let platform_motion = Platform::new(track, s.fade_in);
-    match s.sprung {
-        None => {
-            let mut rig = HeldRig::new(platform_motion, w0, 0.0);
-            cosimulate(&mut rig, &mut fe, &settings, s.duration, |r| record(r)).map_err(|e| e.to_string())?;
-        }
-        Some((mass, stiffness)) => {
-            let model =
-                SprungIndenter { platform: platform_motion, mass, stiffness, neutral: w0, preload: case.preload };
-            let opts = seatdyn_solve::Options { rtol: 1e-8, atol: 1e-12, ..Default::default() };
-            let mut rig =
-                OdeSubsystem::new(model, 0.0, vec![w0, 0.0], vec![case.preload], seatdyn_solve::Method::Dopri5, opts);
-            cosimulate(&mut rig, &mut fe, &settings, s.duration, |r| record(r)).map_err(|e| e.to_string())?;
-        }
-    }
-    let cfg = WelchConfig { nperseg: Some(s.nperseg), ..WelchConfig::new(s.fs) };
-    let fr = frequency_response(&platform, &force, &cfg).map_err(|e| e.to_string())?;
-    let h1 = fr.h1();
-    let coherence = fr.coherence();
-    let keep: Vec<usize> = (0..fr.f.len()).filter(|&i| fr.f[i] >= s.band.0 && fr.f[i] <= s.band.1).collect();
-    let timing = fe.cushion.timing();
-    Ok(CaseResult {
-        case,
-        deflection: -w0,
-        f: keep.iter().map(|&i| fr.f[i]).collect(),
-        modulus: keep.iter().map(|&i| h1[i].norm()).collect(),
-        phase: keep.iter().map(|&i| h1[i].arg().to_degrees()).collect(),
-        coherence: keep.iter().map(|&i| coherence[i]).collect(),
-        platform,
-        force,
-        coupling,
-        seconds: started.elapsed().as_secs_f64(),
-        newton_iterations: fe.newton.iterations,
-        factorizations: fe.newton.factorizations,
-        assembly_s: timing.assembly,
-        solve_s: timing.solve,
-    })
-}
-
-fn list(r: &Reader, key: &str) -> Result<Vec<f64>, Failure> {
-    r.numbers(key)?.ok_or_else(|| Failure::from(r.err_table(format!("missing `{key}` (a list of numbers)"))))
-}
-
-fn positive(r: &Reader, key: &str, dim: Dim, default: Option<f64>) -> Result<f64, Failure> {
-    let v = match (r.number(key, dim)?, default) {
-        (Some(n), _) => n.si,
-        (None, Some(d)) => d,
-        (None, None) => return Err(Failure::from(r.err_table(format!("missing `{key}`")))),
-    };
-    if !(v.is_finite() && v > 0.0) {
-        return Err(Failure::from(r.err(key, format!("{v}; expected a positive number"))));
-    }
-    Ok(v)
-}
-
-/// The `[foam]` table's friction networks: `friction_modulus` (Young's modulus E_f, Pa)
-/// and `friction_yield` (yield stress sigma_y, Pa), one value per network.
-fn read_friction(f: &Reader) -> Result<Friction, Failure> {
-    let (modulus, yield_stress) =
-        (f.numbers("friction_modulus")?.unwrap_or_default(), f.numbers("friction_yield")?.unwrap_or_default());
-    if modulus.len() != yield_stress.len() {
-        return Err(Failure::from(
-            f.err("friction_yield", "friction_modulus and friction_yield need one value per network"),
-        ));
-    }
-    let terms =
-        modulus.iter().zip(&yield_stress).map(|(&modulus, &yield_stress)| FrictionTerm { modulus, yield_stress });
-    Friction::new(terms.collect()).map_err(|e| {
-        let key = if matches!(e, FrictionError::Yield { .. }) { "friction_yield" } else { "friction_modulus" };
-        Failure::from(f.err(key, e.to_string()))
-    })
-}
-
 /// Reads the study file's cushion, foam, rig and co-simulation tables.
 fn read_study(root: &Reader, dir: &Path, fname: &str) -> Result<Study, Failure> {
     let need = |key: &str| super::need(root, fname, key);
     let title = need("study")?.req_string("title")?;
+    let setup = read_setup(root, dir, fname)?;
     let c = need("cushion")?;
-    let mesh_err = |e: seatdyn_fe::MeshError| Failure::from(c.err("shape", format!("{e}")));
     let shape = c.req_string("shape")?;
-    let mesh = match shape.as_str() {
-        "block" | "seat" => {
-            let (l, w, h) = (
-                positive(&c, "length", Dim::LENGTH, None)?,
-                positive(&c, "width", Dim::LENGTH, None)?,
-                positive(&c, "thickness", Dim::LENGTH, None)?,
-            );
-            let size = positive(&c, "element_size", Dim::LENGTH, None)?;
-            if shape == "block" {
-                block(l, w, h, size).map_err(mesh_err)?
-            } else {
-                let bolster = c.number("bolster", Dim::LENGTH)?.map_or(0.0, |n| n.si);
-                let roll = c.number("front_roll", Dim::LENGTH)?.map_or(0.0, |n| n.si);
-                seat_cushion(l, w, h, bolster, roll, size).map_err(mesh_err)?
-            }
-        }
-        "gmsh" => {
-            let file = dir.join(c.req_string("mesh")?);
-            let scale = c.number("mesh_scale", Dim::NONE)?.map_or(1.0, |n| n.si);
-            seatdyn_fe::gmsh::read(&file, scale).map_err(|e| Failure::from(c.err("mesh", e)))?
-        }
-        other => return Err(Failure::from(c.err("shape", format!("shape `{other}`; expected block, seat or gmsh")))),
-    };
-    for face in ["bottom", "top"] {
-        mesh.node_set(face).map_err(|e| Failure::from(c.err("shape", format!("{e} (the glued faces)"))))?;
-    }
-    let f = need("foam")?;
-    let convention = ogden_form(&f)?;
-    let (mu, alpha) = (list(&f, "mu")?, list(&f, "alpha")?);
-    let mu: Vec<f64> = mu.iter().zip(&alpha).map(|(&m, &a)| convention.abaqus_mu(m, a)).collect();
-    let beta = f.numbers("beta")?.unwrap_or_else(|| vec![0.0; mu.len()]);
-    if alpha.len() != mu.len() || beta.len() != mu.len() {
-        return Err(Failure::from(
-            f.err("alpha", format!("mu, alpha and beta need one value per term ({} given for mu)", mu.len())),
-        ));
-    }
-    let terms = (0..mu.len()).map(|i| OgdenTerm { mu: mu[i], alpha: alpha[i], beta: beta[i] }).collect();
-    let foam = Hyperfoam::new(terms).map_err(|e| {
-        let key = match e {
-            MaterialError::Alpha { .. } => "alpha",
-            MaterialError::Beta { .. } => "beta",
-            _ => "mu",
-        };
-        Failure::from(f.err(key, e.to_string()))
-    })?;
-    let (g, tau) = (f.numbers("prony_g")?.unwrap_or_default(), f.numbers("prony_tau")?.unwrap_or_default());
-    if g.len() != tau.len() {
-        return Err(Failure::from(f.err("prony_tau", "prony_g and prony_tau need the same length")));
-    }
-    let prony = Prony::new(g.iter().zip(&tau).map(|(&g, &tau)| PronyTerm { g, tau }).collect()).map_err(|e| {
-        let key = if matches!(e, PronyError::Time { .. }) { "prony_tau" } else { "prony_g" };
-        Failure::from(f.err(key, e.to_string()))
-    })?;
-    let friction = read_friction(&f)?;
-    let r = need("rig")?;
-    let sprung = match r.req_string("indenter")?.as_str() {
-        "held" => None,
-        "sprung" => Some((
-            positive(&r, "indenter_mass", Dim::MASS, None)?,
-            positive(&r, "indenter_stiffness", Dim::FORCE.per(Dim::LENGTH), None)?,
-        )),
-        other => return Err(Failure::from(r.err("indenter", format!("indenter `{other}`; expected held or sprung")))),
-    };
-    let band = list(&r, "band")?;
-    if band.len() != 2 || !(band[0] > 0.0 && band[1] > band[0]) {
-        return Err(Failure::from(r.err("band", "band = [f_lo, f_hi] Hz with 0 < f_lo < f_hi")));
-    }
-    let fs = positive(&r, "fs", Dim::FREQUENCY, None)?;
-    let co = need("cosim")?;
-    let (scheme, extrapolation) = crate::cosim::file::coupling(&co, 2)?;
-    let setup = Setup {
-        mesh,
-        foam,
-        prony,
-        friction,
-        sprung,
-        preload_steps: r.integer("preload_steps")?.unwrap_or(8).max(1) as usize,
-        preload_step_time: positive(&r, "preload_step_time", Dim::TIME, Some(5.0))?,
-        duration: positive(&r, "duration", Dim::TIME, None)?,
-        fade_in: positive(&r, "fade_in", Dim::TIME, Some(2.0))?,
-        fs,
-        band: (band[0], band[1]),
-        seed: r.integer("seed")?.unwrap_or(1),
-        scheme,
-        extrapolation,
-        fe_substeps: co.integer("fe_substeps")?.unwrap_or(1).max(1) as usize,
-        rtol: positive(&co, "newton_rtol", Dim::NONE, Some(1e-8))?,
-        nperseg: (fs / positive(&r, "resolution", Dim::FREQUENCY, Some(0.25))?).round() as usize,
-    };
     let fit = match root.table("fit")? {
         None => None,
         Some(t) => {
@@ -492,13 +216,6 @@ pub fn study_case(file: &Path, preload: f64, magnitude: f64) -> Result<serde_jso
     Ok(case_json(&r))
 }
 
-/// The FE setup of the study file `file` (mesh, foam, Prony terms, preload steps, FE
-/// steps per communication step, tolerances): what another study puts its own rig on.
-pub fn load_setup(file: &Path) -> Result<Setup, Failure> {
-    let (src, dir) = read_source(file, "study file")?;
-    Ok(read_study(&src.root(), &dir, &src.file)?.setup)
-}
-
 /// Runs the study described by `file`, writing its report into `out`.
 /// Finished cases are kept in `cache` (and reused by a run with the same settings).
 pub fn run(file: &Path, out: &Path, cache: &Path, png: bool) -> Result<Findings, Failure> {
@@ -509,14 +226,14 @@ pub fn run(file: &Path, out: &Path, cache: &Path, png: bool) -> Result<Findings,
     let (setup, cases) = (&study.setup, &study.cases);
     std::fs::create_dir_all(out).map_err(|e| failed(format!("{}: {e}", out.display())))?;
     let q = setup.mesh.quality();
-    eprintln!(
+    seatdyn::progress::note(&format!(
         "mesh: {} tet4, {} nodes, min dihedral {:.1} deg, max aspect {:.2}; {} cases",
         q.elements,
         q.nodes,
         q.min_dihedral_deg,
         q.max_aspect_ratio,
         cases.len()
-    );
+    ));
     std::fs::create_dir_all(cache).map_err(|e| failed(format!("{}: {e}", cache.display())))?;
     let stage = Stage::new("FE cases", cases.len() as u64, "cases");
     let done = std::sync::atomic::AtomicU64::new(0);
@@ -567,12 +284,9 @@ pub fn run(file: &Path, out: &Path, cache: &Path, png: bool) -> Result<Findings,
 /// its key is equal (a resumed study re-runs exactly the cases that are missing or
 /// whose settings changed).
 fn case_key(s: &Setup, c: Case) -> String {
-    let mesh_sum: f64 = s.mesh.nodes.iter().map(|x| x[0] + 2.0 * x[1] + 3.0 * x[2]).sum();
     format!(
-        "v2 mesh {} {} {:e} foam {:?} prony {:?} friction {:?} sprung {:?} preload {} steps of {} s, run {} s (fade-in {} s) at {} Hz, band {:?}, seed {}, {:?} degree {} substeps {} rtol {:e} nperseg {} case {} N {} m/s2",
-        s.mesh.nodes.len(),
-        s.mesh.tets.len(),
-        mesh_sum,
+        "v3 mesh sha256 {} foam {:?} prony {:?} friction {:?} sprung {:?} preload {} steps of {} s, run {} s (fade-in {} s) at {} Hz, band {:?}, seed {}, {:?} degree {} substeps {} rtol {:e} nperseg {} case {} N {} m/s2",
+        mesh_digest(&s.mesh),
         s.foam.terms(),
         s.prony.terms(),
         s.friction.terms(),
@@ -592,6 +306,22 @@ fn case_key(s: &Setup, c: Case) -> String {
         c.preload,
         c.magnitude
     )
+}
+
+/// SHA-256 (hex) of a mesh: every node's coordinates and every element's nodes, as
+/// little-endian bytes, so that any change of the mesh changes the cache key.
+fn mesh_digest(mesh: &Mesh) -> String {
+    use sha2::{Digest, Sha256};
+    let mut d = Sha256::new();
+    d.update((mesh.nodes.len() as u64).to_le_bytes());
+    for x in mesh.nodes.iter().flatten() {
+        d.update(x.to_le_bytes());
+    }
+    d.update((mesh.tets.len() as u64).to_le_bytes());
+    for n in mesh.tets.iter().flatten() {
+        d.update((*n as u64).to_le_bytes());
+    }
+    d.finalize().iter().map(|b| format!("{b:02x}")).collect()
 }
 
 /// Writes a finished case (temp file + rename).
@@ -784,14 +514,14 @@ fn calibrate(setup: &Setup, cfg: &FitConfig, block: Block, results: &[CaseResult
         .fold(0.0f64, |m, e| if e.is_nan() { f64::INFINITY } else { m.max(e) });
     let truth_material =
         Material { foam: setup.foam.clone(), prony: setup.prony.clone(), friction: setup.friction.clone() };
-    eprintln!(
+    seatdyn::progress::note(&format!(
         "fit: misfit {:.3e} after differential evolution, {cost:.3e} after Levenberg-Marquardt ({}), {} evaluations; validation run {:.1} s, within {:.2} % of the target",
         outcome.cost,
         polished.reason,
         outcome.evaluations + polished.evaluations,
         validation.seconds,
         100.0 * validation_error
-    );
+    ));
     Ok(FitResult {
         seed: cfg.seed,
         names,
@@ -1233,7 +963,25 @@ fn write_outputs(
 
 #[cfg(test)]
 mod tests {
-    use super::below;
+    use super::{below, mesh_digest};
+    use seatdyn_fe::mesh::block;
+
+    /// The cache key's mesh digest tells apart meshes that a sum of coordinates would
+    /// not: one node moved up and another down by the same amount, or two elements
+    /// swapped; the same mesh gives the same digest (SHA-256 of its bytes).
+    #[test]
+    fn any_change_of_the_mesh_changes_its_digest() {
+        let mesh = block(0.1, 0.1, 0.05, 0.05).unwrap();
+        assert_eq!(mesh_digest(&mesh), mesh_digest(&block(0.1, 0.1, 0.05, 0.05).unwrap()));
+        assert_eq!(mesh_digest(&mesh).len(), 64);
+        let mut moved = mesh.clone();
+        moved.nodes[1][2] += 1e-3;
+        moved.nodes[2][2] -= 1e-3;
+        assert_ne!(mesh_digest(&moved), mesh_digest(&mesh));
+        let mut swapped = mesh.clone();
+        swapped.tets.swap(0, 1);
+        assert_ne!(mesh_digest(&swapped), mesh_digest(&mesh));
+    }
 
     #[test]
     fn low_coherence_is_reported_as_frequency_ranges() {

@@ -3,17 +3,17 @@
 //! beta1 (Figures 6-7), the diagnostics at the source's three beta1 values (Figures
 //! 8-10), seat-to-head transmissibility, driving-point impedance and apparent mass per
 //! value (Figure 11), and a regime map over beta1 against the forcing amplitude and
-//! frequency (models.md asks for it, since the printed data do not reproduce the
-//! source's cascade).
+//! frequency (added because the printed data do not reproduce the source's
+//! cascade).
 
-use crate::jobs::dynamics::{channel_states, diagnose, diagnosis_figures, dyn_failure, setup};
-use crate::jobs::Findings;
-use crate::jobs::{bad, failed, read_source, Failure};
-use crate::output::csv_header;
-use crate::output::write_atomic;
-use crate::report::{emit, html_page, Figure, Line};
 use nalgebra::Complex;
 use rayon::prelude::*;
+use seatdyn::jobs::dynamics::{channel_states, diagnose, diagnosis_figures, dyn_failure, setup};
+use seatdyn::jobs::Findings;
+use seatdyn::jobs::{bad, failed, read_source, Failure};
+use seatdyn::output::csv_header;
+use seatdyn::output::write_atomic;
+use seatdyn::report::{emit, html_page, Figure, Line};
 use seatdyn_dynamics::classify::period_of;
 use seatdyn_dynamics::lyapunov::{spectrum, LyapunovSettings};
 use seatdyn_dynamics::orbit::{orbit_diagram, Start};
@@ -50,7 +50,7 @@ fn numbers(r: &Reader, key: &str) -> Result<Vec<f64>, Failure> {
 /// points integrated at `rtol`, else "not periodic").
 fn label(points: &[f64], rtol: f64) -> String {
     let amp = points.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-300);
-    match period_of(points, 16, crate::jobs::dynamics::section_tolerance(amp, rtol)) {
+    match period_of(points, 16, seatdyn::jobs::dynamics::section_tolerance(amp, rtol)) {
         Some(k) => format!("P{k}"),
         None => "NP".into(),
     }
@@ -294,7 +294,7 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
     };
 
     // Summary.
-    let mut s = format!("{title}\nstudy file {fname}\n\nCushion law units: {param} in {unit} (models.md's interpretation: force in kN, deflection in mm).\n");
+    let mut s = format!("{title}\nstudy file {fname}\n\nCushion law units: {param} in {unit} (this project's reading of the source: force in kN, deflection in mm).\n");
     let (bpk, bpf) = bt.iter().zip(&bf).fold((0.0, 0.0), |a, (m, f)| if *m > a.0 { (*m, *f) } else { a });
     let _ = writeln!(
         s,
@@ -314,7 +314,7 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
     let _ = writeln!(
         s,
         "  largest exponent over the sweep: {max_exp:.4} 1/s.\n  The source reports period 1 below 0.25, period doubling 0.25-0.28 and chaos 0.28-0.74 with periodic windows. {}",
-        if all_p1 { "This model with the printed data is period-1 at every value: the source's thresholds do not reproduce (as models.md's independent computation found)." } else { "Compare the segments above with those thresholds." }
+        if all_p1 { "This model with the printed data is period-1 at every value: the source's thresholds do not reproduce (an independent computation found the same)." } else { "Compare the segments above with those thresholds." }
     );
     let _ = writeln!(s, "\nDiagnostics at the source's values:\n{diag_text}");
     let _ = writeln!(s, "Regime map (P k: period k at the section, NP: not periodic within 16 periods; {map_tr} transient + {map_samples} sampled periods):");

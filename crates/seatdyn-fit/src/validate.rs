@@ -11,11 +11,13 @@
 //! `set` table for a load case) or, without any, its `[[records]]`. BEST is a TOML file
 //! of `"path" = value` lines (the `best.toml` that `seatdyn identify` writes).
 
-use super::records::{apply_fixed, band, overlay, read_records, simulate, Sources, Tables};
-use super::{apply_params, bad, failed, read_source, Failure, Findings};
-use crate::output::{csv_header, psd_unit};
-use crate::report::{emit, html_page, Figure, Line};
-use crate::result_set::ResultSet;
+use crate::records::{apply_fixed, band, overlay, read_records, simulate, Sources, Tables};
+use seatdyn::failure::{bad, failed, Failure};
+use seatdyn::findings::Findings;
+use seatdyn::inputs::{apply_params, read_source};
+use seatdyn::output::{csv_header, psd_unit};
+use seatdyn::report::{emit, html_page, Figure, Line};
+use seatdyn::result_set::ResultSet;
 use seatdyn_model::units::Dim;
 use seatdyn_model::Model;
 use seatdyn_signal::spectral::{welch, WelchConfig};
@@ -23,22 +25,17 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 
 /// Arguments of `seatdyn validate`.
-#[cfg_attr(feature = "cli", derive(clap::Args))]
 #[derive(Debug)]
 pub struct ValidateArgs {
     /// Identification file (TOML) with `[[validation]]` (or `[[records]]`) records.
     pub file: PathBuf,
     /// Fitted parameters: `"path" = value` lines (the `best.toml` of `seatdyn identify`).
-    #[cfg_attr(feature = "cli", arg(long))]
     pub params: PathBuf,
     /// Output folder (validation.json, time-N.csv, psd-N.csv, report.html).
-    #[cfg_attr(feature = "cli", arg(long, default_value = "out/validate"))]
     pub out: PathBuf,
     /// Also write the figures as PNG.
-    #[cfg_attr(feature = "cli", arg(long))]
     pub png: bool,
     /// Records in memory, by the `file` name the identification file gives them.
-    #[cfg_attr(feature = "cli", arg(skip))]
     pub tables: Tables,
 }
 

@@ -8,7 +8,7 @@
 //! second Piola-Kirchhoff stress of uniaxial strain.
 
 use nalgebra::Complex;
-use seatdyn::studies::cushion_stiffness::{run_case, Case, Setup};
+use seatdyn::fe_rig::{run_case, Case, Setup};
 use seatdyn_cosim::Scheme;
 use seatdyn_fe::mesh::block;
 
@@ -72,7 +72,7 @@ fn small_amplitude_dynamic_stiffness_matches_linear_viscoelasticity() {
 /// tolerances) on `mesh`, for `duration` s.
 fn study_setup(mesh: seatdyn_fe::Mesh, duration: f64) -> Setup {
     let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../studies/cushion-dynamic-stiffness.toml");
-    let mut setup = seatdyn::studies::cushion_stiffness::load_setup(&file).unwrap();
+    let mut setup = seatdyn::fe_rig::load_setup(&file).unwrap();
     setup.mesh = mesh;
     setup.duration = duration;
     setup
@@ -84,7 +84,7 @@ fn the_glued_block_is_exact_on_any_mesh() {
     // and zero lateral stress solve the equilibrium exactly, and linear tetrahedra hold
     // that field), so two meshes of it must give the same dynamic stiffness up to the
     // Newton tolerance, with the study's friction networks slipping and sticking.
-    use seatdyn::studies::cushion_stiffness::{modulus_deviation, FIT_BAND};
+    use seatdyn_studies::cushion_stiffness::{modulus_deviation, FIT_BAND};
     let case = Case { preload: 600.0, magnitude: 0.5 };
     let run = |size: f64| {
         let mut setup = study_setup(block(0.4, 0.4, 0.08, size).unwrap(), 8.0);
@@ -104,7 +104,7 @@ fn a_contoured_cushion_converges_at_the_default_mesh_size() {
     // centre, bolsters 15 mm higher, a 5 mm front roll) at the study's element size
     // (0.025 m, 4 608 tet4) and at the source's (0.0125 m, 36 864 tet4): static
     // deflection and |K| over 2-20 Hz within 1 %.
-    use seatdyn::studies::cushion_stiffness::{modulus_deviation, FIT_BAND};
+    use seatdyn_studies::cushion_stiffness::{modulus_deviation, FIT_BAND};
     let case = Case { preload: 600.0, magnitude: 0.5 };
     let seat = |size: f64| seatdyn_fe::mesh::seat_cushion(0.4, 0.4, 0.055, 0.015, 0.005, size).unwrap();
     let coarse = run_case(&study_setup(seat(0.025), 60.0), case).unwrap();

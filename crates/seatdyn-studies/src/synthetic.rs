@@ -5,12 +5,12 @@
 //! A fit to noise-free records returns the true values to the integration tolerance.
 
 use super::write_file;
-use crate::jobs::records::{read_records, simulate, Record, Sources, Tables};
-use crate::jobs::{failed, read_source, Failure};
-use crate::output::csv_header;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
+use seatdyn::jobs::{failed, read_source, Failure};
+use seatdyn::output::csv_header;
+use seatdyn_fit::records::{read_records, simulate, Record, Sources, Tables};
 use seatdyn_model::Model;
 use std::fmt::Write as _;
 use std::path::Path;

@@ -7,13 +7,13 @@
 
 use super::synthetic::{noisy_records, records_block, Case, Channels, Noise};
 use super::{fitted, need, output_folder, study_model, write_file, StudyModel};
-use crate::jobs::identify::{identify, IdentifyArgs};
-use crate::jobs::Findings;
-use crate::jobs::{bad, failed, read_source, Failure};
-use crate::output::csv_header;
-use crate::report::html_page;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use seatdyn::jobs::Findings;
+use seatdyn::jobs::{bad, failed, read_source, Failure};
+use seatdyn::output::csv_header;
+use seatdyn::report::html_page;
+use seatdyn_fit::identify::{identify, IdentifyArgs};
 use seatdyn_model::mat;
 use seatdyn_model::simulate::{prepare, RunOptions};
 use seatdyn_model::units::Dim;

@@ -1,7 +1,11 @@
-//! Study files: each of the seed studies as one command that runs every step and
-//! writes one report (`seatdyn study NAME`).
+//! The seed studies end to end (`seatdyn study NAME`, `seatdyn.study(NAME)`): each
+//! study file runs every step of its study through the `seatdyn` library and writes
+//! one report. [`bundle`] holds the study files, models and data built in, so that an
+//! installed binary runs them without a checkout. The modules shared by several
+//! studies (records, fits, responses) sit below the studies that use them.
 
 pub mod boucwen;
+pub mod bundle;
 pub mod bus_seat;
 pub mod cushion_calibration;
 pub mod cushion_stiffness;
@@ -10,14 +14,15 @@ pub mod glued_block;
 pub mod magnitude_fit;
 pub mod pilot_continuation;
 pub mod pilot_cushion;
+pub mod seat_response;
 pub mod stiffness_trends;
 pub mod suspension_calibration;
 pub mod suspension_seat;
 pub mod synthetic;
 
-use crate::jobs::Findings;
-use crate::jobs::{bad, failed, Failure};
-use crate::result_set::ResultSet;
+use seatdyn::jobs::Findings;
+use seatdyn::jobs::{bad, failed, Failure};
+use seatdyn::result_set::ResultSet;
 use seatdyn_model::doc::Reader;
 use std::path::{Path, PathBuf};
 
@@ -32,7 +37,7 @@ pub fn locate(name: &str) -> Result<PathBuf, Failure> {
         local
     } else if crate::bundle::studies().contains(&name) {
         let p = crate::bundle::root()?.join("studies").join(format!("{name}.toml"));
-        eprintln!("study file: {} (the copy built into seatdyn)", p.display());
+        seatdyn::progress::note(&format!("study file: {} (the copy built into seatdyn)", p.display()));
         return Ok(p);
     } else {
         return Err(bad(format!(
@@ -40,14 +45,11 @@ pub fn locate(name: &str) -> Result<PathBuf, Failure> {
             crate::bundle::studies().join(", ")
         )));
     };
-    eprintln!("study file: {}", found.display());
+    seatdyn::progress::note(&format!("study file: {}", found.display()));
     Ok(found)
 }
 
-/// The table `[key]` of a study file, or the error naming the file and the table.
-pub fn need<'a>(root: &Reader<'a>, file: &str, key: &str) -> Result<Reader<'a>, Failure> {
-    root.table(key)?.ok_or_else(|| bad(format!("{file}: missing table [{key}]")))
-}
+pub use seatdyn::inputs::need;
 
 /// A study's model table: the model file (absolute, for the identification files a
 /// study writes elsewhere), the model, the excitation a record drives and the output.
@@ -81,7 +83,7 @@ pub fn study_model(root: &Reader, dir: &Path, file: &str, table: &str, key: &str
 
 /// Writes one of a study's output files (atomically).
 pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
-    crate::output::write_atomic(path, bytes).map_err(|e| failed(format!("cannot write {}: {e}", path.display())))
+    seatdyn::output::write_atomic(path, bytes).map_err(|e| failed(format!("cannot write {}: {e}", path.display())))
 }
 
 /// The fitted parameters of an identification: their paths, values and the whole
@@ -96,7 +98,7 @@ pub fn fitted(found: &Findings) -> (Vec<String>, Vec<f64>, &serde_json::Value) {
 /// A study file's kind: its `[study] kind`, else its file name without `.toml` (the
 /// bundled studies are named by their kind), so that a copied and renamed study runs.
 fn kind(file: &Path) -> Result<String, Failure> {
-    let (src, _) = crate::jobs::read_source(file, "study file")?;
+    let (src, _) = seatdyn::jobs::read_source(file, "study file")?;
     let root = src.root();
     if let Some(k) = root.table("study")?.map(|t| t.string("kind")).transpose()?.flatten() {
         return Ok(k);
@@ -131,6 +133,6 @@ pub fn run(name: &str, out: &Path, png: bool) -> Result<Findings, Failure> {
         ))),
     }?;
     let dest = set.publish()?;
-    eprintln!("wrote {}", dest.display());
+    seatdyn::progress::note(&format!("wrote {}", dest.display()));
     Ok(found)
 }

@@ -7,11 +7,11 @@
 
 use super::synthetic::{generated_records, identification_text, noisy_records, records_block, Case, Channels, Noise};
 use super::{fitted, output_folder, write_file};
-use crate::jobs::identify::{identify, IdentifyArgs};
-use crate::jobs::records::simulate;
-use crate::jobs::{bad, Failure};
-use crate::objective::Metric;
-use crate::report::{emit, Figure, Line};
+use seatdyn::jobs::{bad, Failure};
+use seatdyn::report::{emit, Figure, Line};
+use seatdyn_fit::identify::{identify, IdentifyArgs};
+use seatdyn_fit::objective::Metric;
+use seatdyn_fit::records::simulate;
 use seatdyn_model::simulate::{prepare, RunOptions};
 use seatdyn_model::Model;
 use std::fmt::Write as _;

@@ -12,15 +12,15 @@
 //! Figures 8 and 13 do.
 
 use super::cushion_calibration::{run as fit_cushion, Rig};
-use super::suspension_seat::{exact_transmissibility, resonance};
+use super::seat_response::{exact_transmissibility, resonance};
 use super::synthetic::{generated_records, identification_text, noisy_records, records_block, Case, Channels, Noise};
 use super::{fitted, output_folder, write_file};
-use crate::jobs::identify::{identify, IdentifyArgs};
-use crate::jobs::records::simulate;
-use crate::jobs::{bad, read_source, Failure};
-use crate::objective::{Metric, TransmissibilityMisfit};
-use crate::output::{csv_header, DIMENSIONLESS};
-use crate::report::{emit, Figure, Line};
+use seatdyn::jobs::{bad, read_source, Failure};
+use seatdyn::output::{csv_header, DIMENSIONLESS};
+use seatdyn::report::{emit, Figure, Line};
+use seatdyn_fit::identify::{identify, IdentifyArgs};
+use seatdyn_fit::objective::{Metric, TransmissibilityMisfit};
+use seatdyn_fit::records::simulate;
 use seatdyn_model::doc::Reader;
 use seatdyn_model::simulate::{prepare, RunOptions};
 use seatdyn_model::sine::RandomFrf;

@@ -5,15 +5,15 @@
 //! checked by a stepped sine.
 
 use super::cushion_calibration::Rig;
+use super::seat_response::{exact_at, exact_transmissibility, resonance};
 use super::suspension_calibration::{run as calibrate, Settings as CalibrationSettings, Subject};
-use crate::jobs::Findings;
-use crate::jobs::{bad, failed, read_source, Failure};
-use crate::output::{csv_header, write_atomic, DIMENSIONLESS};
-use crate::progress::Stage;
-use crate::report::{emit, html_page, Figure, Line};
+use seatdyn::jobs::Findings;
+use seatdyn::jobs::{bad, failed, read_source, Failure};
+use seatdyn::output::{csv_header, write_atomic, DIMENSIONLESS};
+use seatdyn::progress::Stage;
+use seatdyn::report::{emit, html_page, Figure, Line};
 use seatdyn_model::doc::Reader;
 use seatdyn_model::elements::Law;
-use seatdyn_model::linear::{Input, Kind, Linear, Response};
 use seatdyn_model::simulate::{prepare, RunOptions};
 use seatdyn_model::sine::{random_frf, stepped_sine, RandomFrf, SineSettings};
 use seatdyn_model::units::Dim;
@@ -68,17 +68,6 @@ fn frf_csv(runs: &[RandomFrf]) -> String {
         s.push('\n');
     }
     s
-}
-
-/// Resonance (largest modulus inside the band) of one estimate: (Hz, modulus).
-pub(super) fn resonance(r: &RandomFrf, band: (f64, f64)) -> (f64, f64) {
-    let mut best = (0.0, 0.0);
-    for (f, h) in r.f.iter().zip(&r.h1) {
-        if *f >= band.0 && *f <= band.1 && h.norm() > best.1 {
-            best = (*f, h.norm());
-        }
-    }
-    best
 }
 
 /// Deflection (m) of the cushion's elastic law at which it carries `preload` N, by
@@ -422,36 +411,4 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
     }
     write("report.html", html_page("seatdyn study: suspension seat", &s, &figs).as_bytes())?;
     Ok(Findings { text: log + &s, figures: summary, plots: figs })
-}
-
-/// The exact transmissibility (frequency grid, modulus) of a model linearized at rest,
-/// between the nodes of two channels (`base.a`, `x2.a`).
-pub(super) fn exact_transmissibility(
-    model: &Model,
-    input: &str,
-    output: &str,
-) -> Result<(Vec<f64>, Vec<f64>), Failure> {
-    let f: Vec<f64> = (0..300).map(|k| 0.5 * 40f64.powf(k as f64 / 299.0)).collect();
-    let h = exact_points(model, input, output, &f)?;
-    Ok((f, h))
-}
-
-fn exact_at(model: &Model, input: &str, output: &str, f: f64) -> Option<f64> {
-    exact_points(model, input, output, &[f]).ok().map(|v| v[0])
-}
-
-fn exact_points(model: &Model, input: &str, output: &str, f: &[f64]) -> Result<Vec<f64>, Failure> {
-    let node = |c: &str| -> Result<usize, Failure> {
-        let n = c.split('.').next().unwrap_or(c);
-        model.node(n).ok_or_else(|| bad(format!("{}: no node `{n}`", model.file)))
-    };
-    let prep = prepare(model, &RunOptions { duration: Some(1.0), ..RunOptions::default() })?;
-    let lin = Linear::new(&prep.system, 0.0, &prep.start);
-    let h = lin.frequency_response(
-        Input::Base(node(input)?),
-        Response::Node(node(output)?),
-        Kind::Transmissibility { reference: None },
-        f,
-    );
-    Ok(h.into_iter().map(|c| c.map_or(f64::NAN, |c| c.norm())).collect())
 }

@@ -12,10 +12,10 @@
 //! figures: the ISO 2631-1 Wk-weighted r.m.s. acceleration at the head and the seat.
 //! When nothing bifurcates, the report states the box in which the orbit stays stable.
 
-use crate::jobs::continuation::{continuation, diagram, ContinuationResult, Guess, Steps};
-use crate::jobs::dynamics::{section, Forcing};
-use crate::jobs::{apply_set, bad, failed, Failure};
 use rayon::prelude::*;
+use seatdyn::jobs::continuation::{continuation, diagram, ContinuationResult, Guess, Steps};
+use seatdyn::jobs::dynamics::{section, Forcing};
+use seatdyn::jobs::{apply_set, bad, failed, Failure};
 use seatdyn_dynamics::classify::K_CHAOTIC;
 use seatdyn_dynamics::continuation::{BifurcationKind, BranchEnd, BranchPoint};
 use seatdyn_dynamics::zero_one::{zero_one_k, ZeroOneSettings};

@@ -1,6 +1,6 @@
 //! `seatdyn identify FILE`: fits model parameters to measured records (differential
 //! evolution, the island GA, CMA-ES or Levenberg–Marquardt), writing the best
-//! parameters (TOML, ready for `--set`), the convergence history (CSV and plot),
+//! parameters (TOML, ready as parameter changes), the convergence history (CSV and plot),
 //! fitted-against-measured plots, the objective per record and, on request, the
 //! identifiability report.
 //! A checkpoint is written after every generation; `--resume` continues from it to the
@@ -55,16 +55,18 @@
 //! pad = true                 # optional: false for a periodic (whole-period) input
 //! ```
 
-use super::identifiability_report::{identifiability_json, identifiability_text};
-use super::records::{
+use crate::identifiability_report::{identifiability_json, identifiability_text};
+use crate::objective::Metric;
+use crate::records::{
     apply_fixed, band, overlay, read_records, simulate, simulate_with, PsdSpec, Record, Sources, Tables,
 };
-use super::{bad, failed, read_source, Failure, Findings};
-use crate::objective::Metric;
-use crate::progress::Stage;
-use crate::provenance::{check_inputs, inputs_file, write_inputs, Input};
-use crate::report::{emit, html_page, Figure, Line};
-use crate::result_set::ResultSet;
+use seatdyn::failure::{bad, failed, Failure};
+use seatdyn::findings::Findings;
+use seatdyn::inputs::read_source;
+use seatdyn::progress::Stage;
+use seatdyn::provenance::{check_inputs, inputs_file, write_inputs, Input};
+use seatdyn::report::{emit, html_page, Figure, Line};
+use seatdyn::result_set::ResultSet;
 use seatdyn_identify::cmaes::CmaSettings;
 use seatdyn_identify::de::DeSettings;
 use seatdyn_identify::identifiability::{analyze, Identifiability};
@@ -78,22 +80,17 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 
 /// Arguments of `seatdyn identify`.
-#[cfg_attr(feature = "cli", derive(clap::Args))]
 #[derive(Debug)]
 pub struct IdentifyArgs {
     /// Identification file (TOML).
     pub file: PathBuf,
     /// Output folder (best.toml, history.csv, report.html, checkpoint.json).
-    #[cfg_attr(feature = "cli", arg(long, default_value = "out/identify"))]
     pub out: PathBuf,
     /// Continue from the folder's checkpoint.
-    #[cfg_attr(feature = "cli", arg(long))]
     pub resume: bool,
     /// Also write the figures as PNG (convergence.png, fit-N.png).
-    #[cfg_attr(feature = "cli", arg(long))]
     pub png: bool,
     /// Records in memory, by the `file` name the identification file gives them.
-    #[cfg_attr(feature = "cli", arg(skip))]
     pub tables: Tables,
 }
 
@@ -462,7 +459,7 @@ pub fn identify(a: IdentifyArgs) -> Result<Findings, Failure> {
         None
     };
     // Results.
-    let mut best = String::from("# best parameters (SI), ready for --set PATH=VALUE\n");
+    let mut best = String::from("# best parameters (SI), ready as parameter changes PATH=VALUE\n");
     for (p, v) in paths.iter().zip(&result.x) {
         let _ = writeln!(best, "\"{p}\" = {v:e}");
     }

@@ -1,14 +1,14 @@
-//! The glued block reduced to one dimension (seatdyn::studies::glued_block) against
+//! The glued block reduced to one dimension (seatdyn_studies::glued_block) against
 //! the FE co-simulation it reduces: a glued block with beta = 0 and friction networks
 //! deforms homogeneously, so on the platform record the FE run used, the reduced
 //! model's indenter force must equal the FE's at every sample, to the Newton
 //! tolerance, with Prony terms and slipping friction networks.
 
-use seatdyn::studies::cushion_stiffness::{run_case, Case, Setup};
-use seatdyn::studies::glued_block::{run, Block, Material, Schedule};
+use seatdyn::fe_rig::{run_case, Case, Setup};
 use seatdyn_cosim::Scheme;
 use seatdyn_fe::mesh::block;
 use seatdyn_fe::{Friction, FrictionTerm, Hyperfoam, OgdenTerm, Prony, PronyTerm};
+use seatdyn_studies::glued_block::{run, Block, Material, Schedule};
 
 #[test]
 fn reduced_block_equals_the_fe_block_sample_by_sample() {

@@ -7,13 +7,14 @@
 
 use super::synthetic::{identification_text, noisy_records, records_block, Case, Channels, Noise};
 use super::{need, output_folder, study_model, write_file, StudyModel};
-use crate::jobs::identify::{identify, IdentifyArgs};
-use crate::jobs::validate::{validate, ValidateArgs};
-use crate::jobs::Findings;
-use crate::jobs::{bad, read_source, Failure};
-use crate::report::html_page;
-use seatdyn_model::road::{road_signal, Vehicle};
+use seatdyn::jobs::Findings;
+use seatdyn::jobs::{bad, read_source, Failure};
+use seatdyn::report::html_page;
+use seatdyn_fit::identify::{identify, IdentifyArgs};
+use seatdyn_fit::validate::{validate, ValidateArgs};
+use seatdyn_model::road::{Road, VehicleRef};
 use seatdyn_model::units::Dim;
+use seatdyn_model::vehicle::road_signal;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -70,10 +71,19 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
         let text = laden_vehicle(&vehicle_text, "body", *mass).map_err(|m| bad(format!("{fname}: [cases]: {m}")))?;
         let vfile = out.join(format!("vehicle-{case}.toml"));
         write_file(&vfile, text.as_bytes())?;
-        let vehicle = Vehicle { file: &vfile, input: "road", output: "body" };
-        let signal =
-            road_signal(class, false, speed, 2, band[0], band[1], Some(vehicle), duration, road_seed + k as u64)
-                .map_err(|m| bad(format!("{fname}: [road]: {m}")))?;
+        let vehicle = VehicleRef { file: vfile, input: "road".into(), output: "body".into(), line: None };
+        let road = Road {
+            class,
+            upper: false,
+            speed,
+            order: 2,
+            f_lo: band[0],
+            f_hi: band[1],
+            duration,
+            seed: road_seed + k as u64,
+            vehicle: Some(vehicle),
+        };
+        let signal = road_signal(&road).map_err(|m| bad(format!("{fname}: [road]: {m}")))?;
         floors.push(Case { name: case.to_string(), input: signal.samples(fs, n) });
     }
     // 2. The true responses with noise, by the identification's own record pipeline.

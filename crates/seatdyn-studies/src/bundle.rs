@@ -5,7 +5,7 @@
 //! `$XDG_CACHE_HOME/seatdyn`, `~/.cache/seatdyn` or the temporary folder) under a name
 //! that carries the bundle's digest, so an installed binary needs no checkout.
 
-use crate::failure::{failed, Failure};
+use seatdyn::failure::{failed, Failure};
 use std::path::{Path, PathBuf};
 
 include!(concat!(env!("OUT_DIR"), "/bundle.rs"));
@@ -43,7 +43,7 @@ fn write_to(base: &Path) -> Result<PathBuf, Failure> {
     }
     let write = |file: &Path, bytes: &[u8]| -> std::io::Result<()> {
         std::fs::create_dir_all(file.parent().unwrap_or(&root))?;
-        crate::output::write_atomic(file, bytes)
+        seatdyn::output::write_atomic(file, bytes)
     };
     for (p, bytes) in FILES {
         let file = root.join(p);

@@ -13,14 +13,14 @@
 //! as a constant force (`cushion_load`, set to −m g) and takes the cushion's dynamic
 //! force as its input, so both sides start at their static equilibrium.
 
-use super::cushion_stiffness::{load_setup, Setup};
 use super::{need, output_folder, write_file};
-use crate::jobs::fmu::{export, FmuArgs};
-use crate::jobs::{bad, failed, read_source, Failure, Findings};
-use crate::output::{csv_header, DIMENSIONLESS};
-use crate::report::{emit, html_page, Figure, Line};
-use crate::rig::SeatedCushionUnit;
 use rayon::prelude::*;
+use seatdyn::fe_rig::{load_setup, Setup};
+use seatdyn::jobs::fmu::{export, FmuArgs};
+use seatdyn::jobs::{bad, failed, read_source, Failure, Findings};
+use seatdyn::output::{csv_header, DIMENSIONLESS};
+use seatdyn::report::{emit, html_page, Figure, Line};
+use seatdyn::rig::SeatedCushionUnit;
 use seatdyn_cosim::{run_network, Link, Scheme, Settings, Subsystem};
 use seatdyn_fmi::{Fmu, FmuUnit, UnitSpec};
 use seatdyn_model::model::NodeKind;
@@ -88,7 +88,7 @@ fn read_plan(file: &Path) -> Result<Plan, Failure> {
     let c = need(&root, fname, "cushion")?;
     let cushion_file = super::model_file(&c, &dir, "study")?;
     let co = need(&root, fname, "cosim")?;
-    let (scheme, extrapolation) = crate::cosim::file::coupling(&co, 2)?;
+    let (scheme, extrapolation) = seatdyn::coupling::coupling(&co, 2)?;
     let positive = |key: &str, dim: Dim| -> Result<f64, Failure> {
         let v = co.req_number(key, dim)?.si;
         if v > 0.0 {
@@ -219,13 +219,13 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
     })
     .map_err(|f| bad(format!("exporting the suspension as an FMU: {}", f.message)))?;
     let fmu = Fmu::load(&fmu_path).map_err(|e| failed(e.to_string()))?;
-    eprintln!(
+    seatdyn::progress::note(&format!(
         "full seat: {} tet4, {} magnitudes, {} s each at {} Hz",
         setup.mesh.quality().elements,
         plan.magnitudes.len(),
         plan.duration,
         plan.fs
-    );
+    ));
     let cases: Vec<Case> = plan
         .magnitudes
         .par_iter()

@@ -2,10 +2,10 @@
 //! record's input replaces one model excitation, its measured column is compared with a
 //! model channel over a time window.
 
-use super::{bad, Failure};
 use crate::objective::{PsdMisfit, TransmissibilityMisfit};
-use crate::provenance::Input;
-use crate::report::{emit, Figure, Line};
+use seatdyn::failure::{bad, Failure};
+use seatdyn::provenance::Input;
+use seatdyn::report::{emit, Figure, Line};
 use seatdyn_model::doc::Reader;
 use seatdyn_model::model::ExcitationSource;
 use seatdyn_model::records::{table_columns, RecordFile};
@@ -25,47 +25,47 @@ pub type Tables = BTreeMap<String, BTreeMap<String, Vec<f64>>>;
 
 /// Where records are read from: tables in memory first, else CSV files relative to
 /// `dir` (the identification file's folder).
-pub(crate) struct Sources<'a> {
-    pub(crate) dir: &'a Path,
-    pub(crate) tables: &'a Tables,
+pub struct Sources<'a> {
+    pub dir: &'a Path,
+    pub tables: &'a Tables,
 }
 
 /// The PSD comparison settings (`psd_band`, `psd_nperseg`, `psd_overlap`,
 /// `psd_scale` of `[identify]`).
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct PsdSpec {
-    pub(crate) band: (f64, f64),
-    pub(crate) nperseg: usize,
-    pub(crate) overlap: f64,
-    pub(crate) log: bool,
+pub struct PsdSpec {
+    pub band: (f64, f64),
+    pub nperseg: usize,
+    pub overlap: f64,
+    pub log: bool,
 }
 
 /// One measured record, loaded once.
-pub(crate) struct Record {
-    pub(crate) name: String,
+pub struct Record {
+    pub name: String,
     /// The model with this record's input as its excitation, and that input's track
     /// (built once: it does not depend on the fitted parameters).
-    pub(crate) model: Model,
-    pub(crate) input: BTreeMap<String, Track>,
-    pub(crate) output: String,
-    pub(crate) dt: f64,
+    pub model: Model,
+    pub input: BTreeMap<String, Track>,
+    pub output: String,
+    pub dt: f64,
     /// Time of the record's first sample, s.
-    pub(crate) t0: f64,
-    pub(crate) measured: Vec<f64>,
+    pub t0: f64,
+    pub measured: Vec<f64>,
     /// The PSD objective at this record's rate and the measured band PSD, when used.
-    pub(crate) psd: Option<(PsdMisfit, Vec<f64>)>,
+    pub psd: Option<(PsdMisfit, Vec<f64>)>,
     /// The transmissibility objective and the measured |T| over its band, when used,
     /// with the record's input over the window.
-    pub(crate) transmissibility: Option<(TransmissibilityMisfit, Vec<f64>)>,
-    pub(crate) input_window: Vec<f64>,
+    pub transmissibility: Option<(TransmissibilityMisfit, Vec<f64>)>,
+    pub input_window: Vec<f64>,
     /// Sample range compared.
-    pub(crate) range: (usize, usize),
+    pub range: (usize, usize),
     /// The file (or in-memory table) the record was read from, with its digest.
-    pub(crate) origin: Input,
+    pub origin: Input,
 }
 
 /// A frequency band `key = [f_lo, f_hi]` (Hz, 0 <= f_lo < f_hi) of table `t`, if given.
-pub(crate) fn band(t: &Reader, key: &str) -> Result<Option<(f64, f64)>, Failure> {
+pub fn band(t: &Reader, key: &str) -> Result<Option<(f64, f64)>, Failure> {
     match t.numbers(key)? {
         None => Ok(None),
         Some(b) if b.len() == 2 && b[0] >= 0.0 && b[1] > b[0] => Ok(Some((b[0], b[1]))),
@@ -74,12 +74,12 @@ pub(crate) fn band(t: &Reader, key: &str) -> Result<Option<(f64, f64)>, Failure>
 }
 
 /// Simulates the record's model with parameters `x`; the output channel over the window.
-pub(crate) fn simulate(paths: &[String], x: &[f64], rec: &Record) -> Result<Vec<f64>, String> {
+pub fn simulate(paths: &[String], x: &[f64], rec: &Record) -> Result<Vec<f64>, String> {
     simulate_with(paths, x, rec, None)
 }
 
 /// [`simulate`] with the integration tolerance `rtol` instead of the model's.
-pub(crate) fn simulate_with(paths: &[String], x: &[f64], rec: &Record, rtol: Option<f64>) -> Result<Vec<f64>, String> {
+pub fn simulate_with(paths: &[String], x: &[f64], rec: &Record, rtol: Option<f64>) -> Result<Vec<f64>, String> {
     let mut m = rec.model.clone();
     for (p, v) in paths.iter().zip(x) {
         m.set(p, *v, None).map_err(|e| e.to_string())?;
@@ -101,7 +101,7 @@ pub(crate) fn simulate_with(paths: &[String], x: &[f64], rec: &Record, rtol: Opt
 /// `root` (paths relative to `dir`) against `model`, with the PSD of each measured
 /// output when `psd` is given and its transmissibility from the input when
 /// `transmissibility` is (its `log` flag is not used).
-pub(crate) fn read_records(
+pub fn read_records(
     from: &Sources,
     root: &Reader,
     key: &str,
@@ -163,7 +163,7 @@ pub(crate) fn read_records(
             .find(|x| x.name == excitation)
             .and_then(|x| match &x.source {
                 ExcitationSource::Record { interpolation, .. } => Some(*interpolation),
-                ExcitationSource::Generated(_) | ExcitationSource::Input => None,
+                ExcitationSource::Generated(_) | ExcitationSource::Road(_) | ExcitationSource::Input => None,
             })
             .unwrap_or(Interpolation::Cubic);
         let signal = Signal::Record { t0: 0.0, dt: tab.dt, values: tab.columns[0].clone(), interpolation };
@@ -249,7 +249,7 @@ pub(crate) fn read_records(
 }
 
 /// Applies the file's `[fixed]` table to `model`.
-pub(crate) fn apply_fixed(root: &Reader, fname: &str, model: &mut Model) -> Result<(), Failure> {
+pub fn apply_fixed(root: &Reader, fname: &str, model: &mut Model) -> Result<(), Failure> {
     if let Some(fx) = root.table("fixed")? {
         for k in fx.keys() {
             let v = fx.req_number(&k, Dim::NONE)?.si;
@@ -262,7 +262,7 @@ pub(crate) fn apply_fixed(root: &Reader, fname: &str, model: &mut Model) -> Resu
 /// The measured and the model trace over each other (a colour each, the model
 /// dashed), then their difference: two figures; with `png`, also `NAME.png` and
 /// `NAME-residual.png`.
-pub(crate) fn overlay(
+pub fn overlay(
     title: &str,
     output: &str,
     t: &[f64],
