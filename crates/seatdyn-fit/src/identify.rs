@@ -490,17 +490,13 @@ pub fn identify(a: IdentifyArgs) -> Result<Findings, Failure> {
     let b: Vec<f64> = result.history.iter().map(|h| h.best).collect();
     let m: Vec<f64> = result.history.iter().map(|h| h.median).collect();
     let mut figs = vec![emit(
-        &Figure {
-            title: "convergence",
-            x_label: "generation",
-            y_label: "objective",
-            x_log: false,
-            y_log: true,
-            lines: vec![Line { label: "best", x: &g, y: &b }, Line { label: "median", x: &g, y: &m }],
-            points: false,
-            paired: false,
-            styles: &[],
-        },
+        &Figure::new(
+            "convergence",
+            "generation",
+            "objective",
+            vec![Line { label: "best", x: &g, y: &b }, Line { label: "median", x: &g, y: &m }],
+        )
+        .log(false, true),
         a.png.then(|| set.dir().join("convergence.png")).as_deref(),
     )?];
     let mut breakdown = serde_json::Map::new();

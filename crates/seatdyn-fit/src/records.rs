@@ -274,34 +274,20 @@ pub fn overlay(
     let n = measured.len().min(y.len()).min(t.len());
     let residual: Vec<f64> = (0..n).map(|k| y[k] - measured[k]).collect();
     let both = emit(
-        &Figure {
+        &Figure::new(
             title,
-            x_label: "t (s)",
-            y_label: output,
-            x_log: false,
-            y_log: false,
-            lines: vec![Line { label: "measured", x: t, y: measured }, Line { label, x: t, y }],
-            points: false,
-            paired: true,
-            styles: &[],
-        },
+            "t (s)",
+            output,
+            vec![Line { label: "measured", x: t, y: measured }, Line { label, x: t, y }],
+        )
+        .paired(),
         png,
     )?;
     let residual_title = format!("{label} - measured");
     let residual_png = png
         .map(|p| p.with_file_name(format!("{}-residual.png", p.file_stem().and_then(|s| s.to_str()).unwrap_or("fit"))));
     let diff = emit(
-        &Figure {
-            title: &residual_title,
-            x_label: "t (s)",
-            y_label: output,
-            x_log: false,
-            y_log: false,
-            lines: vec![Line { label: "residual", x: &t[..n], y: &residual }],
-            points: false,
-            paired: false,
-            styles: &[],
-        },
+        &Figure::new(&residual_title, "t (s)", output, vec![Line { label: "residual", x: &t[..n], y: &residual }]),
         residual_png.as_deref(),
     )?;
     Ok(vec![both, diff])

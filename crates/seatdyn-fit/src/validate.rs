@@ -173,35 +173,22 @@ pub fn validate(a: ValidateArgs) -> Result<Findings, Failure> {
         figs.extend(overlay(&title, &r.output, &d.t, &meas[..n], "simulated", &y[..n], png("time").as_deref())?);
         let title = format!("{}: PSD of {}", r.name, r.output);
         figs.push(emit(
-            &Figure {
-                title: &title,
-                x_label: "f (Hz)",
-                y_label: "PSD (unit^2/Hz)",
-                x_log: true,
-                y_log: true,
-                lines: vec![
+            &Figure::new(
+                &title,
+                "f (Hz)",
+                "PSD (unit^2/Hz)",
+                vec![
                     Line { label: "measured", x: &d.f, y: &d.p_meas },
                     Line { label: "simulated", x: &d.f, y: &d.p_sim },
                 ],
-                points: false,
-                paired: false,
-                styles: &[],
-            },
+            )
+            .log(true, true),
             png("psd").as_deref(),
         )?);
         let title = format!("{}: relative PSD deviation (P_sim - P_meas) / P_meas", r.name);
         figs.push(emit(
-            &Figure {
-                title: &title,
-                x_label: "f (Hz)",
-                y_label: "relative deviation",
-                x_log: true,
-                y_log: false,
-                lines: vec![Line { label: "deviation", x: &d.f, y: &d.psd }],
-                points: false,
-                paired: false,
-                styles: &[],
-            },
+            &Figure::new(&title, "f (Hz)", "relative deviation", vec![Line { label: "deviation", x: &d.f, y: &d.psd }])
+                .log(true, false),
             png("psd-deviation").as_deref(),
         )?);
     }

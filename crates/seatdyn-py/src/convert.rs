@@ -60,11 +60,13 @@ pub(crate) fn compute<T: Send>(py: Python<'_>, work: impl FnOnce() -> Result<T, 
         loop {
             let (got, back) = py.detach(move || (rx.recv_timeout(SIGNAL_POLL), rx));
             rx = back;
-            crate::observe::show(py);
+            // Drawing the progress runs Python code, which may run the handler of a
+            // pending signal: its KeyboardInterrupt comes back here.
+            let shown = crate::observe::show(py);
             match got {
-                Ok(r) => return Ok(r),
+                Ok(r) => return shown.map(|()| r),
                 Err(RecvTimeoutError::Timeout) => {
-                    if let Err(signal) = py.check_signals() {
+                    if let Err(signal) = shown.and_then(|()| py.check_signals()) {
                         cancel::request();
                         let _ = py.detach(move || rx.recv());
                         cancel::clear();
@@ -204,4 +206,11 @@ pub(crate) fn matrix<'py>(py: Python<'py>, m: &DMatrix<f64>) -> PyResult<Bound<'
         return PyArray1::<f64>::from_vec(py, vec![]).reshape([0, m.ncols()]);
     }
     PyArray2::from_vec2(py, &rows).map_err(|e| input_err(py, e.to_string()))
+}
+
+/// The result `value` (a library struct's JSON) as an object of `seatdyn.results`'s
+/// class `class` (a dict whose keys read as attributes).
+pub(crate) fn typed<'py>(py: Python<'py>, class: &str, value: &serde_json::Value) -> PyResult<Bound<'py, PyAny>> {
+    let data = json_to_py(py, value)?;
+    py.import("seatdyn.results")?.getattr(class)?.call1((data,))
 }

@@ -342,7 +342,9 @@ impl PyRun {
         let columns =
             out.names.iter().map(|n| PyArray1::from_vec(py, out.channel(n).unwrap_or_default()).unbind()).collect();
         let units = out.names.iter().zip(&out.units).map(|(n, u)| (n.clone(), u.to_string())).collect();
-        Ok(PyRun { t, channels: out.names.clone(), units, columns, summary: json_to_py(py, &run.summary)?.unbind() })
+        let summary = serde_json::to_value(&run.summary).map_err(|e| input_err(py, format!("summary: {e}")))?;
+        let summary = typed(py, "RunSummary", &summary)?.unbind();
+        Ok(PyRun { t, channels: out.names.clone(), units, columns, summary })
     }
 }
 

@@ -8,6 +8,7 @@
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use seatdyn::progress::{Observer, StageInfo};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
@@ -55,66 +56,114 @@ impl Watch {
 
 static WATCH: Mutex<Option<Arc<Watch>>> = Mutex::new(None);
 
+/// The thread that imported the module (Python's main thread): the only one that
+/// draws, so that threads of a sweep waiting at once never contend for the bars.
+static MAIN: std::sync::OnceLock<std::thread::ThreadId> = std::sync::OnceLock::new();
+
 /// Installs the observer (once, when the module is imported).
 pub(crate) fn install() {
+    let _ = MAIN.set(std::thread::current().id());
     let watch = Arc::new(Watch::default());
     *WATCH.lock().unwrap_or_else(|e| e.into_inner()) = Some(watch.clone());
     seatdyn::progress::set_observer(Some(watch));
 }
 
+/// Passes on an interrupt (`KeyboardInterrupt`, `SystemExit`: what is not an
+/// `Exception`) and drops any other error of a display: progress is never worth an
+/// error, and tqdm may be missing or its stream closed.
+fn interrupts_only<T>(py: Python<'_>, r: PyResult<T>) -> PyResult<Option<T>> {
+    match r {
+        Ok(v) => Ok(Some(v)),
+        Err(e) if e.is_instance_of::<pyo3::exceptions::PyException>(py) => Ok(None),
+        Err(e) => Err(e),
+    }
+}
+
 /// Shows what was reported since the last call: log lines to the `seatdyn` logger,
-/// stages older than a second as tqdm bars (closed when their stage ends). A display
-/// that fails (tqdm missing, a closed stream) is left out silently: progress is never
-/// worth an error.
-pub(crate) fn show(py: Python<'_>) {
-    let Some(watch) = WATCH.lock().unwrap_or_else(|e| e.into_inner()).clone() else { return };
+/// stages older than a second as tqdm bars (closed when their stage ends). Returns the
+/// interrupt that a signal handler raised meanwhile (Python code runs here), if any.
+pub(crate) fn show(py: Python<'_>) -> PyResult<()> {
+    if MAIN.get() != Some(&std::thread::current().id()) {
+        return Ok(());
+    }
+    let Some(watch) = WATCH.lock().unwrap_or_else(|e| e.into_inner()).clone() else { return Ok(()) };
     let (notes, ended, stages) = {
         let mut r = watch.lock();
         (std::mem::take(&mut r.notes), std::mem::take(&mut r.ended), r.stages.clone())
     };
     if !notes.is_empty() {
-        if let Ok(logger) = py.import("logging").and_then(|l| l.call_method1("getLogger", ("seatdyn",))) {
+        let logger = py.import("logging").and_then(|l| l.call_method1("getLogger", ("seatdyn",)));
+        if let Some(logger) = interrupts_only(py, logger)? {
             for n in notes {
-                let _ = logger.call_method1("info", (n,));
+                interrupts_only(py, logger.call_method1("info", (n,)))?;
             }
         }
     }
-    let mut bars = watch.bars.lock().unwrap_or_else(|e| e.into_inner());
-    bars.retain(|(id, bar)| {
-        let keep = !ended.contains(id);
-        if !keep {
-            let _ = bar.call_method0(py, "close");
-        }
-        keep
-    });
+    // The bars are taken out while Python runs (it may release the GIL), and put back.
+    let taken = std::mem::take(&mut *watch.bars.lock().unwrap_or_else(|e| e.into_inner()));
+    let (done, mut bars): (Vec<_>, Vec<_>) = taken.into_iter().partition(|(id, _)| ended.contains(id));
+    let drawn = draw(py, &mut bars, done, stages);
+    *watch.bars.lock().unwrap_or_else(|e| e.into_inner()) = bars;
+    drawn
+}
+
+/// Closes the bars of ended stages and draws the running ones.
+fn draw(
+    py: Python<'_>,
+    bars: &mut Vec<(u64, Py<PyAny>)>,
+    done: Vec<(u64, Py<PyAny>)>,
+    stages: Vec<(StageInfo, u64, String)>,
+) -> PyResult<()> {
+    for (_, bar) in done {
+        interrupts_only(py, bar.call_method0(py, "close"))?;
+    }
     for (info, done, note) in stages {
         if info.started.elapsed() < Duration::from_secs(1) {
             continue;
         }
         let bar = match bars.iter().find(|(id, _)| *id == info.id) {
             Some((_, b)) => b.clone_ref(py),
-            None => match new_bar(py, &info) {
+            None => match interrupts_only(py, new_bar(py, &info))? {
                 Some(b) => {
                     bars.push((info.id, b.clone_ref(py)));
                     b
                 }
-                None => return,
+                None => return Ok(()),
             },
         };
         let b = bar.bind(py);
-        let _ = b.setattr("n", done.min(info.total));
-        let _ = b.call_method1("set_postfix_str", (note,));
-        let _ = b.call_method0("refresh");
+        interrupts_only(py, b.setattr("n", done.min(info.total)))?;
+        interrupts_only(py, b.call_method1("set_postfix_str", (note,)))?;
+        interrupts_only(py, b.call_method0("refresh"))?;
     }
+    Ok(())
 }
 
-/// A tqdm bar for `stage`, or `None` without tqdm.
-fn new_bar(py: Python<'_>, stage: &StageInfo) -> Option<Py<PyAny>> {
-    let tqdm = py.import("tqdm.auto").or_else(|_| py.import("tqdm")).ok()?.getattr("tqdm").ok()?;
+/// Whether tqdm was found missing (it is not looked for again).
+static NO_TQDM: AtomicBool = AtomicBool::new(false);
+
+/// A tqdm bar for `stage` (an error without tqdm; only an `ImportError` of
+/// `tqdm.auto` falls back on `tqdm`, so that an interrupt raised meanwhile passes).
+fn new_bar(py: Python<'_>, stage: &StageInfo) -> PyResult<Py<PyAny>> {
+    use pyo3::exceptions::PyImportError;
+    if NO_TQDM.load(Ordering::Relaxed) {
+        return Err(PyImportError::new_err("no tqdm"));
+    }
+    let module = match py.import("tqdm.auto") {
+        Ok(m) => Ok(m),
+        Err(e) if e.is_instance_of::<PyImportError>(py) => py.import("tqdm"),
+        Err(e) => Err(e),
+    };
+    if let Err(e) = &module {
+        if e.is_instance_of::<PyImportError>(py) {
+            NO_TQDM.store(true, Ordering::Relaxed);
+        }
+    }
+    let tqdm = module?.getattr("tqdm")?;
     let kw = PyDict::new(py);
-    kw.set_item("total", stage.total).ok()?;
-    kw.set_item("desc", &stage.name).ok()?;
-    kw.set_item("unit", &stage.unit).ok()?;
-    kw.set_item("leave", false).ok()?;
-    tqdm.call((), Some(&kw)).ok().map(Bound::unbind)
+    kw.set_item("total", stage.total)?;
+    kw.set_item("desc", &stage.name)?;
+    kw.set_item("unit", &stage.unit)?;
+    kw.set_item("leave", false)?;
+    Ok(tqdm.call((), Some(&kw))?.unbind())
 }

@@ -264,8 +264,9 @@ pub(crate) fn comfort<'py>(
     let ra = reference.map(|r| array1(py, r, "reference")).transpose()?;
     let rs = ra.as_ref().map(|r| slice(py, r, "reference")).transpose()?;
     let method = method.to_string();
-    let (_, mut j) = compute(py, move || comfort_job::channel_figures(xs, fs, w, &method, tau, rs))?;
+    let (_, figures) = compute(py, move || comfort_job::channel_figures(xs, fs, w, &method, tau, rs))?;
+    let mut j = serde_json::to_value(&figures).map_err(|e| input_err(py, format!("comfort figures: {e}")))?;
     j["k"] = serde_json::json!(k);
-    j["k_aw"] = serde_json::json!(k * j["aw"].as_f64().unwrap_or(f64::NAN));
-    json_to_py(py, &j)
+    j["k_aw"] = serde_json::json!(k * figures.aw);
+    typed(py, "ComfortFigures", &j)
 }

@@ -2,6 +2,7 @@
 files (bit for bit), scipy.signal (spectra, state-space frequency responses) and
 closed forms; and the error surface (exceptions, never a crash)."""
 
+import json
 import os
 import pickle
 import subprocess
@@ -351,3 +352,25 @@ def test_step_budget_and_diverging_runs_fail_cleanly():
         m.simulate(duration=1.0, max_steps=20000)
     with pytest.raises(ValueError):
         seatdyn.Model.load(MODELS / "suspension-seat.toml").simulate(max_steps=0)
+
+
+def test_results_are_typed_and_read_as_dicts_and_attributes():
+    """Reference: the library's summary.json of the same run (the command line's), and
+    the dict access every caller used before."""
+    m = seatdyn.Model.load(MODELS / "suspension-seat-linear.toml")
+    run = m.simulate(duration=4.0)
+    s = run.summary
+    assert isinstance(s, seatdyn.RunSummary) and isinstance(s, dict)
+    assert s.fs_hz == s["fs_hz"] and s.solver.method == s["solver"]["method"]
+    mass = s.comfort["mass.a"]
+    assert isinstance(mass, seatdyn.ComfortFigures) and mass.units.vdv == "m/s^1.75"
+    assert mass.seat_percent > 0.0
+    assert s.channels["mass.x"].unit == "m"
+    plain = s.to_dict()
+    assert type(plain) is dict and type(plain["comfort"]["mass.a"]) is dict
+    assert json.loads(json.dumps(plain)) == plain
+    with pytest.raises(AttributeError, match="no field `nope`"):
+        s.nope
+    a = run["mass.a"]
+    c = seatdyn.comfort(a, fs=run.summary.fs_hz)
+    assert isinstance(c, seatdyn.ComfortFigures) and c.aw == c["aw"] and c.k == 1.0

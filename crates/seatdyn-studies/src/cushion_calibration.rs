@@ -121,17 +121,13 @@ pub fn run(
         lines.push(Line { label: lf, x: d, y: fit });
     }
     let svg = emit(
-        &Figure {
-            title: "Cushion force-deflection at the preload: measured and the calibrated submodel, cf. source Figure 9",
-            x_label: "deflection (mm)",
-            y_label: "indenter force (N)",
-            x_log: false,
-            y_log: false,
+        &Figure::new(
+            "Cushion force-deflection at the preload: measured and the calibrated submodel, cf. source Figure 9",
+            "deflection (mm)",
+            "indenter force (N)",
             lines,
-            points: false,
-            paired: true,
-            styles: &[],
-        },
+        )
+        .paired(),
         png,
     )?;
     let truth: std::collections::BTreeMap<String, f64> = held.clone().param_list().into_iter().collect();

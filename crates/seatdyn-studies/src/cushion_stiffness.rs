@@ -656,17 +656,12 @@ fn write_outputs(
             if lines.len() < 2 {
                 return Ok(());
             }
-            let fig = Figure {
-                title: heading,
-                x_label: "frequency, Hz",
-                y_label: if phase { "phase, degrees" } else { "dynamic stiffness, N/m" },
-                x_log: false,
-                y_log: false,
+            let fig = Figure::new(
+                heading,
+                "frequency, Hz",
+                if phase { "phase, degrees" } else { "dynamic stiffness, N/m" },
                 lines,
-                points: false,
-                paired: false,
-                styles: &[],
-            };
+            );
             figures.push(emit(&fig, png_path(name).as_deref())?);
             Ok(())
         };
@@ -705,49 +700,30 @@ fn write_outputs(
     let coh: Vec<Line> =
         results.iter().zip(&labels).map(|(r, l)| Line { label: l, x: &r.f, y: &r.coherence }).collect();
     figures.push(emit(
-        &Figure {
-            title: "Coherence between platform displacement and indenter force",
-            x_label: "frequency, Hz",
-            y_label: "coherence",
-            x_log: false,
-            y_log: false,
-            lines: coh,
-            points: false,
-            paired: false,
-            styles: &[],
-        },
+        &Figure::new("Coherence between platform displacement and indenter force", "frequency, Hz", "coherence", coh),
         png_path("coherence").as_deref(),
     )?);
     let r0 = &results[0];
     let t: Vec<f64> = (1..=r0.coupling.len()).map(|k| k as f64 / setup.fs).collect();
     figures.push(emit(
-        &Figure {
-            title: &format!("Coupling error |f_p − f_c| per communication step, {}", labels[0]),
-            x_label: "time, s",
-            y_label: "coupling error, N",
-            x_log: false,
-            y_log: true,
-            lines: vec![Line { label: "coupling error", x: &t, y: &r0.coupling }],
-            points: false,
-            paired: false,
-            styles: &[],
-        },
+        &Figure::new(
+            &format!("Coupling error |f_p − f_c| per communication step, {}", labels[0]),
+            "time, s",
+            "coupling error, N",
+            vec![Line { label: "coupling error", x: &t, y: &r0.coupling }],
+        )
+        .log(false, true),
         png_path("coupling-error").as_deref(),
     )?);
     let n_show = (4.0 * setup.fs) as usize;
     let fz: Vec<f64> = r0.force.iter().take(n_show).copied().collect();
     figures.push(emit(
-        &Figure {
-            title: &format!("Indenter force, first 4 s, {}", labels[0]),
-            x_label: "time, s",
-            y_label: "force, N",
-            x_log: false,
-            y_log: false,
-            lines: vec![Line { label: "force", x: &t[..fz.len()], y: &fz }],
-            points: false,
-            paired: false,
-            styles: &[],
-        },
+        &Figure::new(
+            &format!("Indenter force, first 4 s, {}", labels[0]),
+            "time, s",
+            "force, N",
+            vec![Line { label: "force", x: &t[..fz.len()], y: &fz }],
+        ),
         png_path("force").as_deref(),
     )?);
 
@@ -764,17 +740,7 @@ fn write_outputs(
             v.case.preload, v.case.magnitude
         );
         figures.push(emit(
-            &Figure {
-                title: &heading,
-                x_label: "frequency, Hz",
-                y_label: "dynamic stiffness, N/m",
-                x_log: false,
-                y_log: false,
-                lines,
-                points: false,
-                paired: false,
-                styles: &[],
-            },
+            &Figure::new(&heading, "frequency, Hz", "dynamic stiffness, N/m", lines),
             png_path("calibration").as_deref(),
         )?);
         write!(

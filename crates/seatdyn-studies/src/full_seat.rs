@@ -270,17 +270,13 @@ fn report(
         lines.push(Line { label: b, x: &c.f, y: &c.lumped });
     }
     let figure = emit(
-        &Figure {
-            title: "Seat transmissibility: occupant over floor motion (H1)",
-            x_label: "frequency, Hz",
-            y_label: "transmissibility",
-            x_log: false,
-            y_log: false,
+        &Figure::new(
+            "Seat transmissibility: occupant over floor motion (H1)",
+            "frequency, Hz",
+            "transmissibility",
             lines,
-            points: false,
-            paired: true,
-            styles: &[],
-        },
+        )
+        .paired(),
         png.then(|| out.join("transmissibility.png")).as_deref(),
     )?;
 

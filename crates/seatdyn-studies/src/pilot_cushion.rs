@@ -149,48 +149,35 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
     std::fs::create_dir_all(out).map_err(|e| bad(format!("cannot create output folder {}: {e}", out.display())))?;
     let fig_png = |n: &str| png.then(|| out.join(n));
     figs.push(emit(
-        &Figure {
-            title: "Wan & Schimmels 4-DOF seat-to-head transmissibility (exact), cf. source Figure 2",
-            x_label: "frequency (Hz)",
-            y_label: "|head / seat|",
-            x_log: true,
-            y_log: false,
-            lines: vec![Line { label: "m1 / seat", x: &bf, y: &bt }],
-            points: false,
-            paired: false,
-            styles: &[],
-        },
+        &Figure::new(
+            "Wan & Schimmels 4-DOF seat-to-head transmissibility (exact), cf. source Figure 2",
+            "frequency (Hz)",
+            "|head / seat|",
+            vec![Line { label: "m1 / seat", x: &bf, y: &bt }],
+        )
+        .log(true, false),
         fig_png("figure_body.png").as_deref(),
     )?);
     let (px, py): (Vec<f64>, Vec<f64>) =
         orbit.iter().flat_map(|o| o.section.iter().map(move |s| (o.parameter, s[ih]))).unzip();
     let plabel = format!("{param} ({unit})");
     figs.push(emit(
-        &Figure {
-            title: "Orbit diagram of the head displacement at the stroboscopic section, cf. source Figure 6",
-            x_label: &plabel,
-            y_label: "head displacement (m)",
-            x_log: false,
-            y_log: false,
-            lines: vec![Line { label: &head, x: &px, y: &py }],
-            points: true,
-            paired: false,
-            styles: &[],
-        },
+        &Figure::new(
+            "Orbit diagram of the head displacement at the stroboscopic section, cf. source Figure 6",
+            &plabel,
+            "head displacement (m)",
+            vec![Line { label: &head, x: &px, y: &py }],
+        )
+        .points(),
         fig_png("figure_orbit.png").as_deref(),
     )?);
     figs.push(emit(
-        &Figure {
-            title: "Largest Lyapunov exponent, cf. source Figure 7",
-            x_label: &plabel,
-            y_label: "exponent (1/s)",
-            x_log: false,
-            y_log: false,
-            lines: vec![Line { label: "lambda1", x: &params, y: &exps }],
-            points: false,
-            paired: false,
-            styles: &[],
-        },
+        &Figure::new(
+            "Largest Lyapunov exponent, cf. source Figure 7",
+            &plabel,
+            "exponent (1/s)",
+            vec![Line { label: "lambda1", x: &params, y: &exps }],
+        ),
         fig_png("figure_lyapunov.png").as_deref(),
     )?);
     let mut diag_text = String::new();
@@ -244,17 +231,7 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
             .collect();
         let t = format!("{what} at F0 = {f0} N (stepped sine), cf. source Figure 11");
         figs.push(emit(
-            &Figure {
-                title: &t,
-                x_label: "frequency (Hz)",
-                y_label: unit_y,
-                x_log: false,
-                y_log: false,
-                lines,
-                points: false,
-                paired: false,
-                styles: &[],
-            },
+            &Figure::new(&t, "frequency (Hz)", unit_y, lines),
             fig_png(&format!("figure_frf{}.png", k + 1)).as_deref(),
         )?);
     }

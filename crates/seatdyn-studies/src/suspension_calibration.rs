@@ -241,20 +241,15 @@ pub fn run(
         magnitudes[0]
     );
     figures.push(emit(
-        &Figure {
-            title: &title7,
-            x_label: "t (s)",
-            y_label: "top-plate acceleration (m/s²)",
-            x_log: false,
-            y_log: false,
-            lines: vec![
+        &Figure::new(
+            &title7,
+            "t (s)",
+            "top-plate acceleration (m/s²)",
+            vec![
                 Line { label: "measured (synthetic)", x: &t, y: &meas0[a..b] },
                 Line { label: "calibrated Bouc-Wen submodel", x: &t, y: &pred0[a..b] },
             ],
-            points: false,
-            paired: false,
-            styles: &[],
-        },
+        ),
         png_at(0).as_deref(),
     )?);
     let in_band = |r: &RandomFrf| -> (Vec<f64>, Vec<f64>) {
@@ -270,17 +265,14 @@ pub fn run(
         lines8.push(Line { label: lp, x: &pc.0, y: &pc.1 });
     }
     figures.push(emit(
-        &Figure {
-            title: "Suspension transmissibility: measured and the calibrated nonlinear submodel, cf. source Figure 8",
-            x_label: "frequency (Hz)",
-            y_label: "modulus",
-            x_log: true,
-            y_log: false,
-            lines: lines8,
-            points: false,
-            paired: true,
-            styles: &[],
-        },
+        &Figure::new(
+            "Suspension transmissibility: measured and the calibrated nonlinear submodel, cf. source Figure 8",
+            "frequency (Hz)",
+            "modulus",
+            lines8,
+        )
+        .log(true, false)
+        .paired(),
         png_at(1).as_deref(),
     )?);
     let (lfb, lmb): (Vec<f64>, Vec<f64>) =
@@ -289,17 +281,13 @@ pub fn run(
         meas_c.iter().zip(&labels).map(|(mc, (l, _))| Line { label: l, x: &mc.0, y: &mc.1 }).collect();
     lines13.push(Line { label: "linear model, one parameter set (exact)", x: &lfb, y: &lmb });
     figures.push(emit(
-        &Figure {
-            title: "Suspension transmissibility: measured and the calibrated linear model, cf. source Figure 13",
-            x_label: "frequency (Hz)",
-            y_label: "modulus",
-            x_log: true,
-            y_log: false,
-            lines: lines13,
-            points: false,
-            paired: false,
-            styles: &[],
-        },
+        &Figure::new(
+            "Suspension transmissibility: measured and the calibrated linear model, cf. source Figure 13",
+            "frequency (Hz)",
+            "modulus",
+            lines13,
+        )
+        .log(true, false),
         png_at(2).as_deref(),
     )?);
 

@@ -287,10 +287,7 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
     ];
     for (k, (title, x_label, y_label, x_log, lines)) in specs.into_iter().enumerate() {
         let png_path = png.then(|| out.join(format!("figure{}.png", k + 1)));
-        figs.push(emit(
-            &Figure { title, x_label, y_label, x_log, y_log: false, lines, points: false, paired: false, styles: &[] },
-            png_path.as_deref(),
-        )?);
+        figs.push(emit(&Figure::new(title, x_label, y_label, lines).log(x_log, false), png_path.as_deref())?);
     }
 
     // Summary.

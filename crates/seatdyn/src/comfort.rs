@@ -5,6 +5,87 @@
 use crate::failure::{bad, bad_argument, failed, Failure};
 use seatdyn_signal::comfort::{comfort_reaction, figures, seat_percent, Figures};
 use seatdyn_signal::weighting::{filter_error, Weighting};
+use serde::{Deserialize, Serialize};
+
+/// The units of the comfort figures, as each channel's figures state them.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ComfortUnits {
+    pub aw: String,
+    pub peak: String,
+    pub vdv: String,
+    pub msdv: String,
+    pub mtvv: String,
+}
+
+impl Default for ComfortUnits {
+    fn default() -> Self {
+        let s = |u: &str| u.to_string();
+        ComfortUnits { aw: s("m/s^2"), peak: s("m/s^2"), vdv: s("m/s^1.75"), msdv: s("m/s^1.5"), mtvv: s("m/s^2") }
+    }
+}
+
+/// ISO 2631-1 figures of one acceleration channel, as `comfort.json` and the simulate
+/// summary hold them: accelerations in m/s^2 (weighted), VDV in m/s^1.75, MSDV in
+/// m/s^1.5; a ratio over a zero a_w (a channel at rest) is 0. Written to JSON from
+/// this struct and read back into it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ComfortFigures {
+    pub units: ComfortUnits,
+    /// The frequency weighting applied (`Wk`, `Wd`, ...).
+    pub weighting: String,
+    /// Weighted r.m.s. acceleration a_w, m/s^2.
+    pub aw: f64,
+    /// Largest absolute weighted acceleration, m/s^2.
+    pub peak: f64,
+    /// Peak over a_w.
+    pub crest_factor: f64,
+    /// Fourth-power vibration dose value, m/s^1.75.
+    pub vdv: f64,
+    /// Motion sickness dose value, m/s^1.5.
+    pub msdv: f64,
+    /// Maximum transient vibration value (running r.m.s., linear and exponential
+    /// integration), m/s^2.
+    pub mtvv_linear: f64,
+    pub mtvv_exponential: f64,
+    /// MTVV / a_w and VDV / (a_w T^(1/4)): ISO 2631-1's triggers of the additional methods.
+    pub mtvv_over_aw: f64,
+    pub vdv_over_aw_t4: f64,
+    /// ISO 2631-1 Annex C's likely reaction to a_w.
+    pub comfort_reaction: String,
+    /// SEAT (ISO 10326-1) against the reference (floor) channel, %, when it vibrates.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seat_percent: Option<f64>,
+    /// a_w of the reference channel, m/s^2.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reference_aw: Option<f64>,
+    /// Largest magnitude error of the weighting filter against the exact weighting
+    /// (a fraction), when the filter was used.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub filter_error: Option<f64>,
+}
+
+impl ComfortFigures {
+    /// The figures `g` of a channel weighted by `w` (no reference, no filter error).
+    pub fn new(w: Weighting, g: &Figures) -> ComfortFigures {
+        ComfortFigures {
+            units: ComfortUnits::default(),
+            weighting: w.name().to_string(),
+            aw: g.aw,
+            peak: g.peak,
+            crest_factor: g.crest_factor,
+            vdv: g.vdv,
+            msdv: g.msdv,
+            mtvv_linear: g.mtvv_linear,
+            mtvv_exponential: g.mtvv_exponential,
+            mtvv_over_aw: g.mtvv_ratio,
+            vdv_over_aw_t4: g.vdv_ratio,
+            comfort_reaction: comfort_reaction(g.aw).to_string(),
+            seat_percent: None,
+            reference_aw: None,
+            filter_error: None,
+        }
+    }
+}
 
 /// Weights `x` sampled at `fs` with `w` by `method` ("fft" or "filter").
 pub fn weigh(w: Weighting, x: &[f64], fs: f64, method: &str) -> Result<Vec<f64>, Failure> {
@@ -32,24 +113,6 @@ pub fn axis_factor(k: f64) -> Result<f64, Failure> {
     }
 }
 
-/// JSON of one channel's figures.
-pub fn figures_json(w: Weighting, g: &Figures) -> serde_json::Value {
-    serde_json::json!({
-        "units": { "aw": "m/s^2", "peak": "m/s^2", "vdv": "m/s^1.75", "msdv": "m/s^1.5", "mtvv": "m/s^2" },
-        "weighting": w.name(),
-        "aw": g.aw,
-        "peak": g.peak,
-        "crest_factor": g.crest_factor,
-        "vdv": g.vdv,
-        "msdv": g.msdv,
-        "mtvv_linear": g.mtvv_linear,
-        "mtvv_exponential": g.mtvv_exponential,
-        "mtvv_over_aw": g.mtvv_ratio,
-        "vdv_over_aw_t4": g.vdv_ratio,
-        "comfort_reaction": comfort_reaction(g.aw),
-    })
-}
-
 /// The band over which a weighting filter's magnitude error is reported, Hz.
 pub fn filter_band(w: Weighting) -> (f64, f64) {
     if w == Weighting::Wf {
@@ -64,7 +127,7 @@ pub fn filter_band(w: Weighting) -> (f64, f64) {
 /// pre-warped IIR filter, whose magnitude error is then reported as `filter_error`),
 /// running r.m.s. over `tau` s; with the floor acceleration `reference` (weighted the
 /// same way) also SEAT % (ISO 10326-1) and the floor's `reference_aw`. Returns the
-/// figures and their JSON (as `comfort.json` holds them per channel).
+/// signal crate's figures and the typed ones (as `comfort.json` holds them per channel).
 pub fn channel_figures(
     a: &[f64],
     fs: f64,
@@ -72,7 +135,7 @@ pub fn channel_figures(
     method: &str,
     tau: f64,
     reference: Option<&[f64]>,
-) -> Result<(Figures, serde_json::Value), Failure> {
+) -> Result<(Figures, ComfortFigures), Failure> {
     if !(tau.is_finite() && tau > 0.0) {
         return Err(bad_argument("tau", format!("must be > 0 s, found {tau}")));
     }
@@ -94,7 +157,7 @@ pub fn channel_figures(
             g.vdv
         )));
     }
-    let mut j = figures_json(w, &g);
+    let mut j = ComfortFigures::new(w, &g);
     if let Some(r) = reference {
         if r.len() != a.len() {
             return Err(bad(format!("the reference has {} samples, the channel {}", r.len(), a.len())));
@@ -103,15 +166,13 @@ pub fn channel_figures(
         let fg = figures(&floor, fs, tau);
         // SEAT is undefined against a reference without vibration: no figure then.
         if fg.aw > 0.0 && fg.aw.is_finite() {
-            j["seat_percent"] = serde_json::json!(seat_percent(g.aw, fg.aw));
+            j.seat_percent = Some(seat_percent(g.aw, fg.aw));
         }
-        j["reference_aw"] = serde_json::json!(fg.aw);
+        j.reference_aw = Some(fg.aw);
     }
     if method == "filter" {
         let (lo, hi) = filter_band(w);
-        if let Some(e) = filter_error(w, fs, lo, hi) {
-            j["filter_error"] = serde_json::json!(e);
-        }
+        j.filter_error = filter_error(w, fs, lo, hi);
     }
     Ok((g, j))
 }

@@ -33,6 +33,33 @@ pub struct Figure<'a> {
     pub styles: &'a [LineStyle],
 }
 
+impl<'a> Figure<'a> {
+    /// A figure of `lines` on linear axes, each drawn as a solid line in its colour.
+    pub fn new(title: &'a str, x_label: &'a str, y_label: &'a str, lines: Vec<Line<'a>>) -> Figure<'a> {
+        Figure { title, x_label, y_label, x_log: false, y_log: false, lines, points: false, paired: false, styles: &[] }
+    }
+
+    /// Logarithmic x and/or y axes.
+    pub fn log(self, x_log: bool, y_log: bool) -> Figure<'a> {
+        Figure { x_log, y_log, ..self }
+    }
+
+    /// Dots instead of lines.
+    pub fn points(self) -> Figure<'a> {
+        Figure { points: true, ..self }
+    }
+
+    /// The lines in (measured, model) pairs.
+    pub fn paired(self) -> Figure<'a> {
+        Figure { paired: true, ..self }
+    }
+
+    /// A style per line.
+    pub fn styles(self, styles: &'a [LineStyle]) -> Figure<'a> {
+        Figure { styles, ..self }
+    }
+}
+
 /// How one line is drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum LineStyle {

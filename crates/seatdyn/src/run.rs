@@ -5,7 +5,7 @@
 //! Channels are SI: displacements in m (positive up, from the unloaded geometry),
 //! velocities in m/s, accelerations in m/s^2, forces in N (tension positive).
 
-use crate::comfort::figures_json;
+use crate::comfort::ComfortFigures;
 use crate::failure::{failed, Failure};
 use crate::output::channel_stats;
 use seatdyn_model::model::NodeKind;
@@ -13,13 +13,70 @@ use seatdyn_model::simulate::{prepare, Output, RunOptions};
 use seatdyn_model::Model;
 use seatdyn_signal::comfort::{comfort_reaction, figures};
 use seatdyn_signal::weighting::Weighting;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// The figures of one channel of a run, in its unit (`unit`: `m`, `m/s`, `m/s^2`, `N`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ChannelSummary {
+    pub unit: String,
+    pub rms: f64,
+    /// Largest absolute value.
+    pub peak: f64,
+    /// Peak over r.m.s. (0 for a channel at rest).
+    pub crest_factor: f64,
+}
+
+/// How the integration went.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SolverSummary {
+    /// `dopri5`, `dop853` or `radau5`.
+    pub method: String,
+    pub rtol: f64,
+    pub atol: f64,
+    pub steps_accepted: u64,
+    pub steps_rejected: u64,
+    pub rhs_evals: u64,
+    pub jacobian_evals: u64,
+    pub lu_decompositions: u64,
+    pub events: u64,
+    /// Wall time of the integration, s.
+    pub wall_time_s: f64,
+}
+
+/// The static solve a run started from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EquilibriumSummary {
+    pub iterations: usize,
+    /// Largest residual force at the solution, N.
+    pub residual_n: f64,
+}
+
+/// `summary.json` of `seatdyn simulate`: the run, every channel's r.m.s. and peak, and
+/// the ISO 2631-1 Wk figures of every mass node's acceleration (`NODE.a`; SEAT % against
+/// the first base node's).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunSummary {
+    pub model: String,
+    pub model_file: String,
+    /// Simulated time, s.
+    pub duration_s: f64,
+    /// Output sampling rate, Hz.
+    pub fs_hz: f64,
+    pub samples: usize,
+    pub solver: SolverSummary,
+    /// `None` when the run started from the model's `[initial]` state.
+    pub equilibrium: Option<EquilibriumSummary>,
+    pub channels: BTreeMap<String, ChannelSummary>,
+    pub comfort: BTreeMap<String, ComfortFigures>,
+}
 
 /// A finished run: the sampled channels at `t = k / fs` and the figures of
 /// `summary.json`.
 pub struct Run {
     pub output: Output,
-    /// The dictionary `seatdyn simulate` writes as `summary.json`.
-    pub summary: serde_json::Value,
+    /// What `seatdyn simulate` writes as `summary.json`.
+    pub summary: RunSummary,
     /// One line per channel and per comfort figure, as the report shows them.
     pub lines: Vec<String>,
 }
@@ -64,18 +121,17 @@ pub fn simulate(model: &Model, opts: &RunOptions, progress: &mut dyn FnMut(f64, 
     let output = prep.run(&mut |t| progress(t, t_end)).map_err(|e| failed(e.to_string()))?;
     let wall = started.elapsed().as_secs_f64();
 
-    let mut channels = serde_json::Map::new();
+    let mut channels = BTreeMap::new();
     let mut lines = vec![];
     for (name, unit) in output.names.iter().zip(&output.units) {
         let x = output.channel(name).unwrap_or_default();
         let (rms, peak, crest) = channel_stats(&x);
         finite_channel(name, &x, rms, output.fs)?;
         // r.m.s. and peak in the channel's unit; the crest factor is a ratio.
-        channels
-            .insert(name.clone(), serde_json::json!({ "unit": unit, "rms": rms, "peak": peak, "crest_factor": crest }));
+        channels.insert(name.clone(), ChannelSummary { unit: unit.to_string(), rms, peak, crest_factor: crest });
         lines.push(format!("{name:<28} rms {rms:12.5e}  peak {peak:12.5e} {unit:<6} crest {crest:6.2}"));
     }
-    let mut comfort = serde_json::Map::new();
+    let mut comfort = BTreeMap::new();
     let wk = Weighting::Wk;
     let base_aw = model
         .nodes
@@ -93,10 +149,8 @@ pub fn simulate(model: &Model, opts: &RunOptions, progress: &mut dyn FnMut(f64, 
                     g.vdv
                 )));
             }
-            let mut j = figures_json(wk, &g);
-            if let Some(b) = base_aw.filter(|b| *b > 0.0) {
-                j["seat_percent"] = serde_json::json!(100.0 * g.aw / b);
-            }
+            let mut j = ComfortFigures::new(wk, &g);
+            j.seat_percent = base_aw.filter(|b| *b > 0.0).map(|b| 100.0 * g.aw / b);
             lines.push(format!(
                 "{name:<28} Wk: a_w {:.4} m/s^2, VDV {:.4} m/s^1.75, MTVV {:.4} m/s^2, {}",
                 g.aw,
@@ -108,27 +162,30 @@ pub fn simulate(model: &Model, opts: &RunOptions, progress: &mut dyn FnMut(f64, 
         }
     }
     let st = &output.stats;
-    let summary = serde_json::json!({
-        "model": model.name,
-        "model_file": model.file,
-        "duration_s": t_end,
-        "fs_hz": output.fs,
-        "samples": output.n_samples(),
-        "solver": {
-            "method": output.method.name(),
-            "rtol": prep.options.rtol,
-            "atol": prep.options.atol,
-            "steps_accepted": st.steps_accepted,
-            "steps_rejected": st.steps_rejected,
-            "rhs_evals": st.rhs_evals,
-            "jacobian_evals": st.jacobian_evals,
-            "lu_decompositions": st.lu_decompositions,
-            "events": st.events,
-            "wall_time_s": wall,
+    let summary = RunSummary {
+        model: model.name.clone(),
+        model_file: model.file.clone(),
+        duration_s: t_end,
+        fs_hz: output.fs,
+        samples: output.n_samples(),
+        solver: SolverSummary {
+            method: output.method.name().to_string(),
+            rtol: prep.options.rtol,
+            atol: prep.options.atol,
+            steps_accepted: st.steps_accepted,
+            steps_rejected: st.steps_rejected,
+            rhs_evals: st.rhs_evals,
+            jacobian_evals: st.jacobian_evals,
+            lu_decompositions: st.lu_decompositions,
+            events: st.events,
+            wall_time_s: wall,
         },
-        "equilibrium": prep.equilibrium.as_ref().map(|e| serde_json::json!({ "iterations": e.iterations, "residual_n": e.residual })),
-        "channels": channels,
-        "comfort": comfort,
-    });
+        equilibrium: prep
+            .equilibrium
+            .as_ref()
+            .map(|e| EquilibriumSummary { iterations: e.iterations, residual_n: e.residual }),
+        channels,
+        comfort,
+    };
     Ok(Run { output, summary, lines })
 }

@@ -36,6 +36,7 @@ from ._seatdyn import (
     weighting,
     welch,
 )
+from .results import ComfortFigures, Result, RunSummary
 from .errors import InputError, InternalError, ModelError, RunError, SeatdynError, UnknownNameError
 from .sweep import grid, latin_hypercube, point_seed, sweep
 
@@ -73,4 +74,7 @@ __all__ = [
     "RunError",
     "InternalError",
     "UnknownNameError",
+    "Result",
+    "RunSummary",
+    "ComfortFigures",
 ]

@@ -6,6 +6,8 @@ from typing import Any, Dict, Iterator, List, Optional, Sequence, Tuple, Union
 import numpy as np
 import numpy.typing as npt
 
+from .results import ComfortFigures, RunSummary
+
 ArrayLike = npt.ArrayLike
 FloatArray = npt.NDArray[np.float64]
 ComplexArray = npt.NDArray[np.complex128]
@@ -56,7 +58,7 @@ class Model:
 class Run:
     t: FloatArray
     channels: List[str]
-    summary: Dict[str, Any]
+    summary: RunSummary
     def __getitem__(self, channel: str) -> FloatArray: ...
     def __contains__(self, channel: str) -> bool: ...
     def __len__(self) -> int: ...
@@ -159,7 +161,7 @@ def comfort(
     method: str = "fft",
     tau: float = 1.0,
     reference: Optional[ArrayLike] = None,
-) -> Dict[str, Any]: ...
+) -> ComfortFigures: ...  # with k and k_aw (m/s^2)
 
 Path = Union[str, PathLike]
 Table = Union[Dict[str, ArrayLike], Any]  # a dict of column -> array, or a pandas DataFrame

@@ -1,14 +1,35 @@
 //! `seatdyn comfort`: ISO 2631-1 figures of channels of a CSV record, and the same
 //! figures for the simulate summary.
 
-use super::{bad_argument, Failure};
+use super::{bad_argument, failed, Failure};
+use crate::comfort::ComfortFigures;
 use crate::comfort::{axis_factor, channel_figures, filter_band};
 use crate::result_set::ResultSet;
 use seatdyn_model::records::load_record;
 use seatdyn_signal::comfort::{axis_sum, comfort_reaction};
 use seatdyn_signal::weighting::Weighting;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::PathBuf;
+
+/// `comfort.json`: each channel's figures under its name, and the axis sum when there
+/// are several channels.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ComfortReport {
+    #[serde(flatten)]
+    pub channels: BTreeMap<String, ComfortFigures>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub axis_sum: Option<AxisSum>,
+}
+
+/// ISO 2631-1's vector sum of the channels' weighted r.m.s. values with their axis
+/// factors k, m/s^2, and its likely reaction.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AxisSum {
+    pub av: f64,
+    pub comfort_reaction: String,
+}
 
 /// Arguments of `seatdyn comfort`.
 #[derive(Debug)]
@@ -75,7 +96,7 @@ pub fn comfort(a: ComfortArgs) -> Result<String, Failure> {
         table.columns[0].len() as f64 / fs,
         a.method
     );
-    let mut json = serde_json::Map::new();
+    let mut report = ComfortReport { channels: BTreeMap::new(), axis_sum: None };
     let mut parts = vec![];
     for (i, ch) in a.channels.iter().enumerate() {
         let w = weightings[i];
@@ -93,14 +114,10 @@ pub fn comfort(a: ComfortArgs) -> Result<String, Failure> {
             g.crest_factor,
             comfort_reaction(g.aw)
         );
-        if let Some(seat) = j["seat_percent"].as_f64() {
-            let _ = writeln!(
-                text,
-                "  SEAT {seat:.1} % (floor a_w {:.4} m/s^2)",
-                j["reference_aw"].as_f64().unwrap_or(f64::NAN)
-            );
+        if let Some(seat) = j.seat_percent {
+            let _ = writeln!(text, "  SEAT {seat:.1} % (floor a_w {:.4} m/s^2)", j.reference_aw.unwrap_or(f64::NAN));
         }
-        if let Some(e) = j["filter_error"].as_f64() {
+        if let Some(e) = j.filter_error {
             let (lo, hi) = filter_band(w);
             let _ = writeln!(
                 text,
@@ -109,16 +126,17 @@ pub fn comfort(a: ComfortArgs) -> Result<String, Failure> {
             );
         }
         parts.push((ks[i], g.aw));
-        json.insert(ch.clone(), j);
+        report.channels.insert(ch.clone(), j);
     }
     if n > 1 {
         let av = axis_sum(&parts);
         let _ = writeln!(text, "axis sum a_v = {av:.4} m/s^2: {}", comfort_reaction(av));
-        json.insert("axis_sum".into(), serde_json::json!({ "av": av, "comfort_reaction": comfort_reaction(av) }));
+        report.axis_sum = Some(AxisSum { av, comfort_reaction: comfort_reaction(av).to_string() });
     }
     let mut set = ResultSet::begin(&a.out)?;
     set.provenance.input_file(&a.file);
-    set.summary("comfort.json", serde_json::Value::Object(json));
+    let json = serde_json::to_value(&report).map_err(|e| failed(format!("comfort.json: {e}")))?;
+    set.summary("comfort.json", json);
     set.publish()?;
     Ok(text)
 }

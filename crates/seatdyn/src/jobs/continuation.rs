@@ -115,8 +115,11 @@ impl Default for Steps {
 }
 
 fn shooting_settings(f: &Forcing) -> Result<ShootingSettings, Failure> {
-    if !(f.rtol > 0.0 && f.atol > 0.0 && f.rtol < 1.0 && f.atol.is_finite()) {
-        return Err(bad_argument("rtol", "must be in (0, 1), and `atol` finite and > 0"));
+    if !(f.rtol > 0.0 && f.rtol < 1.0) {
+        return Err(bad_argument("rtol", format!("`{}`: expected a relative tolerance in (0, 1)", f.rtol)));
+    }
+    if !(f.atol > 0.0 && f.atol.is_finite()) {
+        return Err(bad_argument("atol", format!("`{}`: expected a finite absolute tolerance > 0", f.atol)));
     }
     // The flows carry the n x n variational system with the state: an explicit method
     // integrates it without factoring the n(n+1)-square Newton matrix an implicit one
@@ -352,14 +355,14 @@ pub fn continuation(
     let span = (to - from).abs();
     let ds = steps.ds.unwrap_or(span / 50.0);
     let ds_max = steps.ds_max.unwrap_or(span / 10.0).max(ds);
-    if !(ds > 0.0 && ds.is_finite() && ds_max.is_finite()) || steps.max_points < 2 || steps.max_points > 1_000_000 {
-        return Err(bad_argument(
-            "ds",
-            format!(
-                "{ds} (ds_max {ds_max}, max_points {}): expected finite steps > 0 and 2 to 1e6 points",
-                steps.max_points
-            ),
-        ));
+    if !(ds > 0.0 && ds.is_finite()) {
+        return Err(bad_argument("ds", format!("`{ds}`: expected a finite arclength step > 0")));
+    }
+    if !ds_max.is_finite() {
+        return Err(bad_argument("ds_max", format!("`{ds_max}`: expected a finite largest step")));
+    }
+    if !(2..=1_000_000).contains(&steps.max_points) {
+        return Err(bad_argument("max_points", format!("`{}`: expected 2 to 1e6 points", steps.max_points)));
     }
     if steps.doublings > 8 {
         return Err(bad_argument("doublings", format!("`{}`: at most 8 (period 256)", steps.doublings)));
@@ -662,18 +665,5 @@ pub fn diagram(
     let styles: Vec<LineStyle> = xs.iter().map(|l| l.3).collect();
     let lines: Vec<Line> = xs.iter().map(|(l, x, y, _)| Line { label: l, x, y }).collect();
     let title = format!("{name}: periodic orbits of {channel} over {param}");
-    emit(
-        &Figure {
-            title: &title,
-            x_label: param,
-            y_label: "section value",
-            x_log: false,
-            y_log: false,
-            lines,
-            points: false,
-            paired: false,
-            styles: &styles,
-        },
-        png,
-    )
+    emit(&Figure::new(&title, param, "section value", lines).styles(&styles), png)
 }

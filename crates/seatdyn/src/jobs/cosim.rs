@@ -143,17 +143,12 @@ fn report(plan: &Plan, r: &CosimRun, set: &ResultSet, png: bool) -> Result<Strin
     let mut figs = Vec::new();
     let data: Vec<Vec<f64>> = r.names.iter().map(|n| r.channel(n).unwrap_or_default()).collect();
     let title = format!("{}: output channels", plan.name);
-    let fig = Figure {
-        title: &title,
-        x_label: "t (s)",
-        y_label: "value (channel units)",
-        x_log: false,
-        y_log: false,
-        lines: r.names.iter().zip(&data).take(8).map(|(n, y)| Line { label: n, x: &r.t, y }).collect(),
-        points: false,
-        paired: false,
-        styles: &[],
-    };
+    let fig = Figure::new(
+        &title,
+        "t (s)",
+        "value (channel units)",
+        r.names.iter().zip(&data).take(8).map(|(n, y)| Line { label: n, x: &r.t, y }).collect(),
+    );
     figs.push(emit(&fig, png.then(|| set.dir().join("channels.png")).as_deref())?);
     // Coupling errors on a log axis (zeros, where interpolated or exact, left out).
     let labels: Vec<String> = plan.connections.iter().map(|c| format!("{} -> {}", c.from, c.to)).collect();
@@ -167,17 +162,7 @@ fn report(plan: &Plan, r: &CosimRun, set: &ResultSet, png: bool) -> Result<Strin
         .collect();
     if !lines.is_empty() {
         let title = format!("{}: coupling error per connection", plan.name);
-        let fig = Figure {
-            title: &title,
-            x_label: "t (s)",
-            y_label: "coupling error (input units)",
-            x_log: false,
-            y_log: true,
-            lines,
-            points: false,
-            paired: false,
-            styles: &[],
-        };
+        let fig = Figure::new(&title, "t (s)", "coupling error (input units)", lines).log(false, true);
         figs.push(emit(&fig, png.then(|| set.dir().join("coupling.png")).as_deref())?);
     }
     Ok(html_page(&format!("seatdyn cosim: {}", escape(&plan.name)), &text, &figs))

@@ -282,36 +282,13 @@ pub fn cushion(a: CushionArgs) -> Result<Findings, Failure> {
     set.provenance.input_file(&a.file);
     let png = |n: &str| a.png.then(|| set.dir().join(n));
     let title = format!("force-deflection loop — {file}");
-    let mut figs = vec![emit(
-        &Figure {
-            title: &title,
-            x_label: "deflection (mm)",
-            y_label: "force (N)",
-            x_log: false,
-            y_log: false,
-            lines,
-            points: false,
-            paired: false,
-            styles: &[],
-        },
-        png("loop.png").as_deref(),
-    )?];
+    let mut figs = vec![emit(&Figure::new(&title, "deflection (mm)", "force (N)", lines), png("loop.png").as_deref())?];
     let residuals: Vec<(String, Vec<f64>)> =
         fit_curves.iter().map(|(l, y)| (l.clone(), y.iter().zip(&cl.f).map(|(a, b)| a - b).collect())).collect();
     if !residuals.is_empty() {
         let rl = residuals.iter().map(|(l, y)| Line { label: l, x: &cx, y }).collect();
         figs.push(emit(
-            &Figure {
-                title: "fit residuals (fit - central line)",
-                x_label: "deflection (mm)",
-                y_label: "force (N)",
-                x_log: false,
-                y_log: false,
-                lines: rl,
-                points: false,
-                paired: false,
-                styles: &[],
-            },
+            &Figure::new("fit residuals (fit - central line)", "deflection (mm)", "force (N)", rl),
             png("residuals.png").as_deref(),
         )?);
     }

@@ -193,8 +193,11 @@ pub fn section_tolerance(amplitude: f64, rtol: f64) -> f64 {
 }
 
 fn integration(f: &Forcing, model: &Model) -> Result<Integration, Failure> {
-    if f.rtol.is_nan() || f.rtol <= 0.0 || f.atol.is_nan() || f.atol <= 0.0 {
-        return Err(bad_argument("rtol", "must be > 0, and `atol` too"));
+    if f.rtol.is_nan() || f.rtol <= 0.0 {
+        return Err(bad_argument("rtol", format!("`{}`: expected a relative tolerance > 0", f.rtol)));
+    }
+    if f.atol.is_nan() || f.atol <= 0.0 {
+        return Err(bad_argument("atol", format!("`{}`: expected an absolute tolerance > 0", f.atol)));
     }
     let method = match &f.method {
         Some(m) => seatdyn_solve::Method::from_name(m)
@@ -310,17 +313,7 @@ pub fn lyapunov(a: LyapunovArgs) -> Result<String, Failure> {
     let labels: Vec<String> = (0..curves.len()).map(|i| format!("lambda{}", i + 1)).collect();
     let lines = curves.iter().zip(&labels).map(|(y, l)| Line { label: l, x: &ts, y }).collect();
     let title = format!("{}: Lyapunov exponents, convergence", model.name);
-    let fig = Figure {
-        title: &title,
-        x_label: "averaging time (s)",
-        y_label: "exponent (1/s)",
-        x_log: false,
-        y_log: false,
-        lines,
-        points: false,
-        paired: false,
-        styles: &[],
-    };
+    let fig = Figure::new(&title, "averaging time (s)", "exponent (1/s)", lines);
     let svg = emit(&fig, png(c, &set, "lyapunov.png").as_deref())?;
     let n = r.state.len();
     let sum = if count == n {
@@ -454,56 +447,36 @@ pub fn diagnosis_figures(
     let show = (10 * 64).min(d.x.len());
     let (pf, pa) = spectrum_line(&d.x, d.fs);
     let mut figs = vec![emit(
-        &Figure {
-            title: &format!("{title}: time history of {ch}"),
-            x_label: "t (s, from the first section)",
-            y_label: "displacement (m)",
-            x_log: false,
-            y_log: false,
-            lines: vec![Line { label: ch, x: &tt[..show], y: &d.x[..show] }],
-            points: false,
-            paired: false,
-            styles: &[],
-        },
+        &Figure::new(
+            &format!("{title}: time history of {ch}"),
+            "t (s, from the first section)",
+            "displacement (m)",
+            vec![Line { label: ch, x: &tt[..show], y: &d.x[..show] }],
+        ),
         path("time_history").as_deref(),
     )?];
     if !d.v.is_empty() {
-        let portrait = Figure {
-            title: &format!("{title}: phase portrait"),
-            x_label: "displacement (m)",
-            y_label: "velocity (m/s)",
-            x_log: false,
-            y_log: false,
-            lines: vec![Line { label: ch, x: &d.x, y: &d.v }],
-            points: false,
-            paired: false,
-            styles: &[],
-        };
+        let portrait_title = format!("{title}: phase portrait");
+        let portrait = Figure::new(
+            &portrait_title,
+            "displacement (m)",
+            "velocity (m/s)",
+            vec![Line { label: ch, x: &d.x, y: &d.v }],
+        );
         figs.push(emit(&portrait, path("phase_portrait").as_deref())?);
-        let map = Figure {
-            title: &format!("{title}: stroboscopic Poincare map"),
-            x_label: "displacement (m)",
-            y_label: "velocity (m/s)",
-            x_log: false,
-            y_log: false,
-            lines: vec![Line { label: ch, x: &d.sec_x, y: &d.sec_v }],
-            points: true,
-            paired: false,
-            styles: &[],
-        };
+        let map_title = format!("{title}: stroboscopic Poincare map");
+        let map = Figure::new(
+            &map_title,
+            "displacement (m)",
+            "velocity (m/s)",
+            vec![Line { label: ch, x: &d.sec_x, y: &d.sec_v }],
+        )
+        .points();
         figs.push(emit(&map, path("poincare").as_deref())?);
     }
-    let spec = Figure {
-        title: &format!("{title}: amplitude spectrum (Hann)"),
-        x_label: "frequency (Hz)",
-        y_label: "amplitude (m)",
-        x_log: false,
-        y_log: true,
-        lines: vec![Line { label: ch, x: &pf, y: &pa }],
-        points: false,
-        paired: false,
-        styles: &[],
-    };
+    let spec_title = format!("{title}: amplitude spectrum (Hann)");
+    let spec = Figure::new(&spec_title, "frequency (Hz)", "amplitude (m)", vec![Line { label: ch, x: &pf, y: &pa }])
+        .log(false, true);
     figs.push(emit(&spec, path("spectrum").as_deref())?);
     Ok(figs)
 }
@@ -533,8 +506,11 @@ pub fn section(
     let (mut sys, y0, period) = setup(model, f.period)?;
     let states = channel_states(&sys, model, channel)?;
     let int = integration(f, model)?;
-    if !(0.0..1.0).contains(&phase) || points < 2 {
-        return Err(bad_argument("phase", "must be in [0, 1), and `points` at least 2"));
+    if !(0.0..1.0).contains(&phase) {
+        return Err(bad_argument("phase", format!("`{phase}`: expected a fraction of the forcing period in [0, 1)")));
+    }
+    if points < 2 {
+        return Err(bad_argument("points", format!("`{points}`: expected at least 2 section points")));
     }
     run_span(period, f.transient, points)?;
     if lyapunov {
@@ -644,8 +620,11 @@ pub fn orbits(
     samples: usize,
     lyapunov: bool,
 ) -> Result<OrbitDiagram, Failure> {
-    if values.is_empty() || samples < 2 || values.iter().any(|v| !v.is_finite()) {
-        return Err(bad_argument("samples", "need at least one finite parameter value and `samples` >= 2"));
+    if values.is_empty() || values.iter().any(|v| !v.is_finite()) {
+        return Err(bad_argument("values", "expected at least one parameter value, every one finite"));
+    }
+    if samples < 2 {
+        return Err(bad_argument("samples", format!("`{samples}`: expected at least 2 sections per value")));
     }
     let start_kind = match start {
         "fresh" => Start::Fresh,
@@ -755,12 +734,26 @@ pub fn bifurcation(a: BifurcationArgs) -> Result<String, Failure> {
     let c = &a.common;
     let model = load(&c.model, &c.set)?;
     let set = begin(c)?;
-    if a.steps < 1 || a.samples < 2 || a.from.is_nan() || a.to.is_nan() {
-        return Err(bad_argument("steps", "need `steps` >= 1, `samples` >= 2 and finite `from` and `to`"));
+    if a.steps < 1 {
+        return Err(bad_argument("steps", format!("`{}`: expected at least 1 step", a.steps)));
+    }
+    if a.samples < 2 {
+        return Err(bad_argument("samples", format!("`{}`: expected at least 2 sections per value", a.samples)));
+    }
+    for (name, v) in [("from", a.from), ("to", a.to)] {
+        if !v.is_finite() {
+            return Err(bad_argument(name, format!("`{v}`: expected a finite parameter value")));
+        }
     }
     let what = format!("steps = {} ({} parameter values)", a.steps, a.steps as f64 + 1.0);
     orbit_work(&model, &c.forcing, a.steps as f64 + 1.0, &what, &a.start, a.samples, a.lyapunov)?;
     let params: Vec<f64> = (0..=a.steps).map(|i| a.from + (a.to - a.from) * i as f64 / a.steps as f64).collect();
+    if params.iter().any(|p| !p.is_finite()) {
+        return Err(bad_argument(
+            "from",
+            format!("`{}` (to `{}`): the values between overflow; give bounds of a smaller span", a.from, a.to),
+        ));
+    }
     let r = orbits(&model, &c.forcing, &a.param, &params, &a.channel, &a.start, a.samples, a.lyapunov)?;
     let ix = r.index;
     // The parameter in the SI unit of its field; the value in the channel's unit.
@@ -777,34 +770,19 @@ pub fn bifurcation(a: BifurcationArgs) -> Result<String, Failure> {
     }
     let title = format!("{}: orbit diagram of {} over {}", model.name, a.channel, a.param);
     let mut figs = vec![emit(
-        &Figure {
-            title: &title,
-            x_label: &a.param,
-            y_label: "section value",
-            x_log: false,
-            y_log: false,
-            lines: vec![Line { label: &a.channel, x: &px, y: &py }],
-            points: true,
-            paired: false,
-            styles: &[],
-        },
+        &Figure::new(&title, &a.param, "section value", vec![Line { label: &a.channel, x: &px, y: &py }]).points(),
         png(c, &set, "bifurcation.png").as_deref(),
     )?];
     if a.lyapunov {
         let lx: Vec<f64> = r.orbit.iter().map(|o| o.parameter).collect();
         let ly: Vec<f64> = r.exponents.iter().map(|l| l.unwrap_or(f64::NAN)).collect();
         figs.push(emit(
-            &Figure {
-                title: "largest Lyapunov exponent",
-                x_label: &a.param,
-                y_label: "exponent (1/s)",
-                x_log: false,
-                y_log: false,
-                lines: vec![Line { label: "lambda1", x: &lx, y: &ly }],
-                points: false,
-                paired: false,
-                styles: &[],
-            },
+            &Figure::new(
+                "largest Lyapunov exponent",
+                &a.param,
+                "exponent (1/s)",
+                vec![Line { label: "lambda1", x: &lx, y: &ly }],
+            ),
             png(c, &set, "lyapunov.png").as_deref(),
         )?);
     }

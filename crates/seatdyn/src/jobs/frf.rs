@@ -148,17 +148,7 @@ fn simulated(a: &FrfArgs, model: &Model, freqs: &[f64]) -> Result<String, Failur
     let mut set = ResultSet::begin(&a.out)?;
     set.provenance.input_file(&a.model);
     let png = a.png.then(|| set.dir().join("frf_modulus.png"));
-    let fig = Figure {
-        title: &title,
-        x_label: "frequency (Hz)",
-        y_label: "modulus",
-        x_log: true,
-        y_log: false,
-        lines,
-        points: false,
-        paired: false,
-        styles: &[],
-    };
+    let fig = Figure::new(&title, "frequency (Hz)", "modulus", lines).log(true, false);
     let svg = emit(&fig, png.as_deref())?;
     let mut text = format!("{title}\n");
     let mut peaks = vec![];
@@ -220,14 +210,29 @@ pub fn modes_table(model: &Model, modes: &[Mode]) -> String {
     s
 }
 
+/// Checks the frequency grid: 0 < f_min < f_max (Hz) and at least 2 points.
+fn frequency_grid(a: &FrfArgs) -> Result<(), Failure> {
+    if !(a.f_min > 0.0 && a.f_min.is_finite()) {
+        return Err(bad_argument("f_min", format!("`{}`: expected a frequency > 0 Hz", a.f_min)));
+    }
+    if !(a.f_max > a.f_min && a.f_max.is_finite()) {
+        return Err(bad_argument(
+            "f_max",
+            format!("`{}`: expected a finite frequency above `f_min` ({} Hz)", a.f_max, a.f_min),
+        ));
+    }
+    if a.points < 2 {
+        return Err(bad_argument("points", format!("`{}`: expected at least 2 frequencies", a.points)));
+    }
+    Ok(())
+}
+
 /// Runs `seatdyn frf`: writes `frf.csv` (f, modulus, phase in degrees, re, im),
 /// modulus and phase plots and `frf.html` with the linear modes.
 pub fn frf(a: FrfArgs) -> Result<String, Failure> {
     let model = load(&a.model, &a.set)?;
     if a.method != "exact" {
-        if !(a.f_min > 0.0 && a.f_max > a.f_min && a.points >= 2) {
-            return Err(bad_argument("f_min", "frequency grid: need 0 < `f_min` < `f_max` and `points` >= 2"));
-        }
+        frequency_grid(&a)?;
         let n = if a.method == "sine" && a.points == 400 { 30 } else { a.points };
         let freqs: Vec<f64> = (0..n).map(|k| a.f_min * (a.f_max / a.f_min).powf(k as f64 / (n - 1) as f64)).collect();
         return simulated(&a, &model, &freqs);
@@ -237,9 +242,7 @@ pub fn frf(a: FrfArgs) -> Result<String, Failure> {
     linear::input(&model, &prep, &a.input, "input")?;
     let kind = linear::kind(&model, &a.kind, a.reference.as_deref())?;
     linear::response(&model, a.output.as_deref(), kind)?;
-    if !(a.f_min > 0.0 && a.f_max > a.f_min && a.points >= 2) {
-        return Err(bad_argument("f_min", "frequency grid: need 0 < `f_min` < `f_max` and `points` >= 2"));
-    }
+    frequency_grid(&a)?;
     let freqs: Vec<f64> = (0..a.points)
         .map(|k| {
             let s = k as f64 / (a.points - 1) as f64;
@@ -272,29 +275,17 @@ pub fn frf(a: FrfArgs) -> Result<String, Failure> {
     let mut set = ResultSet::begin(&a.out)?;
     set.provenance.input_file(&a.model);
     let png = |n: &str| a.png.then(|| set.dir().join(n));
-    let modulus_fig = Figure {
-        title: &title,
-        x_label: "frequency (Hz)",
-        y_label: &y_label,
-        x_log: true,
-        y_log: true,
-        lines: vec![Line { label: &label, x: &freqs, y: &modulus }],
-        points: false,
-        paired: false,
-        styles: &[],
-    };
+    let modulus_fig =
+        Figure::new(&title, "frequency (Hz)", &y_label, vec![Line { label: &label, x: &freqs, y: &modulus }])
+            .log(true, true);
     let unwrapped = unwrap_degrees(&phase);
-    let phase_fig = Figure {
-        title: "phase (unwrapped)",
-        x_label: "frequency (Hz)",
-        y_label: "phase (degrees)",
-        x_log: true,
-        y_log: false,
-        lines: vec![Line { label: &label, x: &freqs, y: &unwrapped }],
-        points: false,
-        paired: false,
-        styles: &[],
-    };
+    let phase_fig = Figure::new(
+        "phase (unwrapped)",
+        "frequency (Hz)",
+        "phase (degrees)",
+        vec![Line { label: &label, x: &freqs, y: &unwrapped }],
+    )
+    .log(true, false);
     let figs = vec![
         emit(&modulus_fig, png("frf_modulus.png").as_deref())?,
         emit(&phase_fig, png("frf_phase.png").as_deref())?,

@@ -110,7 +110,7 @@ pub fn run(args: SimulateArgs) -> Result<String, Failure> {
     let run = result?;
     let (output, summary) = (&run.output, &run.summary);
     set.write("timeseries.csv", timeseries_csv(output).as_bytes())?;
-    set.summary("summary.json", summary.clone());
+    set.summary("summary.json", serde_json::to_value(summary).map_err(|e| failed(format!("summary.json: {e}")))?);
 
     // report.html: displacement and acceleration of mass and base nodes, element forces.
     let t: Vec<f64> = (0..output.n_samples()).map(|k| k as f64 / output.fs).collect();
@@ -122,32 +122,22 @@ pub fn run(args: SimulateArgs) -> Result<String, Failure> {
             let title = format!("{} — {what}", model.name);
             let y_label = format!("{what} ({unit})");
             let lines = names.iter().zip(&data).map(|(n, y)| Line { label: n, x: &t, y }).collect();
-            let fig = Figure {
-                title: &title,
-                x_label: "t (s)",
-                y_label: &y_label,
-                x_log: false,
-                y_log: false,
-                lines,
-                points: false,
-                paired: false,
-                styles: &[],
-            };
+            let fig = Figure::new(&title, "t (s)", &y_label, lines);
             let png_path = png.then(|| set.dir().join(format!("{what}.png")));
             figs.push(emit(&fig, png_path.as_deref())?);
         }
     }
     figs.extend(acceleration_detail(output, &model.name, png.then(|| set.dir()))?);
     let st = &output.stats;
-    let solver = &summary["solver"];
-    let wall = solver["wall_time_s"].as_f64().unwrap_or(f64::NAN);
+    let solver = &summary.solver;
+    let wall = solver.wall_time_s;
     let text = format!(
         "{}\n{}\nsolver {} rtol {:e} atol {:e}: {} steps ({} rejected), {} rhs evaluations, {} events, {:.3} s wall\n\n{}",
         model.name,
         model.description,
         output.method.name(),
-        solver["rtol"].as_f64().unwrap_or(f64::NAN),
-        solver["atol"].as_f64().unwrap_or(f64::NAN),
+        solver.rtol,
+        solver.atol,
         st.steps_accepted,
         st.steps_rejected,
         st.rhs_evals,
@@ -189,17 +179,7 @@ fn acceleration_detail(
     let (k0, k1) = (((duration - window) / 2.0 * output.fs) as usize, ((duration + window) / 2.0 * output.fs) as usize);
     let title = format!("{name} — acceleration, {window:.1} s in the middle of the run");
     let lines = names.iter().zip(&data).map(|(c, y)| Line { label: c, x: &t[k0..k1], y: &y[k0..k1] }).collect();
-    let zoom = Figure {
-        title: &title,
-        x_label: "t (s)",
-        y_label: "acceleration (m/s^2)",
-        x_log: false,
-        y_log: false,
-        lines,
-        points: false,
-        paired: false,
-        styles: &[],
-    };
+    let zoom = Figure::new(&title, "t (s)", "acceleration (m/s^2)", lines);
     let nperseg = averaging_segment(n, output.fs, 4.0);
     let mut cfg = WelchConfig::new(output.fs);
     cfg.nperseg = Some(nperseg);
@@ -210,17 +190,7 @@ fn acceleration_detail(
     let title =
         format!("{name} — acceleration PSD (Welch, Hann, {nperseg} samples: {:.3} Hz)", output.fs / nperseg as f64);
     let lines = names.iter().zip(&psd).map(|(c, p)| Line { label: c, x: &p.f[1..], y: &p.p[1..] }).collect();
-    let spectrum = Figure {
-        title: &title,
-        x_label: "frequency (Hz)",
-        y_label: "PSD ((m/s^2)^2/Hz)",
-        x_log: true,
-        y_log: true,
-        lines,
-        points: false,
-        paired: false,
-        styles: &[],
-    };
+    let spectrum = Figure::new(&title, "frequency (Hz)", "PSD ((m/s^2)^2/Hz)", lines).log(true, true);
     Ok(vec![
         emit(&zoom, png.map(|d| d.join("acceleration-window.png")).as_deref())?,
         emit(&spectrum, png.map(|d| d.join("acceleration-psd.png")).as_deref())?,

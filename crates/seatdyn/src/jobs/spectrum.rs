@@ -98,8 +98,9 @@ pub fn welch_config(
     }
     // A segment's FFT needs about six buffers of nfft values (input, window, spectra).
     let segment = nfft.or(nperseg).unwrap_or(256) as f64;
-    seatdyn_signal::limits::check_memory(48.0 * segment, &format!("an FFT of {segment} points (nfft, nperseg)"))
-        .map_err(bad)?;
+    let which = if nfft.is_some() { "nfft" } else { "nperseg" };
+    seatdyn_signal::limits::check_memory(48.0 * segment, &format!("an FFT of {segment} points"))
+        .map_err(|m| bad_argument(which, m))?;
     if let Window::Custom(w) = &window {
         if w.len() < 2 || w.iter().any(|v| !v.is_finite()) {
             return Err(bad("window: an array window needs at least 2 finite samples"));
@@ -192,17 +193,7 @@ pub fn spectrum(a: SpectrumArgs) -> Result<String, Failure> {
     let mut set = ResultSet::begin(&a.welch.out)?;
     set.provenance.input_file(&a.file);
     let png = a.welch.png.then(|| set.dir().join("spectrum.png"));
-    let fig = Figure {
-        title: &title,
-        x_label: "frequency (Hz)",
-        y_label: unit,
-        x_log: true,
-        y_log: true,
-        lines,
-        points: false,
-        paired: false,
-        styles: &[],
-    };
+    let fig = Figure::new(&title, "frequency (Hz)", unit, lines).log(true, true);
     let svg = emit(&fig, png.as_deref())?;
     let nfft = (f.len() - 1) * 2;
     let nperseg = cfg.nperseg.unwrap_or(nfft);
@@ -307,17 +298,8 @@ pub fn transmissibility(a: TransmissibilityArgs) -> Result<String, Failure> {
     let mk = |name: &str, title: &str, y_label: &str, y: &[f64], y_log: bool| {
         let png = a.welch.png.then(|| set.dir().join(format!("{name}.png")));
         emit(
-            &Figure {
-                title,
-                x_label: "frequency (Hz)",
-                y_label,
-                x_log: true,
-                y_log,
-                lines: vec![Line { label: &label, x: f, y: &y[1..] }],
-                points: false,
-                paired: false,
-                styles: &[],
-            },
+            &Figure::new(title, "frequency (Hz)", y_label, vec![Line { label: &label, x: f, y: &y[1..] }])
+                .log(true, y_log),
             png.as_deref(),
         )
     };
