@@ -13,19 +13,23 @@ pub fn flag(name: &str) -> String {
     }
 }
 
+/// Every long flag of the command line without its dashes (`max-steps`), from clap's
+/// own description of the commands.
+pub fn long_flags() -> std::collections::BTreeSet<String> {
+    use clap::CommandFactory;
+    let mut out = std::collections::BTreeSet::new();
+    let mut stack = vec![crate::Cli::command()];
+    while let Some(c) = stack.pop() {
+        out.extend(c.get_arguments().filter_map(|a| a.get_long()).map(str::to_string));
+        stack.extend(c.get_subcommands().cloned());
+    }
+    out
+}
+
 /// `text` with every other argument it names in backquotes (`` `f_min` ``) written as
 /// the command line's flag (`` `--f-min` ``), when the command line has that flag.
 fn flags_in(text: &str) -> String {
-    let known: std::collections::BTreeSet<String> = {
-        use clap::CommandFactory;
-        let mut out = std::collections::BTreeSet::new();
-        let mut stack = vec![crate::Cli::command()];
-        while let Some(c) = stack.pop() {
-            out.extend(c.get_arguments().filter_map(|a| a.get_long()).map(str::to_string));
-            stack.extend(c.get_subcommands().cloned());
-        }
-        out
-    };
+    let known = long_flags();
     let mut out = String::new();
     let mut rest = text;
     while let Some(i) = rest.find('`') {

@@ -4,20 +4,13 @@
 //! that a Python user never reads `--duration` in an exception; and no library crate
 //! prints (its progress and log lines go to the observer a front end installs).
 
-use crate::Cli;
-use clap::CommandFactory;
+use crate::errors::long_flags;
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
-/// Every long flag of the command line (`--max-steps`), from clap's own description.
+/// Every long flag of the command line (`--max-steps`).
 fn flags() -> BTreeSet<String> {
-    let mut out = BTreeSet::new();
-    let mut stack = vec![Cli::command()];
-    while let Some(c) = stack.pop() {
-        out.extend(c.get_arguments().filter_map(|a| a.get_long()).map(|l| format!("--{l}")));
-        stack.extend(c.get_subcommands().cloned());
-    }
-    out
+    long_flags().into_iter().map(|l| format!("--{l}")).collect()
 }
 
 /// The source files of the library crates and of the Python module.

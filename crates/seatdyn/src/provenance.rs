@@ -210,7 +210,7 @@ mod tests {
 
     #[test]
     fn shell_quoting() {
-        assert_eq!(shell_quote("--set"), "--set");
+        assert_eq!(shell_quote("x2.mass=70"), "x2.mass=70");
         assert_eq!(shell_quote("a b"), "'a b'");
         assert_eq!(shell_quote("it's"), "'it'\\''s'");
     }

@@ -73,7 +73,7 @@ pub fn export(a: FmuArgs) -> Result<String, Failure> {
         Some(p) => p.clone(),
         None => default_library().ok_or_else(|| {
             bad(format!(
-                "no FMU binary lib{MODEL_IDENTIFIER}.so beside this executable: build it with `cargo build --release -p seatdyn-fmu`, and give the FMU binary (`library`) or set SEATDYN_FMU_LIBRARY"
+                "no FMU binary lib{MODEL_IDENTIFIER}.so beside this executable: build the `seatdyn-fmu` crate (cargo, release profile), and give the FMU binary (`library`) or set SEATDYN_FMU_LIBRARY"
             ))
         })?,
     };
