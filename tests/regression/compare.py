@@ -32,7 +32,7 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[2]
 
 # Fields whose values differ between two runs of the same build.
-VOLATILE = {"provenance", "wall_time_s", "seconds", "wall_s", "elapsed_s", "started", "finished"}
+VOLATILE = {"provenance", "wall_time_s", "seconds", "wall_s", "elapsed_s", "started", "finished", "identification_seconds", "assembly_s", "solve_s"}
 
 # The fixed command list: (label, arguments); every path is relative to the checkout
 # the binary belongs to, so each build reads its own bundled models.
@@ -73,11 +73,26 @@ def build(checkout, target):
     return target / "debug" / "seatdyn"
 
 
+# Folders that appear in what the runs write (a study writes absolute paths into the
+# identification files it generates): each build's own are replaced by one name, so
+# that only what the runs computed is compared. Set by main().
+ROOTS = []
+
+
+def placed(text):
+    """`text` with each run's checkout and output folder named alike."""
+    for old, new in ROOTS:
+        text = text.replace(old, new)
+    return text
+
+
 def strip(value):
     if isinstance(value, dict):
         return {k: strip(v) for k, v in value.items() if k not in VOLATILE}
     if isinstance(value, list):
         return [strip(v) for v in value]
+    if isinstance(value, str):
+        return placed(value)
     return value
 
 
@@ -105,14 +120,19 @@ def differences(a, b, path=""):
 
 
 NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
+# A duration in a printed report ("wall time 12.3 s", "Identification 99.1 s"): a
+# clock reading, not a result.
+DURATION = re.compile(r"(?:wall time|Identification|Total|evaluations,|cases?,) [-+]?\d+(?:\.\d+)? s\b")
 
 
 def text_differences(a, b):
     """A text file (a TOML, a printed table) whose bytes differ: the same numbers in
     the same order once comments (`#` lines) are left out is a text change; else the
     numbers differ."""
-    strip_comments = lambda t: [l for l in t.splitlines() if not l.lstrip().startswith("#")]
+    strip_comments = lambda t: [DURATION.sub("<duration>", l) for l in placed(t).splitlines() if not l.lstrip().startswith("#")]
     la, lb = strip_comments(a.decode(errors="replace")), strip_comments(b.decode(errors="replace"))
+    if placed(a.decode(errors="replace")) == placed(b.decode(errors="replace")):
+        return None
     if la == lb:
         return "comments (text)"
     if NUMBER.findall("\n".join(la)) == NUMBER.findall("\n".join(lb)):
@@ -125,7 +145,9 @@ def compare_sets(base, work):
     names = sorted({p.relative_to(base).as_posix() for p in base.rglob("*") if p.is_file()}
                    | {p.relative_to(work).as_posix() for p in work.rglob("*") if p.is_file()})
     for name in names:
-        if name.endswith((".html", ".svg", ".png")) or "/." in f"/{name}":
+        # Drawings, hidden files, and the record of the inputs a checkpoint was written
+        # from (digests of generated files that hold their folder's path: provenance).
+        if name.endswith((".html", ".svg", ".png", ".inputs.json")) or "/." in f"/{name}":
             continue
         a, b = base / name, work / name
         if not a.exists() or not b.exists():
@@ -134,7 +156,9 @@ def compare_sets(base, work):
             d = differences(strip(json.loads(a.read_text())), strip(json.loads(b.read_text())))
             out += [f"{name}{x}" for x in d[:5]] + ([f"{name}: {len(d) - 5} more"] if len(d) > 5 else [])
         elif a.read_bytes() != b.read_bytes():
-            out.append(f"{name}: " + ("differs" if name.endswith(".csv") else text_differences(a.read_bytes(), b.read_bytes())))
+            d = "differs" if name.endswith(".csv") else text_differences(a.read_bytes(), b.read_bytes())
+            if d:
+                out.append(f"{name}: {d}")
     return out
 
 
@@ -159,6 +183,9 @@ def main():
     if tree.exists():
         subprocess.run(["git", "worktree", "remove", "--force", str(tree)], cwd=REPO)
     subprocess.run(["git", "worktree", "add", "--detach", str(tree), a.base], cwd=REPO, check=True, capture_output=True)
+    # Longest first: the base checkout's folder begins like the base's output folder.
+    ROOTS.extend([(str(tree), "<checkout>"), (str(REPO), "<checkout>"),
+                  (str(tmp / "base"), "<out>"), (str(tmp / "work"), "<out>")])
     try:
         # The base in a target folder of its own: cargo names a workspace crate's
         # artifacts without its path, so two checkouts in one folder overwrite each other.

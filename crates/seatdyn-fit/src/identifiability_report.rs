@@ -3,6 +3,7 @@
 //! parameters, and whether the point is the least-squares optimum the intervals assume.
 
 use seatdyn_identify::identifiability::Identifiability;
+use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 
 /// The identifiability report as text: condition number, standard errors and 95 %
@@ -58,21 +59,52 @@ pub(crate) fn identifiability_text(paths: &[String], r: &Identifiability) -> Str
     t
 }
 
-pub(crate) fn identifiability_json(paths: &[String], r: &Identifiability) -> serde_json::Value {
+/// What the local identifiability analysis at the optimum found (the `identifiability`
+/// object of `result.json`). Values are in the parameters' SI units; a figure that is
+/// not finite (a redundant parameter's error) is `null`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct IdentifiabilityFigures {
+    /// Largest over smallest singular value of the scaled Jacobian.
+    pub condition_number: Option<f64>,
+    pub singular_values: Vec<f64>,
+    /// The residual standard deviation and its degrees of freedom.
+    pub residual_std: f64,
+    pub degrees_of_freedom: usize,
+    /// Per parameter: standard error and approximate 95 % interval.
+    pub std_errors: Vec<Option<f64>>,
+    pub ci95: Vec<[Option<f64>; 2]>,
+    /// Correlation matrix, one row per parameter.
+    pub correlations: Vec<Vec<Option<f64>>>,
+    /// The parameters the data determine only in combination, and the singular-value
+    /// ratio that decided.
+    pub redundant: Vec<String>,
+    pub undetermined_threshold: f64,
+    /// The Gauss-Newton step to the linearised optimum, in the parameters' units and in
+    /// standard errors, and whether the step is within them (the fit is at its optimum).
+    pub gauss_newton_step: Vec<Option<f64>>,
+    pub step_in_std_errors: Vec<f64>,
+    pub at_optimum: bool,
+}
+
+/// `Some(v)` when `v` is finite.
+fn finite(v: f64) -> Option<f64> {
+    v.is_finite().then_some(v)
+}
+
+pub(crate) fn identifiability_figures(paths: &[String], r: &Identifiability) -> IdentifiabilityFigures {
     let n = paths.len();
-    let finite = |v: f64| if v.is_finite() { serde_json::json!(v) } else { serde_json::Value::Null };
-    serde_json::json!({
-        "condition_number": finite(r.condition),
-        "singular_values": r.singular_values,
-        "residual_std": r.residual_std,
-        "degrees_of_freedom": r.dof,
-        "std_errors": r.std_errors.iter().map(|v| finite(*v)).collect::<Vec<_>>(),
-        "ci95": r.ci95.iter().map(|(a, b)| serde_json::json!([finite(*a), finite(*b)])).collect::<Vec<_>>(),
-        "correlations": (0..n).map(|a| (0..n).map(|b| finite(r.correlations[a * n + b])).collect::<Vec<_>>()).collect::<Vec<_>>(),
-        "redundant": r.redundant.iter().map(|&j| paths[j].clone()).collect::<Vec<_>>(),
-        "undetermined_threshold": r.threshold,
-        "gauss_newton_step": r.gauss_newton_step.iter().map(|v| finite(*v)).collect::<Vec<_>>(),
-        "step_in_std_errors": r.step_in_std_errors(),
-        "at_optimum": r.off_optimum().is_none(),
-    })
+    IdentifiabilityFigures {
+        condition_number: finite(r.condition),
+        singular_values: r.singular_values.clone(),
+        residual_std: r.residual_std,
+        degrees_of_freedom: r.dof,
+        std_errors: r.std_errors.iter().map(|v| finite(*v)).collect(),
+        ci95: r.ci95.iter().map(|(a, b)| [finite(*a), finite(*b)]).collect(),
+        correlations: (0..n).map(|a| (0..n).map(|b| finite(r.correlations[a * n + b])).collect()).collect(),
+        redundant: r.redundant.iter().map(|&j| paths[j].clone()).collect(),
+        undetermined_threshold: r.threshold,
+        gauss_newton_step: r.gauss_newton_step.iter().map(|v| finite(*v)).collect(),
+        step_in_std_errors: r.step_in_std_errors(),
+        at_optimum: r.off_optimum().is_none(),
+    }
 }

@@ -55,7 +55,7 @@
 //! pad = true                 # optional: false for a periodic (whole-period) input
 //! ```
 
-use crate::identifiability_report::{identifiability_json, identifiability_text};
+use crate::identifiability_report::{identifiability_figures, identifiability_text, IdentifiabilityFigures};
 use crate::objective::Metric;
 use crate::records::{
     apply_fixed, band, overlay, read_records, simulate, simulate_with, PsdSpec, Record, Sources, Tables,
@@ -76,6 +76,8 @@ use seatdyn_identify::polish::{nelder_mead, PolishSettings};
 use seatdyn_identify::{Outcome, Parameter, Progress, Space};
 use seatdyn_model::units::Dim;
 use seatdyn_model::Model;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -129,8 +131,41 @@ const MIGA_KEYS: [&str; 9] = [
     "bits",
 ];
 
+/// The figures of `result.json` (and of `seatdyn.identify`): the fitted values in SI,
+/// in the order of `parameters`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct IdentifyFigures {
+    /// The model paths fitted, and their values at the optimum (SI).
+    pub parameters: Vec<String>,
+    pub values: Vec<f64>,
+    /// The objective at the optimum (after the polish, when there is one).
+    pub objective: f64,
+    /// Why the optimizer stopped, its generations (iterations) and model evaluations.
+    pub reason: String,
+    pub generations: usize,
+    pub evaluations: u64,
+    /// The objective the global search reached before the polish.
+    pub global_objective: f64,
+    pub polish: Option<PolishFigures>,
+    /// Record name -> its misfit at the optimum.
+    pub per_record: BTreeMap<String, f64>,
+    /// The local identifiability analysis, when asked for.
+    pub identifiability: Option<IdentifiabilityFigures>,
+}
+
+/// The local polish after the global search.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PolishFigures {
+    /// nelder-mead or lm.
+    pub method: String,
+    pub iterations: usize,
+    pub evaluations: u64,
+    pub converged: bool,
+    pub objective: f64,
+}
+
 /// Runs `seatdyn identify`.
-pub fn identify(a: IdentifyArgs) -> Result<Findings, Failure> {
+pub fn identify(a: IdentifyArgs) -> Result<Findings<IdentifyFigures>, Failure> {
     let (src, dir) = read_source(&a.file, "identification file")?;
     let fname = src.file.clone();
     let root = src.root();
@@ -499,18 +534,35 @@ pub fn identify(a: IdentifyArgs) -> Result<Findings, Failure> {
         .log(false, true),
         a.png.then(|| set.dir().join("convergence.png")).as_deref(),
     )?];
-    let mut breakdown = serde_json::Map::new();
+    let mut breakdown = BTreeMap::new();
     for (i, r) in records.iter().enumerate() {
         let y = simulate(&paths, &result.x, r).map_err(|m| bad(format!("{}: {m}", r.name)))?;
         let e = record_cost(&y, r);
         let _ = writeln!(text, "  {}: misfit {e:.6e}", r.name);
-        breakdown.insert(r.name.clone(), serde_json::json!(e));
+        breakdown.insert(r.name.clone(), e);
         let t: Vec<f64> = (r.range.0..r.range.0 + y.len()).map(|k| r.t0 + k as f64 * r.dt).collect();
         let title = format!("{}: fitted and measured {}", r.name, r.output);
         let png = a.png.then(|| set.dir().join(format!("fit-{}.png", i + 1)));
         figs.extend(overlay(&title, &r.output, &t, &r.measured, "fitted", &y, png.as_deref())?);
     }
-    let json = serde_json::json!({ "parameters": paths, "values": result.x, "objective": result.cost, "reason": result.reason, "generations": result.generations, "evaluations": result.evaluations, "global_objective": global_cost, "polish": polished.as_ref().map(|p| serde_json::json!({ "method": p.0, "iterations": p.1, "evaluations": p.2, "converged": p.3, "objective": p.4 })), "per_record": breakdown, "identifiability": ident.as_ref().map(|i| identifiability_json(&paths, i)) });
+    let figures = IdentifyFigures {
+        parameters: paths.clone(),
+        values: result.x.clone(),
+        objective: result.cost,
+        reason: result.reason.to_string(),
+        generations: result.generations,
+        evaluations: result.evaluations,
+        global_objective: global_cost,
+        polish: polished.map(|p| PolishFigures {
+            method: p.0.to_string(),
+            iterations: p.1,
+            evaluations: p.2,
+            converged: p.3,
+            objective: p.4,
+        }),
+        per_record: breakdown,
+        identifiability: ident.as_ref().map(|i| identifiability_figures(&paths, i)),
+    };
     for (name, bytes) in [
         ("best.toml", best.into_bytes()),
         ("history.csv", hist.into_bytes()),
@@ -518,9 +570,9 @@ pub fn identify(a: IdentifyArgs) -> Result<Findings, Failure> {
     ] {
         set.write(name, &bytes)?;
     }
-    set.summary("result.json", json.clone());
+    set.summary("result.json", &figures);
     set.publish()?;
-    Ok(Findings { text, figures: json, plots: figs })
+    Ok(Findings { text, figures, plots: figs })
 }
 
 /// The `[identify]` settings of Levenberg–Marquardt. The default finite-difference

@@ -21,8 +21,44 @@ use seatdyn::result_set::ResultSet;
 use seatdyn_model::units::Dim;
 use seatdyn_model::Model;
 use seatdyn_signal::spectral::{welch, WelchConfig};
+use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::PathBuf;
+
+/// The figures of `validation.json` (and of `seatdyn.validate`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ValidationFigures {
+    /// The fitted parameters the model ran with (SI).
+    pub parameters: Vec<FittedValue>,
+    /// The band the PSD deviation is taken over, Hz.
+    pub psd_band: [f64; 2],
+    pub records: Vec<RecordValidation>,
+}
+
+/// A parameter change: model path and value (SI).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FittedValue {
+    pub path: String,
+    pub value: f64,
+}
+
+/// How the simulated output of one validation record deviates from the measured one.
+/// Deviations are in the output's unit (the PSD's: relative, (P_sim - P_meas) /
+/// P_meas); relative differences are fractions.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RecordValidation {
+    pub name: String,
+    pub output: String,
+    pub time_max_abs_deviation: f64,
+    pub time_rms_deviation: f64,
+    pub psd_max_abs_deviation: f64,
+    pub rms_simulated: f64,
+    pub rms_measured: f64,
+    pub rms_relative_difference: f64,
+    pub peak_simulated: f64,
+    pub peak_measured: f64,
+    pub peak_relative_difference: f64,
+}
 
 /// Arguments of `seatdyn validate`.
 #[derive(Debug)]
@@ -60,7 +96,7 @@ fn peak(x: &[f64]) -> f64 {
 }
 
 /// Runs `seatdyn validate`.
-pub fn validate(a: ValidateArgs) -> Result<Findings, Failure> {
+pub fn validate(a: ValidateArgs) -> Result<Findings<ValidationFigures>, Failure> {
     let (src, dir) = read_source(&a.file, "validation file")?;
     let fname = src.file.clone();
     let root = src.root();
@@ -149,13 +185,19 @@ pub fn validate(a: ValidateArgs) -> Result<Findings, Failure> {
             d.peak.1,
             100.0 * rel_peak
         );
-        summary.push(serde_json::json!({
-            "name": r.name, "output": r.output,
-            "time_max_abs_deviation": peak(&d.time), "time_rms_deviation": rms(&d.time),
-            "psd_max_abs_deviation": peak(&d.psd),
-            "rms_simulated": d.rms.0, "rms_measured": d.rms.1, "rms_relative_difference": rel_rms,
-            "peak_simulated": d.peak.0, "peak_measured": d.peak.1, "peak_relative_difference": rel_peak,
-        }));
+        summary.push(RecordValidation {
+            name: r.name.clone(),
+            output: r.output.clone(),
+            time_max_abs_deviation: peak(&d.time),
+            time_rms_deviation: rms(&d.time),
+            psd_max_abs_deviation: peak(&d.psd),
+            rms_simulated: d.rms.0,
+            rms_measured: d.rms.1,
+            rms_relative_difference: rel_rms,
+            peak_simulated: d.peak.0,
+            peak_measured: d.peak.1,
+            peak_relative_difference: rel_peak,
+        });
         let unit = model.channel_unit(&r.output).unwrap_or_default();
         let mut tcsv = csv_header([("t", "s"), ("measured", unit), ("simulated", unit), ("deviation", unit)]);
         for k in 0..n {
@@ -192,12 +234,16 @@ pub fn validate(a: ValidateArgs) -> Result<Findings, Failure> {
             png("psd-deviation").as_deref(),
         )?);
     }
-    let json = serde_json::json!({ "parameters": fitted.iter().map(|(k, v)| serde_json::json!({ "path": k, "value": v })).collect::<Vec<_>>(), "psd_band": [band.0, band.1], "records": summary });
+    let figures = ValidationFigures {
+        parameters: fitted.iter().map(|(k, v)| FittedValue { path: k.clone(), value: *v }).collect(),
+        psd_band: [band.0, band.1],
+        records: summary,
+    };
     files.push(("report.html".into(), html_page("seatdyn validate", &text, &figs).into_bytes()));
     for (name, bytes) in &files {
         set.write(name, bytes)?;
     }
-    set.summary("validation.json", json.clone());
+    set.summary("validation.json", &figures);
     set.publish()?;
-    Ok(Findings { text, figures: json, plots: figs })
+    Ok(Findings { text, figures, plots: figs })
 }

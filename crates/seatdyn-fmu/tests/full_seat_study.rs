@@ -42,19 +42,20 @@ fn the_full_seat_study_runs_and_its_seat_follows_the_floor_at_low_frequency() {
     for f in ["report.html", "summary.json", "transmissibility.csv", "suspension.fmu"] {
         assert!(out.join(f).is_file(), "{f}");
     }
-    let s = &found.figures;
-    assert!(s["largest_relative_coupling_error"].as_f64().unwrap() < s["coupling_limit"].as_f64().unwrap());
-    for c in s["cases"].as_array().unwrap() {
-        let f = c["frequencies_hz"].as_array().unwrap();
-        assert!((f[0].as_f64().unwrap() - 1.0).abs() < 1e-9);
-        for key in ["transmissibility_fe", "transmissibility_lumped"] {
-            let t: Vec<f64> = c[key].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+    let seatdyn_studies::StudyFigures::FullSeat(s) = &found.figures else { panic!("{:?}", found.figures) };
+    assert!(s.largest_relative_coupling_error < s.coupling_limit);
+    for c in &s.cases {
+        let f = &c.frequencies_hz;
+        assert!((f[0] - 1.0).abs() < 1e-9);
+        for (key, t) in
+            [("transmissibility_fe", &c.transmissibility_fe), ("transmissibility_lumped", &c.transmissibility_lumped)]
+        {
             assert!((1.0..1.3).contains(&t[0]), "{key} at 1 Hz: {}", t[0]);
             let peak = (0..t.len()).max_by(|&a, &b| t[a].total_cmp(&t[b])).unwrap();
-            let fp = f[peak].as_f64().unwrap();
+            let fp = f[peak];
             assert!((2.0..=5.0).contains(&fp), "{key}: resonance at {fp} Hz");
         }
-        assert!(c["coupling_error_max_n"].as_f64().unwrap() > 0.0);
+        assert!(c.coupling_error_max_n > 0.0);
     }
     assert!(found.text.contains("below the"), "{}", found.text);
     std::fs::remove_dir_all(&dir).ok();

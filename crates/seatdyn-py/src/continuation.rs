@@ -70,7 +70,7 @@ pub(crate) fn periodic_orbit<'py>(
     let g = guess_of(py, guess)?;
     let (m, f) = (model.inner.clone(), forcing(forcing_period, transient, method, rtol, atol));
     let r = compute(py, move || job::periodic_orbit(&m, &f, period_k, &g))?;
-    let d = json_to_py(py, &r.json)?;
+    let d = typed(py, "OrbitFigures", &r.figures)?;
     let n = r.states.len();
     d.set_item("states", r.states.clone())?;
     d.set_item("state_array", PyArray1::from_vec(py, r.orbit.state.clone()))?;
@@ -115,7 +115,7 @@ pub(crate) fn continuation<'py>(
     let (m, f) = (model.inner.clone(), forcing(forcing_period, transient, method, rtol, atol));
     let steps = Steps { ds, ds_max, max_points, doublings };
     let r = compute(py, move || job::continuation(&m, &f, &param, interval, period_k, &g, &steps))?;
-    let d = json_to_py(py, &r.json)?;
+    let d = typed(py, "ContinuationFigures", &r.figures)?;
     let n = r.states.len();
     let (mut branch, mut k, mut p, mut stable, mut state, mut amp, mut mult) =
         (vec![], vec![], vec![], vec![], vec![], vec![], vec![]);

@@ -208,9 +208,15 @@ pub(crate) fn matrix<'py>(py: Python<'py>, m: &DMatrix<f64>) -> PyResult<Bound<'
     PyArray2::from_vec2(py, &rows).map_err(|e| input_err(py, e.to_string()))
 }
 
-/// The result `value` (a library struct's JSON) as an object of `seatdyn.results`'s
-/// class `class` (a dict whose keys read as attributes).
-pub(crate) fn typed<'py>(py: Python<'py>, class: &str, value: &serde_json::Value) -> PyResult<Bound<'py, PyAny>> {
-    let data = json_to_py(py, value)?;
+/// The library's result struct `value` as an object of `seatdyn.results`'s class
+/// `class` (a dict whose keys read as attributes), built from the struct's JSON.
+pub(crate) fn typed<'py, T: serde::Serialize + ?Sized>(
+    py: Python<'py>,
+    class: &str,
+    value: &T,
+) -> PyResult<Bound<'py, PyAny>> {
+    let value =
+        serde_json::to_value(value).map_err(|e| to_py_err(py, seatdyn::failure::failed(format!("{class}: {e}"))))?;
+    let data = json_to_py(py, &value)?;
     py.import("seatdyn.results")?.getattr(class)?.call1((data,))
 }

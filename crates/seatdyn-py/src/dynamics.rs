@@ -55,7 +55,7 @@ pub(crate) fn lyapunov<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let (m, f) = (model.inner.clone(), forcing(period, transient, method, rtol, atol));
     let r = compute(py, move || dynamics::exponents(&m, &f, exponents, periods))?;
-    let d = json_to_py(py, &r.json)?;
+    let d = typed(py, "LyapunovFigures", &r.figures)?;
     let (t, h): (Vec<f64>, Vec<Vec<f64>>) = r.result.history.into_iter().unzip();
     d.set_item("t_averaged", PyArray1::from_vec(py, t))?;
     d.set_item("history", rows(py, &h, r.result.exponents.len())?)?;
@@ -87,7 +87,7 @@ pub(crate) fn poincare<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let (m, f) = (model.inner.clone(), forcing(period, transient, method, rtol, atol));
     let s = compute(py, move || dynamics::section(&m, &f, &channel, points, phase, lyapunov))?;
-    let d = json_to_py(py, &s.json)?;
+    let d = typed(py, "SectionFigures", &s.figures)?;
     d.set_item("sections", rows(py, &s.diagnosis.sections, s.states.len())?)?;
     d.set_item("states", s.states)?;
     d.set_item("x", PyArray1::from_vec(py, s.diagnosis.x))?;
@@ -124,7 +124,9 @@ pub(crate) fn bifurcation<'py>(
     let values = slice(py, &array1(py, values, "values")?, "values")?.to_vec();
     let (m, f) = (model.inner.clone(), forcing(period, transient, method, rtol, atol));
     let r = compute(py, move || dynamics::orbits(&m, &f, &param, &values, &channel, &start, samples, lyapunov))?;
-    let d = json_to_py(py, &r.json)?;
+    let d = typed(py, "BifurcationFigures", &r.figures)?;
+    // `parameter` holds the diagram's points; the path swept is `param`.
+    d.set_item("param", &r.figures.parameter)?;
     let (mut p, mut fwd, mut v) = (vec![], vec![], vec![]);
     for o in &r.orbit {
         for s in &o.section {

@@ -52,7 +52,7 @@ pub(crate) fn identify<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let tables = tables_arg(py, tables)?;
     let r = compute(py, move || seatdyn_fit::identify::identify(IdentifyArgs { file, out, resume, png, tables }))?;
-    json_to_py(py, &r.figures)
+    typed(py, "IdentifyFigures", &r.figures)
 }
 
 /// validate(file, params, out="out/validate", png=False, tables=None) -> dict: runs the
@@ -72,7 +72,7 @@ pub(crate) fn validate<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let tables = tables_arg(py, tables)?;
     let r = compute(py, move || seatdyn_fit::validate::validate(ValidateArgs { file, params, out, png, tables }))?;
-    json_to_py(py, &r.figures)
+    typed(py, "ValidationFigures", &r.figures)
 }
 
 /// cushion(file, deflection_unit, force_unit, deflection="deflection", force="force",
@@ -124,7 +124,7 @@ pub(crate) fn cushion<'py>(
         png,
     };
     let r = compute(py, move || seatdyn::jobs::cushion::cushion(a))?;
-    json_to_py(py, &r.figures)
+    typed(py, "CushionFigures", &r.figures)
 }
 
 /// study(name, out="out", png=False) -> dict: runs a seed study end to end (as
@@ -135,7 +135,20 @@ pub(crate) fn cushion<'py>(
 #[pyo3(signature = (name, out = PathBuf::from(seatdyn::defaults::OUT), png = false))]
 pub(crate) fn study<'py>(py: Python<'py>, name: String, out: PathBuf, png: bool) -> PyResult<Bound<'py, PyAny>> {
     let r = compute(py, move || seatdyn_studies::run(&name, &out, png))?;
-    json_to_py(py, &r.figures)
+    use seatdyn_studies::StudyFigures as S;
+    let class = match &r.figures {
+        S::SuspensionSeat(_) => "SuspensionSeatStudy",
+        S::CushionStiffness(_) => "CushionStiffnessStudy",
+        S::BusSeat(_) => "BusSeatStudy",
+        S::Pilot(_) => "PilotStudy",
+        S::BoucWen(_) => "BoucWenStudy",
+        S::FullSeat(_) => "FullSeatStudy",
+    };
+    match &r.figures {
+        // Without a calibration the study's summary holds only its provenance.
+        S::SuspensionSeat(None) => typed(py, class, &serde_json::Map::new()),
+        figures => typed(py, class, figures),
+    }
 }
 
 /// fmu(model, out, inputs=(), set=(), step=1/256, library=None) -> str: exports the
@@ -171,7 +184,7 @@ pub(crate) fn fmu(
 #[pyo3(signature = (file, out = PathBuf::from(seatdyn::defaults::COSIM_OUT), png = false))]
 pub(crate) fn cosim<'py>(py: Python<'py>, file: PathBuf, out: PathBuf, png: bool) -> PyResult<Bound<'py, PyAny>> {
     let f = compute(py, move || seatdyn::jobs::cosim::cosim(seatdyn::jobs::cosim::CosimArgs { file, out, png }))?;
-    let d = json_to_py(py, &f.figures)?;
+    let d = typed(py, "CosimFigures", &f.figures)?;
     let r = &f.run;
     d.set_item("t", PyArray1::from_vec(py, r.t.clone()))?;
     let ts = PyDict::new(py);
@@ -180,9 +193,8 @@ pub(crate) fn cosim<'py>(py: Python<'py>, file: PathBuf, out: PathBuf, png: bool
     }
     d.set_item("timeseries", ts)?;
     let ce = PyDict::new(py);
-    let connections = f.figures["connections"].as_array().cloned().unwrap_or_default();
-    for (c, e) in connections.iter().zip(&r.errors) {
-        let label = format!("{} -> {}", c["from"].as_str().unwrap_or(""), c["to"].as_str().unwrap_or(""));
+    for (c, e) in f.figures.connections.iter().zip(&r.errors) {
+        let label = format!("{} -> {}", c.from, c.to);
         ce.set_item(label, PyArray1::from_vec(py, e.clone()))?;
     }
     d.set_item("coupling_error", ce)?;
@@ -206,5 +218,5 @@ pub(crate) fn cushion_case<'py>(
         let file = seatdyn_studies::locate(&study)?;
         seatdyn_studies::cushion_stiffness::study_case(&file, preload, magnitude)
     })?;
-    json_to_py(py, &r)
+    typed(py, "CaseFigures", &r)
 }

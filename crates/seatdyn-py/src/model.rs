@@ -7,7 +7,6 @@ use pyo3::types::{PyDict, PyList, PyTuple};
 use seatdyn::jobs::inspect;
 use seatdyn::model::records::Record;
 use seatdyn::model::simulate::RunOptions;
-use seatdyn::solve::Method;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
@@ -20,21 +19,28 @@ use std::path::PathBuf;
 #[derive(Clone)]
 pub(crate) struct PyModel {
     pub(crate) inner: seatdyn::model::Model,
-    /// The file text, its name and folder, and every `set` since: what a pickled model
-    /// (a Dask task) is rebuilt from.
+    /// The file text, its name and folder, and every change since, in order: what a
+    /// pickled model (a Dask task) is rebuilt from.
     text: String,
     file: String,
     dir: PathBuf,
-    changes: Vec<(String, f64, Option<String>)>,
-    /// The seed given to `reseed`, if any (applied again when rebuilt).
-    reseeded: Option<u64>,
+    edits: Vec<Edit>,
+}
+
+/// A change made to a model since it was read. They are replayed in order, since a
+/// `set` after a `reseed` may override a seed-derived value and a `reseed` after a
+/// `set` overrides a seed that was set.
+#[derive(Clone)]
+enum Edit {
+    Set { path: String, value: f64, unit: Option<String> },
+    Reseed(u64),
 }
 
 impl PyModel {
     fn parse(py: Python<'_>, file: String, text: String, dir: PathBuf) -> PyResult<PyModel> {
         let (f, t, d) = (file.clone(), text.clone(), dir.clone());
         let inner = compute(py, move || Ok(seatdyn::model::Model::parse(&f, &t, &d)?))?;
-        Ok(PyModel { inner, text, file, dir, changes: vec![], reseeded: None })
+        Ok(PyModel { inner, text, file, dir, edits: vec![] })
     }
 }
 
@@ -62,15 +68,19 @@ impl PyModel {
         text: String,
         file: String,
         dir: PathBuf,
-        changes: Vec<(String, f64, Option<String>)>,
-        reseeded: Option<u64>,
+        edits: Vec<Bound<'_, PyTuple>>,
     ) -> PyResult<PyModel> {
         let mut m = PyModel::parse(py, file, text, dir)?;
-        for (p, v, u) in changes {
-            m.set(py, &p, v, u)?;
-        }
-        if let Some(s) = reseeded {
-            m.reseed(s);
+        for e in edits {
+            match e.get_item(0)?.extract::<String>()?.as_str() {
+                "reseed" => {
+                    m.reseed(e.get_item(1)?.extract()?);
+                }
+                _ => {
+                    let (_, path, value, unit): (String, String, f64, Option<String>) = e.extract()?;
+                    m.set(py, &path, value, unit)?;
+                }
+            }
         }
         Ok(m)
     }
@@ -78,18 +88,18 @@ impl PyModel {
     /// model.reseed(seed) -> int: gives every random excitation (random, ISO 7096, road
     /// profile) its own seed drawn from `seed`, in file order; returns how many.
     fn reseed(&mut self, seed: u64) -> usize {
-        self.reseeded = Some(seed);
+        self.edits.push(Edit::Reseed(seed));
         seatdyn::sweep::reseed(&mut self.inner, seed)
     }
 
     /// model._point(point, index, seed) -> Model: the model of sweep point `index`
     /// (random seeds from `seatdyn.point_seed(seed, index)`, then the point's values set).
     fn _point(&self, py: Python<'_>, point: Vec<(String, f64)>, index: u64, seed: u64) -> PyResult<PyModel> {
+        let (inner, s) = seatdyn::sweep::point_model(&self.inner, &point, index, seed).map_err(|f| to_py_err(py, f))?;
         let mut m = self.clone();
-        m.reseed(seatdyn::sweep::point_seed(seed, index));
-        for (p, v) in point {
-            m.set(py, &p, v, None)?;
-        }
+        m.inner = inner;
+        m.edits.push(Edit::Reseed(s));
+        m.edits.extend(point.into_iter().map(|(path, value)| Edit::Set { path, value, unit: None }));
         Ok(m)
     }
 
@@ -97,7 +107,14 @@ impl PyModel {
         let py = slf.py();
         let m = slf.borrow();
         let restore = slf.getattr("_restore")?;
-        let args = (m.text.clone(), m.file.clone(), m.dir.clone(), m.changes.clone(), m.reseeded).into_pyobject(py)?;
+        let edits = PyList::empty(py);
+        for e in &m.edits {
+            match e {
+                Edit::Set { path, value, unit } => edits.append(("set", path, *value, unit.clone()))?,
+                Edit::Reseed(seed) => edits.append(("reseed", *seed))?,
+            }
+        }
+        let args = (m.text.clone(), m.file.clone(), m.dir.clone(), edits).into_pyobject(py)?;
         PyTuple::new(py, [restore.into_any(), args.into_any()])
     }
 
@@ -107,7 +124,7 @@ impl PyModel {
     #[pyo3(signature = (path, value, unit = None))]
     fn set(&mut self, py: Python<'_>, path: &str, value: f64, unit: Option<String>) -> PyResult<f64> {
         let v = self.inner.set(path, value, unit.as_deref()).map_err(|e| to_py_err(py, e.into()))?;
-        self.changes.push((path.to_string(), value, unit));
+        self.edits.push(Edit::Set { path: path.to_string(), value, unit });
         Ok(v)
     }
 
@@ -117,7 +134,7 @@ impl PyModel {
     fn set_params(&mut self, py: Python<'_>, path: PathBuf) -> PyResult<std::collections::BTreeMap<String, f64>> {
         let applied = seatdyn::jobs::apply_params(&mut self.inner, &path).map_err(|e| to_py_err(py, e))?;
         for (p, v) in &applied {
-            self.changes.push((p.clone(), *v, None));
+            self.edits.push(Edit::Set { path: p.clone(), value: *v, unit: None });
         }
         Ok(applied.into_iter().collect())
     }
@@ -206,10 +223,7 @@ impl PyModel {
     ) -> PyResult<PyRun> {
         let method = match method {
             None => None,
-            Some(m) => Some(
-                Method::from_name(m)
-                    .ok_or_else(|| input_err(py, format!("method `{m}`: expected dopri5, dop853 or radau5")))?,
-            ),
+            Some(m) => Some(seatdyn::inputs::method_arg(m).map_err(|f| to_py_err(py, f))?),
         };
         let mut records = BTreeMap::new();
         if let Some(inputs) = inputs {
@@ -342,8 +356,7 @@ impl PyRun {
         let columns =
             out.names.iter().map(|n| PyArray1::from_vec(py, out.channel(n).unwrap_or_default()).unbind()).collect();
         let units = out.names.iter().zip(&out.units).map(|(n, u)| (n.clone(), u.to_string())).collect();
-        let summary = serde_json::to_value(&run.summary).map_err(|e| input_err(py, format!("summary: {e}")))?;
-        let summary = typed(py, "RunSummary", &summary)?.unbind();
+        let summary = typed(py, "RunSummary", &run.summary)?.unbind();
         Ok(PyRun { t, channels: out.names.clone(), units, columns, summary })
     }
 }

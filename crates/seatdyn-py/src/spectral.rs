@@ -205,8 +205,7 @@ pub(crate) fn transmissibility<'py>(
 }
 
 pub(crate) fn weighting_arg(py: Python<'_>, name: &str) -> PyResult<Weighting> {
-    Weighting::from_name(name)
-        .ok_or_else(|| input_err(py, format!("weighting `{name}`: expected Wk, Wd, Wb, Wc, We, Wf or Wj")))
+    seatdyn::inputs::weighting_arg(name).map_err(|f| to_py_err(py, f))
 }
 
 /// weighting(name, f) -> complex128 array: the ISO 2631-1 / ISO 8041 frequency
@@ -265,8 +264,8 @@ pub(crate) fn comfort<'py>(
     let rs = ra.as_ref().map(|r| slice(py, r, "reference")).transpose()?;
     let method = method.to_string();
     let (_, figures) = compute(py, move || comfort_job::channel_figures(xs, fs, w, &method, tau, rs))?;
-    let mut j = serde_json::to_value(&figures).map_err(|e| input_err(py, format!("comfort figures: {e}")))?;
-    j["k"] = serde_json::json!(k);
-    j["k_aw"] = serde_json::json!(k * figures.aw);
-    typed(py, "ComfortFigures", &j)
+    let d = typed(py, "ComfortFigures", &figures)?;
+    d.set_item("k", k)?;
+    d.set_item("k_aw", k * figures.aw)?;
+    Ok(d)
 }

@@ -93,9 +93,9 @@ fn task(py: Python<'_>, name: &str, options: Option<&Bound<'_, PyDict>>) -> PyRe
         "simulate" => {
             let method = match o.take::<String>("method")? {
                 None => None,
-                Some(m) => Some(Method::from_name(&m).ok_or_else(|| {
-                    input_err(py, format!("task `simulate`: method `{m}`: expected dopri5, dop853 or radau5"))
-                })?),
+                Some(m) => {
+                    Some(m.parse::<Method>().map_err(|e| input_err(py, format!("task `simulate`: method {e}")))?)
+                }
             };
             let options = RunOptions {
                 duration: o.take("duration")?,

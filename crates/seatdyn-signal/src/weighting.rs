@@ -44,6 +44,26 @@ struct Params {
     k: f64,
 }
 
+/// A name that is none of [`Weighting`]'s.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct UnknownWeighting(pub String);
+
+impl std::fmt::Display for UnknownWeighting {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "`{}`: expected Wk, Wd, Wb, Wc, We, Wf or Wj", self.0)
+    }
+}
+
+impl std::error::Error for UnknownWeighting {}
+
+impl std::str::FromStr for Weighting {
+    type Err = UnknownWeighting;
+    /// The weighting named `s` (any case: `wk` is Wk).
+    fn from_str(s: &str) -> Result<Weighting, UnknownWeighting> {
+        Weighting::from_name(s).ok_or_else(|| UnknownWeighting(s.to_string()))
+    }
+}
+
 impl Weighting {
     pub const ALL: [Weighting; 7] =
         [Weighting::Wk, Weighting::Wd, Weighting::Wb, Weighting::Wc, Weighting::We, Weighting::Wf, Weighting::Wj];

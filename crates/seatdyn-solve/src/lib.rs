@@ -45,13 +45,32 @@ impl Method {
         }
     }
 
-    /// The canonical name, as accepted by [`Method::from_name`].
+    /// The canonical name, as accepted by [`Method::from_name`] and `str::parse`.
     pub fn name(self) -> &'static str {
         match self {
             Method::Dopri5 => "dopri5",
             Method::Dop853 => "dop853",
             Method::Radau5 => "radau5",
         }
+    }
+}
+
+/// A name that is none of [`Method`]'s.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct UnknownMethod(pub String);
+
+impl std::fmt::Display for UnknownMethod {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "`{}`: expected dopri5, dop853 or radau5", self.0)
+    }
+}
+
+impl std::error::Error for UnknownMethod {}
+
+impl std::str::FromStr for Method {
+    type Err = UnknownMethod;
+    fn from_str(s: &str) -> Result<Method, UnknownMethod> {
+        Method::from_name(s).ok_or_else(|| UnknownMethod(s.to_string()))
     }
 }
 

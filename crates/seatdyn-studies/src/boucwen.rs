@@ -6,11 +6,11 @@
 //! on the two official test sets, next to the true model's and the published figures.
 
 use super::synthetic::{noisy_records, records_block, Case, Channels, Noise};
-use super::{fitted, need, output_folder, study_model, write_file, StudyModel};
+use super::{fitted, output_folder, write_file, StudyFile, StudyModel};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use seatdyn::jobs::Findings;
-use seatdyn::jobs::{bad, failed, read_source, Failure};
+use seatdyn::jobs::{bad, failed, Failure};
 use seatdyn::output::csv_header;
 use seatdyn::report::html_page;
 use seatdyn_fit::identify::{identify, IdentifyArgs};
@@ -18,6 +18,7 @@ use seatdyn_model::mat;
 use seatdyn_model::simulate::{prepare, RunOptions};
 use seatdyn_model::units::Dim;
 use seatdyn_model::Model;
+use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -86,15 +87,12 @@ fn test_rmse(
 }
 
 /// Runs the study described by `file`, writing everything into `out`.
-pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
-    let started = std::time::Instant::now();
-    let (src, dir) = read_source(file, "study file")?;
-    let fname = src.file.clone();
-    let root = src.root();
-    let title = need(&root, &fname, "study")?.req_string("title")?;
-    let StudyModel { path: model_path, model: mut truth, excitation, output } =
-        study_model(&root, &dir, &fname, "model", "file")?;
-    let est = need(&root, &fname, "estimation")?;
+pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings<BoucWenFigures>, Failure> {
+    let study = StudyFile::open(file)?;
+    let (root, dir, fname) = (study.root(), &study.dir, study.name());
+    let title = study.title()?;
+    let StudyModel { path: model_path, model: mut truth, excitation, output } = study.model("model", "file")?;
+    let est = study.table("estimation")?;
     let num = |k: &str| -> Result<f64, Failure> { Ok(est.req_number(k, Dim::NONE)?.si) };
     let (f_lo, f_hi, rms, fs, noise) = (num("f_lo")?, num("f_hi")?, num("rms")?, num("fs")?, num("noise")?);
     let (samples, periods, skip) = (num("samples")? as usize, num("periods")? as usize, num("skip")? as usize);
@@ -103,7 +101,7 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
         return Err(bad(format!("{fname}: [estimation] needs 0 < f_lo < f_hi < fs/2, samples >= 16, skip < periods")));
     }
     // The test sets are read before any work, so that a missing file stops the study at once.
-    let test = need(&root, &fname, "test")?;
+    let test = study.table("test")?;
     let sets = read_test_sets(&dir.join(test.req_string("data")?), test.req_number("fs", Dim::FREQUENCY)?.si)?;
     let fit = root.tables("fit")?;
     if fit.is_empty() {
@@ -172,6 +170,7 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
     })?;
     let fit_seconds = fit_started.elapsed().as_secs_f64();
     let (_, values, result) = fitted(&found);
+    let result = result.clone();
     // 4. Test sets: the fitted model and the true one.
     let mut fitted = truth.clone();
     for (p, v) in paths.iter().zip(&values) {
@@ -201,26 +200,51 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
             k * b
         );
     }
-    let redundant = result["identifiability"]["redundant"].as_array().cloned().unwrap_or_default();
+    let ident = result.identifiability.as_ref();
+    let redundant = ident.map(|i| i.redundant.clone()).unwrap_or_default();
     let _ = writeln!(
         text,
         "Identifiability: condition number {:.3e}; redundant: {}.",
-        result["identifiability"]["condition_number"].as_f64().unwrap_or(f64::INFINITY),
-        if redundant.is_empty() {
-            "none".to_string()
-        } else {
-            redundant.iter().filter_map(|v| v.as_str()).collect::<Vec<_>>().join(", ")
-        }
+        ident.and_then(|i| i.condition_number).unwrap_or(f64::INFINITY),
+        if redundant.is_empty() { "none".to_string() } else { redundant.join(", ") }
     );
     let _ = writeln!(
         text,
         "\nTest RMSE (m)           fitted model   true model     published (multisine)\n  multisine             {ms_fit:<14.3e} {ms_true:<14.3e} PNLSS 1.2e-5, dynoNet 4.5e-5\n  sine sweep            {sw_fit:<14.3e} {sw_true:<14.3e}\nGoal: below 1e-5 m on both: {}.",
         if ms_fit < 1e-5 && sw_fit < 1e-5 { "met" } else { "NOT met" }
     );
-    let _ = writeln!(text, "Identification {fit_seconds:.1} s ({} evaluations, {}); wall time {:.1} s. Data: Noel and Schoukens (2016), 4TU.ResearchData doi:10.4121/12967592.", result["evaluations"], result["reason"].as_str().unwrap_or(""), started.elapsed().as_secs_f64());
-    let summary = serde_json::json!({ "parameters": paths, "fitted": values, "test_rmse": { "multisine": ms_fit, "sinesweep": sw_fit }, "true_model_test_rmse": { "multisine": ms_true, "sinesweep": sw_true }, "redundant": redundant, "identification_seconds": fit_seconds });
+    let _ = writeln!(text, "Identification {fit_seconds:.1} s ({} evaluations, {}); wall time {:.1} s. Data: Noel and Schoukens (2016), 4TU.ResearchData doi:10.4121/12967592.", result.evaluations, result.reason, study.seconds());
+    let summary = BoucWenFigures {
+        parameters: paths.clone(),
+        fitted: values.clone(),
+        test_rmse: TestRmse { multisine: ms_fit, sinesweep: sw_fit },
+        true_model_test_rmse: TestRmse { multisine: ms_true, sinesweep: sw_true },
+        redundant,
+        identification_seconds: fit_seconds,
+    };
     write_file(&out.join("summary.json"), serde_json::to_string_pretty(&summary).expect("json").as_bytes())?;
     write_file(&out.join("report.txt"), text.as_bytes())?;
     write_file(&out.join("report.html"), html_page(&title, &text, &found.plots).as_bytes())?;
     Ok(Findings { text: found.text + &text, figures: summary, plots: found.plots })
+}
+
+/// The figures of the Bouc-Wen benchmark's summary.json.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BoucWenFigures {
+    /// The model paths identified and their fitted values (SI).
+    pub parameters: Vec<String>,
+    pub fitted: Vec<f64>,
+    /// The benchmark's test-set r.m.s. errors, m, of the fitted and of the true model.
+    pub test_rmse: TestRmse,
+    pub true_model_test_rmse: TestRmse,
+    /// The parameters the data determine only in combination.
+    pub redundant: Vec<String>,
+    pub identification_seconds: f64,
+}
+
+/// r.m.s. simulation error on the benchmark's two test sets, m.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct TestRmse {
+    pub multisine: f64,
+    pub sinesweep: f64,
 }

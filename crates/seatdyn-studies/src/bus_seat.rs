@@ -6,15 +6,16 @@
 //! the seat's response is made from it by `synthetic::noisy_records`.
 
 use super::synthetic::{identification_text, noisy_records, records_block, Case, Channels, Noise};
-use super::{need, output_folder, study_model, write_file, StudyModel};
+use super::{output_folder, write_file, Recovered, StudyFile, StudyModel};
 use seatdyn::jobs::Findings;
-use seatdyn::jobs::{bad, read_source, Failure};
+use seatdyn::jobs::{bad, Failure};
 use seatdyn::report::html_page;
 use seatdyn_fit::identify::{identify, IdentifyArgs};
-use seatdyn_fit::validate::{validate, ValidateArgs};
+use seatdyn_fit::validate::{validate, RecordValidation, ValidateArgs};
 use seatdyn_model::road::{Road, VehicleRef};
 use seatdyn_model::units::Dim;
 use seatdyn_model::vehicle::road_signal;
+use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -30,15 +31,12 @@ fn laden_vehicle(text: &str, node: &str, mass: f64) -> Result<String, String> {
 }
 
 /// Runs the study described by `file`, writing everything into `out`.
-pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
-    let started = std::time::Instant::now();
-    let (src, dir) = read_source(file, "study file")?;
-    let fname = src.file.clone();
-    let root = src.root();
-    let title = need(&root, &fname, "study")?.req_string("title")?;
-    let StudyModel { path: seat_path, model: mut seat, excitation, output } =
-        study_model(&root, &dir, &fname, "seat", "model")?;
-    let road = need(&root, &fname, "road")?;
+pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings<BusSeatFigures>, Failure> {
+    let study = StudyFile::open(file)?;
+    let (dir, fname) = (&study.dir, study.name());
+    let title = study.title()?;
+    let StudyModel { path: seat_path, model: mut seat, excitation, output } = study.model("seat", "model")?;
+    let road = study.table("road")?;
     let num = |t: &seatdyn_model::doc::Reader, k: &str| -> Result<f64, Failure> { Ok(t.req_number(k, Dim::NONE)?.si) };
     let vehicle_file = dir.join(road.req_string("vehicle")?);
     let class = road.req_string("class")?.chars().next().unwrap_or('?');
@@ -48,11 +46,11 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
         .filter(|b| b.len() == 2 && b[0] > 0.0 && b[1] > b[0])
         .ok_or_else(|| Failure::from(road.err("band", "expected [f_lo, f_hi] in Hz with 0 < f_lo < f_hi")))?;
     let road_seed = road.integer("seed")?.unwrap_or(1);
-    let cases_t = need(&root, &fname, "cases")?;
+    let cases_t = study.table("cases")?;
     let cases = [("half-laden", num(&cases_t, "half_laden")?), ("fully-laden", num(&cases_t, "fully_laden")?)];
-    let noise_t = need(&root, &fname, "noise")?;
+    let noise_t = study.table("noise")?;
     let (noise, noise_seed) = (num(&noise_t, "output")?, noise_t.integer("seed")?.unwrap_or(1));
-    let fit = need(&root, &fname, "fit")?;
+    let fit = study.table("fit")?;
     let template = std::fs::read_to_string(dir.join(fit.req_string("file")?))
         .map_err(|e| bad(format!("{fname}: [fit] file: {e}")))?;
     let window =
@@ -135,24 +133,20 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
         text,
         "\nParameter                true           fitted         error     95 % interval (contains the truth?)"
     );
-    let paths = result["parameters"].as_array().cloned().unwrap_or_default();
-    let values = result["values"].as_array().cloned().unwrap_or_default();
-    let ci = result["identifiability"]["ci95"].as_array().cloned().unwrap_or_default();
+    let ci = result.identifiability.as_ref().map(|i| i.ci95.clone()).unwrap_or_default();
     let mut worst = 0.0f64;
     let mut rows = vec![];
-    for (j, p) in paths.iter().enumerate() {
-        let p = p.as_str().unwrap_or("");
-        let v = values[j].as_f64().unwrap_or(f64::NAN);
+    for (j, (p, &v)) in result.parameters.iter().zip(&result.values).enumerate() {
         let t = truth.get(p).copied().unwrap_or(f64::NAN);
         let err = v / t - 1.0;
         worst = worst.max(err.abs());
-        let (lo, hi) = (ci.get(j).and_then(|c| c[0].as_f64()), ci.get(j).and_then(|c| c[1].as_f64()));
+        let (lo, hi) = (ci.get(j).and_then(|c| c[0]), ci.get(j).and_then(|c| c[1]));
         let inside = match (lo, hi) {
             (Some(lo), Some(hi)) => format!("[{lo:.5e}, {hi:.5e}] {}", if lo <= t && t <= hi { "yes" } else { "no" }),
             _ => "undetermined".into(),
         };
         let _ = writeln!(text, "{p:<24} {t:<14.6e} {v:<14.6e} {:+7.3} %  {inside}", 100.0 * err);
-        rows.push(serde_json::json!({ "path": p, "true": t, "fitted": v, "relative_error": err }));
+        rows.push(Recovered { path: p.clone(), truth: t, fitted: v, relative_error: err });
     }
     let verdict = if worst <= tolerance { "within" } else { "NOT within" };
     let _ = writeln!(
@@ -160,23 +154,29 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
         "\nLargest relative error {:.3} %: {verdict} the study's tolerance of {:.1} %. Identification {fit_seconds:.1} s ({} evaluations; {}).",
         100.0 * worst,
         100.0 * tolerance,
-        result["evaluations"],
-        result["reason"].as_str().unwrap_or("")
+        result.evaluations,
+        result.reason
     );
-    if let Some(r) = validation["records"].get(0) {
-        let f = |k: &str| r[k].as_f64().unwrap_or(f64::NAN);
+    if let Some(r) = validation.records.first() {
         let _ = writeln!(
             text,
             "Validation on the fully-laden record: time course max |deviation| {:.3} and r.m.s. deviation {:.3} (of the measured r.m.s.; the noise alone gives {noise:.3}), PSD max |deviation| {:.3} over the band, r.m.s. {:+.2} %, peak {:+.2} %.",
-            f("time_max_abs_deviation"),
-            f("time_rms_deviation"),
-            f("psd_max_abs_deviation"),
-            100.0 * f("rms_relative_difference"),
-            100.0 * f("peak_relative_difference")
+            r.time_max_abs_deviation,
+            r.time_rms_deviation,
+            r.psd_max_abs_deviation,
+            100.0 * r.rms_relative_difference,
+            100.0 * r.peak_relative_difference
         );
     }
-    let _ = writeln!(text, "\nDetails: identify/report.html (convergence, fit, identifiability), validate/report.html (overlays, PSD deviation).\nwall time {:.1} s", started.elapsed().as_secs_f64());
-    let summary = serde_json::json!({ "parameters": rows, "largest_relative_error": worst, "tolerance": tolerance, "within_tolerance": worst <= tolerance, "identification_seconds": fit_seconds, "validation": validation["records"] });
+    let _ = writeln!(text, "\nDetails: identify/report.html (convergence, fit, identifiability), validate/report.html (overlays, PSD deviation).\nwall time {:.1} s", study.seconds());
+    let summary = BusSeatFigures {
+        parameters: rows,
+        largest_relative_error: worst,
+        tolerance,
+        within_tolerance: worst <= tolerance,
+        identification_seconds: fit_seconds,
+        validation: validation.records.clone(),
+    };
     write_file(&out.join("summary.json"), serde_json::to_string_pretty(&summary).expect("json").as_bytes())?;
     write_file(&out.join("report.txt"), text.as_bytes())?;
     // The key figures on the study's own page: convergence, the fit and its residual,
@@ -184,4 +184,18 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
     let plots: Vec<String> = found.plots.iter().chain(&checked.plots).cloned().collect();
     write_file(&out.join("report.html"), html_page(&title, &text, &plots).as_bytes())?;
     Ok(Findings { text: found.text.clone() + &checked.text + &text, figures: summary, plots })
+}
+
+/// The figures of the bus-seat study's summary.json.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BusSeatFigures {
+    /// Each identified parameter against its true value.
+    pub parameters: Vec<Recovered>,
+    /// The largest |relative error|, the study's tolerance for it, and the verdict.
+    pub largest_relative_error: f64,
+    pub tolerance: f64,
+    pub within_tolerance: bool,
+    pub identification_seconds: f64,
+    /// The validation on the fully-laden record.
+    pub validation: Vec<RecordValidation>,
 }

@@ -6,7 +6,7 @@
 //! parameters such loops determine.
 
 use super::synthetic::{generated_records, identification_text, noisy_records, records_block, Case, Channels, Noise};
-use super::{fitted, output_folder, write_file};
+use super::{fitted, output_folder, write_file, Recovered};
 use seatdyn::jobs::{bad, Failure};
 use seatdyn::report::{emit, Figure, Line};
 use seatdyn_fit::identify::{identify, IdentifyArgs};
@@ -14,6 +14,8 @@ use seatdyn_fit::objective::Metric;
 use seatdyn_fit::records::simulate;
 use seatdyn_model::simulate::{prepare, RunOptions};
 use seatdyn_model::Model;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -140,43 +142,57 @@ pub fn run(
         rig.preload,
         1e3 * rig.deflection,
         100.0 * noise,
-        json["reason"].as_str().unwrap_or(""),
-        json["evaluations"],
-        json["objective"].as_f64().unwrap_or(f64::NAN)
+        json.reason,
+        json.evaluations,
+        json.objective
     );
-    let ident = &json["identifiability"];
+    let ident = json.identifiability.as_ref();
     let _ = writeln!(s, "  {:<22} {:>14} {:>14} {:>9}   standard error", "parameter", "Table 1", "fitted", "error");
     let mut rows = vec![];
     for (j, (p, v)) in paths.iter().zip(&x).enumerate() {
         let t = truth.get(p).copied().unwrap_or(f64::NAN);
-        rows.push(serde_json::json!({ "path": p, "true": t, "fitted": v, "relative_error": v / t - 1.0 }));
-        let se = match ident["std_errors"].get(j).and_then(|v| v.as_f64()) {
+        rows.push(Recovered { path: p.clone(), truth: t, fitted: *v, relative_error: v / t - 1.0 });
+        let se = match ident.and_then(|i| i.std_errors.get(j).copied().flatten()) {
             Some(e) if e.is_finite() => format!("{:.2} %", 100.0 * e / v.abs()),
             _ => "undetermined".to_string(),
         };
         let _ = writeln!(s, "  {p:<22} {t:>14.6e} {v:>14.6e} {:>+8.2} %   {se}", 100.0 * (v / t - 1.0));
     }
-    let objective = json["objective"].as_f64().unwrap_or(f64::NAN);
+    let objective = json.objective;
     let _ =
         writeln!(s, "  objective at the Table 1 parameters {truth_objective:.4e}, at the fitted ones {objective:.4e}");
-    if let Some(red) = ident["redundant"].as_array().filter(|r| !r.is_empty()) {
-        let names: Vec<&str> = red.iter().filter_map(|v| v.as_str()).collect();
+    if let Some(names) = ident.map(|i| &i.redundant).filter(|r| !r.is_empty()) {
         let _ = writeln!(
             s,
             "  REDUNDANT (the loops determine only a combination of them): {}; at one frequency w the kernel adds only an equivalent stiffness sum a_i alpha_i / (alpha_i^2 + w^2) and damping -sum a_i / (alpha_i^2 + w^2), beside the polynomial and the damper",
             names.join(", ")
         );
     }
-    for (name, v) in json["per_record"].as_object().into_iter().flatten() {
-        let _ = writeln!(s, "  {name}: loop misfit {:.4} of the loop's force range", v.as_f64().unwrap_or(f64::NAN));
+    for (name, v) in &json.per_record {
+        let _ = writeln!(s, "  {name}: loop misfit {v:.4} of the loop's force range");
     }
-    let summary = serde_json::json!({
-        "parameters": rows,
-        "objective": objective,
-        "objective_at_truth": truth_objective,
-        "redundant": ident["redundant"],
-        "per_record": json["per_record"],
-    });
+    let summary = CalibrationFigures {
+        parameters: rows,
+        objective,
+        objective_at_truth: truth_objective,
+        redundant: ident.map(|i| i.redundant.clone()),
+        per_record: json.per_record.clone(),
+    };
     write_file(&out.join("summary.json"), serde_json::to_string_pretty(&summary).expect("json").as_bytes())?;
     Ok((s, svg, found.text))
+}
+
+/// The figures of the cushion submodel's calibration (`calibration/summary.json`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CalibrationFigures {
+    /// Each fitted parameter against its Table 1 value.
+    pub parameters: Vec<Recovered>,
+    /// The loop misfit at the fitted and at the Table 1 parameters.
+    pub objective: f64,
+    pub objective_at_truth: f64,
+    /// The parameters the loops determine only in combination (`null` without the
+    /// identifiability analysis).
+    pub redundant: Option<Vec<String>>,
+    /// Record -> its loop misfit (of the loop's force range).
+    pub per_record: BTreeMap<String, f64>,
 }

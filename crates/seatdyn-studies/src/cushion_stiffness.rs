@@ -8,11 +8,12 @@
 use crate::glued_block::{Block, Material, Schedule};
 use crate::magnitude_fit::{FitCase, Problem, Shape};
 use crate::stiffness_trends::{trends, Curve, TREND_FREQUENCIES, TREND_HALF_WIDTH};
+use crate::StudyFile;
 use rayon::prelude::*;
 use seatdyn::fe_rig::file::{list, ogden_form, positive};
 use seatdyn::fe_rig::{read_setup, run_case, Case, CaseResult, Setup};
 use seatdyn::jobs::Findings;
-use seatdyn::jobs::{bad, failed, read_source, Failure};
+use seatdyn::jobs::{bad, failed, Failure};
 use seatdyn::output::{csv_header, write_atomic, DIMENSIONLESS};
 use seatdyn::progress::Stage;
 use seatdyn::report::{emit, html_page, Figure, Line};
@@ -20,6 +21,7 @@ use seatdyn_fe::{Friction, Mesh};
 use seatdyn_model::doc::Reader;
 use seatdyn_model::units::Dim;
 use seatdyn_signal::spectral::WelchConfig;
+use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -179,23 +181,49 @@ struct Study {
     block: Option<Block>,
 }
 
-/// The figures of one case, as `summary.json` lists them.
-fn case_json(r: &CaseResult) -> serde_json::Value {
-    serde_json::json!({
-        "preload_n": r.case.preload,
-        "magnitude_ms2": r.case.magnitude,
-        "static_deflection_m": r.deflection,
-        "seconds": r.seconds,
-        "assembly_s": r.assembly_s,
-        "solve_s": r.solve_s,
-        "newton_iterations": r.newton_iterations,
-        "factorizations": r.factorizations,
-        "max_coupling_error_n": r.coupling.iter().skip(1).fold(0.0f64, |m, &e| m.max(e)),
-        "frequencies_hz": r.f,
-        "modulus_n_per_m": r.modulus,
-        "phase_deg": r.phase,
-        "coherence": r.coherence,
-    })
+/// The figures of one case, as `summary.json` lists them (and `seatdyn.cushion_case`
+/// gives them).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CaseFigures {
+    /// The case: indenter preload, N, and platform magnitude, m/s^2 r.m.s.
+    pub preload_n: f64,
+    pub magnitude_ms2: f64,
+    /// Static indenter deflection at the preload, m (positive down).
+    pub static_deflection_m: f64,
+    /// Wall time of the case, and of the FE assembly and linear solves in it, s.
+    pub seconds: f64,
+    pub assembly_s: f64,
+    pub solve_s: f64,
+    pub newton_iterations: usize,
+    pub factorizations: usize,
+    /// The largest local coupling error of a communication step, N.
+    pub max_coupling_error_n: f64,
+    /// The dynamic stiffness: modulus, N/m, phase, degrees, and coherence over
+    /// `frequencies_hz`.
+    pub frequencies_hz: Vec<f64>,
+    pub modulus_n_per_m: Vec<f64>,
+    pub phase_deg: Vec<f64>,
+    pub coherence: Vec<f64>,
+}
+
+impl From<&CaseResult> for CaseFigures {
+    fn from(r: &CaseResult) -> Self {
+        CaseFigures {
+            preload_n: r.case.preload,
+            magnitude_ms2: r.case.magnitude,
+            static_deflection_m: r.deflection,
+            seconds: r.seconds,
+            assembly_s: r.assembly_s,
+            solve_s: r.solve_s,
+            newton_iterations: r.newton_iterations,
+            factorizations: r.factorizations,
+            max_coupling_error_n: r.coupling.iter().skip(1).fold(0.0f64, |m, &e| m.max(e)),
+            frequencies_hz: r.f.clone(),
+            modulus_n_per_m: r.modulus.clone(),
+            phase_deg: r.phase.clone(),
+            coherence: r.coherence.clone(),
+        }
+    }
 }
 
 /// One case of the study file `file` run on its own: the indenter rig on the FE
@@ -203,26 +231,24 @@ fn case_json(r: &CaseResult) -> serde_json::Value {
 /// figures `summary.json` gives each case (dynamic stiffness modulus in N/m, phase in
 /// degrees and coherence over `frequencies_hz`, static deflection in m). What a sweep
 /// distributes, one case per task.
-pub fn study_case(file: &Path, preload: f64, magnitude: f64) -> Result<serde_json::Value, Failure> {
+pub fn study_case(file: &Path, preload: f64, magnitude: f64) -> Result<CaseFigures, Failure> {
     if !(preload.is_finite() && preload > 0.0 && magnitude.is_finite() && magnitude > 0.0) {
         return Err(bad(format!(
             "a case needs a preload > 0 N and a magnitude > 0 m/s^2, found {preload} N, {magnitude} m/s^2"
         )));
     }
-    let (src, dir) = read_source(file, "study file")?;
-    let study = read_study(&src.root(), &dir, &src.file)?;
+    let opened = StudyFile::open(file)?;
+    let study = read_study(&opened.root(), &opened.dir, opened.name())?;
     let r = run_case(&study.setup, Case { preload, magnitude })
         .map_err(|e| failed(format!("case {preload} N, {magnitude} m/s^2: {e}")))?;
-    Ok(case_json(&r))
+    Ok(CaseFigures::from(&r))
 }
 
 /// Runs the study described by `file`, writing its report into `out`.
 /// Finished cases are kept in `cache` (and reused by a run with the same settings).
-pub fn run(file: &Path, out: &Path, cache: &Path, png: bool) -> Result<Findings, Failure> {
-    let started = std::time::Instant::now();
-    let (src, dir) = read_source(file, "study file")?;
-    let fname = src.file.clone();
-    let study = read_study(&src.root(), &dir, &fname)?;
+pub fn run(file: &Path, out: &Path, cache: &Path, png: bool) -> Result<Findings<StiffnessFigures>, Failure> {
+    let opened = StudyFile::open(file)?;
+    let study = read_study(&opened.root(), &opened.dir, opened.name())?;
     let (setup, cases) = (&study.setup, &study.cases);
     std::fs::create_dir_all(out).map_err(|e| failed(format!("{}: {e}", out.display())))?;
     let q = setup.mesh.quality();
@@ -276,7 +302,7 @@ pub fn run(file: &Path, out: &Path, cache: &Path, png: bool) -> Result<Findings,
         (Some(cfg), Some(block)) => Some(calibrate(setup, cfg, block, &results)?),
         _ => None,
     };
-    let figures = write_outputs(&study, &results, fit.as_ref(), out, png, started.elapsed().as_secs_f64())?;
+    let figures = write_outputs(&study, &results, fit.as_ref(), out, png, opened.seconds())?;
     Ok(Findings { text: String::new(), figures, plots: vec![] })
 }
 
@@ -324,41 +350,32 @@ fn mesh_digest(mesh: &Mesh) -> String {
     d.finalize().iter().map(|b| format!("{b:02x}")).collect()
 }
 
+/// A finished case as its cache file holds it: the result with the key it was made with.
+#[derive(Serialize)]
+struct CacheEntry<'a> {
+    key: &'a str,
+    #[serde(flatten)]
+    result: &'a CaseResult,
+}
+
+/// A cache file read back.
+#[derive(Deserialize)]
+struct CachedCase {
+    key: String,
+    #[serde(flatten)]
+    result: CaseResult,
+}
+
 /// Writes a finished case (temp file + rename).
 fn write_case(file: &Path, key: &str, r: &CaseResult) -> std::io::Result<()> {
-    let json = serde_json::json!({
-        "key": key,
-        "deflection": r.deflection, "f": r.f, "modulus": r.modulus, "phase": r.phase, "coherence": r.coherence,
-        "platform": r.platform, "force": r.force, "coupling": r.coupling, "seconds": r.seconds,
-        "newton_iterations": r.newton_iterations, "factorizations": r.factorizations,
-        "assembly_s": r.assembly_s, "solve_s": r.solve_s,
-    });
-    write_atomic(file, json.to_string().as_bytes())
+    let entry = serde_json::to_string(&CacheEntry { key, result: r }).map_err(std::io::Error::other)?;
+    write_atomic(file, entry.as_bytes())
 }
 
 /// A cached case, if present, readable and made with the same key.
 fn read_case(file: &Path, key: &str, case: Case) -> Option<CaseResult> {
-    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(file).ok()?).ok()?;
-    if v["key"].as_str()? != key {
-        return None;
-    }
-    let vec = |k: &str| -> Option<Vec<f64>> { v[k].as_array()?.iter().map(|x| x.as_f64()).collect() };
-    Some(CaseResult {
-        case,
-        deflection: v["deflection"].as_f64()?,
-        f: vec("f")?,
-        modulus: vec("modulus")?,
-        phase: vec("phase")?,
-        coherence: vec("coherence")?,
-        platform: vec("platform")?,
-        force: vec("force")?,
-        coupling: vec("coupling")?,
-        seconds: v["seconds"].as_f64()?,
-        newton_iterations: v["newton_iterations"].as_u64()? as usize,
-        factorizations: v["factorizations"].as_u64()? as usize,
-        assembly_s: v["assembly_s"].as_f64()?,
-        solve_s: v["solve_s"].as_f64()?,
-    })
+    let c: CachedCase = serde_json::from_str(&std::fs::read_to_string(file).ok()?).ok()?;
+    (c.key == key).then_some(CaseResult { case, ..c.result })
 }
 
 /// The outcome of the calibration.
@@ -614,7 +631,7 @@ fn write_outputs(
     out: &Path,
     png: bool,
     seconds: f64,
-) -> Result<serde_json::Value, Failure> {
+) -> Result<StiffnessFigures, Failure> {
     let (setup, title) = (&study.setup, study.title.as_str());
     let io = |p: &Path| {
         let name = p.display().to_string();
@@ -902,29 +919,106 @@ fn write_outputs(
     let html = html_page(title, &wrap_prose(&summary, 90), &figures);
     let p = out.join("report.html");
     write_atomic(&p, html.as_bytes()).map_err(io(&p))?;
-    let json = serde_json::json!({
-        "title": title,
-        "elements": q.elements,
-        "nodes": q.nodes,
-        "seconds": seconds,
-        "cases": results.iter().map(case_json).collect::<Vec<_>>(),
-        "trends": {
-            "frequencies_hz": TREND_FREQUENCIES,
-            "band_half_width_hz": TREND_HALF_WIDTH,
-            "magnitude_steps": trend.magnitude.iter().map(|s| serde_json::json!({"preload_n": s.held, "from_ms2": s.from, "to_ms2": s.to, "relative_change": s.change})).collect::<Vec<_>>(),
-            "preload_steps": trend.preload.iter().map(|s| serde_json::json!({"magnitude_ms2": s.held, "from_n": s.from, "to_n": s.to, "relative_change": s.change})).collect::<Vec<_>>(),
-            "falls_with_magnitude_at_600_and_800_n": falls,
-            "rises_with_preload": rises,
+    let json = StiffnessFigures {
+        title: title.to_string(),
+        elements: q.elements,
+        nodes: q.nodes,
+        seconds,
+        cases: results.iter().map(CaseFigures::from).collect(),
+        trends: TrendFigures {
+            frequencies_hz: TREND_FREQUENCIES.to_vec(),
+            band_half_width_hz: TREND_HALF_WIDTH,
+            magnitude_steps: trend
+                .magnitude
+                .iter()
+                .map(|s| MagnitudeStep { preload_n: s.held, from_ms2: s.from, to_ms2: s.to, relative_change: s.change })
+                .collect(),
+            preload_steps: trend
+                .preload
+                .iter()
+                .map(|s| PreloadStep { magnitude_ms2: s.held, from_n: s.from, to_n: s.to, relative_change: s.change })
+                .collect(),
+            falls_with_magnitude_at_600_and_800_n: falls,
+            rises_with_preload: rises,
         },
-        "fit": fit.map(|f| serde_json::json!({
-            "parameters": f.names, "initial": f.initial, "fitted": f.fitted, "target_parameters": f.truth, "misfit": f.cost,
-            "evaluations": f.evaluations, "validation_preload_n": f.validation.case.preload,
-            "validation_magnitude_ms2": f.validation.case.magnitude, "validation_max_relative_error": f.validation_error,
-        })),
-    });
+        fit: fit.map(|f| StiffnessFit {
+            parameters: f.names.clone(),
+            initial: f.initial.clone(),
+            fitted: f.fitted.clone(),
+            target_parameters: f.truth.clone(),
+            misfit: f.cost,
+            evaluations: f.evaluations,
+            validation_preload_n: f.validation.case.preload,
+            validation_magnitude_ms2: f.validation.case.magnitude,
+            validation_max_relative_error: f.validation_error,
+        }),
+    };
     let p = out.join("summary.json");
     write_atomic(&p, serde_json::to_string_pretty(&json).unwrap_or_default().as_bytes()).map_err(io(&p))?;
     Ok(json)
+}
+
+/// The figures of the dynamic-stiffness study's summary.json.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StiffnessFigures {
+    pub title: String,
+    /// The FE mesh: tet4 elements and nodes.
+    pub elements: usize,
+    pub nodes: usize,
+    /// Wall time of the study, s.
+    pub seconds: f64,
+    pub cases: Vec<CaseFigures>,
+    pub trends: TrendFigures,
+    /// The calibration of the friction networks, when the study file asks for it.
+    pub fit: Option<StiffnessFit>,
+}
+
+/// How |K| changes between neighbouring cases, at the trend frequencies.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TrendFigures {
+    /// The frequencies (Hz) |K| is averaged about, over +- `band_half_width_hz`.
+    pub frequencies_hz: Vec<f64>,
+    pub band_half_width_hz: f64,
+    pub magnitude_steps: Vec<MagnitudeStep>,
+    pub preload_steps: Vec<PreloadStep>,
+    pub falls_with_magnitude_at_600_and_800_n: bool,
+    pub rises_with_preload: bool,
+}
+
+/// A step in magnitude at a held preload: |K|(to) / |K|(from) - 1 per trend frequency.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MagnitudeStep {
+    pub preload_n: f64,
+    pub from_ms2: f64,
+    pub to_ms2: f64,
+    pub relative_change: [f64; 3],
+}
+
+/// A step in preload at a held magnitude: |K|(to) / |K|(from) - 1 per trend frequency.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PreloadStep {
+    pub magnitude_ms2: f64,
+    pub from_n: f64,
+    pub to_n: f64,
+    pub relative_change: [f64; 3],
+}
+
+/// The friction networks' calibration and its validation case.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StiffnessFit {
+    /// The parameters fitted (their names), start and fitted values, and the values
+    /// the target was computed with.
+    pub parameters: Vec<String>,
+    pub initial: Vec<f64>,
+    pub fitted: Vec<f64>,
+    pub target_parameters: Vec<f64>,
+    pub misfit: f64,
+    pub evaluations: u64,
+    /// The validation case (an FE run with the fitted values) and its largest relative
+    /// deviation of |K| from the target's.
+    pub validation_preload_n: f64,
+    pub validation_magnitude_ms2: f64,
+    pub validation_max_relative_error: f64,
 }
 
 #[cfg(test)]

@@ -13,11 +13,12 @@
 //! as a constant force (`cushion_load`, set to −m g) and takes the cushion's dynamic
 //! force as its input, so both sides start at their static equilibrium.
 
-use super::{need, output_folder, write_file};
+use super::{output_folder, write_file};
+use crate::StudyFile;
 use rayon::prelude::*;
 use seatdyn::fe_rig::{load_setup, Setup};
 use seatdyn::jobs::fmu::{export, FmuArgs};
-use seatdyn::jobs::{bad, failed, read_source, Failure, Findings};
+use seatdyn::jobs::{bad, failed, Failure, Findings};
 use seatdyn::output::{csv_header, DIMENSIONLESS};
 use seatdyn::report::{emit, html_page, Figure, Line};
 use seatdyn::rig::SeatedCushionUnit;
@@ -28,6 +29,7 @@ use seatdyn_model::simulate::{prepare, RunOptions};
 use seatdyn_model::units::Dim;
 use seatdyn_model::Model;
 use seatdyn_signal::spectral::{frequency_response, WelchConfig};
+use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -68,13 +70,12 @@ struct Case {
 }
 
 fn read_plan(file: &Path) -> Result<Plan, Failure> {
-    let (src, dir) = read_source(file, "study file")?;
-    let root = src.root();
-    let fname = &src.file;
-    let title = need(&root, fname, "study")?.string("title")?.unwrap_or_else(|| "Full seat".into());
-    let s = need(&root, fname, "seat")?;
-    let suspension = super::model_file(&s, &dir, "suspension")?;
-    let lumped = Model::load(&super::model_file(&s, &dir, "lumped")?)?;
+    let study = StudyFile::open(file)?;
+    let dir = &study.dir;
+    let title = study.table("study")?.string("title")?.unwrap_or_else(|| "Full seat".into());
+    let s = study.table("seat")?;
+    let suspension = super::model_file(&s, dir, "suspension")?;
+    let lumped = Model::load(&super::model_file(&s, dir, "lumped")?)?;
     let magnitude_path = s.req_string("magnitude")?;
     let magnitudes = s.numbers("magnitudes")?.unwrap_or_default();
     if magnitudes.is_empty() || magnitudes.iter().any(|&m| m.is_nan() || m <= 0.0) {
@@ -85,9 +86,9 @@ fn read_plan(file: &Path) -> Result<Plan, Failure> {
         Some(NodeKind::Mass(m)) => *m,
         _ => return Err(s.err("seated", format!("`{seated}` is not a mass node of the lumped model")).into()),
     };
-    let c = need(&root, fname, "cushion")?;
-    let cushion_file = super::model_file(&c, &dir, "study")?;
-    let co = need(&root, fname, "cosim")?;
+    let c = study.table("cushion")?;
+    let cushion_file = super::model_file(&c, dir, "study")?;
+    let co = study.table("cosim")?;
     let (scheme, extrapolation) = seatdyn::coupling::coupling(&co, 2)?;
     let positive = |key: &str, dim: Dim| -> Result<f64, Failure> {
         let v = co.req_number(key, dim)?.si;
@@ -202,7 +203,7 @@ fn run_case(p: &Plan, setup: &Setup, fmu: &Fmu, magnitude: f64) -> Result<Case, 
 }
 
 /// Runs the study file `file` into `out`.
-pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
+pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings<FullSeatFigures>, Failure> {
     let started = std::time::Instant::now();
     let out = output_folder(out)?;
     let plan = read_plan(file)?;
@@ -242,7 +243,7 @@ fn report(
     seconds: f64,
     out: &Path,
     png: bool,
-) -> Result<Findings, Failure> {
+) -> Result<Findings<FullSeatFigures>, Failure> {
     // transmissibility.csv: per frequency, FE and lumped |T| and coherence per magnitude.
     let mut cols: Vec<(String, &str)> = vec![("f".into(), "Hz")];
     for c in cases {
@@ -368,25 +369,59 @@ fn report(
     write!(text, " Total {seconds:.1} s.").unwrap();
     let html = html_page(&plan.title, &text, &[figure]);
     write_file(&out.join("report.html"), html.as_bytes())?;
-    let figures = serde_json::json!({
-        "title": plan.title,
-        "elements": setup.mesh.quality().elements,
-        "seated_mass_kg": plan.mass,
-        "seconds": seconds,
-        "coupling_limit": plan.coupling_limit,
-        "largest_relative_coupling_error": worst_relative,
-        "cases": cases.iter().map(|c| serde_json::json!({
-            "magnitude_ms2": c.magnitude,
-            "frequencies_hz": c.f,
-            "transmissibility_fe": c.fe,
-            "transmissibility_lumped": c.lumped,
-            "coherence": c.coherence,
-            "coupling_error_max_n": c.coupling_max,
-            "coupling_error_rms_n": c.coupling_rms,
-            "cushion_force_rms_n": c.force_rms,
-            "seconds": c.seconds,
-        })).collect::<Vec<_>>(),
-    });
+    let figures = FullSeatFigures {
+        title: plan.title.clone(),
+        elements: setup.mesh.quality().elements,
+        seated_mass_kg: plan.mass,
+        seconds,
+        coupling_limit: plan.coupling_limit,
+        largest_relative_coupling_error: worst_relative,
+        cases: cases
+            .iter()
+            .map(|c| FullSeatCase {
+                magnitude_ms2: c.magnitude,
+                frequencies_hz: c.f.clone(),
+                transmissibility_fe: c.fe.clone(),
+                transmissibility_lumped: c.lumped.clone(),
+                coherence: c.coherence.clone(),
+                coupling_error_max_n: c.coupling_max,
+                coupling_error_rms_n: c.coupling_rms,
+                cushion_force_rms_n: c.force_rms,
+                seconds: c.seconds,
+            })
+            .collect(),
+    };
     write_file(&out.join("summary.json"), serde_json::to_string_pretty(&figures).unwrap_or_default().as_bytes())?;
     Ok(Findings { text, figures, plots: vec![] })
+}
+
+/// The figures of the full-seat study's summary.json.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FullSeatFigures {
+    pub title: String,
+    /// Tet4 elements of the cushion, the seated mass (kg), the wall time (s).
+    pub elements: usize,
+    pub seated_mass_kg: f64,
+    pub seconds: f64,
+    /// The largest coupling error the study accepts, relative to the cushion force's
+    /// r.m.s., and the largest found.
+    pub coupling_limit: f64,
+    pub largest_relative_coupling_error: f64,
+    pub cases: Vec<FullSeatCase>,
+}
+
+/// One magnitude of the full seat: seat-pan over floor transmissibility moduli of the
+/// FE seat and of the lumped one, over `frequencies_hz`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FullSeatCase {
+    pub magnitude_ms2: f64,
+    pub frequencies_hz: Vec<f64>,
+    pub transmissibility_fe: Vec<f64>,
+    pub transmissibility_lumped: Vec<f64>,
+    pub coherence: Vec<f64>,
+    /// Coupling error between the FMU and the FE cushion, N; the cushion force, N r.m.s.
+    pub coupling_error_max_n: f64,
+    pub coupling_error_rms_n: f64,
+    pub cushion_force_rms_n: f64,
+    pub seconds: f64,
 }

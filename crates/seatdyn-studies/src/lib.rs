@@ -23,8 +23,11 @@ pub mod synthetic;
 use seatdyn::jobs::Findings;
 use seatdyn::jobs::{bad, failed, Failure};
 use seatdyn::result_set::ResultSet;
-use seatdyn_model::doc::Reader;
+use seatdyn_fit::identify::IdentifyFigures;
+use seatdyn_model::doc::{Reader, Source};
+use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 /// Finds a study file: a path as given, else `studies/NAME.toml` in the current
 /// folder, else the bundled copy ([`crate::bundle`]); says on stderr which it took.
@@ -50,6 +53,50 @@ pub fn locate(name: &str) -> Result<PathBuf, Failure> {
 }
 
 pub use seatdyn::inputs::need;
+
+/// A study file opened: its parsed text, the folder its paths are relative to, and
+/// when the study started (for the report's wall time). What every study begins with.
+pub struct StudyFile {
+    pub source: Source,
+    pub dir: PathBuf,
+    pub started: Instant,
+}
+
+impl StudyFile {
+    pub fn open(file: &Path) -> Result<StudyFile, Failure> {
+        let (source, dir) = seatdyn::inputs::read_source(file, "study file")?;
+        Ok(StudyFile { source, dir, started: Instant::now() })
+    }
+
+    /// The file's name as messages give it.
+    pub fn name(&self) -> &str {
+        &self.source.file
+    }
+
+    pub fn root(&self) -> Reader<'_> {
+        self.source.root()
+    }
+
+    /// The table `[key]`, or the error naming the file and the table.
+    pub fn table(&self, key: &str) -> Result<Reader<'_>, Failure> {
+        need(&self.root(), self.name(), key)
+    }
+
+    /// `[study] title`.
+    pub fn title(&self) -> Result<String, Failure> {
+        Ok(self.table("study")?.req_string("title")?)
+    }
+
+    /// The model table `[table]` with its model file under `key` ([`StudyModel`]).
+    pub fn model(&self, table: &str, key: &str) -> Result<StudyModel, Failure> {
+        study_model(&self.root(), &self.dir, self.name(), table, key)
+    }
+
+    /// Wall time since the study began, s.
+    pub fn seconds(&self) -> f64 {
+        self.started.elapsed().as_secs_f64()
+    }
+}
 
 /// A study's model table: the model file (absolute, for the identification files a
 /// study writes elsewhere), the model, the excitation a record drives and the output.
@@ -86,21 +133,51 @@ pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
     seatdyn::output::write_atomic(path, bytes).map_err(|e| failed(format!("cannot write {}: {e}", path.display())))
 }
 
-/// The fitted parameters of an identification: their paths, values and the whole
+/// The fitted parameters of an identification: their paths, values (SI) and the whole
 /// figures of its `result.json`.
-pub fn fitted(found: &Findings) -> (Vec<String>, Vec<f64>, &serde_json::Value) {
+pub fn fitted(found: &Findings<IdentifyFigures>) -> (Vec<String>, Vec<f64>, &IdentifyFigures) {
     let v = &found.figures;
-    let paths = v["parameters"].as_array().into_iter().flatten().map(|s| s.as_str().unwrap_or("").to_string());
-    let values = v["values"].as_array().into_iter().flatten().map(|x| x.as_f64().unwrap_or(f64::NAN));
-    (paths.collect(), values.collect(), v)
+    (v.parameters.clone(), v.values.clone(), v)
+}
+
+/// How well an identification recovered a parameter whose true value is known (the
+/// studies that identify from records simulated with published values).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Recovered {
+    /// The model path, its true and fitted values (SI), and fitted / true - 1.
+    pub path: String,
+    #[serde(rename = "true")]
+    pub truth: f64,
+    pub fitted: f64,
+    pub relative_error: f64,
+}
+
+/// The figures of a study's summary.json, by the study's kind. Its JSON is the
+/// variant's own (no tag): which study wrote it is the study file's business.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum StudyFigures {
+    /// Study 1; `None` when the study file asks for no calibration.
+    SuspensionSeat(Option<suspension_calibration::SuspensionFigures>),
+    CushionStiffness(cushion_stiffness::StiffnessFigures),
+    BusSeat(bus_seat::BusSeatFigures),
+    Pilot(pilot_cushion::PilotFigures),
+    BoucWen(boucwen::BoucWenFigures),
+    FullSeat(full_seat::FullSeatFigures),
+}
+
+impl StudyFigures {
+    /// Wraps a study's findings with `variant`.
+    fn of<T>(variant: fn(T) -> StudyFigures) -> impl Fn(Findings<T>) -> Findings<StudyFigures> {
+        move |f| Findings { text: f.text, figures: variant(f.figures), plots: f.plots }
+    }
 }
 
 /// A study file's kind: its `[study] kind`, else its file name without `.toml` (the
 /// bundled studies are named by their kind), so that a copied and renamed study runs.
 fn kind(file: &Path) -> Result<String, Failure> {
-    let (src, _) = seatdyn::jobs::read_source(file, "study file")?;
-    let root = src.root();
-    if let Some(k) = root.table("study")?.map(|t| t.string("kind")).transpose()?.flatten() {
+    let study = StudyFile::open(file)?;
+    if let Some(k) = study.root().table("study")?.map(|t| t.string("kind")).transpose()?.flatten() {
         return Ok(k);
     }
     Ok(file.file_stem().and_then(|s| s.to_str()).unwrap_or("").to_string())
@@ -113,7 +190,7 @@ fn kind(file: &Path) -> Result<String, Failure> {
 /// folder, its nested identifications and validations included, and the set replaces
 /// `out` only when the study has finished. What must survive a kill (study 2's
 /// finished cases) is kept in `out` itself.
-pub fn run(name: &str, out: &Path, png: bool) -> Result<Findings, Failure> {
+pub fn run(name: &str, out: &Path, png: bool) -> Result<Findings<StudyFigures>, Failure> {
     let file = locate(name)?;
     let kind = kind(&file)?;
     let stem = kind.as_str();
@@ -121,12 +198,15 @@ pub fn run(name: &str, out: &Path, png: bool) -> Result<Findings, Failure> {
     set.provenance.input_file(&file);
     let staging = set.dir().to_path_buf();
     let found = match stem {
-        "suspension-seat" => suspension_seat::run(&file, &staging, png),
-        "pilot-cushion-chaos" => pilot_cushion::run(&file, &staging, png),
-        "cushion-dynamic-stiffness" => cushion_stiffness::run(&file, &staging, &set.dest().join("cases"), png),
-        "bus-seat" => bus_seat::run(&file, &staging, png),
-        "boucwen-benchmark" => boucwen::run(&file, &staging, png),
-        "full-seat" => full_seat::run(&file, &staging, png),
+        "suspension-seat" => suspension_seat::run(&file, &staging, png).map(StudyFigures::of(StudyFigures::SuspensionSeat)),
+        "pilot-cushion-chaos" => pilot_cushion::run(&file, &staging, png).map(StudyFigures::of(StudyFigures::Pilot)),
+        "cushion-dynamic-stiffness" => {
+            cushion_stiffness::run(&file, &staging, &set.dest().join("cases"), png)
+                .map(StudyFigures::of(StudyFigures::CushionStiffness))
+        }
+        "bus-seat" => bus_seat::run(&file, &staging, png).map(StudyFigures::of(StudyFigures::BusSeat)),
+        "boucwen-benchmark" => boucwen::run(&file, &staging, png).map(StudyFigures::of(StudyFigures::BoucWen)),
+        "full-seat" => full_seat::run(&file, &staging, png).map(StudyFigures::of(StudyFigures::FullSeat)),
         _ => Err(bad(format!(
             "{}: unknown study kind `{stem}`: give `kind` in the file's [study] table (known: suspension-seat, cushion-dynamic-stiffness, bus-seat, pilot-cushion-chaos, boucwen-benchmark, full-seat)",
             file.display()

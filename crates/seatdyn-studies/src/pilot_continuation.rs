@@ -25,6 +25,7 @@ use seatdyn_model::simulate::{prepare, RunOptions};
 use seatdyn_model::units::Dim;
 use seatdyn_model::Model;
 use seatdyn_signal::weighting::Weighting;
+use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -83,8 +84,101 @@ pub fn read_sweeps(root: &Reader, base: &Model, dir: &Path) -> Result<Vec<Sweep>
 /// What the sweeps found: report text, JSON, and one figure per sweep.
 pub struct Search {
     pub text: String,
-    pub json: serde_json::Value,
+    pub summary: SearchFigures,
     pub figures: Vec<String>,
+}
+
+/// Where the continuation search found the period-1 orbit bifurcating (the
+/// `continuation` object of the pilot study's summary.json).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SearchFigures {
+    pub sweeps: Vec<SweepFigures>,
+    pub bifurcation_found: bool,
+    /// The first brute-force check that left period 1 (`null` when none did).
+    pub first_departure: Option<Departure>,
+}
+
+/// The first departure from period 1: in which sweep, and the check that found it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Departure {
+    pub sweep: String,
+    pub check: Check,
+}
+
+/// One sweep's continuation of the period-1 orbit.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SweepFigures {
+    pub label: String,
+    pub model: String,
+    /// The parameter (a model path) followed from `from` to `to` (the file's unit).
+    pub parameter: String,
+    pub from: f64,
+    pub to: f64,
+    /// Branch points, and the largest Floquet multiplier modulus along the branch.
+    pub points: usize,
+    pub largest_multiplier_modulus: f64,
+    pub bifurcations: Vec<SweepBifurcation>,
+    /// Whether a multiplier pair stays on the unit circle all along (an undamped mode).
+    pub neutral: bool,
+    /// "boundary", "max points", or why the branch stopped.
+    pub branch_end: String,
+    /// The orbit at the branch's two ends.
+    pub ends: [BranchEndFigures; 2],
+    /// Brute-force checks beyond a branch that stopped short.
+    pub beyond_branch: Vec<Check>,
+}
+
+/// A bifurcation of a sweep, with a brute-force check just past it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SweepBifurcation {
+    pub kind: String,
+    pub parameter: f64,
+    pub past: Check,
+}
+
+/// The orbit at an end of a branch: the cushion's amplitude, m, and the comfort there.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BranchEndFigures {
+    pub parameter: f64,
+    pub cushion_amplitude_m: f64,
+    #[serde(flatten)]
+    pub comfort: PointComfort,
+}
+
+/// The ISO 2631-1 Wk-weighted r.m.s. accelerations (m/s^2) of a steady response at
+/// the head and the seat, or why they could not be computed (reported, not fatal).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PointComfort {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub head_aw_m_s2: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seat_aw_m_s2: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub comfort_error: Option<String>,
+}
+
+/// A brute-force regime check at one parameter value, or why it could not be made.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Check {
+    pub parameter: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub error: Option<String>,
+    #[serde(flatten, default, skip_serializing_if = "Option::is_none")]
+    pub found: Option<CheckRegime>,
+}
+
+/// What a brute-force check found: the regime label, the 0-1 test's K, the largest
+/// exponent (1/s), whether both call it chaotic and whether they agree.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CheckRegime {
+    pub regime: String,
+    pub reason: Option<String>,
+    pub zero_one_k: f64,
+    pub largest_exponent_per_s: f64,
+    pub chaotic: bool,
+    pub tests_agree: bool,
+    #[serde(flatten)]
+    pub comfort: PointComfort,
 }
 
 /// Sampled periods of a brute-force regime check (the 0-1 test needs 100 or more).
@@ -117,39 +211,30 @@ fn comfort(model: &Model, x0: &[f64], head: &str, seat: &str) -> Result<(f64, f6
     Ok((aw(head)?, aw(seat)?))
 }
 
-/// [`comfort`] as JSON fields (`head_aw_m_s2`, `seat_aw_m_s2`, and `comfort_error` when
-/// the run failed, which is reported rather than fatal).
-fn comfort_json(model: &Model, x0: &[f64], head: &str, seat: &str) -> serde_json::Value {
+/// [`comfort`] as figures; a failed run is reported rather than fatal.
+fn point_comfort(model: &Model, x0: &[f64], head: &str, seat: &str) -> PointComfort {
     match comfort(model, x0, head, seat) {
-        Ok((h, s)) => serde_json::json!({ "head_aw_m_s2": h, "seat_aw_m_s2": s }),
-        Err(e) => serde_json::json!({ "comfort_error": e.message }),
+        Ok((h, s)) => PointComfort { head_aw_m_s2: Some(h), seat_aw_m_s2: Some(s), comfort_error: None },
+        Err(e) => PointComfort { head_aw_m_s2: None, seat_aw_m_s2: None, comfort_error: Some(e.message) },
     }
 }
 
-/// The comfort figures of a [`comfort_json`] value, for the report.
-fn comfort_text(c: &serde_json::Value) -> String {
-    match c["comfort_error"].as_str() {
+/// The comfort figures of a point, for the report.
+fn comfort_text(c: &PointComfort) -> String {
+    match &c.comfort_error {
         Some(e) => format!("no comfort figures ({e})"),
         None => format!(
             "Wk a_w head {:.3} m/s², seat {:.3} m/s²",
-            c["head_aw_m_s2"].as_f64().unwrap_or(f64::NAN),
-            c["seat_aw_m_s2"].as_f64().unwrap_or(f64::NAN)
+            c.head_aw_m_s2.unwrap_or(f64::NAN),
+            c.seat_aw_m_s2.unwrap_or(f64::NAN)
         ),
     }
-}
-
-/// Adds the fields of the JSON object `extra` to the object `v`.
-fn merged(mut v: serde_json::Value, extra: serde_json::Value) -> serde_json::Value {
-    if let (Some(o), serde_json::Value::Object(e)) = (v.as_object_mut(), extra) {
-        o.extend(e);
-    }
-    v
 }
 
 /// The regime of the sweep's model at parameter `p` by brute force: the 0-1 test's K and
 /// the largest exponent over [`CHECK_PERIODS`] sampled periods after the forcing's
 /// transient, whether they agree on chaos, and the comfort figures of that response.
-fn brute_force(sw: &Sweep, p: f64, head: &str, seat: &str, f: &Forcing) -> Result<serde_json::Value, Failure> {
+fn brute_force(sw: &Sweep, p: f64, head: &str, seat: &str, f: &Forcing) -> Result<CheckRegime, Failure> {
     let mut m = sw.model.clone();
     m.set(&sw.parameter, p, None)?;
     let s = section(&m, f, head, CHECK_PERIODS, 0.0, true)?;
@@ -158,46 +243,48 @@ fn brute_force(sw: &Sweep, p: f64, head: &str, seat: &str, f: &Forcing) -> Resul
     let chaos_01 = k.is_some_and(|k| k > K_CHAOTIC);
     let chaos_lyap = lambda > 1e-3 / s.period;
     let last = s.diagnosis.sections.last().ok_or_else(|| failed("no section point"))?;
-    let check = serde_json::json!({
-        "parameter": p,
-        "regime": s.diagnosis.regime.label(),
-        "reason": s.diagnosis.regime.reason(),
-        "zero_one_k": k.unwrap_or(0.0),
-        "largest_exponent_per_s": lambda,
-        "chaotic": chaos_01 && chaos_lyap,
-        "tests_agree": chaos_01 == chaos_lyap,
-    });
-    Ok(merged(check, comfort_json(&m, last, head, seat)))
+    Ok(CheckRegime {
+        regime: s.diagnosis.regime.label(),
+        reason: s.diagnosis.regime.reason(),
+        zero_one_k: k.unwrap_or(0.0),
+        largest_exponent_per_s: lambda,
+        chaotic: chaos_01 && chaos_lyap,
+        tests_agree: chaos_01 == chaos_lyap,
+        comfort: point_comfort(&m, last, head, seat),
+    })
 }
 
 /// A brute-force check, or the reason it could not be made (an integration that failed
 /// there is reported, not fatal to the study).
-fn check(sw: &Sweep, p: f64, head: &str, seat: &str, f: &Forcing) -> serde_json::Value {
-    brute_force(sw, p, head, seat, f).unwrap_or_else(|e| serde_json::json!({ "parameter": p, "error": e.message }))
+fn check(sw: &Sweep, p: f64, head: &str, seat: &str, f: &Forcing) -> Check {
+    match brute_force(sw, p, head, seat, f) {
+        Ok(found) => Check { parameter: p, error: None, found: Some(found) },
+        Err(e) => Check { parameter: p, error: Some(e.message), found: None },
+    }
 }
 
 /// One line of a brute-force check.
-fn check_line(param: &str, c: &serde_json::Value) -> String {
-    let num = |k: &str| c[k].as_f64().unwrap_or(f64::NAN);
-    if let Some(e) = c["error"].as_str() {
-        return format!("{param} = {:.6}: no brute-force check ({e})", num("parameter"));
+fn check_line(param: &str, c: &Check) -> String {
+    match (&c.error, &c.found) {
+        (None, Some(r)) => format!(
+            "{param} = {:.6}: {}, 0-1 test K = {:.3}, largest exponent {:.4} 1/s{}; {}",
+            c.parameter,
+            r.regime,
+            r.zero_one_k,
+            r.largest_exponent_per_s,
+            if r.tests_agree { "" } else { " (the two tests disagree)" },
+            comfort_text(&r.comfort)
+        ),
+        (e, _) => format!("{param} = {:.6}: no brute-force check ({})", c.parameter, e.as_deref().unwrap_or("")),
     }
-    format!(
-        "{param} = {:.6}: {}, 0-1 test K = {:.3}, largest exponent {:.4} 1/s{}; {}",
-        num("parameter"),
-        c["regime"].as_str().unwrap_or(""),
-        num("zero_one_k"),
-        num("largest_exponent_per_s"),
-        if c["tests_agree"] == true { "" } else { " (the two tests disagree)" },
-        comfort_text(c)
-    )
 }
 
 /// Whether a brute-force check left period 1 for a firm period k >= 2 or for chaos on
 /// which both tests agree.
-fn departs(c: &serde_json::Value) -> bool {
-    let r = c["regime"].as_str().unwrap_or("");
-    (r.starts_with("period-") && r != "period-1") || (c["chaotic"] == true && c["tests_agree"] == true)
+fn departs(c: &Check) -> bool {
+    c.found
+        .as_ref()
+        .is_some_and(|r| (r.regime.starts_with("period-") && r.regime != "period-1") || (r.chaotic && r.tests_agree))
 }
 
 /// Runs the sweeps (the head and seat nodes for the plots, checks and comfort figures).
@@ -207,7 +294,7 @@ pub fn search(sweeps: &[Sweep], head: &str, seat: &str, png: Option<&Path>) -> R
     let mut figures = vec![];
     let mut rows = vec![];
     let mut found_any = false;
-    let mut first_departure: Option<(String, serde_json::Value)> = None;
+    let mut first_departure: Option<(String, Check)> = None;
     for (i, sw) in sweeps.iter().enumerate() {
         let unit = sw.model.unit_of(&sw.parameter).map_or(String::new(), |u| format!(" {u}"));
         let r: ContinuationResult =
@@ -218,17 +305,19 @@ pub fn search(sweeps: &[Sweep], head: &str, seat: &str, png: Option<&Path>) -> R
         let ih = r.states.iter().position(|s| *s == format!("{head}.x")).unwrap_or(0);
         let max_mod = pts.iter().map(|p| p.orbit.multipliers[0].modulus()).fold(0.0, f64::max);
         let (p0, p1) = (pts.first().expect("a point"), pts.last().expect("a point"));
-        let comfort_at = |p: &BranchPoint| -> Result<serde_json::Value, Failure> {
+        let comfort_at = |p: &BranchPoint| -> Result<BranchEndFigures, Failure> {
             let mut m = sw.model.clone();
             m.set(&sw.parameter, p.parameter, None)?;
-            let at = serde_json::json!({ "parameter": p.parameter, "cushion_amplitude_m": p.amplitude[ic] });
-            Ok(merged(at, comfort_json(&m, &p.orbit.state, head, seat)))
+            Ok(BranchEndFigures {
+                parameter: p.parameter,
+                cushion_amplitude_m: p.amplitude[ic],
+                comfort: point_comfort(&m, &p.orbit.state, head, seat),
+            })
         };
         let ends = [comfort_at(p0)?, comfort_at(p1)?];
-        let at_end = |e: &serde_json::Value| -> String {
-            let mm = 1e3 * e["cushion_amplitude_m"].as_f64().unwrap_or(f64::NAN);
-            let p = e["parameter"].as_f64().unwrap_or(f64::NAN);
-            format!("{} amplitude {mm:.4} mm at {p}, {}", r.states[ic], comfort_text(e))
+        let at_end = |e: &BranchEndFigures| -> String {
+            let mm = 1e3 * e.cushion_amplitude_m;
+            format!("{} amplitude {mm:.4} mm at {}, {}", r.states[ic], e.parameter, comfort_text(&e.comfort))
         };
         let what = if sw.label == sw.parameter { sw.label.clone() } else { format!("{} ({})", sw.label, sw.parameter) };
         let _ = writeln!(
@@ -270,7 +359,7 @@ pub fn search(sweeps: &[Sweep], head: &str, seat: &str, png: Option<&Path>) -> R
                 if b.kind != BifurcationKind::Fold && first_departure.is_none() && departs(&past) {
                     first_departure = Some((sw.label.clone(), past.clone()));
                 }
-                bif_json.push(serde_json::json!({ "kind": b.kind.label(), "parameter": b.parameter, "past": past }));
+                bif_json.push(SweepBifurcation { kind: b.kind.label().to_string(), parameter: b.parameter, past });
             }
         }
         // A branch that stops short of the interval's end: brute force beyond it.
@@ -290,7 +379,7 @@ pub fn search(sweeps: &[Sweep], head: &str, seat: &str, png: Option<&Path>) -> R
             if sw.scan > 0 {
                 let values: Vec<f64> =
                     (1..=sw.scan).map(|j| p1.parameter + (sw.to - p1.parameter) * j as f64 / sw.scan as f64).collect();
-                let checks: Vec<serde_json::Value> = values.par_iter().map(|&p| check(sw, p, head, seat, &f)).collect();
+                let checks: Vec<Check> = values.par_iter().map(|&p| check(sw, p, head, seat, &f)).collect();
                 let _ = writeln!(
                     text,
                     "    brute force beyond it ({} transient + {CHECK_PERIODS} sampled periods):",
@@ -310,13 +399,24 @@ pub fn search(sweeps: &[Sweep], head: &str, seat: &str, png: Option<&Path>) -> R
         let title =
             if sw.label == sw.parameter { sw.model.name.clone() } else { format!("{}, {}", sw.model.name, sw.label) };
         figures.push(diagram(&title, &sw.parameter, head, ih, &r.result, None, png_path.as_deref())?);
-        rows.push(serde_json::json!({
-            "label": sw.label, "model": sw.model.name, "parameter": sw.parameter, "from": sw.from, "to": sw.to,
-            "points": pts.len(), "largest_multiplier_modulus": max_mod, "bifurcations": bif_json,
-            "neutral": neutral,
-            "branch_end": match &main.end { BranchEnd::Failed(w) => w.clone(), BranchEnd::Boundary => "boundary".into(), BranchEnd::MaxPoints => "max points".into() },
-            "ends": ends, "beyond_branch": scan_json,
-        }));
+        rows.push(SweepFigures {
+            label: sw.label.clone(),
+            model: sw.model.name.clone(),
+            parameter: sw.parameter.clone(),
+            from: sw.from,
+            to: sw.to,
+            points: pts.len(),
+            largest_multiplier_modulus: max_mod,
+            bifurcations: bif_json,
+            neutral,
+            branch_end: match &main.end {
+                BranchEnd::Failed(w) => w.clone(),
+                BranchEnd::Boundary => "boundary".into(),
+                BranchEnd::MaxPoints => "max points".into(),
+            },
+            ends,
+            beyond_branch: scan_json,
+        });
     }
     match &first_departure {
         Some((label, c)) => {
@@ -337,8 +437,56 @@ pub fn search(sweeps: &[Sweep], head: &str, seat: &str, png: Option<&Path>) -> R
     }
     Ok(Search {
         text,
-        json: serde_json::json!({ "sweeps": rows, "bifurcation_found": found_any,
-            "first_departure": first_departure.map(|(l, c)| serde_json::json!({ "sweep": l, "check": c })) }),
+        summary: SearchFigures {
+            sweeps: rows,
+            bifurcation_found: found_any,
+            first_departure: first_departure.map(|(sweep, check)| Departure { sweep, check }),
+        },
         figures,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Check, CheckRegime, PointComfort};
+
+    /// A check's JSON keeps the shape the study's summary.json always had: a failed
+    /// check holds only its parameter and error; a made one its figures flat beside the
+    /// parameter, `reason` null when the regime was told; both read back unchanged.
+    #[test]
+    fn a_check_reads_back_in_the_summary_shape() {
+        let failed = Check { parameter: 0.5, error: Some("diverged".into()), found: None };
+        let json = serde_json::to_value(&failed).unwrap();
+        assert_eq!(json, serde_json::json!({ "parameter": 0.5, "error": "diverged" }));
+        assert_eq!(serde_json::from_value::<Check>(json).unwrap(), failed);
+        let comfort = PointComfort { head_aw_m_s2: Some(0.4), seat_aw_m_s2: Some(0.3), comfort_error: None };
+        let found = CheckRegime {
+            regime: "period-2".into(),
+            reason: None,
+            zero_one_k: 0.01,
+            largest_exponent_per_s: -0.2,
+            chaotic: false,
+            tests_agree: true,
+            comfort,
+        };
+        let made = Check { parameter: 0.6, error: None, found: Some(found) };
+        let json = serde_json::to_value(&made).unwrap();
+        let keys: Vec<&str> = json.as_object().unwrap().keys().map(String::as_str).collect();
+        assert_eq!(
+            keys,
+            [
+                "chaotic",
+                "head_aw_m_s2",
+                "largest_exponent_per_s",
+                "parameter",
+                "reason",
+                "regime",
+                "seat_aw_m_s2",
+                "tests_agree",
+                "zero_one_k"
+            ]
+        );
+        assert!(json["reason"].is_null());
+        assert_eq!(serde_json::from_value::<Check>(json).unwrap(), made);
+    }
 }

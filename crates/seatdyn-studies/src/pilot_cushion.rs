@@ -6,11 +6,12 @@
 //! frequency (added because the printed data do not reproduce the source's
 //! cascade).
 
+use crate::pilot_continuation::SearchFigures;
 use nalgebra::Complex;
 use rayon::prelude::*;
 use seatdyn::jobs::dynamics::{channel_states, diagnose, diagnosis_figures, dyn_failure, setup};
 use seatdyn::jobs::Findings;
-use seatdyn::jobs::{bad, failed, read_source, Failure};
+use seatdyn::jobs::{bad, failed, Failure};
 use seatdyn::output::csv_header;
 use seatdyn::output::write_atomic;
 use seatdyn::report::{emit, html_page, Figure, Line};
@@ -26,6 +27,7 @@ use seatdyn_model::simulate::{prepare, RunOptions};
 use seatdyn_model::sine::{stepped_sine, SineSettings};
 use seatdyn_model::{Model, System};
 use seatdyn_signal::Signal;
+use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -57,13 +59,11 @@ fn label(points: &[f64], rtol: f64) -> String {
 }
 
 /// Runs the study described by `file`, writing its report into `out`.
-pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
-    let started = std::time::Instant::now();
-    let (src, dir) = read_source(file, "study file")?;
-    let fname = src.file.clone();
-    let root = src.root();
-    let need = |key: &str| super::need(&root, &fname, key);
-    let title = need("study")?.req_string("title")?;
+pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings<PilotFigures>, Failure> {
+    let study = super::StudyFile::open(file)?;
+    let (root, dir, fname) = (study.root(), &study.dir, study.name());
+    let need = |key: &str| study.table(key);
+    let title = study.title()?;
     let body_t = need("body")?;
     let body = Model::load(&dir.join(body_t.req_string("model")?))?;
     let pilot_t = need("pilot")?;
@@ -92,7 +92,7 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
     }
     // The sweeps are read (their model files loaded, their changes applied) before any
     // computation, so a bad table is refused at once.
-    let sweeps = super::pilot_continuation::read_sweeps(&root, &pilot, &dir)?;
+    let sweeps = super::pilot_continuation::read_sweeps(&root, &pilot, dir)?;
     let int = Integration { method: pilot.solver.method, rtol, atol: 1e-12 };
     let (f0, freq) = harmonic(&pilot, &exc)?;
     let unit = pilot.unit_of(&param).unwrap_or("SI").to_string();
@@ -303,7 +303,7 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
     let search = super::pilot_continuation::search(&sweeps, &head, &seat, pngdir)?;
     s.push_str(&search.text);
     figs.extend(search.figures);
-    let _ = writeln!(s, "\nwall time {:.1} s", started.elapsed().as_secs_f64());
+    let _ = writeln!(s, "\nwall time {:.1} s", study.seconds());
     // The parameter in the SI unit of its field; the value is the head's displacement.
     let mut csv = csv_header([(param.as_str(), "SI"), (&format!("{head}.x"), "m")]);
     for (x, y) in px.iter().zip(&py) {
@@ -313,17 +313,29 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
     for (p, (e, r)) in params.iter().zip(exps.iter().zip(&regimes)) {
         let _ = writeln!(ecsv, "{p:e},{e:e},{r}");
     }
-    let summary = serde_json::json!({
-        "parameter": param,
-        "body_transmissibility_peak": { "modulus": bpk, "frequency_hz": bpf },
-        "orbit_diagram": params.iter().zip(regimes.iter().zip(&exps)).map(|(p, (r, e))| serde_json::json!({
-            "parameter": p, "regime": r, "largest_exponent_per_s": e,
-        })).collect::<Vec<_>>(),
-        "largest_exponent_per_s": max_exp,
-        "regime_map_amplitude": { "betas": betas, "amplitudes_n": amps, "frequency_hz": freq, "regimes": map_a },
-        "regime_map_frequency": { "betas": betas, "frequencies_hz": freqs, "amplitude_n": f0, "regimes": map_f },
-        "continuation": search.json,
-    });
+    let summary = PilotFigures {
+        parameter: param.clone(),
+        body_transmissibility_peak: Peak { modulus: bpk, frequency_hz: bpf },
+        orbit_diagram: params
+            .iter()
+            .zip(regimes.iter().zip(&exps))
+            .map(|(p, (r, e))| DiagramPoint { parameter: *p, regime: r.clone(), largest_exponent_per_s: *e })
+            .collect(),
+        largest_exponent_per_s: max_exp,
+        regime_map_amplitude: AmplitudeMap {
+            betas: betas.clone(),
+            amplitudes_n: amps.clone(),
+            frequency_hz: freq,
+            regimes: map_a,
+        },
+        regime_map_frequency: FrequencyMap {
+            betas: betas.clone(),
+            frequencies_hz: freqs.clone(),
+            amplitude_n: f0,
+            regimes: map_f,
+        },
+        continuation: search.summary,
+    };
     let json = serde_json::to_string_pretty(&summary).expect("json");
     for (name, bytes) in [("orbit.csv", csv), ("lyapunov.csv", ecsv), ("report.txt", s.clone()), ("summary.json", json)]
     {
@@ -334,4 +346,55 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
     write_atomic(&p, html_page("seatdyn study: pilot on a nonlinear cushion", &s, &figs).as_bytes())
         .map_err(|e| failed(format!("cannot write {}: {e}", p.display())))?;
     Ok(Findings { text: s, figures: summary, plots: figs })
+}
+
+/// The figures of the pilot study's summary.json.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PilotFigures {
+    /// The cushion parameter of the orbit diagram and the regime maps (a model path).
+    pub parameter: String,
+    /// The body's seat-to-head transmissibility peak.
+    pub body_transmissibility_peak: Peak,
+    pub orbit_diagram: Vec<DiagramPoint>,
+    /// The largest exponent over the orbit diagram, 1/s.
+    pub largest_exponent_per_s: f64,
+    /// Regime labels over parameter x forcing amplitude, and parameter x frequency
+    /// (row-major, parameter slowest).
+    pub regime_map_amplitude: AmplitudeMap,
+    pub regime_map_frequency: FrequencyMap,
+    /// The continuation search for the period-1 orbit's bifurcations.
+    pub continuation: SearchFigures,
+}
+
+/// A peak of a modulus curve.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Peak {
+    pub modulus: f64,
+    pub frequency_hz: f64,
+}
+
+/// A point of the orbit diagram: its regime and largest exponent, 1/s.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DiagramPoint {
+    pub parameter: f64,
+    pub regime: String,
+    pub largest_exponent_per_s: f64,
+}
+
+/// The regime map over the parameter and the forcing amplitude, N, at one frequency.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AmplitudeMap {
+    pub betas: Vec<f64>,
+    pub amplitudes_n: Vec<f64>,
+    pub frequency_hz: f64,
+    pub regimes: Vec<String>,
+}
+
+/// The regime map over the parameter and the forcing frequency, Hz, at one amplitude.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FrequencyMap {
+    pub betas: Vec<f64>,
+    pub frequencies_hz: Vec<f64>,
+    pub amplitude_n: f64,
+    pub regimes: Vec<String>,
 }

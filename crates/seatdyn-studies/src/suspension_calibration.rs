@@ -14,7 +14,7 @@
 use super::cushion_calibration::{run as fit_cushion, Rig};
 use super::seat_response::{exact_transmissibility, resonance};
 use super::synthetic::{generated_records, identification_text, noisy_records, records_block, Case, Channels, Noise};
-use super::{fitted, output_folder, write_file};
+use super::{fitted, output_folder, write_file, Recovered};
 use seatdyn::jobs::{bad, read_source, Failure};
 use seatdyn::output::{csv_header, DIMENSIONLESS};
 use seatdyn::report::{emit, Figure, Line};
@@ -27,6 +27,8 @@ use seatdyn_model::sine::RandomFrf;
 use seatdyn_model::units::Dim;
 use seatdyn_model::{Model, ModelError};
 use seatdyn_signal::spectral::{frequency_response, WelchConfig};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -92,7 +94,39 @@ pub struct Calibration {
     pub log: String,
     pub figures: Vec<String>,
     /// The figures of its `summary.json`.
-    pub summary: serde_json::Value,
+    pub summary: SuspensionFigures,
+}
+
+/// The figures of the suspension-seat study's calibration (its summary.json).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SuspensionFigures {
+    pub nonlinear: NonlinearFit,
+    /// The linear model's fitted parameters: model path -> value (SI).
+    pub linear: BTreeMap<String, f64>,
+    /// The suspension's transmissibility per excitation magnitude.
+    pub transmissibility: Vec<MagnitudeResonance>,
+}
+
+/// The nonlinear suspension submodel's fit in the time domain.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct NonlinearFit {
+    pub parameters: Vec<Recovered>,
+    /// The objective at the fitted and at the Table 1 parameters.
+    pub objective: f64,
+    pub objective_at_truth: f64,
+}
+
+/// Resonances `[frequency (Hz), |T|]` of the measured, nonlinear and linear
+/// transmissibilities at one magnitude (m/s^2 r.m.s.), and the models' misfits (r.m.s.
+/// of log10 |T_model| / |T_measured| over the band, decades).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MagnitudeResonance {
+    pub magnitude: f64,
+    pub measured_resonance: [f64; 2],
+    pub nonlinear_resonance: [f64; 2],
+    pub linear_resonance: [f64; 2],
+    pub nonlinear_misfit: f64,
+    pub linear_misfit: f64,
 }
 
 /// H1 of `y` over `x` as a random-input estimate.
@@ -303,15 +337,15 @@ pub fn run(
         mechanism.output
     );
     let truth: std::collections::BTreeMap<String, f64> = mechanism.model.clone().param_list().into_iter().collect();
-    let objective = nl_json["objective"].as_f64().unwrap_or(f64::NAN);
+    let objective = nl_json.objective;
     let _ = writeln!(
         s,
         "Suspension submodel fitted in the time domain to {} over {}-{} s of the three records at once ({}; {} evaluations, {nl_seconds:.1} s; objective {objective:.4e}):",
         mechanism.output,
         set.window[0],
         set.window[1],
-        nl_json["reason"].as_str().unwrap_or(""),
-        nl_json["evaluations"],
+        nl_json.reason,
+        nl_json.evaluations,
     );
     let _ = writeln!(s, "  {:<26} {:>14} {:>14} {:>9}", "parameter", "Table 1", "fitted", "error");
     let value = |paths: &[String], x: &[f64], p: &str| paths.iter().position(|q| q == p).map(|j| x[j]);
@@ -319,7 +353,7 @@ pub fn run(
     for (p, v) in nl_paths.iter().zip(&nl_x) {
         let t = truth.get(p).copied().unwrap_or(f64::NAN);
         let _ = writeln!(s, "  {p:<26} {t:>14.6e} {v:>14.6e} {:>+8.3} %", 100.0 * (v / t - 1.0));
-        rows.push(serde_json::json!({ "path": p, "true": t, "fitted": v, "relative_error": v / t - 1.0 }));
+        rows.push(Recovered { path: p.clone(), truth: t, fitted: *v, relative_error: v / t - 1.0 });
     }
     // The source's k is the Bouc-Wen A plus k_s.
     let ks_path = nl_paths.iter().find(|p| p.ends_with("spring.k")).cloned().unwrap_or_default();
@@ -341,9 +375,9 @@ pub fn run(
         s,
         "Linear model ({}) fitted to the three transmissibility moduli at once ({}; {} evaluations, {lin_seconds:.1} s; objective {:.4e}):",
         linear.model.file,
-        lin_json["reason"].as_str().unwrap_or(""),
-        lin_json["evaluations"],
-        lin_json["objective"].as_f64().unwrap_or(f64::NAN)
+        lin_json.reason,
+        lin_json.evaluations,
+        lin_json.objective
     );
     for (p, v) in lin_paths.iter().zip(&lin_x) {
         let _ = writeln!(s, "  {p} = {v:.6e}");
@@ -369,14 +403,14 @@ pub fn run(
             linear_worst_at = me.magnitude;
         }
         worst = (worst.0.max(e1), worst.1.max(e2));
-        per_magnitude.push(serde_json::json!({
-            "magnitude": me.magnitude,
-            "measured_resonance": [f0, m0],
-            "nonlinear_resonance": [f1, m1],
-            "linear_resonance": [f2, m2],
-            "nonlinear_misfit": e1,
-            "linear_misfit": e2,
-        }));
+        per_magnitude.push(MagnitudeResonance {
+            magnitude: me.magnitude,
+            measured_resonance: [f0, m0],
+            nonlinear_resonance: [f1, m1],
+            linear_resonance: [f2, m2],
+            nonlinear_misfit: e1,
+            linear_misfit: e2,
+        });
         let _ = writeln!(
             s,
             "  {:<10} {:>11.2} / {:<6.3} {:>11.2} / {:<6.3} {e1:>10.4} {:>11.2} / {:<6.3} {e2:>10.4}",
@@ -412,13 +446,11 @@ pub fn run(
         }
     }
     write_file(&out.join("transmissibility.csv"), csv.as_bytes())?;
-    let linear_fit: serde_json::Map<String, serde_json::Value> =
-        lin_paths.iter().zip(&lin_x).map(|(p, v)| (p.clone(), serde_json::json!(v))).collect();
-    let summary = serde_json::json!({
-        "nonlinear": { "parameters": rows, "objective": objective, "objective_at_truth": truth_objective },
-        "linear": linear_fit,
-        "transmissibility": per_magnitude,
-    });
+    let summary = SuspensionFigures {
+        nonlinear: NonlinearFit { parameters: rows, objective, objective_at_truth: truth_objective },
+        linear: lin_paths.iter().cloned().zip(lin_x.iter().copied()).collect(),
+        transmissibility: per_magnitude,
+    };
     write_file(&out.join("summary.json"), serde_json::to_string_pretty(&summary).expect("json").as_bytes())?;
     if let Some(template) = &set.cushion {
         let png = png_at(figures.len());

@@ -6,9 +6,9 @@
 
 use super::cushion_calibration::Rig;
 use super::seat_response::{exact_at, exact_transmissibility, resonance};
-use super::suspension_calibration::{run as calibrate, Settings as CalibrationSettings, Subject};
+use super::suspension_calibration::{run as calibrate, Settings as CalibrationSettings, Subject, SuspensionFigures};
 use seatdyn::jobs::Findings;
-use seatdyn::jobs::{bad, failed, read_source, Failure};
+use seatdyn::jobs::{bad, failed, Failure};
 use seatdyn::output::{csv_header, write_atomic, DIMENSIONLESS};
 use seatdyn::progress::Stage;
 use seatdyn::report::{emit, html_page, Figure, Line};
@@ -153,25 +153,23 @@ fn cushion_loop(
 }
 
 /// Runs the study described by `file` and writes its report into `out`.
-pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
-    let started = std::time::Instant::now();
-    let (src, dir) = read_source(file, "study file")?;
-    let fname = src.file.clone();
-    let root = src.root();
-    let need = |key: &str| super::need(&root, &fname, key);
-    let title = need("study")?.req_string("title")?;
+pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings<Option<SuspensionFigures>>, Failure> {
+    let study = super::StudyFile::open(file)?;
+    let (root, dir, fname) = (study.root(), &study.dir, study.name());
+    let need = |key: &str| study.table(key);
+    let title = study.title()?;
     let seat_t = need("seat")?;
-    let seat = section(&seat_t, &dir)?;
+    let seat = section(&seat_t, dir)?;
     let magnitudes = seat_t.numbers("magnitudes")?.ok_or_else(|| seat_t.err_table("missing `magnitudes`"))?;
-    let susp = section(&need("suspension")?, &dir)?;
+    let susp = section(&need("suspension")?, dir)?;
     let cush_t = need("cushion")?;
-    let rig_path = super::model_file(&cush_t, &dir, "model")?;
+    let rig_path = super::model_file(&cush_t, dir, "model")?;
     let rig = Model::load(&rig_path)?;
     let preload = cush_t.req_number("preload", Dim::FORCE)?.si;
     let loop_freq = cush_t.req_number("frequency", Dim::FREQUENCY)?.si;
     let (hold, drive) = (cush_t.req_string("hold")?, cush_t.req_string("drive")?);
     let lin_t = need("linear")?;
-    let linear_path = super::model_file(&lin_t, &dir, "model")?;
+    let linear_path = super::model_file(&lin_t, dir, "model")?;
     let linear = Model::load(&linear_path)?;
     let (lin_exc, lin_in, lin_out) =
         (lin_t.req_string("excitation")?, lin_t.req_string("input")?, lin_t.req_string("output")?);
@@ -184,7 +182,7 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
     };
     let cfg = WelchConfig { nperseg: Some(nperseg), ..WelchConfig::new(256.0) };
     let calibration = match root.table("calibration")? {
-        Some(t) => Some(CalibrationSettings::read(&t, &dir)?),
+        Some(t) => Some(CalibrationSettings::read(&t, dir)?),
         None => None,
     };
 
@@ -293,7 +291,7 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
     // Summary.
     let mut s = format!("{title}\nstudy file {fname}\n\n");
     let mut log = String::new();
-    let mut summary = serde_json::Value::Null;
+    let mut summary = None;
     let _ = writeln!(
         s,
         "Complete seat ({}), H1 of {} over {}, Welch Hann {nperseg} samples:",
@@ -375,9 +373,9 @@ pub fn run(file: &Path, out: &Path, png: bool) -> Result<Findings, Failure> {
         s.push_str(&c.text);
         figs.extend(c.figures);
         log = c.log;
-        summary = c.summary;
+        summary = Some(c.summary);
     }
-    let _ = writeln!(s, "\nwall time {:.2} s", started.elapsed().as_secs_f64());
+    let _ = writeln!(s, "\nwall time {:.2} s", study.seconds());
 
     let write = |name: &str, bytes: &[u8]| -> Result<(), Failure> {
         let p = out.join(name);

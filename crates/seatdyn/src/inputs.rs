@@ -7,6 +7,16 @@ use seatdyn_model::doc::{Reader, Source};
 use seatdyn_model::Model;
 use std::path::{Path, PathBuf};
 
+/// The integration method named by the argument `method`.
+pub fn method_arg(name: &str) -> Result<seatdyn_solve::Method, Failure> {
+    name.parse().map_err(|e: seatdyn_solve::UnknownMethod| bad_argument("method", e.to_string()))
+}
+
+/// The frequency weighting named by the argument `weighting`.
+pub fn weighting_arg(name: &str) -> Result<seatdyn_signal::weighting::Weighting, Failure> {
+    name.parse().map_err(|e: seatdyn_signal::weighting::UnknownWeighting| bad_argument("weighting", e.to_string()))
+}
+
 /// Splits `PATH=VALUE[unit]`.
 pub fn parse_set(s: &str) -> Result<(String, f64, Option<String>), Failure> {
     let (path, rest) = s.split_once('=').ok_or_else(|| bad_argument("set", format!("`{s}`: expected PATH=VALUE")))?;

@@ -3,16 +3,20 @@
 //! into the set's `summary.json` (or its main JSON file) under `"provenance"`, and
 //! used by `identify --resume` to refuse a checkpoint whose inputs changed.
 
+use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};
 use std::time::{SystemTime, UNIX_EPOCH};
 
 /// An input a result depends on: a file (by the path given to the job) or a table
 /// held in memory (the Python module's arrays), with its size and SHA-256.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Input {
+    /// The path given to the job, or the table's name.
     pub name: String,
+    /// Size, bytes (of a table: 8 per value).
     pub bytes: u64,
+    /// SHA-256 digest, lower-case hex.
     pub sha256: String,
 }
 
@@ -44,10 +48,6 @@ impl Input {
             bytes += 8 * values.len() as u64;
         }
         Input { name: name.to_string(), bytes, sha256: hex(&h.finalize()) }
-    }
-
-    pub fn json(&self) -> serde_json::Value {
-        serde_json::json!({ "name": self.name, "bytes": self.bytes, "sha256": self.sha256 })
     }
 }
 
@@ -121,17 +121,38 @@ impl Provenance {
         }
     }
 
-    /// The `"provenance"` object, with the files of the set.
-    pub fn json(&self, files: &[String]) -> serde_json::Value {
-        serde_json::json!({
-            "seatdyn": env!("CARGO_PKG_VERSION"),
-            "command": self.command,
-            "started": utc(self.started),
-            "finished": utc(SystemTime::now()),
-            "inputs": self.inputs.iter().map(Input::json).collect::<Vec<_>>(),
-            "files": files,
-        })
+    /// The `"provenance"` record of a set holding `files`, finished now.
+    pub fn record(&self, files: &[String]) -> ProvenanceRecord {
+        ProvenanceRecord {
+            seatdyn: env!("CARGO_PKG_VERSION").to_string(),
+            command: self.command.clone(),
+            started: utc(self.started),
+            finished: utc(SystemTime::now()),
+            inputs: self.inputs.clone(),
+            files: files.to_vec(),
+        }
     }
+}
+
+/// The `"provenance"` object of a result set's main JSON file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ProvenanceRecord {
+    /// The seatdyn version that wrote the set.
+    pub seatdyn: String,
+    /// The command line (shell-quoted), or the Python call.
+    pub command: String,
+    /// When the job started and finished, UTC (ISO 8601).
+    pub started: String,
+    pub finished: String,
+    pub inputs: Vec<Input>,
+    /// The files of the set, sorted.
+    pub files: Vec<String>,
+}
+
+/// What a checkpoint's `NAME.inputs.json` holds.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct CheckpointInputs {
+    inputs: Vec<Input>,
 }
 
 impl Default for Provenance {
@@ -154,14 +175,9 @@ pub fn check_inputs(checkpoint: &Path, now: &[Input]) -> Result<(), String> {
     let file = inputs_file(checkpoint);
     let text = std::fs::read_to_string(&file)
         .map_err(|e| format!("cannot resume: {} (the record of the checkpoint's inputs): {e}", file.display()))?;
-    let v: serde_json::Value =
+    let v: CheckpointInputs =
         serde_json::from_str(&text).map_err(|e| format!("cannot resume: {}: {e}", file.display()))?;
-    let then: Vec<(String, String)> = v["inputs"]
-        .as_array()
-        .into_iter()
-        .flatten()
-        .map(|i| (i["name"].as_str().unwrap_or("").to_string(), i["sha256"].as_str().unwrap_or("").to_string()))
-        .collect();
+    let then: Vec<(String, String)> = v.inputs.into_iter().map(|i| (i.name, i.sha256)).collect();
     for i in now {
         match then.iter().find(|(n, _)| *n == i.name) {
             Some((_, d)) if *d == i.sha256 => {}
@@ -177,7 +193,7 @@ pub fn check_inputs(checkpoint: &Path, now: &[Input]) -> Result<(), String> {
 
 /// Records `inputs` for `checkpoint` (atomically).
 pub fn write_inputs(checkpoint: &Path, inputs: &[Input]) -> std::io::Result<()> {
-    let v = serde_json::json!({ "inputs": inputs.iter().map(Input::json).collect::<Vec<_>>() });
+    let v = CheckpointInputs { inputs: inputs.to_vec() };
     crate::output::write_atomic(&inputs_file(checkpoint), serde_json::to_string_pretty(&v).expect("json").as_bytes())
 }
 

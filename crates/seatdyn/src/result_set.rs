@@ -12,9 +12,11 @@
 //! `*.tmp` files of dead processes) is removed when the next set into that folder begins.
 
 use crate::failure::{failed, Failure};
-use crate::provenance::{Input, Provenance};
+use crate::provenance::{Input, Provenance, ProvenanceRecord};
 use crate::staging;
 pub use crate::staging::shown;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 use std::ffi::OsStr;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -96,8 +98,12 @@ impl ResultSet {
     /// The set's main JSON file (`summary.json`, `result.json`, ...): written at
     /// publication with the provenance added under `"provenance"`. A set without one
     /// gets a `summary.json` holding the provenance.
-    pub fn summary(&mut self, name: &str, figures: serde_json::Value) {
-        self.summary = Some((name.to_string(), figures));
+    ///
+    /// `figures` is a result struct whose JSON is an object (a struct with named fields).
+    pub fn summary<T: Serialize + ?Sized>(&mut self, name: &str, figures: &T) {
+        // A struct of numbers, strings and string-keyed maps always converts.
+        let value = serde_json::to_value(figures).expect("a result struct converts to JSON");
+        self.summary = Some((name.to_string(), value));
     }
 
     /// Publishes the set: writes the main JSON and the manifest, carries over what the
@@ -112,23 +118,24 @@ impl ResultSet {
         let (name, figures) = self.summary.take().unwrap_or_else(|| {
             // A job that wrote its own summary.json: the provenance is added to it.
             let own = std::fs::read_to_string(self.staging.join("summary.json")).ok();
-            let v = own.and_then(|t| serde_json::from_str(&t).ok()).unwrap_or_else(|| serde_json::json!({}));
+            let v = own
+                .and_then(|t| serde_json::from_str(&t).ok())
+                .unwrap_or_else(|| serde_json::Value::Object(serde_json::Map::new()));
             ("summary.json".into(), v)
         });
         if !files.contains(&name) {
             files.push(name.clone());
         }
         files.sort();
-        let prov = self.provenance.json(&files);
+        let provenance = self.provenance.record(&files);
         let mut main = figures;
         if let Some(o) = main.as_object_mut() {
-            o.insert("provenance".into(), prov.clone());
+            o.insert("provenance".into(), serde_json::to_value(&provenance).expect("json"));
         }
         self.write(&name, serde_json::to_string_pretty(&main).expect("json").as_bytes())?;
-        let mut manifest = prov;
-        let mut digests = serde_json::Map::new();
+        let mut digests = BTreeMap::new();
         digest_tree(&self.staging, "", &mut digests).map_err(io(&self.dest))?;
-        manifest["digests"] = serde_json::Value::Object(digests);
+        let manifest = Manifest { provenance, digests };
         self.write(MANIFEST, serde_json::to_string_pretty(&manifest).expect("json").as_bytes())?;
         if self.dest.is_dir() {
             let old: Vec<String> = manifest_files(&self.dest);
@@ -165,14 +172,14 @@ impl Drop for ResultSet {
 
 /// The SHA-256 of every file under `d`, by its path relative to the set (`identify/
 /// result.json`): a reader can check that a folder holds exactly one complete set.
-fn digest_tree(d: &Path, prefix: &str, into: &mut serde_json::Map<String, serde_json::Value>) -> std::io::Result<()> {
+fn digest_tree(d: &Path, prefix: &str, into: &mut BTreeMap<String, String>) -> std::io::Result<()> {
     for e in entries(d) {
         let p = d.join(&e);
         let rel = format!("{prefix}{e}");
         if p.is_dir() {
             digest_tree(&p, &format!("{rel}/"), into)?;
         } else if rel != MANIFEST {
-            into.insert(rel, Input::file(&p)?.sha256.into());
+            into.insert(rel, Input::file(&p)?.sha256);
         }
     }
     Ok(())
@@ -193,8 +200,21 @@ fn entries(d: &Path) -> Vec<String> {
 /// The files the published set in `d` wrote (from its manifest; none without one).
 fn manifest_files(d: &Path) -> Vec<String> {
     let Ok(text) = std::fs::read_to_string(d.join(MANIFEST)) else { return vec![] };
-    let v: serde_json::Value = serde_json::from_str(&text).unwrap_or_default();
-    v["files"].as_array().into_iter().flatten().filter_map(|f| f.as_str().map(str::to_string)).collect()
+    // Only the list is read: a manifest of an older version lacking other fields counts.
+    #[derive(Deserialize)]
+    struct Files {
+        files: Vec<String>,
+    }
+    serde_json::from_str::<Files>(&text).map(|m| m.files).unwrap_or_default()
+}
+
+/// The manifest of a published set: its provenance and the SHA-256 of every file.
+#[derive(Debug, Serialize)]
+struct Manifest {
+    #[serde(flatten)]
+    provenance: ProvenanceRecord,
+    /// File (relative path) -> SHA-256, lower-case hex.
+    digests: BTreeMap<String, String>,
 }
 
 /// A file written by [`crate::output::write_atomic`] before its rename.
@@ -354,7 +374,7 @@ mod tests {
         let deep = inner.dir().join("a.csv");
         assert_eq!(shown(&deep), outer_dest.join("identify/a.csv").display().to_string());
         inner.provenance.add(Input::file(&input).unwrap());
-        inner.summary("result.json", serde_json::json!({}));
+        inner.summary("result.json", &serde_json::Map::new());
         inner.publish().unwrap();
         outer.publish().unwrap();
         let text = read(&outer_dest.join("identify/result.json"));
@@ -376,7 +396,7 @@ mod tests {
         let mut s = ResultSet::begin(&dest).unwrap();
         s.write("a.csv", b"old a").unwrap();
         s.write("b.csv", b"old b").unwrap();
-        s.summary("summary.json", serde_json::json!({"x": 1}));
+        s.summary("summary.json", &std::collections::BTreeMap::from([("x", 1)]));
         s.publish().unwrap();
         std::fs::write(dest.join("notes.txt"), "mine").unwrap();
         std::fs::create_dir_all(dest.join("cases")).unwrap();

@@ -3,8 +3,7 @@
 //! occupant, against the monolithic lumped model whose cushion is the `hyperfoam`
 //! column element (exact for the glued block with beta = 0).
 
-use seatdyn::rig::{CushionUnit, ModelUnit};
-use seatdyn_cosim::{run, Scheme, Settings};
+use seatdyn_cosim::{Scheme, Settings};
 use seatdyn_fe::mesh::block;
 use seatdyn_fe::{Analysis, Cushion, Indenter, Support};
 use seatdyn_model::simulate::{prepare, RunOptions};
@@ -61,70 +60,6 @@ tau1 = 0.02
 g2 = 0.15
 tau2 = 0.2
 "#;
-
-/// ... or as two force excitations the co-simulation drives (a free occupant has no
-/// static equilibrium of its own: the run starts from the monolithic model's).
-const COUPLED: &str = r#"
-[excitations.cushion_on_pan]
-node = "pan"
-quantity = "force"
-signal = "constant"
-value = -490.5
-[excitations.cushion_on_occupant]
-node = "occupant"
-quantity = "force"
-signal = "constant"
-value = 490.5
-"#;
-
-#[test]
-fn fe_cushion_cosimulated_with_the_lumped_seat_matches_the_monolithic_model() {
-    let weight = 50.0 * 9.81;
-    let mono = Model::parse("seat.toml", &format!("{SEAT}{COLUMN}"), Path::new(".")).unwrap();
-    let mut prep = prepare(&mono, &RunOptions::default()).unwrap();
-    let out = prep.run(&mut |_| {}).unwrap();
-    let x_mono = out.channel("occupant.x").unwrap();
-    let pan_mono = out.channel("pan.x").unwrap();
-
-    let (foam, prony) = seatdyn_fe::testing::study_foam();
-    let mut c =
-        Cushion::new(&block(0.4, 0.4, 0.08, 0.1).unwrap(), foam, prony, Support::Glued, Analysis::QuasiStatic).unwrap();
-    for k in 1..=6 {
-        c.step(20.0, 0.0, Indenter::Force(weight * k.min(4) as f64 / 4.0)).unwrap();
-    }
-    let w0 = c.plate_position();
-    // Both start from the same static state: the cushion's deflection under the weight.
-    assert!(((x_mono[0] - pan_mono[0]) - w0).abs() < 1e-9, "static deflection {} vs {w0}", x_mono[0] - pan_mono[0]);
-
-    let initial = format!("[initial]\n\"pan.x\" = {:e}\n\"occupant.x\" = {:e}\n", pan_mono[0], x_mono[0]);
-    let coupled = Model::parse("seat.toml", &format!("{SEAT}{COUPLED}{initial}"), Path::new(".")).unwrap();
-    let prep = prepare(&coupled, &RunOptions::default()).unwrap();
-    let (pan, occ) = (coupled.node("pan").unwrap(), coupled.node("occupant").unwrap());
-    let opts = seatdyn_solve::Options { rtol: 1e-11, atol: 1e-14, ..Default::default() };
-    // Outputs: the platform (pan) and indenter (occupant) displacements of the cushion.
-    let mut seat = ModelUnit::new(
-        prep.system,
-        0.0,
-        prep.start.clone(),
-        vec![(pan, -1.0), (occ, 1.0)],
-        vec![(pan, 0.0), (occ, w0)],
-        opts,
-    )
-    .unwrap();
-    let mut fe = CushionUnit::new(c, 4, 0.0);
-    let log = run(&mut seat, &mut fe, &Settings::fixed(Scheme::GaussSeidel, 2, 1.0 / 1024.0), 1.0, |_| {}).unwrap();
-    // Occupant displacement from the start, at the monolithic output times (every 4th step).
-    let amplitude = x_mono.iter().fold(0.0f64, |m, v| m.max((v - x_mono[0]).abs()));
-    let mut worst: f64 = 0.0;
-    for (k, r) in log.iter().enumerate().filter(|(k, _)| (k + 1) % 4 == 0 && (k + 1) / 4 < x_mono.len()) {
-        let i = (k + 1) / 4;
-        let co = r.outputs_1[1] - w0;
-        worst = worst.max((co - (x_mono[i] - x_mono[0])).abs());
-    }
-    // Quadratic extrapolation at 1 kHz communication: the coupling error is far below
-    // the motion (measured 1.6e-6 of it).
-    assert!(worst < 1e-5 * amplitude, "largest difference {worst:e} m of {amplitude:e} m");
-}
 
 /// The pan alone (the seat without its occupant), the cushion a force on it: the
 /// constant `cushion_load` carries the occupant's weight, the input `cushion` what the

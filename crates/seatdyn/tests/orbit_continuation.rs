@@ -27,7 +27,7 @@ fn pilot_branch_matches_brute_force() {
         for (a, b) in settled.iter().zip(&p.orbit.state) {
             assert!((a - b).abs() < 1e-6 * scale, "beta1 {}: brute force {a} vs continuation {b}", p.parameter);
         }
-        assert_eq!(bf.json["regimes"][0]["regime"], "period-1");
+        assert_eq!(bf.figures.regimes[0].regime, "period-1");
         println!(
             "beta1 {:.4}: m1.x at the section {:.9e} (brute force {:.9e})",
             p.parameter, p.orbit.state[ix], settled[ix]

@@ -52,3 +52,49 @@ fn comfort_figures_of_a_channel_at_rest_read_back_as_written() {
     let back: ComfortFigures = serde_json::from_value(serde_json::to_value(&f).unwrap()).unwrap();
     assert_eq!(back, f);
 }
+
+/// Writes `figures` as JSON and reads it back: the struct is unchanged, and its JSON
+/// has the `keys` the result files always had.
+fn reads_back<T>(figures: &T, keys: &[&str]) -> serde_json::Value
+where
+    T: serde::Serialize + serde::de::DeserializeOwned + PartialEq + std::fmt::Debug,
+{
+    let json = serde_json::to_value(figures).unwrap();
+    let text = serde_json::to_string_pretty(&json).unwrap();
+    let back: T = serde_json::from_str(&text).unwrap();
+    assert_eq!(&back, figures, "{text}");
+    for key in keys {
+        assert!(json.get(key).is_some(), "lacks {key}: {text}");
+    }
+    json
+}
+
+#[test]
+fn the_dynamics_figures_read_back_as_written() {
+    use seatdyn::jobs::continuation::{periodic_orbit, Guess};
+    use seatdyn::jobs::dynamics::{exponents, orbits, section, Forcing};
+    let model = Model::load(&models().join("duffing.toml")).unwrap();
+    let f = Forcing { transient: 20, ..Forcing::default() };
+    // All exponents: their sum is the flow's divergence, under `sum_per_s`.
+    let all = exponents(&model, &f, None, 20).unwrap();
+    let json = reads_back(&all.figures, &["model", "period_s", "exponents_per_s", "states", "sum_per_s"]);
+    // Reference: the sum of the exponents the struct holds.
+    assert_eq!(json["sum_per_s"].as_f64().unwrap(), all.result.exponents.iter().sum::<f64>());
+    // Fewer: the key names the partial sum, and reads back as such.
+    let one = exponents(&model, &f, Some(1), 20).unwrap();
+    let json = reads_back(&one.figures, &["sum_of_1_largest_per_s"]);
+    assert!(json.get("sum_per_s").is_none(), "{json}");
+    assert_eq!(one.figures.sum.count, Some(1));
+    let s = section(&model, &f, "mass", 16, 0.0, true).unwrap();
+    reads_back(&s.figures, &["regime", "period_k", "largest_exponent_per_s", "dominant_frequencies_hz"]);
+    let b = orbits(&model, &f, "forcing.amplitude", &[0.2, 0.3], "mass", "fresh", 8, false).unwrap();
+    let json = reads_back(&b.figures, &["parameter", "channel", "regimes", "seconds"]);
+    assert_eq!(json["regimes"][1]["parameter"], 0.3);
+    let o = periodic_orbit(&model, &Forcing::default(), 1, &Guess::Settled).unwrap();
+    let json = reads_back(&o.figures, &["state", "sections", "amplitude", "multipliers", "stable", "residual"]);
+    // The state by name, as orbit.json has always given it.
+    assert_eq!(
+        json["state"]["mass.x"].as_f64().unwrap(),
+        o.orbit.state[o.states.iter().position(|n| n == "mass.x").unwrap()]
+    );
+}

@@ -423,8 +423,7 @@ impl Model {
             SolverSettings { method: Method::Dopri5, rtol: 1e-6, atol: 1e-9, max_step: f64::INFINITY, max_steps: None };
         if let Some(s) = root.table("solver")? {
             if let Some(m) = s.string("method")? {
-                solver.method = Method::from_name(&m)
-                    .ok_or_else(|| s.err("method", format!("unknown method `{m}` (dopri5, dop853, radau5)")))?;
+                solver.method = m.parse().map_err(|e: seatdyn_solve::UnknownMethod| s.err("method", e.to_string()))?;
             }
             solver.rtol = ctx.opt_positive(&s, "rtol", Dim::NONE, solver.rtol)?;
             solver.atol = ctx.opt_positive(&s, "atol", Dim::NONE, solver.atol)?;

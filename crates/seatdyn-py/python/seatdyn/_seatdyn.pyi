@@ -1,16 +1,65 @@
 """Type stubs of the native module (units: SI; frequencies Hz, times s)."""
 
 from os import PathLike
-from typing import Any, Dict, Iterator, List, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, Iterator, List, Optional, Sequence, Tuple, TypedDict, Union
 
 import numpy as np
 import numpy.typing as npt
 
-from .results import ComfortFigures, RunSummary
+from .results import (
+    BifurcationFigures,
+    BoucWenStudy,
+    BusSeatStudy,
+    CaseFigures,
+    ComfortFigures,
+    ContinuationFigures,
+    CosimFigures,
+    CushionFigures,
+    CushionStiffnessStudy,
+    FullSeatStudy,
+    IdentifyFigures,
+    LyapunovFigures,
+    OrbitFigures,
+    PilotStudy,
+    RunSummary,
+    SectionFigures,
+    SuspensionSeatStudy,
+    ValidationFigures,
+)
 
 ArrayLike = npt.ArrayLike
 FloatArray = npt.NDArray[np.float64]
 ComplexArray = npt.NDArray[np.complex128]
+
+class ModelCheck(TypedDict):
+    """What `Model.check()` finds in a model."""
+
+    name: str
+    nodes: List[str]
+    elements: List[str]
+    excitations: List[str]
+    states: List[str]
+    parameters: Dict[str, float]
+
+class Equilibrium(TypedDict):
+    """The static equilibrium: node positions (m, up), element forces (N, tension
+    positive) and extensions (m); Newton's iterations and residual (N), None after an
+    [initial] state."""
+
+    positions: Dict[str, float]
+    forces: Dict[str, float]
+    extensions: Dict[str, float]
+    iterations: Optional[int]
+    residual: Optional[float]
+
+class LinearMode(TypedDict):
+    """A linear mode at the static equilibrium (frequencies Hz, shape by mass node)."""
+
+    eigenvalue: complex
+    natural_frequency: float
+    damped_frequency: float
+    damping_ratio: float
+    shape: Dict[str, complex]
 
 class Model:
     """A seat, cushion and occupant model (a seatdyn model file, TOML)."""
@@ -31,8 +80,8 @@ class Model:
     def reseed(self, seed: int) -> int: ...
     def _point(self, point: Sequence[Tuple[str, float]], index: int, seed: int) -> "Model": ...
     def toml(self) -> str: ...
-    def check(self) -> Dict[str, Any]: ...
-    def equilibrium(self) -> Dict[str, Any]:
+    def check(self) -> ModelCheck: ...
+    def equilibrium(self) -> Equilibrium:
         """positions (m), forces (N, tension positive), extensions (m), iterations, residual (N)."""
     def simulate(
         self,
@@ -52,7 +101,7 @@ class Model:
         frequencies: Optional[ArrayLike] = None,
         reference: Optional[str] = None,
     ) -> ComplexArray: ...
-    def modes(self) -> List[Dict[str, Any]]: ...
+    def modes(self) -> List[LinearMode]: ...
     def linearize(self, inputs: Sequence[str], outputs: Sequence[str]) -> "StateSpace": ...
 
 class Run:
@@ -175,7 +224,7 @@ def lyapunov(
     method: Optional[str] = None,
     rtol: Optional[float] = None,  # 1e-9
     atol: Optional[float] = None,  # 1e-12
-) -> Dict[str, Any]: ...
+) -> LyapunovFigures: ...
 def poincare(
     model: Model,
     channel: str,
@@ -187,7 +236,7 @@ def poincare(
     method: Optional[str] = None,
     rtol: Optional[float] = None,  # 1e-9
     atol: Optional[float] = None,  # 1e-12
-) -> Dict[str, Any]: ...
+) -> SectionFigures: ...
 def bifurcation(
     model: Model,
     param: str,
@@ -201,7 +250,7 @@ def bifurcation(
     method: Optional[str] = None,
     rtol: Optional[float] = None,  # 1e-9
     atol: Optional[float] = None,  # 1e-12
-) -> Dict[str, Any]: ...
+) -> BifurcationFigures: ...
 def periodic_orbit(
     model: Model,
     period_k: int = 1,
@@ -211,7 +260,7 @@ def periodic_orbit(
     method: Optional[str] = None,  # dop853
     rtol: Optional[float] = None,  # 1e-10
     atol: Optional[float] = None,  # 1e-13
-) -> Dict[str, Any]: ...
+) -> OrbitFigures: ...
 def continuation(
     model: Model,
     param: str,
@@ -227,13 +276,13 @@ def continuation(
     method: Optional[str] = None,  # dop853
     rtol: Optional[float] = None,  # 1e-10
     atol: Optional[float] = None,  # 1e-13
-) -> Dict[str, Any]: ...
+) -> ContinuationFigures: ...
 def identify(
     file: Path, out: Path = "out/identify", resume: bool = False, png: bool = False, tables: Optional[Dict[str, Table]] = None
-) -> Dict[str, Any]: ...
+) -> IdentifyFigures: ...
 def validate(
     file: Path, params: Path, out: Path = "out/validate", png: bool = False, tables: Optional[Dict[str, Table]] = None
-) -> Dict[str, Any]: ...
+) -> ValidationFigures: ...
 def cushion(
     file: Path,
     deflection_unit: str,
@@ -251,10 +300,12 @@ def cushion(
     area: Optional[float] = None,
     out: Path = "out",
     png: bool = False,
-) -> Dict[str, Any]: ...
-def study(name: str, out: Path = "out", png: bool = False) -> Dict[str, Any]: ...
-def cushion_case(study: str, preload: float, magnitude: float) -> Dict[str, Any]: ...
-def cosim(file: Path, out: Path = "out/cosim", png: bool = False) -> Dict[str, Any]: ...
+) -> CushionFigures: ...
+StudyFigures = Union[SuspensionSeatStudy, CushionStiffnessStudy, BusSeatStudy, PilotStudy, BoucWenStudy, FullSeatStudy]
+
+def study(name: str, out: Path = "out", png: bool = False) -> StudyFigures: ...
+def cushion_case(study: str, preload: float, magnitude: float) -> CaseFigures: ...
+def cosim(file: Path, out: Path = "out/cosim", png: bool = False) -> CosimFigures: ...
 def fmu(
     model: Path,
     out: Path,

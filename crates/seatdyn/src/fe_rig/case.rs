@@ -11,6 +11,7 @@ use seatdyn_fe::{Analysis, Cushion, Friction, Hyperfoam, Indenter, Mesh, Prony, 
 use seatdyn_signal::excitation::{Quantity, Signal, TrackOptions};
 use seatdyn_signal::fdint::Band;
 use seatdyn_signal::spectral::{frequency_response, WelchConfig};
+use serde::{Deserialize, Serialize};
 
 /// Everything a case needs besides its preload and magnitude.
 pub struct Setup {
@@ -39,7 +40,7 @@ pub struct Setup {
 }
 
 /// One preload/magnitude case.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Case {
     /// N
     pub preload: f64,
@@ -47,8 +48,11 @@ pub struct Case {
     pub magnitude: f64,
 }
 
-/// The outcome of a case.
+/// The outcome of a case. Its JSON (a study's case cache) leaves the case out: the
+/// cache file's name and key say which case it is.
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct CaseResult {
+    #[serde(skip)]
     pub case: Case,
     /// Static indenter deflection at the preload, m (positive down).
     pub deflection: f64,

@@ -1,7 +1,7 @@
 //! `seatdyn comfort`: ISO 2631-1 figures of channels of a CSV record, and the same
 //! figures for the simulate summary.
 
-use super::{bad_argument, failed, Failure};
+use super::{bad_argument, Failure};
 use crate::comfort::ComfortFigures;
 use crate::comfort::{axis_factor, channel_figures, filter_band};
 use crate::result_set::ResultSet;
@@ -71,10 +71,7 @@ pub fn comfort(a: ComfortArgs) -> Result<String, Failure> {
     let weightings: Vec<Weighting> =
         per_channel(&a.weightings, n, "weighting", crate::defaults::WEIGHTING.to_string())?
             .iter()
-            .map(|s| {
-                Weighting::from_name(s)
-                    .ok_or_else(|| bad_argument("weighting", format!("`{s}`: expected Wk, Wd, Wb, Wc, We, Wf or Wj")))
-            })
+            .map(|s| crate::inputs::weighting_arg(s))
             .collect::<Result<_, _>>()?;
     let ks = per_channel(&a.k, n, "k", 1.0)?;
     for k in &ks {
@@ -135,8 +132,7 @@ pub fn comfort(a: ComfortArgs) -> Result<String, Failure> {
     }
     let mut set = ResultSet::begin(&a.out)?;
     set.provenance.input_file(&a.file);
-    let json = serde_json::to_value(&report).map_err(|e| failed(format!("comfort.json: {e}")))?;
-    set.summary("comfort.json", json);
+    set.summary("comfort.json", &report);
     set.publish()?;
     Ok(text)
 }

@@ -18,7 +18,9 @@ use seatdyn_dynamics::poincare::{stroboscopic, Integration};
 use seatdyn_dynamics::shooting::{orbit_amplitude, shoot, Multiplier, PeriodicOrbit, ShootingSettings};
 use seatdyn_dynamics::DynamicsError;
 use seatdyn_model::{Model, System};
-use serde_json::{json, Value};
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -126,8 +128,7 @@ fn shooting_settings(f: &Forcing) -> Result<ShootingSettings, Failure> {
     // needs, which is faster even for a moderately stiff model such as study 4's pilot
     // (8300 1/s): DOP853 unless --method says otherwise.
     let method = match &f.method {
-        Some(m) => seatdyn_solve::Method::from_name(m)
-            .ok_or_else(|| bad_argument("method", format!("`{m}`: expected dopri5, dop853 or radau5")))?,
+        Some(m) => crate::inputs::method_arg(m)?,
         None => seatdyn_solve::Method::Dop853,
     };
     // Newton stops where the flow's own error would dominate.
@@ -243,12 +244,51 @@ pub fn read_guess(path: &Path, names: &[String]) -> Result<Vec<f64>, Failure> {
         .collect()
 }
 
-fn multiplier_json(m: &Multiplier) -> Value {
-    json!({ "re": m.re, "im": m.im, "modulus": m.modulus(), "angle_rad": m.angle() })
+/// A Floquet multiplier of a periodic orbit.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct MultiplierFigures {
+    pub re: f64,
+    pub im: f64,
+    pub modulus: f64,
+    /// Its argument, rad, in (-pi, pi].
+    pub angle_rad: f64,
 }
 
-fn named(names: &[String], v: &[f64]) -> Value {
-    Value::Object(names.iter().zip(v).map(|(n, x)| (n.clone(), json!(x))).collect())
+impl From<&Multiplier> for MultiplierFigures {
+    fn from(m: &Multiplier) -> Self {
+        MultiplierFigures { re: m.re, im: m.im, modulus: m.modulus(), angle_rad: m.angle() }
+    }
+}
+
+fn multipliers(ms: &[Multiplier]) -> Vec<MultiplierFigures> {
+    ms.iter().map(MultiplierFigures::from).collect()
+}
+
+/// A state vector by state name (SI units of each state).
+pub type NamedState = BTreeMap<String, f64>;
+
+fn named(names: &[String], v: &[f64]) -> NamedState {
+    names.iter().cloned().zip(v.iter().copied()).collect()
+}
+
+/// The figures of `orbit.json` (and of `seatdyn.periodic_orbit`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct OrbitFigures {
+    pub model: String,
+    /// The orbit's period in forcing periods, and the forcing period, s.
+    pub period_k: usize,
+    pub forcing_period_s: f64,
+    /// The state at the section (phase 0), and at each of the k sections.
+    pub state: NamedState,
+    pub sections: Vec<NamedState>,
+    /// Half the peak-to-peak excursion of each state over the orbit.
+    pub amplitude: NamedState,
+    /// Its Floquet multipliers, and whether all lie inside the unit circle.
+    pub multipliers: Vec<MultiplierFigures>,
+    pub stable: bool,
+    /// Newton's final residual (SI, max norm) and iterations.
+    pub residual: f64,
+    pub newton_iterations: usize,
 }
 
 /// A periodic orbit of a model with what `orbit.json` says of it.
@@ -257,7 +297,7 @@ pub struct OrbitResult {
     /// Half the peak-to-peak excursion of every state over the orbit.
     pub amplitude: Vec<f64>,
     pub states: Vec<String>,
-    pub json: Value,
+    pub figures: OrbitFigures,
 }
 
 /// The period-`k` orbit of `model` forced periodically, from `guess`.
@@ -273,19 +313,19 @@ pub fn periodic_orbit(model: &Model, f: &Forcing, k: usize, guess: &Guess) -> Re
     let orbit = shoot(&mut sys, &x0, period, k, &s).map_err(dyn_failure)?;
     let amplitude = orbit_amplitude(&mut sys, &orbit.state, period, k, 64, &s.int).map_err(dyn_failure)?;
     let states = sys.state_names();
-    let json = json!({
-        "model": model.name,
-        "period_k": k,
-        "forcing_period_s": period,
-        "state": named(&states, &orbit.state),
-        "sections": orbit.sections.iter().map(|x| named(&states, x)).collect::<Vec<_>>(),
-        "amplitude": named(&states, &amplitude),
-        "multipliers": orbit.multipliers.iter().map(multiplier_json).collect::<Vec<_>>(),
-        "stable": orbit.stable(),
-        "residual": orbit.residual,
-        "newton_iterations": orbit.iterations,
-    });
-    Ok(OrbitResult { orbit, amplitude, states, json })
+    let figures = OrbitFigures {
+        model: model.name.clone(),
+        period_k: k,
+        forcing_period_s: period,
+        state: named(&states, &orbit.state),
+        sections: orbit.sections.iter().map(|x| named(&states, x)).collect(),
+        amplitude: named(&states, &amplitude),
+        multipliers: multipliers(&orbit.multipliers),
+        stable: orbit.stable(),
+        residual: orbit.residual,
+        newton_iterations: orbit.iterations,
+    };
+    Ok(OrbitResult { orbit, amplitude, states, figures })
 }
 
 /// Runs `seatdyn orbit`.
@@ -314,7 +354,7 @@ pub fn orbit(a: OrbitArgs) -> Result<String, Failure> {
         let _ = writeln!(text, "  {:+.8} {:+.8}i   |{:.8}|  {:+.5} rad", m.re, m.im, m.modulus(), m.angle());
     }
     set.write("orbit.html", html_page("seatdyn orbit", &text, &[]).as_bytes())?;
-    set.summary("orbit.json", r.json);
+    set.summary("orbit.json", &r.figures);
     set.publish()?;
     Ok(text)
 }
@@ -325,7 +365,56 @@ pub struct ContinuationResult {
     pub states: Vec<String>,
     /// Wall time, s.
     pub seconds: f64,
-    pub json: Value,
+    pub figures: ContinuationFigures,
+}
+
+/// The figures of `bifurcations.json` (and of `seatdyn.continuation`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ContinuationFigures {
+    pub model: String,
+    /// The parameter followed (a model path) over `from` to `to` (the file's unit).
+    pub parameter: String,
+    pub from: f64,
+    pub to: f64,
+    /// The channel of the diagram (`seatdyn continue` only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub channel: Option<String>,
+    pub bifurcations: Vec<BifurcationPoint>,
+    pub branches: Vec<BranchFigures>,
+    /// Ratios of successive period-doubling intervals (the limit is 4.6692...).
+    pub feigenbaum_ratios: Vec<f64>,
+    /// Orbit integrations of the shooting, and the wall time, s.
+    pub shooting_evaluations: usize,
+    pub seconds: f64,
+}
+
+/// A bifurcation found on a branch.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BifurcationPoint {
+    /// fold, period-doubling or Neimark-Sacker.
+    pub kind: String,
+    /// Where it is (the file's unit), on which branch, of which orbit period.
+    pub parameter: f64,
+    pub branch: usize,
+    pub period_k: usize,
+    /// The multiplier that crossed the unit circle, and all of them there.
+    pub multiplier: MultiplierFigures,
+    pub multipliers: Vec<MultiplierFigures>,
+    pub state: NamedState,
+}
+
+/// A branch of periodic orbits followed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BranchFigures {
+    pub period_k: usize,
+    pub points: usize,
+    /// Why it ended: "reached the interval's end", "max points" or "stopped: ...".
+    pub end: String,
+    /// The smallest and largest parameter value on it.
+    pub parameter_range: [f64; 2],
+    /// The bifurcation (index into `bifurcations`) it was switched to from.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub from_bifurcation: Option<usize>,
 }
 
 /// The model at parameter value `p` (the file's unit), ready to run.
@@ -388,8 +477,8 @@ pub fn continuation(
     let build = |p: f64| model_at(model, param, p, f);
     let result = continue_orbit(&build, &x0, k, from, to, &s).map_err(dyn_failure)?;
     let seconds = started.elapsed().as_secs_f64();
-    let json = continuation_json(model, param, (from, to), &result, &states, seconds);
-    Ok(ContinuationResult { result, states, seconds, json })
+    let figures = continuation_figures(model, param, (from, to), &result, &states, seconds);
+    Ok(ContinuationResult { result, states, seconds, figures })
 }
 
 /// Feigenbaum ratios `(p_{i+1} - p_i) / (p_{i+2} - p_{i+1})` of the period doublings of
@@ -411,56 +500,57 @@ pub fn feigenbaum_ratios(c: &Continuation) -> Vec<f64> {
     chain.windows(3).map(|w| (w[1].parameter - w[0].parameter) / (w[2].parameter - w[1].parameter)).collect()
 }
 
-fn continuation_json(
+fn continuation_figures(
     model: &Model,
     param: &str,
     (from, to): (f64, f64),
     c: &Continuation,
     states: &[String],
     seconds: f64,
-) -> Value {
-    let bifurcations: Vec<Value> = c
+) -> ContinuationFigures {
+    let bifurcations = c
         .bifurcations
         .iter()
-        .map(|b| {
-            json!({
-                "kind": b.kind.label(),
-                "parameter": b.parameter,
-                "branch": b.branch,
-                "period_k": b.orbit.k,
-                "multiplier": multiplier_json(&b.multiplier),
-                "multipliers": b.orbit.multipliers.iter().map(multiplier_json).collect::<Vec<_>>(),
-                "state": named(states, &b.orbit.state),
-            })
+        .map(|b| BifurcationPoint {
+            kind: b.kind.label().to_string(),
+            parameter: b.parameter,
+            branch: b.branch,
+            period_k: b.orbit.k,
+            multiplier: (&b.multiplier).into(),
+            multipliers: multipliers(&b.orbit.multipliers),
+            state: named(states, &b.orbit.state),
         })
         .collect();
-    let branches: Vec<Value> = c
+    let branches = c
         .branches
         .iter()
-        .map(|br| {
-            let mut v = json!({
-                "period_k": br.k,
-                "points": br.points.len(),
-                "end": match &br.end { BranchEnd::Boundary => "reached the interval's end".to_string(), BranchEnd::MaxPoints => "max points".into(), BranchEnd::Failed(why) => format!("stopped: {why}") },
-                "parameter_range": [br.points.iter().map(|p| p.parameter).fold(f64::INFINITY, f64::min), br.points.iter().map(|p| p.parameter).fold(f64::NEG_INFINITY, f64::max)],
-            });
-            if let Some(i) = br.from {
-                v["from_bifurcation"] = json!(i);
-            }
-            v
+        .map(|br| BranchFigures {
+            period_k: br.k,
+            points: br.points.len(),
+            end: match &br.end {
+                BranchEnd::Boundary => "reached the interval's end".to_string(),
+                BranchEnd::MaxPoints => "max points".into(),
+                BranchEnd::Failed(why) => format!("stopped: {why}"),
+            },
+            parameter_range: [
+                br.points.iter().map(|p| p.parameter).fold(f64::INFINITY, f64::min),
+                br.points.iter().map(|p| p.parameter).fold(f64::NEG_INFINITY, f64::max),
+            ],
+            from_bifurcation: br.from,
         })
         .collect();
-    json!({
-        "model": model.name,
-        "parameter": param,
-        "from": from,
-        "to": to,
-        "bifurcations": bifurcations,
-        "branches": branches,
-        "feigenbaum_ratios": feigenbaum_ratios(c),
-        "shooting_evaluations": c.evaluations,
-        "seconds": seconds,
-    })
+    ContinuationFigures {
+        model: model.name.clone(),
+        parameter: param.to_string(),
+        from,
+        to,
+        channel: None,
+        bifurcations,
+        branches,
+        feigenbaum_ratios: feigenbaum_ratios(c),
+        shooting_evaluations: c.evaluations,
+        seconds,
+    }
 }
 
 /// `branch.csv`: a row per branch point with its stability, section state, amplitude
@@ -543,13 +633,8 @@ pub fn continue_command(a: ContinueArgs) -> Result<String, Failure> {
         r.seconds
     );
     for (i, br) in r.result.branches.iter().enumerate() {
-        let _ = writeln!(
-            text,
-            "  branch {i}: period {}, {} points, {}",
-            br.k,
-            br.points.len(),
-            r.json["branches"][i]["end"].as_str().unwrap_or("")
-        );
+        let _ =
+            writeln!(text, "  branch {i}: period {}, {} points, {}", br.k, br.points.len(), r.figures.branches[i].end);
     }
     if r.result.bifurcations.is_empty() {
         let _ = writeln!(text, "no bifurcation between {} and {}", a.from, a.to);
@@ -587,12 +672,11 @@ pub fn continue_command(a: ContinueArgs) -> Result<String, Failure> {
         brute.as_ref(),
         c.png.then(|| set.dir().join("continuation.png")).as_deref(),
     )?;
-    let mut json = r.json.clone();
-    json["channel"] = json!(channel);
+    let figures = ContinuationFigures { channel: Some(channel.clone()), ..r.figures.clone() };
     set.write("branch.csv", branch_csv(&a.param, &r.result, &r.states).as_bytes())?;
     set.write("continuation.svg", svg.as_bytes())?;
     set.write("continuation.html", html_page("seatdyn continue", &text, &[svg]).as_bytes())?;
-    set.summary("bifurcations.json", json);
+    set.summary("bifurcations.json", &figures);
     set.publish()?;
     Ok(text)
 }

@@ -9,7 +9,8 @@ use crate::output::{channel_stats, csv_header};
 use crate::progress::Stage;
 use crate::report::{emit, escape, html_page, Figure, Line};
 use crate::result_set::ResultSet;
-use serde_json::json;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -39,74 +40,141 @@ fn table_csv(t: &[f64], columns: &[(String, String, Vec<f64>)]) -> String {
     s
 }
 
-fn summary(plan: &Plan, r: &CosimRun) -> serde_json::Value {
-    let scheme = plan.settings.scheme.name();
-    let channels: serde_json::Map<String, serde_json::Value> = r
+/// The figures of `seatdyn cosim`'s summary.json.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CosimFigures {
+    /// The co-simulation's name and duration, s.
+    pub name: String,
+    pub duration_s: f64,
+    pub master: MasterFigures,
+    pub units: Vec<UnitFigures>,
+    pub connections: Vec<ConnectionFigures>,
+    /// Output channel -> its r.m.s., peak and crest factor (channel units).
+    pub channels: BTreeMap<String, ChannelFigures>,
+    pub wall_time_s: f64,
+}
+
+/// How the master algorithm ran.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MasterFigures {
+    /// jacobi or gauss-seidel; the extrapolation degree of the inputs (0 to 2).
+    pub scheme: String,
+    pub extrapolation: usize,
+    /// The communication step, s (the first, when adaptive).
+    pub step_s: f64,
+    pub adaptive: bool,
+    /// Steps taken and rejected, the smallest and largest step, s.
+    pub steps: usize,
+    pub rejected_steps: u64,
+    pub min_step_s: f64,
+    pub max_step_s: f64,
+    /// The units in the order they are stepped.
+    pub order: Vec<String>,
+}
+
+/// A unit of the co-simulation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct UnitFigures {
+    pub name: String,
+    /// seatdyn model or FMU.
+    pub kind: String,
+    pub file: String,
+    pub inputs: Vec<String>,
+    pub outputs: Vec<String>,
+}
+
+/// A connection and its coupling error (the extrapolated input minus the value its
+/// source then computed), in the input's unit.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ConnectionFigures {
+    /// `unit.output` -> `unit.input`.
+    pub from: String,
+    pub to: String,
+    pub gain: f64,
+    /// The unit conversion applied (`m -> mm`, or `none`).
+    pub conversion: String,
+    /// The input's unit, left out when it has none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub unit: Option<String>,
+    /// Steps on which the input was extrapolated (0: interpolated throughout).
+    pub extrapolated_steps: usize,
+    pub coupling_error_max: f64,
+    pub coupling_error_rms: f64,
+    pub coupling_error_max_at_s: f64,
+}
+
+/// The statistics of an output channel.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ChannelFigures {
+    pub rms: f64,
+    pub peak: f64,
+    pub crest_factor: f64,
+    /// Left out when the channel has none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub unit: Option<String>,
+}
+
+/// `Some(u)` unless `u` is empty.
+fn given(u: &str) -> Option<String> {
+    (!u.is_empty()).then(|| u.to_string())
+}
+
+fn summary(plan: &Plan, r: &CosimRun) -> CosimFigures {
+    let channels = r
         .names
         .iter()
         .zip(&r.units)
         .map(|(n, u)| {
-            let (rms, peak, crest) = channel_stats(&r.channel(n).unwrap_or_default());
-            let mut c = json!({ "rms": rms, "peak": peak, "crest_factor": crest });
-            if !u.is_empty() {
-                c["unit"] = json!(u);
-            }
-            (n.clone(), c)
+            let (rms, peak, crest_factor) = channel_stats(&r.channel(n).unwrap_or_default());
+            (n.clone(), ChannelFigures { rms, peak, crest_factor, unit: given(u) })
         })
         .collect();
-    let connections: Vec<serde_json::Value> = plan
+    let connections = plan
         .connections
         .iter()
         .zip(&r.stats)
-        .map(|(c, s)| {
-            let mut v = json!({
-                "from": c.from,
-                "to": c.to,
-                "gain": c.gain,
-                "conversion": c.conversion,
-                "extrapolated_steps": s.steps,
-                "coupling_error_max": s.max,
-                "coupling_error_rms": s.rms,
-                "coupling_error_max_at_s": s.t_max,
-            });
-            if !c.unit.is_empty() {
-                v["unit"] = json!(c.unit);
-            }
-            v
+        .map(|(c, s)| ConnectionFigures {
+            from: c.from.clone(),
+            to: c.to.clone(),
+            gain: c.gain,
+            conversion: c.conversion.clone(),
+            unit: given(&c.unit),
+            extrapolated_steps: s.steps,
+            coupling_error_max: s.max,
+            coupling_error_rms: s.rms,
+            coupling_error_max_at_s: s.t_max,
         })
         .collect();
-    let units: Vec<serde_json::Value> = plan
+    let units = plan
         .info
         .iter()
-        .map(|u| {
-            json!({
-                "name": u.name,
-                "kind": u.kind,
-                "file": u.file.display().to_string(),
-                "inputs": u.inputs,
-                "outputs": u.outputs,
-            })
+        .map(|u| UnitFigures {
+            name: u.name.clone(),
+            kind: u.kind.to_string(),
+            file: u.file.display().to_string(),
+            inputs: u.inputs.clone(),
+            outputs: u.outputs.clone(),
         })
         .collect();
-    json!({
-        "name": plan.name,
-        "duration_s": plan.duration,
-        "master": {
-            "scheme": scheme,
-            "extrapolation": plan.settings.extrapolation,
-            "step_s": plan.settings.step,
-            "adaptive": plan.settings.error_target.is_some(),
-            "steps": r.steps,
-            "rejected_steps": r.rejected,
-            "min_step_s": r.min_step,
-            "max_step_s": r.max_step,
-            "order": plan.order.iter().map(|&i| plan.info[i].name.clone()).collect::<Vec<_>>(),
+    CosimFigures {
+        name: plan.name.clone(),
+        duration_s: plan.duration,
+        master: MasterFigures {
+            scheme: plan.settings.scheme.name().to_string(),
+            extrapolation: plan.settings.extrapolation,
+            step_s: plan.settings.step,
+            adaptive: plan.settings.error_target.is_some(),
+            steps: r.steps,
+            rejected_steps: r.rejected,
+            min_step_s: r.min_step,
+            max_step_s: r.max_step,
+            order: plan.order.iter().map(|&i| plan.info[i].name.clone()).collect(),
         },
-        "units": units,
-        "connections": connections,
-        "channels": channels,
-        "wall_time_s": r.wall_s,
-    })
+        units,
+        connections,
+        channels,
+        wall_time_s: r.wall_s,
+    }
 }
 
 fn report(plan: &Plan, r: &CosimRun, set: &ResultSet, png: bool) -> Result<String, Failure> {
@@ -173,7 +241,7 @@ fn report(plan: &Plan, r: &CosimRun, set: &ResultSet, png: bool) -> Result<Strin
 #[derive(Debug, Clone)]
 pub struct CosimFindings {
     pub text: String,
-    pub figures: serde_json::Value,
+    pub figures: CosimFigures,
     pub run: CosimRun,
 }
 
@@ -200,7 +268,7 @@ pub fn cosim(a: CosimArgs) -> Result<CosimFindings, Failure> {
     set.write("coupling.csv", table_csv(&r.t, &errors).as_bytes())?;
     set.write("report.html", report(&plan, &r, &set, a.png)?.as_bytes())?;
     let figures = summary(&plan, &r);
-    set.summary("summary.json", figures.clone());
+    set.summary("summary.json", &figures);
     let out = set.publish()?;
     let worst = r.stats.iter().map(|s| s.max).fold(0.0, f64::max);
     let text = format!(

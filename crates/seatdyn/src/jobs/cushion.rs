@@ -11,6 +11,7 @@ use seatdyn_model::cushion::{
 };
 use seatdyn_model::records::{load_columns, load_raw};
 use seatdyn_model::units::{unit_factor, Dim};
+use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -57,8 +58,81 @@ pub struct CushionArgs {
     pub png: bool,
 }
 
+/// The figures of `cushion.json` (and of `seatdyn.cushion`). Deflection and force are
+/// compression positive, SI.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CushionFigures {
+    /// The record and how many loading/unloading branches it holds.
+    pub file: String,
+    pub branches: usize,
+    /// The deflections the central line of the last loop spans, m.
+    pub central_line_range_m: [f64; 2],
+    /// The central line's deflection at the preload, m (with a preload).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub static_deflection_m: Option<f64>,
+    /// The fits asked for, in order.
+    pub fits: Vec<CushionFit>,
+    /// The loop at the test frequency (with a frequency).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dynamic: Option<DynamicLoopFigures>,
+    /// ISO 2439 figures (with a specimen thickness).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub iso2439: Option<Iso2439Figures>,
+    /// ISO 3386-1 compression stress value at 40 %, Pa (with thickness and area).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub iso3386_cv40_pa: Option<f64>,
+}
+
+/// A fit of the central line.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase")]
+pub enum CushionFit {
+    /// F = sum k_p x^p: coefficients in N/m^p.
+    Polynomial {
+        powers: Vec<i32>,
+        coefficients_si: Vec<f64>,
+        rms_residual_n: f64,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        coefficients_in_units: Option<CoefficientsInUnits>,
+    },
+    /// Ogden-Hill hyperfoam of the specimen (beta = 0): mu in Pa.
+    Hyperfoam { mu_pa: Vec<f64>, alpha: Vec<f64>, beta: f64, rms_residual_pa: f64 },
+}
+
+/// Polynomial coefficients in the units asked for (`kN/mm^p`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CoefficientsInUnits {
+    pub unit: String,
+    pub values: Vec<f64>,
+}
+
+/// The loop at the test frequency: stiffnesses in N/m, damping in N s/m.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DynamicLoopFigures {
+    /// The central line's slope at the mean deflection.
+    pub tangent_stiffness: f64,
+    pub frequency_hz: f64,
+    pub amplitude_m: f64,
+    pub mean_deflection_m: f64,
+    pub mean_force_n: f64,
+    pub secant_stiffness: f64,
+    pub storage_stiffness: f64,
+    pub loss_stiffness: f64,
+    pub loss_factor: f64,
+    pub energy_per_cycle_j: f64,
+    pub equivalent_damping: f64,
+}
+
+/// ISO 2439 indentation hardness (from the last loading branch as recorded).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Iso2439Figures {
+    /// Forces at 25, 40 and 65 % indentation, N (`null` when the loop is shallower).
+    pub forces_n_25_40_65: Option<[f64; 3]>,
+    pub hysteresis_loss_percent: f64,
+}
+
 /// Runs `seatdyn cushion`.
-pub fn cushion(a: CushionArgs) -> Result<Findings, Failure> {
+pub fn cushion(a: CushionArgs) -> Result<Findings<CushionFigures>, Failure> {
     let kx = unit_factor(&a.deflection_unit, Dim::LENGTH).map_err(|m| bad_argument("deflection_unit", m))?;
     let kf = unit_factor(&a.force_unit, Dim::FORCE).map_err(|m| bad_argument("force_unit", m))?;
     let cols = [a.deflection.as_str(), a.force.as_str()];
@@ -102,7 +176,16 @@ pub fn cushion(a: CushionArgs) -> Result<Findings, Failure> {
     let (load, unload) = if br[i].loading { (&br[i], &br[i + 1]) } else { (&br[i + 1], &br[i]) };
     let cl = central_line(load, unload, 400)
         .ok_or_else(|| bad(format!("{file}: the last loading and unloading branches share no deflection range")))?;
-    let mut json = serde_json::json!({ "file": file.to_string(), "branches": n, "central_line_range_m": [cl.x[0], cl.x[cl.x.len() - 1]] });
+    let mut figures = CushionFigures {
+        file: file.to_string(),
+        branches: n,
+        central_line_range_m: [cl.x[0], cl.x[cl.x.len() - 1]],
+        static_deflection_m: None,
+        fits: vec![],
+        dynamic: None,
+        iso2439: None,
+        iso3386_cv40_pa: None,
+    };
     let mut text = format!(
         "{file}: {n} branches; central line of the last loop over {:.3}-{:.3} mm\n",
         cl.x[0] * 1e3,
@@ -114,7 +197,7 @@ pub fn cushion(a: CushionArgs) -> Result<Findings, Failure> {
             Some(d) => {
                 static_d = Some(d);
                 let _ = writeln!(text, "static deflection at {p} N: {:.3} mm (central line)", d * 1e3);
-                json["static_deflection_m"] = serde_json::json!(d);
+                figures.static_deflection_m = Some(d);
             }
             None => return Err(bad(format!("{file}: the central line does not reach {p} N"))),
         }
@@ -131,7 +214,6 @@ pub fn cushion(a: CushionArgs) -> Result<Findings, Failure> {
         }
     };
     let mut fit_curves: Vec<(String, Vec<f64>)> = vec![];
-    let mut fits_json = vec![];
     for spec in &a.fits {
         let (kind, rest) = spec
             .split_once(':')
@@ -162,16 +244,21 @@ pub fn cushion(a: CushionArgs) -> Result<Findings, Failure> {
                     fit.rms_residual,
                     if a.monotonic { ", monotonic" } else { "" }
                 );
-                let mut fj = serde_json::json!({ "kind": "polynomial", "powers": fit.powers, "coefficients_si": fit.coefficients, "rms_residual_n": fit.rms_residual });
+                let mut in_units = None;
                 if let Some((fu, lu, f_si, l_si)) = &coef_units {
                     let conv: Vec<f64> =
                         fit.powers.iter().zip(&fit.coefficients).map(|(p, c)| c * l_si.powi(*p) / f_si).collect();
                     let terms: Vec<String> =
                         fit.powers.iter().zip(&conv).map(|(p, c)| format!("k{p} = {c:.6e} {fu}/{lu}^{p}")).collect();
                     let _ = writeln!(text, "  in {fu}/{lu}: {}", terms.join(", "));
-                    fj["coefficients_in_units"] = serde_json::json!({ "unit": format!("{fu}/{lu}^p"), "values": conv });
+                    in_units = Some(CoefficientsInUnits { unit: format!("{fu}/{lu}^p"), values: conv });
                 }
-                fits_json.push(fj);
+                figures.fits.push(CushionFit::Polynomial {
+                    powers: fit.powers.clone(),
+                    coefficients_si: fit.coefficients.clone(),
+                    rms_residual_n: fit.rms_residual,
+                    coefficients_in_units: in_units,
+                });
                 fit_curves.push((spec.clone(), cl.x.iter().map(|x| fit.eval(*x)).collect()));
             }
             "hyperfoam" => {
@@ -213,7 +300,12 @@ pub fn cushion(a: CushionArgs) -> Result<Findings, Failure> {
                     "hyperfoam fit (beta = 0): mu = {:?} Pa, alpha = {:?} (r.m.s. residual {:.3} Pa)",
                     fit.mu, fit.alpha, fit.rms_residual
                 );
-                fits_json.push(serde_json::json!({ "kind": "hyperfoam", "mu_pa": fit.mu, "alpha": fit.alpha, "beta": 0.0, "rms_residual_pa": fit.rms_residual }));
+                figures.fits.push(CushionFit::Hyperfoam {
+                    mu_pa: fit.mu.clone(),
+                    alpha: fit.alpha.clone(),
+                    beta: 0.0,
+                    rms_residual_pa: fit.rms_residual,
+                });
                 fit_curves.push((
                     spec.clone(),
                     lambda.iter().map(|l| -hyperfoam_stress(&fit.mu, &fit.alpha, *l) * area).collect(),
@@ -222,7 +314,6 @@ pub fn cushion(a: CushionArgs) -> Result<Findings, Failure> {
             o => return Err(bad_argument("fit", format!("`{o}`: expected poly or hyperfoam"))),
         }
     }
-    json["fits"] = serde_json::json!(fits_json);
     let mut extra_files: Vec<(String, Vec<u8>)> = vec![];
     if let Some(freq) = a.frequency {
         let fs = fs.ok_or_else(|| bad_argument("frequency", "needs a timed record (its `time` column)"))?;
@@ -249,8 +340,19 @@ pub fn cushion(a: CushionArgs) -> Result<Findings, Failure> {
             }
             extra_files.push(("loop_actual.csv".into(), actual.into_bytes()));
         }
-        json["dynamic"] = serde_json::json!({
-            "tangent_stiffness": tangent, "frequency_hz": freq, "amplitude_m": d.amplitude, "mean_deflection_m": d.mean_deflection, "mean_force_n": d.mean_force, "secant_stiffness": d.secant_stiffness, "storage_stiffness": d.storage_stiffness, "loss_stiffness": d.loss_stiffness, "loss_factor": d.loss_factor, "energy_per_cycle_j": d.energy_per_cycle, "equivalent_damping": d.equivalent_damping });
+        figures.dynamic = Some(DynamicLoopFigures {
+            tangent_stiffness: tangent,
+            frequency_hz: freq,
+            amplitude_m: d.amplitude,
+            mean_deflection_m: d.mean_deflection,
+            mean_force_n: d.mean_force,
+            secant_stiffness: d.secant_stiffness,
+            storage_stiffness: d.storage_stiffness,
+            loss_stiffness: d.loss_stiffness,
+            loss_factor: d.loss_factor,
+            energy_per_cycle_j: d.energy_per_cycle,
+            equivalent_damping: d.equivalent_damping,
+        });
     }
     if let Some(h) = a.thickness {
         let (forces, loss) = iso2439(load, unload, h);
@@ -259,11 +361,11 @@ pub fn cushion(a: CushionArgs) -> Result<Findings, Failure> {
             let _ =
                 writeln!(text, "  indentation hardness: {f25:.1} N at 25 %, {f40:.1} N at 40 %, {f65:.1} N at 65 %");
         }
-        json["iso2439"] = serde_json::json!({ "forces_n_25_40_65": forces, "hysteresis_loss_percent": loss });
+        figures.iso2439 = Some(Iso2439Figures { forces_n_25_40_65: forces, hysteresis_loss_percent: loss });
         if let Some(area) = a.area {
             if let Some(cv) = iso3386_cv40(load, h, area) {
                 let _ = writeln!(text, "ISO 3386-1 compression stress value CV40: {:.3} kPa", cv / 1e3);
-                json["iso3386_cv40_pa"] = serde_json::json!(cv);
+                figures.iso3386_cv40_pa = Some(cv);
             }
         }
     }
@@ -310,7 +412,7 @@ pub fn cushion(a: CushionArgs) -> Result<Findings, Failure> {
     {
         set.write(&name, &bytes)?;
     }
-    set.summary("cushion.json", json.clone());
+    set.summary("cushion.json", &figures);
     set.publish()?;
-    Ok(Findings { text, figures: json, plots: figs })
+    Ok(Findings { text, figures, plots: figs })
 }

@@ -19,6 +19,7 @@ use seatdyn_model::simulate::{prepare, RunOptions};
 use seatdyn_model::{Model, System};
 use seatdyn_signal::Signal;
 use seatdyn_solve::{integrate_switching, OdeSystem, Options, Stats};
+use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -200,8 +201,7 @@ fn integration(f: &Forcing, model: &Model) -> Result<Integration, Failure> {
         return Err(bad_argument("atol", format!("`{}`: expected an absolute tolerance > 0", f.atol)));
     }
     let method = match &f.method {
-        Some(m) => seatdyn_solve::Method::from_name(m)
-            .ok_or_else(|| bad_argument("method", format!("`{m}`: expected dopri5, dop853 or radau5")))?,
+        Some(m) => crate::inputs::method_arg(m)?,
         None => model.solver.method,
     };
     Ok(Integration { method, rtol: f.rtol, atol: f.atol })
@@ -215,15 +215,11 @@ fn begin(c: &Common) -> Result<ResultSet, Failure> {
 }
 
 /// Writes `files` and the main JSON `summary` into `set` and publishes it.
-fn publish(
-    mut set: ResultSet,
-    files: Vec<(&str, Vec<u8>)>,
-    summary: (&str, &serde_json::Value),
-) -> Result<(), Failure> {
+fn publish(mut set: ResultSet, files: Vec<(&str, Vec<u8>)>, summary: (&str, &impl Serialize)) -> Result<(), Failure> {
     for (name, bytes) in files {
         set.write(name, &bytes)?;
     }
-    set.summary(summary.0, summary.1.clone());
+    set.summary(summary.0, summary.1);
     set.publish().map(|_| ())
 }
 
@@ -239,7 +235,72 @@ pub struct Exponents {
     /// The exponents (1/s, largest first) and their running averages.
     pub result: LyapunovResult,
     /// The figures of `lyapunov.json`.
-    pub json: serde_json::Value,
+    pub figures: LyapunovFigures,
+}
+
+/// The figures of `lyapunov.json` (and of `seatdyn.lyapunov`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LyapunovFigures {
+    pub model: String,
+    /// Forcing period, s.
+    pub period_s: f64,
+    /// The exponents, 1/s, largest first.
+    pub exponents_per_s: Vec<f64>,
+    /// The exponents times the forcing period (per period, dimensionless).
+    pub exponents_per_period: Vec<f64>,
+    /// Averaging time, s, after a transient of `transient_s`.
+    pub averaged_s: f64,
+    pub transient_s: f64,
+    /// The state names, in the order of the state vector.
+    pub states: Vec<String>,
+    /// The sum of the exponents computed.
+    #[serde(flatten)]
+    pub sum: ExponentSum,
+}
+
+/// The sum of the exponents computed, 1/s. Of the whole spectrum it is the mean
+/// divergence of the flow (key `sum_per_s`); of only the `count` largest it is that
+/// partial sum, and its key says so (`sum_of_{count}_largest_per_s`), so that nobody
+/// reads it as the divergence.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ExponentSum {
+    pub per_s: f64,
+    /// How many exponents are summed; `None` when all of them are.
+    pub count: Option<usize>,
+}
+
+impl ExponentSum {
+    fn key(&self) -> String {
+        match self.count {
+            None => "sum_per_s".into(),
+            Some(k) => format!("sum_of_{k}_largest_per_s"),
+        }
+    }
+}
+
+impl Serialize for ExponentSum {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut m = s.serialize_map(Some(1))?;
+        m.serialize_entry(&self.key(), &self.per_s)?;
+        m.end()
+    }
+}
+
+impl<'de> Deserialize<'de> for ExponentSum {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let entries = std::collections::BTreeMap::<String, f64>::deserialize(d)?;
+        for (key, per_s) in entries {
+            if key == "sum_per_s" {
+                return Ok(ExponentSum { per_s, count: None });
+            }
+            let count = key.strip_prefix("sum_of_").and_then(|k| k.strip_suffix("_largest_per_s"));
+            if let Some(count) = count.and_then(|k| k.parse().ok()) {
+                return Ok(ExponentSum { per_s, count: Some(count) });
+            }
+        }
+        Err(serde::de::Error::missing_field("sum_per_s"))
+    }
 }
 
 /// The `count` largest Lyapunov exponents (all when `None`) of `model` forced
@@ -276,20 +337,17 @@ pub fn exponents(model: &Model, f: &Forcing, count: Option<usize>, periods: usiz
     let stage = Stage::new("lyapunov", (f.transient + periods) as u64, "forcing periods");
     let r = spectrum(&mut Clocked::new(&mut sys, &stage, 0, period), 0.0, &y0, &s).map_err(dyn_failure)?;
     stage.finish("");
-    let mut json = serde_json::json!({
-        "model": model.name,
-        "period_s": period,
-        "exponents_per_s": r.exponents,
-        "exponents_per_period": r.per_period(period),
-        "averaged_s": s.duration,
-        "transient_s": s.transient,
-        "states": sys.state_names(),
-    });
-    // The sum of the whole spectrum is the mean divergence of the flow; of fewer
-    // exponents it is only that partial sum, and says so.
-    let key = if count == n { "sum_per_s".to_string() } else { format!("sum_of_{count}_largest_per_s") };
-    json[key] = serde_json::json!(r.sum());
-    Ok(Exponents { period, result: r, json })
+    let figures = LyapunovFigures {
+        model: model.name.clone(),
+        period_s: period,
+        exponents_per_s: r.exponents.clone(),
+        exponents_per_period: r.per_period(period),
+        averaged_s: s.duration,
+        transient_s: s.transient,
+        states: sys.state_names(),
+        sum: ExponentSum { per_s: r.sum(), count: (count < n).then_some(count) },
+    };
+    Ok(Exponents { period, result: r, figures })
 }
 
 /// Runs `seatdyn lyapunov`.
@@ -297,7 +355,7 @@ pub fn lyapunov(a: LyapunovArgs) -> Result<String, Failure> {
     let c = &a.common;
     let model = load(&c.model, &c.set)?;
     let set = begin(c)?;
-    let Exponents { period, result: r, json } = exponents(&model, &c.forcing, a.exponents, a.periods)?;
+    let Exponents { period, result: r, figures } = exponents(&model, &c.forcing, a.exponents, a.periods)?;
     let count = r.exponents.len();
     let lambdas: Vec<String> = (1..=count).map(|i| format!("lambda{i}")).collect();
     let mut csv = csv_header(std::iter::once(("t_averaged", "s")).chain(lambdas.iter().map(|l| (l.as_str(), "1/s"))));
@@ -334,7 +392,7 @@ pub fn lyapunov(a: LyapunovArgs) -> Result<String, Failure> {
             ("lyapunov.svg", svg.clone().into_bytes()),
             ("lyapunov.html", html_page("seatdyn lyapunov", &text, &[svg]).into_bytes()),
         ],
-        ("lyapunov.json", &json),
+        ("lyapunov.json", &figures),
     )?;
     Ok(text)
 }
@@ -489,7 +547,26 @@ pub struct Section {
     /// Names of the state components of each section point.
     pub states: Vec<String>,
     /// The figures of `poincare.json`.
-    pub json: serde_json::Value,
+    pub figures: SectionFigures,
+}
+
+/// The figures of `poincare.json` (and of `seatdyn.poincare`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SectionFigures {
+    pub model: String,
+    /// Forcing period, s.
+    pub period_s: f64,
+    /// The regime label: `period-k`, `quasi-periodic`, `chaotic`, `unconverged`, ...
+    pub regime: String,
+    /// k of a period-k orbit (`null` for any other regime).
+    pub period_k: Option<usize>,
+    /// The largest Lyapunov exponent, 1/s, when asked for.
+    pub largest_exponent_per_s: Option<f64>,
+    /// The strongest lines of the channel's spectrum, Hz.
+    pub dominant_frequencies_hz: Vec<f64>,
+    /// Why the regime could not be told, when it could not.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub regime_reason: Option<String>,
 }
 
 /// The stroboscopic section of `model` (`points` forcing periods after the transient,
@@ -528,16 +605,19 @@ pub fn section(
         seconds_per_period(&sys, &y0, period, &int)
     })?;
     let d = diagnose(&mut sys, &y0, period, states, f.transient, points, phase, lyapunov, &int)?;
-    let mut json = serde_json::json!({
-        "model": model.name, "period_s": period, "regime": d.regime.label(),
-        "period_k": match d.regime { Regime::Periodic(k) => Some(k), _ => None },
-        "largest_exponent_per_s": d.exponent,
-        "dominant_frequencies_hz": d.peaks.iter().map(|p| p.0).collect::<Vec<_>>(),
-    });
-    if let Some(why) = d.regime.reason() {
-        json["regime_reason"] = why.into();
-    }
-    Ok(Section { diagnosis: d, period, states: sys.state_names(), json })
+    let figures = SectionFigures {
+        model: model.name.clone(),
+        period_s: period,
+        regime: d.regime.label(),
+        period_k: match d.regime {
+            Regime::Periodic(k) => Some(k),
+            _ => None,
+        },
+        largest_exponent_per_s: d.exponent,
+        dominant_frequencies_hz: d.peaks.iter().map(|p| p.0).collect(),
+        regime_reason: d.regime.reason(),
+    };
+    Ok(Section { diagnosis: d, period, states: sys.state_names(), figures })
 }
 
 /// Runs `seatdyn poincare`: the stroboscopic section with the four diagnostics (time
@@ -579,7 +659,7 @@ pub fn poincare(a: PoincareArgs) -> Result<String, Failure> {
             ("poincare.csv", csv.into_bytes()),
             ("poincare.html", html_page("seatdyn poincare", &text, &figs).into_bytes()),
         ],
-        ("poincare.json", &r.json),
+        ("poincare.json", &r.figures),
     )?;
     Ok(text)
 }
@@ -602,7 +682,38 @@ pub struct OrbitDiagram {
     /// Wall time of the sweep, s.
     pub seconds: f64,
     /// The figures of `bifurcation.json`.
-    pub json: serde_json::Value,
+    pub figures: BifurcationFigures,
+}
+
+/// The figures of `bifurcation.json` (and of `seatdyn.bifurcation`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BifurcationFigures {
+    pub model: String,
+    /// The parameter swept (a model path) and the channel observed.
+    pub parameter: String,
+    pub channel: String,
+    /// Forcing period, s.
+    pub period_s: f64,
+    /// The regime at each parameter value, in the order run.
+    pub regimes: Vec<OrbitRegime>,
+    /// Wall time of the sweep, s.
+    pub seconds: f64,
+}
+
+/// The regime of the orbit at one parameter value of an orbit diagram.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct OrbitRegime {
+    /// The parameter value, in the model file's unit for it.
+    pub parameter: f64,
+    /// False on the backward leg of a forward-backward sweep.
+    pub forward: bool,
+    /// The regime label, as [`SectionFigures::regime`].
+    pub regime: String,
+    /// The largest Lyapunov exponent, 1/s, when asked for.
+    pub largest_exponent_per_s: Option<f64>,
+    /// Why the regime could not be told, when it could not.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reason: Option<String>,
 }
 
 /// The orbit diagram of `model` over parameter `param` (in the file's unit for it) at
@@ -685,21 +796,30 @@ pub fn orbits(
     let seconds = started.elapsed().as_secs_f64();
     let amplitude = orbit.iter().flat_map(|o| o.section.iter().map(|s| s[ix].abs())).fold(0.0, f64::max).max(1e-300);
     let period = forcing_period(model, f.period)?;
-    let regimes: Vec<serde_json::Value> = orbit
+    let regimes: Vec<OrbitRegime> = orbit
         .iter()
         .zip(&exponents)
         .map(|(o, l)| {
             let xs: Vec<f64> = o.section.iter().map(|s| s[ix]).collect();
             let regime = classify(&xs, 16, section_tolerance(amplitude, int.rtol), *l, 1e-3 / period);
-            let mut g = serde_json::json!({ "parameter": o.parameter, "forward": o.forward, "regime": regime.label(), "largest_exponent_per_s": l });
-            if let Some(why) = regime.reason() {
-                g["reason"] = why.into();
+            OrbitRegime {
+                parameter: o.parameter,
+                forward: o.forward,
+                regime: regime.label(),
+                largest_exponent_per_s: *l,
+                reason: regime.reason(),
             }
-            g
         })
         .collect();
-    let json = serde_json::json!({ "model": model.name, "parameter": param, "channel": channel, "period_s": period, "regimes": regimes, "seconds": seconds });
-    Ok(OrbitDiagram { orbit, exponents, index: ix, seconds, json })
+    let figures = BifurcationFigures {
+        model: model.name.clone(),
+        parameter: param.to_string(),
+        channel: channel.to_string(),
+        period_s: period,
+        regimes,
+        seconds,
+    };
+    Ok(OrbitDiagram { orbit, exponents, index: ix, seconds, figures })
 }
 
 /// Refuses an orbit diagram of `values` parameter values (`counted`: how the caller
@@ -797,16 +917,17 @@ pub fn bifurcation(a: BifurcationArgs) -> Result<String, Failure> {
         r.seconds
     );
     let mut last = String::new();
-    for g in r.json["regimes"].as_array().into_iter().flatten() {
-        let label = g["regime"].as_str().unwrap_or("").to_string();
-        if label != last {
+    for g in &r.figures.regimes {
+        if g.regime != last {
             let _ = writeln!(
                 text,
-                "  from {} ({}): {label}",
-                g["parameter"],
-                if g["forward"].as_bool() == Some(true) { "forward" } else { "backward" }
+                "  from {} ({}): {}",
+                // The shortest text that reads back as the value (as the JSON has it).
+                serde_json::Value::from(g.parameter),
+                if g.forward { "forward" } else { "backward" },
+                g.regime
             );
-            last = label;
+            last.clone_from(&g.regime);
         }
     }
     publish(
@@ -815,7 +936,7 @@ pub fn bifurcation(a: BifurcationArgs) -> Result<String, Failure> {
             ("bifurcation.csv", csv.into_bytes()),
             ("bifurcation.html", html_page("seatdyn bifurcation", &text, &figs).into_bytes()),
         ],
-        ("bifurcation.json", &r.json),
+        ("bifurcation.json", &r.figures),
     )?;
     Ok(text)
 }

@@ -8,6 +8,7 @@ use crate::report::{emit, html_page, unwrap_degrees, Figure, Line};
 use crate::result_set::ResultSet;
 use seatdyn_model::linear::{Linear, Mode};
 use seatdyn_model::Model;
+use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -161,9 +162,7 @@ fn simulated(a: &FrfArgs, model: &Model, freqs: &[f64]) -> Result<String, Failur
         match (0..f.len()).filter(trusted).max_by(|&i, &j| h[i].norm().total_cmp(&h[j].norm())) {
             Some(i) => {
                 let _ = writeln!(text, "{label}: peak modulus {:.4} at {:.3} Hz", h[i].norm(), f[i]);
-                peaks.push(
-                    serde_json::json!({ "curve": label, "peak_modulus": h[i].norm(), "peak_frequency_hz": f[i] }),
-                );
+                peaks.push(CurvePeak { curve: label.clone(), peak_modulus: h[i].norm(), peak_frequency_hz: f[i] });
             }
             None => {
                 let _ = writeln!(text, "{label}: no bin reaches coherence {RANDOM_MIN_COHERENCE}");
@@ -177,9 +176,40 @@ fn simulated(a: &FrfArgs, model: &Model, freqs: &[f64]) -> Result<String, Failur
     ] {
         set.write(name, &bytes)?;
     }
-    set.summary("summary.json", serde_json::json!({ "method": a.method, "curves": peaks }));
+    set.summary("summary.json", &FrfFigures { method: a.method.clone(), curves: Some(peaks), ..FrfFigures::default() });
     set.publish()?;
     Ok(text)
+}
+
+/// The figures of `seatdyn frf`'s summary.json. The exact response gives its kind,
+/// unit and peak; a measured one (sine or random) the peak of each curve.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct FrfFigures {
+    /// exact, sine or random.
+    pub method: String,
+    /// The exact response's kind (transmissibility, apparent-mass, ...) and unit.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kind: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub unit: Option<String>,
+    /// The exact response's largest modulus (in `unit`) and where it is, Hz.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub peak_modulus: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub peak_frequency_hz: Option<f64>,
+    /// A measured response's curves (one per amplitude or magnitude) with their peaks.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub curves: Option<Vec<CurvePeak>>,
+}
+
+/// The peak of one measured FRF curve.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CurvePeak {
+    /// The curve's label ("amplitude 0.5", "floor.rms = 1").
+    pub curve: String,
+    /// Largest modulus (output unit / input unit) and where it is, Hz.
+    pub peak_modulus: f64,
+    pub peak_frequency_hz: f64,
 }
 
 /// The coherence a random-input estimate's bin needs to count for its peak.
@@ -293,11 +323,16 @@ pub fn frf(a: FrfArgs) -> Result<String, Failure> {
     let modes = Linear::new(&prep.system, 0.0, &prep.start).modes();
     let peak = (0..freqs.len()).filter(|&i| modulus[i].is_finite()).max_by(|&i, &j| modulus[i].total_cmp(&modulus[j]));
     let mut text = format!("{}: exact frequency response linearized at the static equilibrium\n{label}\n", model.name);
-    let mut figures = serde_json::json!({ "method": "exact", "kind": a.kind, "unit": unit });
+    let mut figures = FrfFigures {
+        method: "exact".into(),
+        kind: Some(a.kind.clone()),
+        unit: Some(unit.to_string()),
+        ..FrfFigures::default()
+    };
     if let Some(i) = peak {
         let _ = writeln!(text, "peak modulus {:.5} {unit} at {:.4} Hz", modulus[i], freqs[i]);
-        figures["peak_modulus"] = modulus[i].into();
-        figures["peak_frequency_hz"] = freqs[i].into();
+        figures.peak_modulus = Some(modulus[i]);
+        figures.peak_frequency_hz = Some(freqs[i]);
     }
     text.push('\n');
     text.push_str(&modes_table(&model, &modes));
@@ -305,7 +340,7 @@ pub fn frf(a: FrfArgs) -> Result<String, Failure> {
     set.write("frf_modulus.svg", figs[0].as_bytes())?;
     set.write("frf_phase.svg", figs[1].as_bytes())?;
     set.write("frf.html", html_page(&format!("seatdyn frf: {}", model.name), &text, &figs).as_bytes())?;
-    set.summary("summary.json", figures);
+    set.summary("summary.json", &figures);
     let out = set.publish()?;
     crate::progress::note(&format!("wrote {}", out.display()));
     Ok(text)

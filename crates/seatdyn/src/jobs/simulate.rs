@@ -10,7 +10,6 @@ use crate::run::simulate;
 use seatdyn_model::simulate::RunOptions;
 use seatdyn_model::Model;
 use seatdyn_signal::spectral::{welch, WelchConfig};
-use seatdyn_solve::Method;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
@@ -85,10 +84,7 @@ pub fn run(args: SimulateArgs) -> Result<String, Failure> {
     }
     let method = match method {
         None => None,
-        Some(m) => Some(
-            Method::from_name(&m)
-                .ok_or_else(|| bad_argument("method", format!("`{m}`: expected dopri5, dop853 or radau5")))?,
-        ),
+        Some(m) => Some(crate::inputs::method_arg(&m)?),
     };
     let opts = RunOptions { duration, fs, inputs, input_rates, method, rtol, atol, max_steps, ..RunOptions::default() };
     let mut set = ResultSet::begin(&out)?;
@@ -110,7 +106,7 @@ pub fn run(args: SimulateArgs) -> Result<String, Failure> {
     let run = result?;
     let (output, summary) = (&run.output, &run.summary);
     set.write("timeseries.csv", timeseries_csv(output).as_bytes())?;
-    set.summary("summary.json", serde_json::to_value(summary).map_err(|e| failed(format!("summary.json: {e}")))?);
+    set.summary("summary.json", summary);
 
     // report.html: displacement and acceleration of mass and base nodes, element forces.
     let t: Vec<f64> = (0..output.n_samples()).map(|k| k as f64 / output.fs).collect();

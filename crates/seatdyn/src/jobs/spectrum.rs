@@ -12,6 +12,8 @@ use seatdyn_signal::spectral::{
 };
 /// A complex spectrum value.
 type Complex64 = Complex<f64>;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -206,17 +208,13 @@ pub fn spectrum(a: SpectrumArgs) -> Result<String, Failure> {
         spectra[0].segments,
         f[1] - f[0]
     );
-    let mut channels = serde_json::Map::new();
+    let mut channels = BTreeMap::new();
     for ((n, s), (unit, psd)) in names.iter().zip(&spectra).zip(table.units.iter().zip(&psd_units)) {
-        // A unit the record does not give is left out (no nulls in the JSON).
-        let mut ch = serde_json::json!({ "psd_unit": psd });
-        if let Some(u) = unit {
-            ch["unit"] = u.as_str().into();
-        }
+        let mut ch = SpectrumChannel { psd_unit: psd.clone(), unit: unit.clone(), rms_from_psd: None };
         if density {
             let rms = (s.p.iter().sum::<f64>() * (f[1] - f[0])).sqrt();
             let _ = writeln!(text, "{n}: r.m.s. from the PSD {rms:.6e} {}", unit.as_deref().unwrap_or_default());
-            ch["rms_from_psd"] = rms.into();
+            ch.rms_from_psd = Some(rms);
         }
         channels.insert(n.to_string(), ch);
     }
@@ -225,14 +223,71 @@ pub fn spectrum(a: SpectrumArgs) -> Result<String, Failure> {
     set.write("spectrum.html", html_page("seatdyn spectrum", &text, &[svg]).as_bytes())?;
     set.summary(
         "summary.json",
-        serde_json::json!({
-            "fs": cfg.fs, "samples": table.columns[0].len(), "window": a.welch.window, "nperseg": nperseg,
-            "nfft": nfft, "segments": spectra[0].segments, "resolution_hz": f[1] - f[0], "channels": channels,
-        }),
+        &SpectrumFigures {
+            fs: cfg.fs,
+            samples: table.columns[0].len(),
+            window: a.welch.window.clone(),
+            nperseg,
+            nfft,
+            segments: spectra[0].segments,
+            resolution_hz: f[1] - f[0],
+            channels,
+        },
     );
     let out = set.publish()?;
     crate::progress::note(&format!("wrote {}", out.display()));
     Ok(text)
+}
+
+/// The figures of `seatdyn spectrum`'s summary.json.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SpectrumFigures {
+    /// The record's sampling rate, Hz, and its length, samples.
+    pub fs: f64,
+    pub samples: usize,
+    /// The window, the segment length and the FFT length (samples).
+    pub window: String,
+    pub nperseg: usize,
+    pub nfft: usize,
+    /// Segments averaged, and the bin spacing, Hz.
+    pub segments: usize,
+    pub resolution_hz: f64,
+    /// Column -> its units and (for a density) its r.m.s. from the PSD.
+    pub channels: BTreeMap<String, SpectrumChannel>,
+}
+
+/// One column of a spectrum. A unit the record does not give is left out of the JSON.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SpectrumChannel {
+    /// The PSD's unit (the column's unit squared per Hz, or squared).
+    pub psd_unit: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub unit: Option<String>,
+    /// r.m.s. from the integrated density, in `unit` (a density only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rms_from_psd: Option<f64>,
+}
+
+/// The figures of `seatdyn transmissibility`'s summary.json.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TransmissibilityFigures {
+    /// H1, H2 or HV.
+    pub estimator: String,
+    /// Sampling rate, Hz; segments averaged; bin spacing, Hz.
+    pub fs: f64,
+    pub segments: usize,
+    pub resolution_hz: f64,
+    /// The coherence a bin needs to count for the peak.
+    pub min_coherence: f64,
+    /// The modulus's unit (output unit / input unit); left out when dimensionless.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub modulus_unit: Option<String>,
+    /// The largest modulus among the trusted bins, and where it is, Hz (left out when
+    /// no bin reaches `min_coherence`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub peak_modulus: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub peak_frequency_hz: Option<f64>,
 }
 
 /// The Welch segment length when none is given: the longest power of two (at least 8
@@ -326,13 +381,16 @@ pub fn transmissibility(a: TransmissibilityArgs) -> Result<String, Failure> {
         r.segments,
         r.f[1] - r.f[0],
     );
-    let mut figures = serde_json::json!({
-        "estimator": est, "fs": cfg.fs, "segments": r.segments, "resolution_hz": r.f[1] - r.f[0],
-        "min_coherence": a.min_coherence,
-    });
-    if !h_unit.is_empty() {
-        figures["modulus_unit"] = h_unit.as_str().into();
-    }
+    let mut figures = TransmissibilityFigures {
+        estimator: est.clone(),
+        fs: cfg.fs,
+        segments: r.segments,
+        resolution_hz: r.f[1] - r.f[0],
+        min_coherence: a.min_coherence,
+        modulus_unit: (!h_unit.is_empty()).then(|| h_unit.clone()),
+        peak_modulus: None,
+        peak_frequency_hz: None,
+    };
     match peak {
         Some(i) => {
             let _ = writeln!(
@@ -340,8 +398,8 @@ pub fn transmissibility(a: TransmissibilityArgs) -> Result<String, Failure> {
                 "peak modulus {:.4} at {:.3} Hz (bins with coherence >= {})",
                 modulus[i], r.f[i], a.min_coherence
             );
-            figures["peak_modulus"] = modulus[i].into();
-            figures["peak_frequency_hz"] = r.f[i].into();
+            figures.peak_modulus = Some(modulus[i]);
+            figures.peak_frequency_hz = Some(r.f[i]);
         }
         None => {
             let _ = writeln!(text, "no bin reaches coherence {}", a.min_coherence);
@@ -353,7 +411,7 @@ pub fn transmissibility(a: TransmissibilityArgs) -> Result<String, Failure> {
         set.write(name, svg.as_bytes())?;
     }
     set.write("transmissibility.html", html_page("seatdyn transmissibility", &text, &figs).as_bytes())?;
-    set.summary("summary.json", figures);
+    set.summary("summary.json", &figures);
     let out = set.publish()?;
     crate::progress::note(&format!("wrote {}", out.display()));
     Ok(text)
