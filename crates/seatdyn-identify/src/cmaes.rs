@@ -13,8 +13,7 @@
 //! uninterrupted one.
 
 use crate::run::{
-    best_index, close_generation, evaluate, limit_reached, read_checkpoint, rng_for, write_checkpoint, HistoryPoint,
-    Outcome, Progress,
+    best_index, evaluate, limit_reached, rng_for, run_generations, Close, Generations, HistoryPoint, Outcome, Progress,
 };
 use crate::{IdentifyError, Objective, Space};
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
@@ -169,58 +168,84 @@ pub fn minimize<O: Objective>(
     resume: bool,
     progress: &mut dyn FnMut(&Progress),
 ) -> Result<Outcome, IdentifyError> {
-    let started = std::time::Instant::now();
     let n = space.dim();
     if x0.len() != n || s.sigma0.is_nan() || s.sigma0 <= 0.0 {
         return Err(IdentifyError::Invalid("CMA-ES needs one start value per parameter and sigma0 > 0".into()));
     }
     let (lambda, max_generations) = s.sizes(n);
-    let st = Strategy::new(n, lambda);
+    let strategy = Strategy::new(n, lambda);
     let flat_span = 10 + (30 * n).div_ceil(lambda);
-    let to_unit = |x: &[f64]| -> Vec<f64> { x.iter().map(|v| bound_transform(*v, 0.0, 1.0)).collect() };
-    let mut state = match (resume, checkpoint) {
-        (true, Some(path)) => read_checkpoint(path, |q: &State| q.space == *space && q.settings == *s)?,
-        _ => {
-            let mean = space.to_unit(x0);
-            let c0 = obj.cost(&space.from_unit(&to_unit(&mean)));
-            let c0 = if c0.is_nan() { f64::INFINITY } else { c0 };
-            let mut cov = vec![0.0; n * n];
-            for i in 0..n {
-                cov[i * n + i] = 1.0;
-            }
-            State {
-                space: space.clone(),
-                settings: s.clone(),
-                generation: 0,
-                best_u: to_unit(&mean),
-                mean,
-                sigma: s.sigma0,
-                cov,
-                p_sigma: vec![0.0; n],
-                p_c: vec![0.0; n],
-                best_cost: c0,
-                costs: vec![c0],
-                evaluations: 1,
-                history: vec![HistoryPoint { generation: 0, best: c0, median: c0, evaluations: 1 }],
-                stalled: 0,
-            }
-        }
-    };
-    if state.generation == 0 {
-        if let Some(p) = checkpoint {
-            write_checkpoint(p, &state)?;
-        }
+    let run = Search { obj, space, x0, s, lambda, max_generations, strategy, flat_span };
+    run_generations(&run, checkpoint, resume, progress)
+}
+
+/// A run of CMA-ES: `lambda` samples a generation, at most `max_generations`, converged
+/// when the best costs of the last `flat_span` generations lie within `tolfun`.
+struct Search<'a, O> {
+    obj: &'a O,
+    space: &'a Space,
+    x0: &'a [f64],
+    s: &'a CmaSettings,
+    lambda: usize,
+    max_generations: usize,
+    strategy: Strategy,
+    flat_span: usize,
+}
+
+/// Internal coordinates to the unit cube (the boundary transform per coordinate).
+fn to_unit(x: &[f64]) -> Vec<f64> {
+    x.iter().map(|v| bound_transform(*v, 0.0, 1.0)).collect()
+}
+
+impl<O: Objective> Generations for Search<'_, O> {
+    type State = State;
+
+    fn belongs(&self, q: &State) -> bool {
+        q.space == *self.space && q.settings == *self.s
     }
-    let reason = loop {
+
+    fn start(&self) -> Result<State, IdentifyError> {
+        let n = self.space.dim();
+        let mean = self.space.to_unit(self.x0);
+        let c0 = self.obj.cost(&self.space.from_unit(&to_unit(&mean)));
+        let c0 = if c0.is_nan() { f64::INFINITY } else { c0 };
+        let mut cov = vec![0.0; n * n];
+        for i in 0..n {
+            cov[i * n + i] = 1.0;
+        }
+        Ok(State {
+            space: self.space.clone(),
+            settings: self.s.clone(),
+            generation: 0,
+            best_u: to_unit(&mean),
+            mean,
+            sigma: self.s.sigma0,
+            cov,
+            p_sigma: vec![0.0; n],
+            p_c: vec![0.0; n],
+            best_cost: c0,
+            costs: vec![c0],
+            evaluations: 1,
+            history: vec![HistoryPoint { generation: 0, best: c0, median: c0, evaluations: 1 }],
+            stalled: 0,
+        })
+    }
+
+    fn generation(st: &State) -> usize {
+        st.generation
+    }
+
+    fn stop(&self, state: &State) -> Option<&'static str> {
+        let (s, n, flat_span) = (self.s, self.space.dim(), self.flat_span);
         if let Some(why) = limit_reached(
             state.best_cost,
             s.target,
             state.stalled,
             s.stall_generations,
             state.generation,
-            max_generations,
+            self.max_generations,
         ) {
-            break why;
+            return Some(why);
         }
         if state.generation >= flat_span {
             let recent = &state.history[state.history.len() - flat_span..];
@@ -230,13 +255,18 @@ pub fn minimize<O: Objective>(
                 .chain(state.costs.iter().copied())
                 .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
             if hi - lo <= s.tolfun {
-                break "converged";
+                return Some("converged");
             }
         }
         let spread = (0..n).map(|i| state.cov[i * n + i].sqrt().max(state.p_c[i].abs())).fold(0.0, f64::max);
         if state.sigma * spread <= s.tolx {
-            break "converged";
+            return Some("converged");
         }
+        None
+    }
+
+    fn step(&self, state: &mut State, close: &mut Close<'_>) -> Result<(), IdentifyError> {
+        let (s, n, lambda, st) = (self.s, self.space.dim(), self.lambda, &self.strategy);
         // B D from the covariance.
         let c = DMatrix::from_row_slice(n, n, &state.cov);
         let eig = SymmetricEigen::new(c);
@@ -253,7 +283,7 @@ pub fn minimize<O: Objective>(
         let xs: Vec<Vec<f64>> =
             ys.iter().map(|y| (0..n).map(|i| state.mean[i] + state.sigma * y[i]).collect()).collect();
         let points: Vec<Vec<f64>> = xs.iter().map(|x| to_unit(x)).collect();
-        let costs = evaluate(obj, space, &points)?;
+        let costs = evaluate(self.obj, self.space, &points)?;
         let mut order: Vec<usize> = (0..lambda).collect();
         order.sort_by(|&p, &q| costs[p].total_cmp(&costs[q]).then(p.cmp(&q)));
         // Mean.
@@ -317,20 +347,21 @@ pub fn minimize<O: Objective>(
         }
         state.evaluations += lambda as u64;
         state.generation = g;
-        let mut point = close_generation(g, &costs, state.evaluations, started, progress);
+        let mut point = close(g, &costs, state.evaluations);
         point.best = point.best.min(state.best_cost);
         state.costs = costs;
         state.history.push(point);
-        if let Some(p) = checkpoint {
-            write_checkpoint(p, &state)?;
+        Ok(())
+    }
+
+    fn outcome(&self, state: State, reason: &str) -> Outcome {
+        Outcome {
+            x: self.space.from_unit(&state.best_u),
+            cost: state.best_cost,
+            generations: state.generation,
+            evaluations: state.evaluations,
+            reason: reason.to_string(),
+            history: state.history,
         }
-    };
-    Ok(Outcome {
-        x: space.from_unit(&state.best_u),
-        cost: state.best_cost,
-        generations: state.generation,
-        evaluations: state.evaluations,
-        reason: reason.to_string(),
-        history: state.history,
-    })
+    }
 }

@@ -11,8 +11,8 @@
 //! an uninterrupted one.
 
 use crate::run::{
-    best_index, close_generation, evaluate, limit_reached, median, read_checkpoint, rng_for, write_checkpoint,
-    HistoryPoint, Outcome, Progress,
+    best_index, evaluate, limit_reached, median, rng_for, run_generations, Close, Generations, HistoryPoint, Outcome,
+    Progress,
 };
 use crate::{IdentifyError, Objective, Space};
 use rand::Rng;
@@ -79,63 +79,80 @@ pub fn minimize<O: Objective>(
     resume: bool,
     progress: &mut dyn FnMut(&Progress),
 ) -> Result<Outcome, IdentifyError> {
-    let started = std::time::Instant::now();
-    let n = space.dim();
-    let np = (s.popsize * n).max(5);
     let valid = (0.0..=1.0).contains(&s.recombination) && s.mutation.0 >= 0.0 && s.mutation.0 <= s.mutation.1;
     if !valid {
         return Err(IdentifyError::Invalid("recombination must be in [0, 1] and mutation a range lo <= hi".into()));
     }
-    let mut state = match (resume, checkpoint) {
-        (true, Some(path)) => read_checkpoint(path, |st: &State| st.space == *space && st.settings == *s)?,
-        _ => {
-            // Latin hypercube: one point in each of np strata per coordinate.
-            let mut rng = rng_for(s.seed, 0);
-            let mut population = vec![vec![0.0; n]; np];
-            for j in 0..n {
-                let mut strata: Vec<usize> = (0..np).collect();
-                for i in (1..np).rev() {
-                    let k = rng.random_range(0..=i);
-                    strata.swap(i, k);
-                }
-                for i in 0..np {
-                    population[i][j] = (strata[i] as f64 + rng.random::<f64>()) / np as f64;
-                }
-            }
-            let costs = evaluate(obj, space, &population)?;
-            let b = best_index(&costs);
-            let history =
-                vec![HistoryPoint { generation: 0, best: costs[b], median: median(&costs), evaluations: np as u64 }];
-            State {
-                space: space.clone(),
-                settings: s.clone(),
-                generation: 0,
-                population,
-                costs,
-                evaluations: np as u64,
-                history,
-                stalled: 0,
-            }
-        }
-    };
-    if state.generation == 0 {
-        if let Some(p) = checkpoint {
-            write_checkpoint(p, &state)?;
-        }
+    let np = (s.popsize * space.dim()).max(5);
+    run_generations(&Evolution { obj, space, s, np }, checkpoint, resume, progress)
+}
+
+/// A run of differential evolution with a population of `np`.
+struct Evolution<'a, O> {
+    obj: &'a O,
+    space: &'a Space,
+    s: &'a DeSettings,
+    np: usize,
+}
+
+impl<O: Objective> Generations for Evolution<'_, O> {
+    type State = State;
+
+    fn belongs(&self, st: &State) -> bool {
+        st.space == *self.space && st.settings == *self.s
     }
-    let reason = loop {
+
+    fn start(&self) -> Result<State, IdentifyError> {
+        let (n, np) = (self.space.dim(), self.np);
+        // Latin hypercube: one point in each of np strata per coordinate.
+        let mut rng = rng_for(self.s.seed, 0);
+        let mut population = vec![vec![0.0; n]; np];
+        for j in 0..n {
+            let mut strata: Vec<usize> = (0..np).collect();
+            for i in (1..np).rev() {
+                let k = rng.random_range(0..=i);
+                strata.swap(i, k);
+            }
+            for i in 0..np {
+                population[i][j] = (strata[i] as f64 + rng.random::<f64>()) / np as f64;
+            }
+        }
+        let costs = evaluate(self.obj, self.space, &population)?;
+        let b = best_index(&costs);
+        let history =
+            vec![HistoryPoint { generation: 0, best: costs[b], median: median(&costs), evaluations: np as u64 }];
+        Ok(State {
+            space: self.space.clone(),
+            settings: self.s.clone(),
+            generation: 0,
+            population,
+            costs,
+            evaluations: np as u64,
+            history,
+            stalled: 0,
+        })
+    }
+
+    fn generation(st: &State) -> usize {
+        st.generation
+    }
+
+    fn stop(&self, state: &State) -> Option<&'static str> {
+        let s = self.s;
+        let np = self.np as f64;
+        let best = state.costs[best_index(&state.costs)];
+        let mean = state.costs.iter().sum::<f64>() / np;
+        let std = (state.costs.iter().map(|c| (c - mean).powi(2)).sum::<f64>() / np).sqrt();
+        if std.is_finite() && std <= s.atol + s.tol * mean.abs() {
+            return Some("converged");
+        }
+        limit_reached(best, s.target, state.stalled, s.stall_generations, state.generation, s.max_generations)
+    }
+
+    fn step(&self, state: &mut State, close: &mut Close<'_>) -> Result<(), IdentifyError> {
+        let (s, n, np) = (self.s, self.space.dim(), self.np);
         let b = best_index(&state.costs);
         let best = state.costs[b];
-        let mean = state.costs.iter().sum::<f64>() / np as f64;
-        let std = (state.costs.iter().map(|c| (c - mean).powi(2)).sum::<f64>() / np as f64).sqrt();
-        if std.is_finite() && std <= s.atol + s.tol * mean.abs() {
-            break "converged";
-        }
-        if let Some(why) =
-            limit_reached(best, s.target, state.stalled, s.stall_generations, state.generation, s.max_generations)
-        {
-            break why;
-        }
         // Draw every trial of the generation from its own stream, then evaluate.
         let g = state.generation + 1;
         let mut rng = rng_for(s.seed, g);
@@ -168,7 +185,7 @@ pub fn minimize<O: Objective>(
                     .collect()
             })
             .collect();
-        let trial_costs = evaluate(obj, space, &trials)?;
+        let trial_costs = evaluate(self.obj, self.space, &trials)?;
         for (i, (t, c)) in trials.into_iter().zip(trial_costs).enumerate() {
             if c <= state.costs[i] {
                 state.population[i] = t;
@@ -179,19 +196,20 @@ pub fn minimize<O: Objective>(
         state.generation = g;
         let nb = best_index(&state.costs);
         state.stalled = if state.costs[nb] < best { 0 } else { state.stalled + 1 };
-        let point = close_generation(g, &state.costs, state.evaluations, started, progress);
+        let point = close(g, &state.costs, state.evaluations);
         state.history.push(point);
-        if let Some(p) = checkpoint {
-            write_checkpoint(p, &state)?;
+        Ok(())
+    }
+
+    fn outcome(&self, state: State, reason: &str) -> Outcome {
+        let b = best_index(&state.costs);
+        Outcome {
+            x: self.space.from_unit(&state.population[b]),
+            cost: state.costs[b],
+            generations: state.generation,
+            evaluations: state.evaluations,
+            reason: reason.to_string(),
+            history: state.history,
         }
-    };
-    let b = best_index(&state.costs);
-    Ok(Outcome {
-        x: space.from_unit(&state.population[b]),
-        cost: state.costs[b],
-        generations: state.generation,
-        evaluations: state.evaluations,
-        reason: reason.to_string(),
-        history: state.history,
-    })
+    }
 }

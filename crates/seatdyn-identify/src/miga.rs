@@ -23,8 +23,8 @@
 //! checkpoint written after every generation ends bit for bit as an uninterrupted one.
 
 use crate::run::{
-    best_index, close_generation, evaluate, limit_reached, median, read_checkpoint, rng_for, write_checkpoint,
-    HistoryPoint, Outcome, Progress,
+    best_index, evaluate, limit_reached, median, rng_for, run_generations, Close, Generations, HistoryPoint, Outcome,
+    Progress,
 };
 use crate::{IdentifyError, Objective, Space};
 use rand::Rng;
@@ -176,51 +176,80 @@ pub fn minimize<O: Objective>(
     progress: &mut dyn FnMut(&Progress),
 ) -> Result<Outcome, IdentifyError> {
     check(space, s)?;
-    let started = std::time::Instant::now();
-    let n = space.dim();
-    let (islands, size, bits) = (s.islands, s.island_size, s.bits);
-    let top: u64 = (1u64 << bits) - 1;
-    let flat = |g: &[Vec<Vec<u32>>]| -> Vec<Vec<f64>> { g.iter().flatten().map(|x| decode(x, bits)).collect() };
-    let mut state = match (resume, checkpoint) {
-        (true, Some(path)) => read_checkpoint(path, |st: &State| st.space == *space && st.settings == *s)?,
-        _ => {
-            let mut rng = rng_for(s.seed, 0);
-            let genomes: Vec<Vec<Vec<u32>>> = (0..islands)
-                .map(|_| (0..size).map(|_| (0..n).map(|_| rng.random_range(0..=top) as u32).collect()).collect())
-                .collect();
-            let all = evaluate(obj, space, &flat(&genomes))?;
-            let costs: Vec<Vec<f64>> = all.chunks(size).map(<[f64]>::to_vec).collect();
-            let evaluations = (islands * size) as u64;
-            let history =
-                vec![HistoryPoint { generation: 0, best: all[best_index(&all)], median: median(&all), evaluations }];
-            State {
-                space: space.clone(),
-                settings: s.clone(),
-                generation: 0,
-                genomes,
-                costs,
-                evaluations,
-                history,
-                stalled: 0,
-            }
-        }
-    };
-    if state.generation == 0 {
-        if let Some(p) = checkpoint {
-            write_checkpoint(p, &state)?;
-        }
+    run_generations(&Islands { obj, space, s }, checkpoint, resume, progress)
+}
+
+/// A run of the multi-island genetic algorithm.
+struct Islands<'a, O> {
+    obj: &'a O,
+    space: &'a Space,
+    s: &'a MigaSettings,
+}
+
+impl<O: Objective> Islands<'_, O> {
+    /// The decoded unit-cube points of every island's genomes, island after island.
+    fn points(&self, genomes: &[Vec<Vec<u32>>]) -> Vec<Vec<f64>> {
+        genomes.iter().flatten().map(|x| decode(x, self.s.bits)).collect()
     }
-    let t_size = ((s.tournament * size as f64).round() as usize).clamp(1, size);
-    let migrants = (s.migration_rate * size as f64).round() as usize;
-    let length = n * bits as usize;
-    let reason = loop {
+}
+
+impl<O: Objective> Generations for Islands<'_, O> {
+    type State = State;
+
+    fn belongs(&self, st: &State) -> bool {
+        st.space == *self.space && st.settings == *self.s
+    }
+
+    fn start(&self) -> Result<State, IdentifyError> {
+        let s = self.s;
+        let (n, islands, size) = (self.space.dim(), s.islands, s.island_size);
+        let top: u64 = (1u64 << s.bits) - 1;
+        let mut rng = rng_for(s.seed, 0);
+        let genomes: Vec<Vec<Vec<u32>>> = (0..islands)
+            .map(|_| (0..size).map(|_| (0..n).map(|_| rng.random_range(0..=top) as u32).collect()).collect())
+            .collect();
+        let all = evaluate(self.obj, self.space, &self.points(&genomes))?;
+        let costs: Vec<Vec<f64>> = all.chunks(size).map(<[f64]>::to_vec).collect();
+        let evaluations = (islands * size) as u64;
+        let history =
+            vec![HistoryPoint { generation: 0, best: all[best_index(&all)], median: median(&all), evaluations }];
+        Ok(State {
+            space: self.space.clone(),
+            settings: s.clone(),
+            generation: 0,
+            genomes,
+            costs,
+            evaluations,
+            history,
+            stalled: 0,
+        })
+    }
+
+    fn generation(st: &State) -> usize {
+        st.generation
+    }
+
+    fn stop(&self, state: &State) -> Option<&'static str> {
+        let s = self.s;
+        let (bi, bj) = flat_best(&state.costs);
+        limit_reached(
+            state.costs[bi][bj],
+            s.target,
+            state.stalled,
+            s.stall_generations,
+            state.generation,
+            s.max_generations,
+        )
+    }
+
+    fn step(&self, state: &mut State, close: &mut Close<'_>) -> Result<(), IdentifyError> {
+        let s = self.s;
+        let (islands, size, bits) = (s.islands, s.island_size, s.bits);
+        let t_size = ((s.tournament * size as f64).round() as usize).clamp(1, size);
+        let migrants = (s.migration_rate * size as f64).round() as usize;
+        let length = self.space.dim() * bits as usize;
         let (bi, bj) = flat_best(&state.costs);
         let best = state.costs[bi][bj];
-        if let Some(why) =
-            limit_reached(best, s.target, state.stalled, s.stall_generations, state.generation, s.max_generations)
-        {
-            break why;
-        }
         let g = state.generation + 1;
         let mut rng = rng_for(s.seed, g);
         // Breed every island, then evaluate all children together.
@@ -261,7 +290,7 @@ pub fn minimize<O: Objective>(
             next_costs.push(child_costs);
         }
         let fresh: Vec<Vec<f64>> = next.iter().flat_map(|isl| isl[s.elite..].iter().map(|x| decode(x, bits))).collect();
-        let fresh_costs = evaluate(obj, space, &fresh)?;
+        let fresh_costs = evaluate(self.obj, self.space, &fresh)?;
         for (i, chunk) in fresh_costs.chunks(size - s.elite).enumerate() {
             next_costs[i][s.elite..].copy_from_slice(chunk);
         }
@@ -291,20 +320,21 @@ pub fn minimize<O: Objective>(
         let all: Vec<f64> = state.costs.iter().flatten().copied().collect();
         let nb = all[best_index(&all)];
         state.stalled = if nb < best { 0 } else { state.stalled + 1 };
-        state.history.push(close_generation(g, &all, state.evaluations, started, progress));
-        if let Some(p) = checkpoint {
-            write_checkpoint(p, &state)?;
+        state.history.push(close(g, &all, state.evaluations));
+        Ok(())
+    }
+
+    fn outcome(&self, state: State, reason: &str) -> Outcome {
+        let (bi, bj) = flat_best(&state.costs);
+        Outcome {
+            x: self.space.from_unit(&decode(&state.genomes[bi][bj], self.s.bits)),
+            cost: state.costs[bi][bj],
+            generations: state.generation,
+            evaluations: state.evaluations,
+            reason: reason.to_string(),
+            history: state.history,
         }
-    };
-    let (bi, bj) = flat_best(&state.costs);
-    Ok(Outcome {
-        x: space.from_unit(&decode(&state.genomes[bi][bj], bits)),
-        cost: state.costs[bi][bj],
-        generations: state.generation,
-        evaluations: state.evaluations,
-        reason: reason.to_string(),
-        history: state.history,
-    })
+    }
 }
 
 #[cfg(test)]

@@ -76,7 +76,7 @@ pub(crate) fn median(costs: &[f64]) -> f64 {
     v[v.len() / 2]
 }
 
-pub(crate) fn write_checkpoint<S: Serialize>(path: &Path, state: &S) -> Result<(), IdentifyError> {
+fn write_checkpoint<S: Serialize>(path: &Path, state: &S) -> Result<(), IdentifyError> {
     let err = |m: String| IdentifyError::Checkpoint { path: path.display().to_string(), message: m };
     let text = serde_json::to_string(state).map_err(|e| err(e.to_string()))?;
     let tmp = path.with_extension(format!("tmp{}", std::process::id()));
@@ -84,12 +84,69 @@ pub(crate) fn write_checkpoint<S: Serialize>(path: &Path, state: &S) -> Result<(
     std::fs::rename(&tmp, path).map_err(|e| err(e.to_string()))
 }
 
+/// A population optimizer as its generations: what a checkpoint holds, how generation
+/// 0 is made, when to stop and one generation's step. [`run_generations`] drives every
+/// optimizer through these: the one resume loop (read or start, checkpoint after every
+/// generation, stop, outcome).
+pub(crate) trait Generations {
+    /// The state written to the checkpoint after every generation.
+    type State: Serialize + DeserializeOwned;
+    /// Whether a checkpoint's state was written for this run (same space and settings).
+    fn belongs(&self, state: &Self::State) -> bool;
+    /// The state after generation 0.
+    fn start(&self) -> Result<Self::State, IdentifyError>;
+    /// The generation `state` has reached.
+    fn generation(state: &Self::State) -> usize;
+    /// Why to stop at `state`, if so.
+    fn stop(&self, state: &Self::State) -> Option<&'static str>;
+    /// Runs the next generation; `close` reports it (its costs and the evaluations so
+    /// far) and returns its history line.
+    fn step(&self, state: &mut Self::State, close: &mut Close<'_>) -> Result<(), IdentifyError>;
+    /// The best member found and why the run stopped.
+    fn outcome(&self, state: Self::State, reason: &str) -> Outcome;
+}
+
+/// Reports a finished generation: `(generation, costs, evaluations so far)` -> its history line.
+pub(crate) type Close<'a> = dyn FnMut(usize, &[f64], u64) -> HistoryPoint + 'a;
+
+/// Runs `g` to its end: from the checkpoint at `checkpoint` when `resume` (it must
+/// belong to this run), else from generation 0; writes the state there after every
+/// generation (atomically), so that a resumed run ends bit for bit as an
+/// uninterrupted one.
+pub(crate) fn run_generations<G: Generations>(
+    g: &G,
+    checkpoint: Option<&Path>,
+    resume: bool,
+    progress: &mut dyn FnMut(&Progress),
+) -> Result<Outcome, IdentifyError> {
+    let started = std::time::Instant::now();
+    let mut state = match (resume, checkpoint) {
+        (true, Some(path)) => read_checkpoint(path, |s| g.belongs(s))?,
+        _ => g.start()?,
+    };
+    if G::generation(&state) == 0 {
+        if let Some(p) = checkpoint {
+            write_checkpoint(p, &state)?;
+        }
+    }
+    let mut close = |generation: usize, costs: &[f64], evaluations: u64| {
+        close_generation(generation, costs, evaluations, started, progress)
+    };
+    let reason = loop {
+        if let Some(why) = g.stop(&state) {
+            break why;
+        }
+        g.step(&mut state, &mut close)?;
+        if let Some(p) = checkpoint {
+            write_checkpoint(p, &state)?;
+        }
+    };
+    Ok(g.outcome(state, reason))
+}
+
 /// Reads the checkpoint at `path` to resume from; `belongs` says whether it was
 /// written for this run's parameters and settings.
-pub(crate) fn read_checkpoint<S: DeserializeOwned>(
-    path: &Path,
-    belongs: impl FnOnce(&S) -> bool,
-) -> Result<S, IdentifyError> {
+fn read_checkpoint<S: DeserializeOwned>(path: &Path, belongs: impl FnOnce(&S) -> bool) -> Result<S, IdentifyError> {
     let err = |m: String| IdentifyError::Checkpoint { path: path.display().to_string(), message: m };
     let text = std::fs::read_to_string(path).map_err(|e| err(format!("cannot resume: {e}")))?;
     let st: S = serde_json::from_str(&text).map_err(|e| err(format!("not a checkpoint of this optimizer: {e}")))?;
@@ -122,7 +179,7 @@ pub(crate) fn limit_reached(
 }
 
 /// Closes a generation: reports it and returns its history line.
-pub(crate) fn close_generation(
+fn close_generation(
     generation: usize,
     costs: &[f64],
     evaluations: u64,

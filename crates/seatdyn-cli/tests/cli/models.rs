@@ -178,7 +178,12 @@ fn malformed_models_give_clear_errors() {
         ("same nodes", GOOD.replace("b = \"base\"", "b = \"seat\""), 10, "two different nodes"),
         ("unknown node kind", GOOD.replace("kind = \"base\"", "kind = \"ground\""), 4, "unknown node kind `ground`"),
         ("mass on base", GOOD.replace("kind = \"base\"", "kind = \"base\"\nmass = 3"), 5, "has no mass"),
-        ("bad method", format!("{GOOD}[solver]\nmethod = \"euler\"\n"), 21, "`euler`: expected dopri5, dop853 or radau5"),
+        (
+            "bad method",
+            format!("{GOOD}[solver]\nmethod = \"euler\"\n"),
+            21,
+            "`euler`: expected dopri5, dop853 or radau5",
+        ),
         ("negative rtol", format!("{GOOD}[solver]\nrtol = -1e-6\n"), 21, "must be > 0"),
         (
             "bouc-wen exponent",
