@@ -12,7 +12,49 @@ use seatdyn_signal::Signal;
 /// |H(f)|^2 of the floor motion over the road motion of vehicle `v`, linearised at its
 /// static equilibrium (or its `[initial]` state), at `f` Hz. The vehicle model's own
 /// excitations, if any, are not applied.
+///
+/// The transfers computed in this process are kept by the vehicle file's text, its
+/// input and output nodes and the frequencies: a run prepared again (a sweep point, an
+/// identification's evaluation) does not solve the vehicle again, and a file changed
+/// meanwhile is solved anew.
 pub fn floor_power_transfer(v: &VehicleRef, f: &[f64]) -> Result<Vec<f64>, String> {
+    let Ok(text) = std::fs::read_to_string(&v.file) else { return solve_transfer(v, f) };
+    let key = TransferKey {
+        text,
+        input: v.input.clone(),
+        output: v.output.clone(),
+        f: f.iter().map(|x| x.to_bits()).collect(),
+    };
+    let cache = || TRANSFERS.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some((_, t)) = cache().iter().find(|(k, _)| *k == key) {
+        return Ok(t.clone());
+    }
+    let t = solve_transfer(v, f)?;
+    let mut c = cache();
+    if c.len() >= TRANSFERS_KEPT {
+        c.remove(0);
+    }
+    c.push((key, t.clone()));
+    Ok(t)
+}
+
+/// What a vehicle transfer depends on (the frequencies by their bits).
+#[derive(PartialEq)]
+struct TransferKey {
+    text: String,
+    input: String,
+    output: String,
+    f: Vec<u64>,
+}
+
+/// The most vehicle transfers kept (the oldest goes first): a sweep over vehicles keeps
+/// a few; each is a few thousand numbers.
+const TRANSFERS_KEPT: usize = 16;
+
+static TRANSFERS: std::sync::Mutex<Vec<(TransferKey, Vec<f64>)>> = std::sync::Mutex::new(Vec::new());
+
+/// [`floor_power_transfer`] solved: the vehicle read, at equilibrium, linearised.
+fn solve_transfer(v: &VehicleRef, f: &[f64]) -> Result<Vec<f64>, String> {
     let model = Model::load(&v.file).map_err(|e| format!("vehicle model: {e}"))?;
     let mut system = System::new(&model, vec![], vec![]);
     let start = start_state(&model, &mut system).map_err(|e| format!("vehicle model: {e}"))?.0;

@@ -133,3 +133,32 @@ fn a_road_speed_changed_as_a_parameter_is_the_road_at_that_speed() {
     assert!(rms(&slow) < 0.9 * rms(&fast), "{} vs {}", rms(&slow), rms(&fast));
     assert!(changed.set("input.speed", -1.0, None).is_err(), "a negative speed is refused");
 }
+
+/// A vehicle's transfer is kept between preparations, by the file's text: the same
+/// file gives the same numbers bit for bit; a changed file (the tyre twice as stiff)
+/// is solved anew (its transfer differs by far more than rounding above the body
+/// mode); restoring the text gives the first numbers again.
+#[test]
+fn a_vehicle_transfer_follows_the_vehicle_file() {
+    use seatdyn_model::road::VehicleRef;
+    use seatdyn_model::vehicle::floor_power_transfer;
+    let dir = std::env::temp_dir().join(format!("seatdyn-vehicle-cache-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("car.toml");
+    let car = std::fs::read_to_string(models().join("quarter-car.toml")).unwrap();
+    std::fs::write(&file, &car).unwrap();
+    let v = VehicleRef { file: file.clone(), input: "road".into(), output: "body".into(), line: None };
+    let f: Vec<f64> = (1..=400).map(|i| 0.1 * i as f64).collect();
+    let first = floor_power_transfer(&v, &f).unwrap();
+    assert_eq!(floor_power_transfer(&v, &f).unwrap(), first);
+    let stiffer = car.replacen("k = 200000.0", "k = 400000.0", 1);
+    assert_ne!(stiffer, car);
+    std::fs::write(&file, &stiffer).unwrap();
+    let changed = floor_power_transfer(&v, &f).unwrap();
+    let largest_change =
+        first.iter().zip(&changed).map(|(a, b)| ((b - a) / a.abs().max(1e-300)).abs()).fold(0.0, f64::max);
+    assert!(largest_change > 0.1, "the stiffer tyre changed |H|^2 by at most {largest_change}");
+    std::fs::write(&file, &car).unwrap();
+    assert_eq!(floor_power_transfer(&v, &f).unwrap(), first);
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -2,7 +2,8 @@
 //! periods to integrate and of values to keep in memory. An absurd size (a typing
 //! slip such as a hundred million parameter values) is refused with its estimate
 //! instead of starting days of work or exhausting memory; a large but sane one runs,
-//! and its progress shows the count.
+//! announced with its estimate (a note before it starts), and its progress shows the
+//! count.
 
 use super::{bad, Failure};
 use seatdyn_dynamics::poincare::{stroboscopic, Integration};
@@ -16,6 +17,10 @@ pub const MAX_FORCING_PERIODS: f64 = 1e8;
 /// The most section or time-history values one command keeps: 2.5e8 values, 2 GB
 /// of f64.
 pub const MAX_STORED_VALUES: f64 = 2.5e8;
+
+/// Work from this many forcing periods on is announced with its estimate before it
+/// starts (a million periods: a quarter of an hour at 1 ms a period).
+pub const ANNOUNCED_PERIODS: f64 = 1e6;
 
 /// What a dynamics job is about to do.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -37,13 +42,28 @@ impl WorkSize {
 
     /// Refuses an absurd size, naming `what` (the job and its counts) and the
     /// estimate: the forcing periods, the time they would take at the seconds per
-    /// period that `measure` gives (called only when refusing; `None`: not measured)
-    /// and the memory.
+    /// period that `measure` gives (`None`: not measured) and the memory. A sane size
+    /// of [`ANNOUNCED_PERIODS`] or more is announced with the same estimate (a
+    /// [`crate::progress::note`]); `measure` is called only to refuse or to announce.
     pub fn check(&self, what: &str, measure: impl FnOnce() -> Option<f64>) -> Result<(), Failure> {
         if self.is_sane() {
+            if self.periods >= ANNOUNCED_PERIODS {
+                crate::progress::note(&format!("{what}: {}", self.estimate(measure())));
+            }
             return Ok(());
         }
-        let time = match measure() {
+        Err(bad(format!(
+            "{what}: {}; the limits are {:.0e} periods and {:.1e} values kept: ask for fewer",
+            self.estimate(measure()),
+            MAX_FORCING_PERIODS,
+            MAX_STORED_VALUES,
+        )))
+    }
+
+    /// The forcing periods, the time they take at `seconds_per_period` (s, as
+    /// measured on the model) and the memory the values kept take.
+    pub fn estimate(&self, seconds_per_period: Option<f64>) -> String {
+        let time = match seconds_per_period {
             Some(s) if s > 0.0 => format!(
                 ", about {} at the {:.3} ms a forcing period measured on this model",
                 duration_words(s * self.periods),
@@ -56,10 +76,7 @@ impl WorkSize {
         } else {
             String::new()
         };
-        Err(bad(format!(
-            "{what}: {:.3e} forcing periods to integrate{time}{memory}; the limits are {:.0e} periods and {:.1e} values kept: ask for fewer",
-            self.periods, MAX_FORCING_PERIODS, MAX_STORED_VALUES,
-        )))
+        format!("{:.3e} forcing periods to integrate{time}{memory}", self.periods)
     }
 }
 
@@ -109,6 +126,27 @@ mod tests {
         assert!(e.message.contains("46.296 days"), "{}", e.message);
         assert!(e.message.contains("80.000 GB"), "{}", e.message);
         assert!(!e.message.contains("--"), "no command-line flag: {}", e.message);
+    }
+
+    /// A large but sane size runs, with the estimate its announcement gives:
+    /// 2e6 periods at 1 ms = 2000 s = 33.3 min; 3e6 values of 8 bytes = 24 MB (0.024 GB).
+    #[test]
+    fn a_large_sane_size_runs_with_its_estimate() {
+        let w = WorkSize { periods: 2e6, stored: 3e6 };
+        assert!(w.periods >= ANNOUNCED_PERIODS && w.is_sane());
+        let mut measured = false;
+        assert!(w
+            .check("lyapunov", || {
+                measured = true;
+                Some(1e-3)
+            })
+            .is_ok());
+        assert!(measured, "a large size is measured for its announcement");
+        let e = w.estimate(Some(1e-3));
+        assert!(e.contains("2.000e6 forcing periods") && e.contains("33.333 min") && e.contains("0.024 GB"), "{e}");
+        // A small one is neither measured nor announced.
+        let small = WorkSize { periods: 1e3, stored: 10.0 };
+        assert!(small.check("poincare", || panic!("measured a small job")).is_ok());
     }
 
     #[test]
